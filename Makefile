@@ -1,0 +1,33 @@
+# Thin wrapper over CMake (neovim-style). Every target bootstraps first.
+BUILD_DIR ?= build
+BUILD_TYPE ?= RelWithDebInfo
+DURATION ?= 0
+CMAKE_FLAGS ?=
+
+.PHONY: all bootstrap build demo test bench clean
+
+all: build
+
+bootstrap:
+	@scripts/bootstrap.sh
+
+$(BUILD_DIR)/build.ninja: | bootstrap
+	cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DFOVEA_WERROR=ON $(CMAKE_FLAGS)
+
+build: bootstrap $(BUILD_DIR)/build.ninja
+	cmake --build $(BUILD_DIR)
+
+# Starts fovead with the synthetic tracker in a private runtime folder and
+# shows live raw and filtered gaze. Ctrl-C stops; DURATION=N stops after N s.
+demo: build
+	@scripts/demo.sh $(DURATION)
+
+test: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j2 --timeout 300
+	FOVEA_BUILD_DIR=$(abspath $(BUILD_DIR)) $(BUILD_DIR)/venv/bin/python -m pytest -q tests/python
+
+bench: build
+	$(BUILD_DIR)/bin/fovea bench latency --json
+
+clean:
+	rm -rf $(BUILD_DIR)

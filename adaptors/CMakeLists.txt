@@ -1,0 +1,7 @@
+# One folder per device driver; registry.cpp is the driver table.
+add_subdirectory(synthetic)
+
+add_library(fovea_adaptors STATIC registry.cpp)
+add_library(fovea::adaptors ALIAS fovea_adaptors)
+target_link_libraries(fovea_adaptors PUBLIC fovea::adaptor_api
+  PRIVATE fovea_adaptor_synthetic)

@@ -1,0 +1,78 @@
+// Typed access to TOML tables that fails with the file, line and key at fault.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace fovea {
+
+// A configuration error; what() reads "FILE:LINE:COL: key 'K': problem".
+class ConfigError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+inline std::string where(const std::string& file, const toml::source_region& r) {
+    if (!r.begin) return file;
+    return fmt::format("{}:{}:{}", file, r.begin.line, r.begin.column);
+}
+
+[[noreturn]] inline void config_fail(const std::string& file, const toml::node* n,
+                                     std::string_view key, std::string_view problem) {
+    throw ConfigError(fmt::format("{}: key '{}': {}", n ? where(file, n->source()) : file, key,
+                                  problem));
+}
+
+// Reads an optional value of type T at key, with bounds for numbers. Integers
+// are accepted where a float is asked for.
+template <typename T>
+T get_or(const toml::table& t, const std::string& file, std::string_view key, T fallback,
+         std::optional<T> lo = std::nullopt, std::optional<T> hi = std::nullopt) {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    T v{};
+    if constexpr (std::is_same_v<T, bool>) {
+        auto b = n->value_exact<bool>();
+        if (!b) config_fail(file, n, key, "expected true or false");
+        v = *b;
+    } else if constexpr (std::is_floating_point_v<T>) {
+        auto d = n->value<double>();
+        if (!d) config_fail(file, n, key, "expected a number");
+        v = static_cast<T>(*d);
+    } else if constexpr (std::is_integral_v<T>) {
+        auto i = n->value_exact<int64_t>();
+        if (!i) config_fail(file, n, key, "expected an integer");
+        v = static_cast<T>(*i);
+        if (static_cast<int64_t>(v) != *i) config_fail(file, n, key, "integer out of range");
+    } else {
+        auto s = n->value_exact<std::string>();
+        if (!s) config_fail(file, n, key, "expected a string");
+        v = *s;
+    }
+    if constexpr (!std::is_same_v<T, bool> && !std::is_same_v<T, std::string>) {
+        if ((lo && v < *lo) || (hi && v > *hi))
+            config_fail(file, n, key,
+                        fmt::format("{} is out of range [{}, {}]", v, lo ? *lo : v, hi ? *hi : v));
+    }
+    return v;
+}
+
+// Rejects keys of t that are not in allowed (catches typos like "rat = 500").
+inline void reject_unknown_keys(const toml::table& t, const std::string& file,
+                                std::initializer_list<std::string_view> allowed,
+                                std::string_view context) {
+    for (auto&& [k, node] : t) {
+        bool ok = false;
+        for (auto a : allowed) ok = ok || a == k.str();
+        if (!ok)
+            throw ConfigError(fmt::format("{}: key '{}': unknown key in {}",
+                                          where(file, node.source()), k.str(), context));
+    }
+}
+
+} // namespace fovea

@@ -1,0 +1,392 @@
+/*
+ * Fovea wire protocol, version 1.
+ *
+ * The single source of truth for record types, stream ids, the shared-memory
+ * segment layout and the UDP datagram layout. Plain C11, no dependencies, usable
+ * from C and C++. docs/protocol.md explains every field; protocol/vectors/ holds
+ * binary test vectors with their decoded values.
+ *
+ * Rules: every struct is fixed-size and 8-byte aligned, contains no pointers,
+ * and is little-endian on the wire. Unused float fields are NaN, unused int64
+ * timestamps are FOVEA_TIME_NONE. Sizes and offsets are pinned by static_assert
+ * at the bottom, so any change to this file that alters the layout fails to
+ * compile instead of silently breaking clients.
+ */
+#ifndef FOVEA_PROTOCOL_H
+#define FOVEA_PROTOCOL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FOVEA_PROTOCOL_VERSION 1u
+
+/* "FOVEASHM" read as a little-endian uint64. */
+#define FOVEA_SHM_MAGIC 0x4D48534145564F46ull
+/* "FOVD" read as a little-endian uint32. */
+#define FOVEA_DGRAM_MAGIC 0x44564F46u
+
+#define FOVEA_TIME_NONE INT64_MIN
+
+/* ---------------------------------------------------------------- records */
+
+typedef enum fovea_record_type {
+    FOVEA_REC_GAZE = 1,          /* fovea_gaze_sample: raw binocular gaze      */
+    FOVEA_REC_GAZE_FILTERED = 2, /* fovea_gaze_sample: same shape, filtered    */
+    FOVEA_REC_GAZE_3D = 3,       /* fovea_gaze3d: rays, vergence point         */
+    FOVEA_REC_HEAD_POSE = 4,     /* fovea_head_pose                            */
+    FOVEA_REC_EVENT = 5,         /* fovea_event: fixation, saccade, ...        */
+    FOVEA_REC_METRICS = 6,       /* fovea_metrics: concentration and friends   */
+    FOVEA_REC_DEVICE_STATUS = 7  /* fovea_device_status                        */
+} fovea_record_type;
+
+/* Fixed stream ids. A daemon instance has one eye source and one head source
+ * (run a second instance with its own runtime folder for a second lab). */
+typedef enum fovea_stream_id {
+    FOVEA_STREAM_GAZE = 0,
+    FOVEA_STREAM_GAZE_FILTERED = 1,
+    FOVEA_STREAM_GAZE_3D = 2,
+    FOVEA_STREAM_HEAD_POSE = 3,
+    FOVEA_STREAM_EVENTS = 4,
+    FOVEA_STREAM_METRICS = 5,
+    FOVEA_STREAM_DEVICE_STATUS = 6,
+    FOVEA_STREAM_COUNT = 7
+} fovea_stream_id;
+
+#define FOVEA_MAX_STREAMS 16u
+
+/* Common header of every record (32 bytes). */
+typedef struct fovea_record_header {
+    uint16_t type;      /* fovea_record_type */
+    uint16_t size;      /* size of the whole record in bytes */
+    uint16_t device_id; /* daemon-assigned id of the producing device */
+    uint16_t flags;     /* per-type flags, 0 when unused */
+    uint64_t seq;       /* per-stream sequence number, starts at 0, contiguous */
+    int64_t t_host_ns;  /* CLOCK_MONOTONIC ns at host receive (read) time */
+    int64_t t_device_ns; /* device's own clock in ns, FOVEA_TIME_NONE if none */
+} fovea_record_header;
+
+/* fovea_eye.valid bits */
+#define FOVEA_EYE_GAZE 0x1u     /* x/y fields valid */
+#define FOVEA_EYE_PUPIL 0x2u    /* pupil_mm valid */
+#define FOVEA_EYE_POSITION 0x4u /* pos_mm valid */
+#define FOVEA_EYE_DISTANCE 0x8u /* distance_mm valid */
+#define FOVEA_EYE_RAW 0x10u     /* raw[] valid (device measure before calibration) */
+#define FOVEA_EYE_BLINK 0x20u   /* eye closed / track loss reported by device */
+
+/* One eye of a gaze sample (48 bytes). Screen origin is top-left, x right,
+ * y down; normalized units are [0,1] across the configured screen. */
+typedef struct fovea_eye {
+    float x_norm, y_norm;
+    float x_px, y_px;
+    float pupil_mm;     /* pupil diameter, mm (device units if uncalibrated) */
+    float pos_mm[3];    /* eye position in the tracker frame, mm */
+    float distance_mm;  /* eye to screen distance, mm */
+    float raw[2];       /* device measure (e.g. pupil-CR vector) */
+    uint32_t valid;     /* FOVEA_EYE_* bits */
+} fovea_eye;
+
+#define FOVEA_EYE_LEFT 0
+#define FOVEA_EYE_RIGHT 1
+
+/* Raw or filtered binocular gaze (136 bytes). A monocular device fills the
+ * eye it has and leaves the other's valid = 0. */
+typedef struct fovea_gaze_sample {
+    fovea_record_header h;
+    fovea_eye eye[2];   /* [FOVEA_EYE_LEFT], [FOVEA_EYE_RIGHT] */
+    uint64_t source_seq; /* raw: device sample counter; filtered: seq of the raw input */
+} fovea_gaze_sample;
+
+/* fovea_gaze3d.flags (in h.flags) */
+#define FOVEA_G3D_VALID 0x1u        /* point is usable */
+#define FOVEA_G3D_DEPTH_FLAGGED 0x2u /* near-parallel/diverging rays: cyclopean ray, depth clamped */
+#define FOVEA_G3D_WORLD 0x4u        /* point_world valid (head pose applied) */
+#define FOVEA_G3D_MONOCULAR 0x8u    /* only one eye available */
+
+/* Binocular 3D gaze (136 bytes). Head frame: metres, x right, y up, -z forward
+ * (OpenGL eye space), origin between the eyes. */
+typedef struct fovea_gaze3d {
+    fovea_record_header h;
+    float origin[2][3];  /* per-eye ray origin, head frame, m */
+    float dir[2][3];     /* per-eye unit ray direction, head frame */
+    float point[3];      /* vergence point, head frame, m */
+    float point_world[3]; /* vergence point, world frame, m */
+    float miss_m;        /* closest-approach distance between the rays, m */
+    float depth_m;       /* distance from the cyclopean eye to point, m */
+    float vergence_deg;  /* angle between the rays */
+    float quality;       /* 0..1, 1 = rays intersect well */
+    uint32_t method;     /* fovea_vergence_method */
+    uint32_t reserved;
+    uint64_t source_seq; /* seq of the gaze sample it was computed from */
+} fovea_gaze3d;
+
+typedef enum fovea_vergence_method {
+    FOVEA_VERGENCE_SCREEN_DISPARITY = 1, /* seed 001 equation 1 */
+    FOVEA_VERGENCE_RAY_MIDPOINT = 2      /* closest-approach midpoint */
+} fovea_vergence_method;
+
+/* fovea_head_pose.h.flags */
+#define FOVEA_POSE_POSITION 0x1u
+#define FOVEA_POSE_ORIENTATION 0x2u
+
+/* Head pose (64 bytes). World frame in metres; quaternion w,x,y,z rotating
+ * head-frame vectors into the world frame. */
+typedef struct fovea_head_pose {
+    fovea_record_header h;
+    float position_m[3];
+    float orientation[4]; /* w, x, y, z */
+    uint32_t sensor;      /* bird address / sensor index */
+} fovea_head_pose;
+
+typedef enum fovea_event_type {
+    FOVEA_EVENT_FIXATION = 1,
+    FOVEA_EVENT_SACCADE = 2,
+    FOVEA_EVENT_PSO = 3,
+    FOVEA_EVENT_BLINK = 4,
+    FOVEA_EVENT_PURSUIT = 5
+} fovea_event_type;
+
+typedef enum fovea_event_phase {
+    FOVEA_PHASE_ONSET = 1, /* event started; offset fields not yet known */
+    FOVEA_PHASE_OFFSET = 2 /* event ended; all fields final */
+} fovea_event_phase;
+
+/* Eye-movement event (88 bytes). */
+typedef struct fovea_event {
+    fovea_record_header h;
+    uint16_t event_type;   /* fovea_event_type */
+    uint16_t phase;        /* fovea_event_phase */
+    uint32_t eye;          /* 0 left, 1 right, 2 binocular/cyclopean */
+    int64_t onset_ns;      /* CLOCK_MONOTONIC */
+    int64_t offset_ns;     /* FOVEA_TIME_NONE at onset */
+    float amplitude_deg;
+    float peak_velocity_dps;
+    float duration_ms;
+    float centroid_x_norm, centroid_y_norm;
+    float centroid_x_px, centroid_y_px;
+    uint32_t reserved;
+} fovea_event;
+
+/* fovea_metrics.valid bits, one per field */
+#define FOVEA_MET_CONCENTRATION 0x1u
+#define FOVEA_MET_FIXATION_RATE 0x2u
+#define FOVEA_MET_FIXATION_MEAN 0x4u
+#define FOVEA_MET_SACCADE_AMPLITUDE 0x8u
+#define FOVEA_MET_DWELL 0x10u
+#define FOVEA_MET_COEFFICIENT_K 0x20u
+#define FOVEA_MET_IPA 0x40u
+#define FOVEA_MET_LHIPA 0x80u
+#define FOVEA_MET_PUPIL 0x100u
+
+/* Derived metrics over a sliding window (88 bytes). */
+typedef struct fovea_metrics {
+    fovea_record_header h;
+    int64_t window_ns;
+    float concentration;        /* 0..1, see docs/accuracy.md */
+    float fixation_rate_hz;
+    float fixation_mean_ms;
+    float saccade_amplitude_deg; /* mean over the window */
+    float dwell_ms;             /* current dwell on the area around gaze */
+    float coefficient_k;        /* Krejtz K, focal > 0 > ambient */
+    float ipa_hz;
+    float lhipa;
+    float pupil_mm;             /* mean pupil over the window */
+    uint32_t valid;             /* FOVEA_MET_* bits */
+    float reserved[2];
+} fovea_metrics;
+
+typedef enum fovea_device_state {
+    FOVEA_DEV_ABSENT = 0,
+    FOVEA_DEV_OPENING = 1,
+    FOVEA_DEV_STREAMING = 2,
+    FOVEA_DEV_LOST = 3,    /* disappeared; retrying with backoff */
+    FOVEA_DEV_STOPPED = 4,
+    FOVEA_DEV_ERROR = 5    /* configuration or protocol error; see message */
+} fovea_device_state;
+
+/* Capability bits (fovea_device_status.capabilities). */
+#define FOVEA_CAP_GAZE 0x1u
+#define FOVEA_CAP_BINOCULAR 0x2u
+#define FOVEA_CAP_PUPIL 0x4u
+#define FOVEA_CAP_EYE_POSITION 0x8u
+#define FOVEA_CAP_EYE_DISTANCE 0x10u
+#define FOVEA_CAP_DEVICE_TIME 0x20u
+#define FOVEA_CAP_HEAD_POSE 0x40u
+#define FOVEA_CAP_RAW_MEASURE 0x80u
+#define FOVEA_CAP_CALIBRATION 0x100u /* device calibrates itself */
+#define FOVEA_CAP_ACTUATOR 0x200u    /* motion seat */
+
+/* Device status (152 bytes), published on every state change. */
+typedef struct fovea_device_status {
+    fovea_record_header h;
+    uint32_t state;        /* fovea_device_state */
+    uint32_t capabilities; /* FOVEA_CAP_* */
+    float nominal_rate_hz;
+    float measured_rate_hz;
+    int64_t lag_ns;        /* constant device lag, published by the adaptor */
+    uint32_t error_code;   /* device-specific, 0 = none */
+    uint32_t reserved;
+    char name[32];         /* NUL-terminated device name from the config */
+    char message[56];      /* NUL-terminated human-readable detail */
+} fovea_device_status;
+
+/* ------------------------------------------------------ shared memory */
+
+/* Segment: one per daemon instance, named by fovea_shm_name() rules in
+ * docs/protocol.md. Layout: fovea_shm_header, then each stream's ring at
+ * stream.ring_offset: slot_count slots of slot_size bytes; each slot starts with
+ * a fovea_slot_header (seqlock word) followed by the record. */
+
+#define FOVEA_SHM_STATE_STARTING 0u
+#define FOVEA_SHM_STATE_RUNNING 1u
+#define FOVEA_SHM_STATE_CLOSED 2u /* daemon exited cleanly; reattach */
+
+typedef struct fovea_stream_desc {
+    uint32_t stream_id;   /* fovea_stream_id */
+    uint32_t record_type; /* fovea_record_type */
+    uint32_t record_size; /* bytes of one record */
+    uint32_t slot_size;   /* bytes per slot: 8 + record_size, rounded to 64 */
+    uint32_t slot_count;  /* power of two */
+    uint32_t flags;       /* FOVEA_STREAM_ACTIVE when the producer runs */
+    uint64_t ring_offset; /* from the segment start, 64-byte aligned */
+    uint64_t write_seq;   /* atomic: number of records published (next seq) */
+    uint32_t notify;      /* atomic futex word, incremented per publish */
+    uint32_t demand;      /* atomic: number of subscribers declaring need */
+    char name[32];        /* "gaze", "gaze.filtered", ... */
+    uint64_t reserved[2];
+} fovea_stream_desc;
+
+#define FOVEA_STREAM_ACTIVE 0x1u
+
+typedef struct fovea_shm_header {
+    uint64_t magic;           /* FOVEA_SHM_MAGIC, written last at creation */
+    uint32_t version;         /* FOVEA_PROTOCOL_VERSION */
+    uint32_t header_size;     /* sizeof(fovea_shm_header) */
+    uint64_t segment_size;    /* bytes of the whole segment */
+    uint64_t generation;      /* changes on every daemon start */
+    int64_t start_ns;         /* CLOCK_MONOTONIC at daemon start */
+    int64_t heartbeat_ns;     /* atomic: CLOCK_MONOTONIC, updated every 100 ms */
+    int64_t realtime_offset_ns; /* CLOCK_REALTIME - CLOCK_MONOTONIC */
+    uint32_t state;           /* atomic: FOVEA_SHM_STATE_* */
+    uint32_t stream_count;    /* used entries of streams[] */
+    uint32_t notify_any;      /* atomic futex word, incremented per publish on any stream */
+    uint32_t daemon_pid;
+    uint64_t reserved[4];
+    fovea_stream_desc streams[FOVEA_MAX_STREAMS];
+} fovea_shm_header;
+
+/* Seqlock word at the start of each slot. For record seq n the writer stores
+ * 2n+1 before writing and 2n+2 after. A reader that wants record n reads the
+ * word, copies the record, reads the word again: the copy is good only when
+ * both reads equal 2n+2. A larger value means the slot was overwritten (lost). */
+typedef struct fovea_slot_header {
+    uint64_t lock;
+} fovea_slot_header;
+
+/* ------------------------------------------------------------- UDP */
+
+#define FOVEA_DGRAM_MAX 1200u
+#define FOVEA_UDP_DEFAULT_PORT 4747u
+
+typedef enum fovea_dgram_kind {
+    FOVEA_DGRAM_DATA = 1,        /* daemon -> client: records of one stream */
+    FOVEA_DGRAM_SUBSCRIBE = 2,   /* client -> daemon: fovea_subscribe_body */
+    FOVEA_DGRAM_UNSUBSCRIBE = 3, /* client -> daemon: no body */
+    FOVEA_DGRAM_ACK = 4,         /* daemon -> client: fovea_ack_body */
+    FOVEA_DGRAM_ERROR = 5        /* daemon -> client: fovea_ack_body with status != 0 */
+} fovea_dgram_kind;
+
+/* Header of every datagram (40 bytes). */
+typedef struct fovea_dgram_header {
+    uint32_t magic;        /* FOVEA_DGRAM_MAGIC */
+    uint16_t version;      /* FOVEA_PROTOCOL_VERSION */
+    uint16_t kind;         /* fovea_dgram_kind */
+    uint32_t stream_id;    /* DATA: stream of the records */
+    uint16_t record_size;  /* DATA: bytes per record */
+    uint16_t count;        /* DATA: records following the header */
+    uint64_t generation;   /* daemon generation (0 from clients) */
+    uint64_t dgram_seq;    /* DATA: per subscriber and stream, contiguous; gaps = loss */
+    uint64_t first_seq;    /* DATA: seq of the first record */
+} fovea_dgram_header;
+
+#define FOVEA_UDP_MAX_RECORDS(record_size) \
+    ((FOVEA_DGRAM_MAX - sizeof(fovea_dgram_header)) / (record_size))
+
+/* SUBSCRIBE body (24 bytes). A subscription replaces the previous one from the
+ * same address and lasts lease_ms; clients renew it at half the lease. */
+typedef struct fovea_subscribe_body {
+    uint32_t stream_mask;  /* bit (1u << stream_id) per wanted stream */
+    uint32_t max_rate_hz;  /* per stream; 0 = every record */
+    uint32_t batch;        /* records per datagram, 1..FOVEA_UDP_MAX_RECORDS; 0 = 1 */
+    uint32_t lease_ms;     /* requested lease; daemon clamps to [1000, 60000] */
+    uint64_t client_nonce; /* echoed in the ACK */
+} fovea_subscribe_body;
+
+/* ACK / ERROR body (16 bytes). */
+typedef struct fovea_ack_body {
+    uint64_t client_nonce;
+    uint32_t lease_ms;     /* granted lease */
+    uint32_t status;       /* 0 ok, else fovea_dgram_error */
+} fovea_ack_body;
+
+typedef enum fovea_dgram_error {
+    FOVEA_DGRAM_OK = 0,
+    FOVEA_DGRAM_EBADSTREAM = 1,  /* mask names no known stream */
+    FOVEA_DGRAM_ETOOMANY = 2,    /* subscriber table full */
+    FOVEA_DGRAM_EBADREQUEST = 3  /* malformed body */
+} fovea_dgram_error;
+
+/* --------------------------------------------------------- layout pins */
+
+#ifdef __cplusplus
+#define FOVEA_STATIC_ASSERT(c, m) static_assert(c, m)
+#else
+#define FOVEA_STATIC_ASSERT(c, m) _Static_assert(c, m)
+#endif
+
+FOVEA_STATIC_ASSERT(sizeof(fovea_record_header) == 32, "record header");
+FOVEA_STATIC_ASSERT(sizeof(fovea_eye) == 48, "eye");
+FOVEA_STATIC_ASSERT(sizeof(fovea_gaze_sample) == 136, "gaze sample");
+FOVEA_STATIC_ASSERT(offsetof(fovea_gaze_sample, eye) == 32, "gaze eye offset");
+FOVEA_STATIC_ASSERT(offsetof(fovea_gaze_sample, source_seq) == 128, "gaze source_seq");
+FOVEA_STATIC_ASSERT(sizeof(fovea_gaze3d) == 136, "gaze3d");
+FOVEA_STATIC_ASSERT(offsetof(fovea_gaze3d, source_seq) == 128, "gaze3d source_seq");
+FOVEA_STATIC_ASSERT(sizeof(fovea_head_pose) == 64, "head pose");
+FOVEA_STATIC_ASSERT(sizeof(fovea_event) == 88, "event");
+FOVEA_STATIC_ASSERT(offsetof(fovea_event, onset_ns) == 40, "event onset");
+FOVEA_STATIC_ASSERT(sizeof(fovea_metrics) == 88, "metrics");
+FOVEA_STATIC_ASSERT(sizeof(fovea_device_status) == 152, "device status");
+FOVEA_STATIC_ASSERT(offsetof(fovea_device_status, name) == 64, "status name");
+FOVEA_STATIC_ASSERT(sizeof(fovea_stream_desc) == 96, "stream desc");
+FOVEA_STATIC_ASSERT(offsetof(fovea_stream_desc, write_seq) == 32, "write_seq");
+FOVEA_STATIC_ASSERT(offsetof(fovea_stream_desc, notify) == 40, "notify");
+FOVEA_STATIC_ASSERT(sizeof(fovea_shm_header) == 104 + 16 * 96, "shm header");
+FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, streams) == 104, "streams offset");
+FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, heartbeat_ns) == 40, "heartbeat");
+FOVEA_STATIC_ASSERT(sizeof(fovea_dgram_header) == 40, "dgram header");
+FOVEA_STATIC_ASSERT(sizeof(fovea_subscribe_body) == 24, "subscribe body");
+FOVEA_STATIC_ASSERT(sizeof(fovea_ack_body) == 16, "ack body");
+
+/* Record size by type; 0 for an unknown type. */
+static inline uint32_t fovea_record_size(uint32_t type)
+{
+    switch (type) {
+    case FOVEA_REC_GAZE:
+    case FOVEA_REC_GAZE_FILTERED: return sizeof(fovea_gaze_sample);
+    case FOVEA_REC_GAZE_3D: return sizeof(fovea_gaze3d);
+    case FOVEA_REC_HEAD_POSE: return sizeof(fovea_head_pose);
+    case FOVEA_REC_EVENT: return sizeof(fovea_event);
+    case FOVEA_REC_METRICS: return sizeof(fovea_metrics);
+    case FOVEA_REC_DEVICE_STATUS: return sizeof(fovea_device_status);
+    default: return 0;
+    }
+}
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FOVEA_PROTOCOL_H */
