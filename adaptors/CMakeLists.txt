@@ -1,5 +1,10 @@
 # One folder per device driver; registry.cpp is the driver table.
 add_subdirectory(synthetic)
+add_subdirectory(iscan)
+add_subdirectory(fob)
+add_subdirectory(smi)
+add_subdirectory(hid)
+add_subdirectory(mouse)
 
 add_library(fovea_adaptors STATIC registry.cpp)
 add_library(fovea::adaptors ALIAS fovea_adaptors)

@@ -4,3 +4,9 @@ add_library(fovea::adaptor_api ALIAS fovea_adaptor_api)
 target_include_directories(fovea_adaptor_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fovea_adaptor_api INTERFACE
   fovea::protocol tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
+
+# Transports shared by the device drivers and fovea-sim: termios serial,
+# UDP, the raw device log and the recording wrappers.
+add_library(fovea_transport STATIC serial_port.cpp udp_link.cpp device_log.cpp)
+add_library(fovea::transport ALIAS fovea_transport)
+target_link_libraries(fovea_transport PUBLIC fovea::adaptor_api)

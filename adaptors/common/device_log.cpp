@@ -1,0 +1,273 @@
+#include "device_log.h"
+
+#include <cerrno>
+#include <cinttypes>
+#include <cstring>
+#include <ctime>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace fovea {
+namespace {
+
+int hexval(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+bool printable_text(std::span<const uint8_t> b) {
+    for (uint8_t c : b)
+        if (!((c >= 0x20 && c < 0x7f) || c == '\n' || c == '\r' || c == '\t')) return false;
+    return !b.empty();
+}
+
+// Parses the C-escaped string starting at s[i] == '"'.
+bool parse_cstring(const std::string& s, size_t i, std::vector<uint8_t>& out, std::string* err) {
+    ++i;
+    while (i < s.size() && s[i] != '"') {
+        char c = s[i++];
+        if (c != '\\') {
+            out.push_back(uint8_t(c));
+            continue;
+        }
+        if (i >= s.size()) break;
+        char e = s[i++];
+        switch (e) {
+        case 'n': out.push_back('\n'); break;
+        case 'r': out.push_back('\r'); break;
+        case 't': out.push_back('\t'); break;
+        case '\\': out.push_back('\\'); break;
+        case '"': out.push_back('"'); break;
+        case 'x': {
+            int h = i + 1 < s.size() ? hexval(s[i]) : -1, l = i + 1 < s.size() ? hexval(s[i + 1]) : -1;
+            if (h < 0 || l < 0) {
+                if (err) *err = "bad \\x escape";
+                return false;
+            }
+            out.push_back(uint8_t(h * 16 + l));
+            i += 2;
+            break;
+        }
+        default:
+            if (err) *err = fmt::format("unknown escape \\{}", e);
+            return false;
+        }
+    }
+    if (i >= s.size()) {
+        if (err) *err = "unterminated string";
+        return false;
+    }
+    return true;
+}
+
+} // namespace
+
+std::map<std::string, std::string> parse_settings(const std::string& s) {
+    std::map<std::string, std::string> m;
+    size_t i = 0;
+    while (i < s.size()) {
+        while (i < s.size() && s[i] == ' ') ++i;
+        size_t j = s.find(' ', i);
+        if (j == std::string::npos) j = s.size();
+        std::string kv = s.substr(i, j - i);
+        size_t eq = kv.find('=');
+        if (!kv.empty()) {
+            if (eq == std::string::npos) m[kv] = "";
+            else m[kv.substr(0, eq)] = kv.substr(eq + 1);
+        }
+        i = j;
+    }
+    return m;
+}
+
+std::string format_settings(const std::map<std::string, std::string>& m) {
+    std::string out;
+    for (auto& [k, v] : m) {
+        if (!out.empty()) out += ' ';
+        out += k + "=" + v;
+    }
+    return out;
+}
+
+DeviceLogWriter::DeviceLogWriter(const std::string& path, const LogHeader& h, bool text_payload)
+    : path_(path), start_(h.mono_start_ns), text_(text_payload) {
+    f_ = std::fopen(path.c_str(), "w");
+    if (!f_) throw std::runtime_error(fmt::format("{}: cannot create log: {}", path, std::strerror(errno)));
+    char date[32];
+    std::time_t now = std::time(nullptr);
+    std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    fmt::print(f_, "# Fovea-Device-Log: {}\n# Device: {}\n# Transport: {}\n# Settings: {}\n",
+               h.version, h.device, h.transport, format_settings(h.settings));
+    if (!h.fields.count("Date")) fmt::print(f_, "# Date: {}\n", date);
+    for (auto& [k, v] : h.fields) fmt::print(f_, "# {}: {}\n", k, v);
+    fmt::print(f_, "# Monotonic-Start-ns: {}\n", start_);
+    std::fflush(f_);
+    line_.reserve(4096);
+}
+
+DeviceLogWriter::~DeviceLogWriter() {
+    if (f_) std::fclose(f_);
+}
+
+void DeviceLogWriter::write(int64_t t, LogDir dir, std::span<const uint8_t> b) {
+    static const char* kHex = "0123456789abcdef";
+    line_.clear();
+    int64_t d = t - start_;
+    char head[48];
+    int n = std::snprintf(head, sizeof head, "%s%" PRId64 ".%09" PRId64 " %c ", d < 0 ? "-" : "",
+                          (d < 0 ? -d : d) / 1000000000, (d < 0 ? -d : d) % 1000000000, char(dir));
+    line_.append(head, size_t(n));
+    if (dir == LogDir::Event) {
+        line_.append(reinterpret_cast<const char*>(b.data()), b.size());
+    } else if (text_ && printable_text(b)) {
+        line_ += '"';
+        for (uint8_t c : b) {
+            switch (c) {
+            case '\n': line_ += "\\n"; break;
+            case '\r': line_ += "\\r"; break;
+            case '\t': line_ += "\\t"; break;
+            case '\\': line_ += "\\\\"; break;
+            case '"': line_ += "\\\""; break;
+            default: line_ += char(c);
+            }
+        }
+        line_ += '"';
+    } else {
+        for (size_t i = 0; i < b.size(); ++i) {
+            if (i) line_ += ' ';
+            line_ += kHex[b[i] >> 4];
+            line_ += kHex[b[i] & 15];
+        }
+    }
+    line_ += '\n';
+    std::fwrite(line_.data(), 1, line_.size(), f_);
+    std::fflush(f_);
+}
+
+void DeviceLogWriter::event(int64_t t, const char* word) {
+    write(t, LogDir::Event, std::span(reinterpret_cast<const uint8_t*>(word), std::strlen(word)));
+}
+
+bool parse_log_line(const std::string& s, LogEntry& e, std::string* err) {
+    e.bytes.clear();
+    // Time: [-]SECONDS.NANOS
+    size_t i = 0;
+    bool neg = false;
+    if (i < s.size() && s[i] == '-') neg = true, ++i;
+    int64_t sec = 0, ns = 0;
+    size_t d0 = i;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])) && i - d0 < 12)
+        sec = sec * 10 + (s[i++] - '0');
+    if (i == d0 || i >= s.size() || s[i] != '.') {
+        if (err) *err = "expected a time SECONDS.NANOSECONDS";
+        return false;
+    }
+    ++i;
+    int digits = 0;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])) && digits < 9)
+        ns = ns * 10 + (s[i++] - '0'), ++digits;
+    while (digits < 9) ns *= 10, ++digits;
+    e.t_ns = (neg ? -1 : 1) * (sec * 1000000000 + ns);
+    if (i + 2 >= s.size() || s[i] != ' ' || (s[i + 1] != '<' && s[i + 1] != '>' && s[i + 1] != '!') ||
+        s[i + 2] != ' ') {
+        if (err) *err = "expected ' < ', ' > ' or ' ! ' after the time";
+        return false;
+    }
+    e.dir = LogDir(s[i + 1]);
+    i += 3;
+    if (e.dir == LogDir::Event) {
+        e.bytes.assign(s.begin() + long(i), s.end());
+        return true;
+    }
+    if (i < s.size() && s[i] == '"') return parse_cstring(s, i, e.bytes, err);
+    while (i < s.size()) {
+        if (s[i] == ' ') {
+            ++i;
+            continue;
+        }
+        int h = hexval(s[i]), l = i + 1 < s.size() ? hexval(s[i + 1]) : -1;
+        if (h < 0 || l < 0) {
+            if (err) *err = fmt::format("bad hex byte at column {}", i + 1);
+            return false;
+        }
+        e.bytes.push_back(uint8_t(h * 16 + l));
+        i += 2;
+    }
+    return true;
+}
+
+DeviceLogReader::DeviceLogReader(const std::string& path) : path_(path) {
+    f_ = std::fopen(path.c_str(), "r");
+    if (!f_) throw std::runtime_error(fmt::format("{}: cannot open log: {}", path, std::strerror(errno)));
+    std::string line;
+    bool first = true;
+    while (read_line(line)) {
+        if (line.empty()) continue;
+        if (line[0] != '#') {
+            pending_ = line;
+            have_pending_ = true;
+            break;
+        }
+        size_t colon = line.find(':');
+        if (colon == std::string::npos || line.size() < 2) continue; // a plain comment
+        std::string key = line.substr(1, colon - 1), val = line.substr(colon + 1);
+        while (!key.empty() && key.front() == ' ') key.erase(0, 1);
+        while (!val.empty() && val.front() == ' ') val.erase(0, 1);
+        if (first && key != "Fovea-Device-Log")
+            throw std::runtime_error(fmt::format("{}:{}: not a Fovea device log (expected '# Fovea-Device-Log: 1')", path, line_no_));
+        first = false;
+        if (key == "Fovea-Device-Log") {
+            if (val != "1")
+                throw std::runtime_error(fmt::format("{}:{}: unsupported log version '{}'", path, line_no_, val));
+        } else if (key == "Device") h_.device = val;
+        else if (key == "Transport") h_.transport = val;
+        else if (key == "Settings") h_.settings = parse_settings(val);
+        else if (key == "Monotonic-Start-ns") h_.mono_start_ns = std::strtoll(val.c_str(), nullptr, 10);
+        else h_.fields[key] = val;
+    }
+    if (first) throw std::runtime_error(fmt::format("{}: empty file, not a Fovea device log", path));
+    if (h_.device.empty()) throw std::runtime_error(fmt::format("{}: header has no '# Device:' line", path));
+}
+
+DeviceLogReader::~DeviceLogReader() {
+    if (f_) std::fclose(f_);
+}
+
+bool DeviceLogReader::read_line(std::string& out) {
+    out.clear();
+    int c;
+    bool any = false;
+    while ((c = std::fgetc(f_)) != EOF) {
+        any = true;
+        if (c == '\n') break;
+        if (out.size() >= kMaxLine)
+            throw std::runtime_error(fmt::format("{}:{}: line longer than {} bytes", path_, line_no_ + 1, kMaxLine));
+        out += char(c);
+    }
+    if (any) ++line_no_;
+    if (!out.empty() && out.back() == '\r') out.pop_back();
+    return any;
+}
+
+std::optional<LogEntry> DeviceLogReader::next() {
+    std::string line;
+    for (;;) {
+        if (have_pending_) {
+            line = std::move(pending_);
+            have_pending_ = false;
+        } else if (!read_line(line)) {
+            return std::nullopt;
+        }
+        if (line.empty() || line[0] == '#') continue;
+        LogEntry e;
+        std::string err;
+        if (!parse_log_line(line, e, &err))
+            throw std::runtime_error(fmt::format("{}:{}: {}", path_, line_no_, err));
+        return e;
+    }
+}
+
+} // namespace fovea

@@ -1,0 +1,144 @@
+#include "codec.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace fovea::iscan {
+
+size_t encode(std::span<const int16_t> words, std::span<uint8_t> out) {
+    size_t need = record_bytes(words.size());
+    if (out.size() < need) return 0;
+    out[0] = out[1] = kHeader;
+    for (size_t k = 0; k < words.size(); ++k) {
+        uint16_t u = uint16_t(words[k]);
+        out[2 + 2 * k] = uint8_t(u & 0xff);
+        out[3 + 2 * k] = uint8_t(u >> 8);
+    }
+    return need;
+}
+
+bool known_word(std::string_view n) {
+    static constexpr std::string_view kNames[] = {
+        "pupil_h", "pupil_v", "cr_h", "cr_v", "pcr_h", "pcr_v", "por_h", "por_v", "pupil_d",
+        "pupil_h2", "pupil_v2", "cr_h2", "cr_v2", "pcr_h2", "pcr_v2", "por_h2", "por_v2", "pupil_d2"};
+    return std::find(std::begin(kNames), std::end(kNames), n) != std::end(kNames);
+}
+
+bool parse_word_list(std::string_view text, std::vector<std::string>& out, std::string* err) {
+    out.clear();
+    size_t i = 0;
+    while (i <= text.size()) {
+        size_t j = text.find(',', i);
+        if (j == std::string_view::npos) j = text.size();
+        std::string_view name = text.substr(i, j - i);
+        while (!name.empty() && name.front() == ' ') name.remove_prefix(1);
+        while (!name.empty() && name.back() == ' ') name.remove_suffix(1);
+        if (name.empty()) {
+            if (err) *err = "empty word name in the word list";
+            return false;
+        }
+        for (char c : name)
+            if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) {
+                if (err) *err = "word names may hold only letters, digits and '_'";
+                return false;
+            }
+        out.emplace_back(name);
+        if (out.size() > kMaxWords) {
+            if (err) *err = "more than 32 words";
+            return false;
+        }
+        i = j + 1;
+    }
+    return true;
+}
+
+Decoder::Decoder(size_t n_words, int64_t gap_ns)
+    : n_(std::clamp<size_t>(n_words, 1, kMaxWords)), len_(record_bytes(n_)), cap_(2 * len_ + 2),
+      gap_ns_(gap_ns), buf_(cap_), t_(cap_), gapflag_(cap_) {
+    out_.n = uint8_t(n_);
+}
+
+void Decoder::push(uint8_t b, int64_t t, bool after_gap) {
+    if (size_ == cap_) drop(1, true); // cannot happen with step() after each push; bound anyway
+    buf_[size_] = b;
+    t_[size_] = t;
+    gapflag_[size_] = after_gap;
+    ++size_;
+}
+
+void Decoder::drop(size_t k, bool garbage) {
+    k = std::min(k, size_);
+    if (garbage) st_.garbage_bytes += k;
+    std::memmove(buf_.data(), buf_.data() + k, size_ - k);
+    std::memmove(t_.data(), t_.data() + k, (size_ - k) * sizeof(int64_t));
+    std::memmove(gapflag_.data(), gapflag_.data() + k, size_ - k);
+    size_ -= k;
+}
+
+void Decoder::emit(size_t p) {
+    bool any = false;
+    for (size_t k = 0; k < n_; ++k) {
+        uint16_t u = uint16_t(buf_[p + 2 + 2 * k] | (buf_[p + 3 + 2 * k] << 8));
+        out_.w[k] = int16_t(u);
+        any = any || u != 0;
+    }
+    out_.valid = any;
+    out_.t_ns = t_[p];
+    ++st_.records;
+}
+
+bool Decoder::step() {
+    if (locked_) {
+        if (size_ < len_) {
+            // A record cut by an idle gap: the device dropped bytes.
+            if (gap_ns_ > 0 && size_ > 1 && gapflag_[size_ - 1]) {
+                locked_ = false;
+                ++st_.resyncs;
+                drop(size_ - 1, true);
+            }
+            return false;
+        }
+        bool spans_gap = false;
+        for (size_t i = 1; i < len_ && gap_ns_ > 0; ++i) spans_gap = spans_gap || gapflag_[i];
+        if (header_at(0) && !spans_gap) {
+            emit(0);
+            drop(len_, false);
+            return true;
+        }
+        locked_ = false;
+        ++st_.resyncs;
+        drop(1, true);
+    }
+    // Hunting.
+    while (size_ >= 2) {
+        size_t p = 0;
+        while (p + 1 < size_ && !header_at(p)) ++p;
+        if (p) drop(p, true);
+        if (size_ < 2 || !header_at(0)) return false;
+        if (gap_ns_ > 0 && gapflag_[0] && size_ >= len_) {
+            bool spans = false;
+            for (size_t i = 1; i < len_; ++i) spans = spans || gapflag_[i];
+            if (!spans) {
+                locked_ = true;
+                emit(0);
+                drop(len_, false);
+                return true;
+            }
+        }
+        if (size_ < len_ + 2) {
+            // Not enough to confirm yet; unless a gap proves this is not a record.
+            bool spans = false;
+            for (size_t i = 1; i < size_ && gap_ns_ > 0; ++i) spans = spans || gapflag_[i];
+            if (!spans) return false;
+        } else if (header_at(len_)) {
+            locked_ = true;
+            emit(0);
+            drop(len_, false);
+            return true;
+        }
+        drop(1, true);
+    }
+    return false;
+}
+
+} // namespace fovea::iscan

@@ -1,0 +1,6 @@
+fovea_gtest(codec_iscan_test SOURCES codec_iscan_test.cpp LIBS fovea::codec_iscan)
+fovea_gtest(codec_fob_test SOURCES codec_fob_test.cpp LIBS fovea::codec_fob)
+fovea_gtest(codec_smi_test SOURCES codec_smi_test.cpp LIBS fovea::codec_smi)
+fovea_gtest(codec_hid_test SOURCES codec_hid_test.cpp LIBS fovea::codec_hid)
+fovea_gtest(codec_mouse_test SOURCES codec_mouse_test.cpp LIBS fovea::codec_mouse)
+fovea_gtest(device_log_test SOURCES device_log_test.cpp LIBS fovea::transport)

@@ -1,0 +1,124 @@
+// ISCAN codec: round trip, resync after garbage, a data word equal to the
+// header, track loss, and bounded work on random bytes.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "iscan/codec.h"
+
+using namespace fovea::iscan;
+
+namespace {
+std::vector<uint8_t> rec(std::vector<int16_t> w) {
+    std::vector<uint8_t> b(record_bytes(w.size()));
+    EXPECT_EQ(encode(w, b), b.size());
+    return b;
+}
+std::vector<Record> decode_all(Decoder& d, const std::vector<uint8_t>& bytes, int64_t t = 0) {
+    std::vector<Record> out;
+    d.feed(bytes, t, [&](const Record& r) { out.push_back(r); });
+    return out;
+}
+} // namespace
+
+TEST(IscanCodec, EncodesHeaderAndLittleEndianWords) {
+    auto b = rec({0x0102, -2});
+    std::vector<uint8_t> want{0x44, 0x44, 0x02, 0x01, 0xFE, 0xFF};
+    EXPECT_EQ(b, want);
+}
+
+TEST(IscanCodec, RoundTripsAStreamAfterConfirmation) {
+    Decoder d(4);
+    std::vector<uint8_t> s;
+    for (int k = 0; k < 10; ++k) {
+        auto r = rec({int16_t(k), int16_t(-k), int16_t(100 + k), 0x4444});
+        s.insert(s.end(), r.begin(), r.end());
+    }
+    auto out = decode_all(d, s);
+    // The last record cannot be confirmed by a following header when
+    // hunting, but once locked every record is emitted: all 10 arrive.
+    ASSERT_EQ(out.size(), 10u);
+    for (int k = 0; k < 10; ++k) {
+        EXPECT_EQ(out[k].w[0], k);
+        EXPECT_EQ(out[k].w[1], -k);
+        EXPECT_EQ(out[k].w[3], 0x4444);
+        EXPECT_TRUE(out[k].valid);
+    }
+    EXPECT_EQ(d.stats().garbage_bytes, 0u);
+}
+
+TEST(IscanCodec, HeaderValuedDataWordDoesNotFoolTheHunt) {
+    // Garbage, then records whose words are all 0x4444: a naive parser locks
+    // on a data word; record length + next header pins the true boundary.
+    Decoder d(2);
+    std::vector<uint8_t> s{0x13, 0x44};
+    for (int k = 0; k < 4; ++k) {
+        auto r = rec({0x4444, int16_t(k)});
+        s.insert(s.end(), r.begin(), r.end());
+    }
+    auto out = decode_all(d, s);
+    ASSERT_GE(out.size(), 3u);
+    for (size_t i = 0; i < out.size(); ++i) {
+        EXPECT_EQ(out[i].w[0], 0x4444);
+        EXPECT_EQ(out[i].w[1], int(i + (4 - out.size())));
+    }
+}
+
+TEST(IscanCodec, AllZeroWordsAreTrackLoss) {
+    Decoder d(2);
+    auto s = rec({0, 0});
+    auto s2 = rec({5, 6});
+    s.insert(s.end(), s2.begin(), s2.end());
+    s.insert(s.end(), {0x44, 0x44});
+    auto out = decode_all(d, s);
+    ASSERT_EQ(out.size(), 2u);
+    EXPECT_FALSE(out[0].valid);
+    EXPECT_TRUE(out[1].valid);
+}
+
+TEST(IscanCodec, TimingRuleLocksOnFirstBurstAndDropsShortRecords) {
+    const int64_t gap = 2'000'000;
+    Decoder d(2, gap);
+    std::vector<Record> out;
+    auto cb = [&](const Record& r) { out.push_back(r); };
+    d.feed(std::vector<uint8_t>{0x01, 0x44, 0x02}, 0, cb); // garbage burst
+    auto r1 = rec({1, 2});
+    d.feed(r1, 4'000'000, cb);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].w[1], 2);
+    EXPECT_EQ(out[0].t_ns, 4'000'000);
+    auto r2 = rec({3, 4});
+    r2.pop_back(); // the device dropped a byte
+    d.feed(r2, 8'000'000, cb);
+    auto r3 = rec({5, 6});
+    d.feed(r3, 12'000'000, cb);
+    ASSERT_EQ(out.size(), 2u) << "the short record must not be emitted";
+    EXPECT_EQ(out[1].w[0], 5);
+    EXPECT_EQ(out[1].w[1], 6);
+    EXPECT_GE(d.stats().resyncs, 1u);
+}
+
+TEST(IscanCodec, ParsesWordLists) {
+    std::vector<std::string> w;
+    std::string err;
+    ASSERT_TRUE(parse_word_list("pupil_h, pupil_v,cr_h,cr_v", w, &err));
+    EXPECT_EQ(w.size(), 4u);
+    EXPECT_EQ(w[1], "pupil_v");
+    EXPECT_FALSE(parse_word_list("a,,b", w, &err));
+    EXPECT_FALSE(parse_word_list("a;b", w, &err));
+}
+
+TEST(IscanCodec, RandomBytesAreBoundedWork) {
+    std::mt19937 rng(7);
+    std::vector<uint8_t> junk(1 << 20);
+    for (auto& b : junk) b = uint8_t(rng() % 3 == 0 ? 0x44 : rng());
+    Decoder d(6, 1000);
+    size_t n = 0;
+    int64_t t = 0;
+    for (size_t off = 0; off < junk.size(); off += 97, t += 500)
+        d.feed(std::span(junk).subspan(off, std::min<size_t>(97, junk.size() - off)), t,
+               [&](const Record&) { ++n; });
+    EXPECT_EQ(d.stats().records, n);
+    EXPECT_GT(d.stats().garbage_bytes, junk.size() / 2);
+}

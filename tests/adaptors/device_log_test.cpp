@@ -1,0 +1,80 @@
+// Raw device log: write/read round trip (hex and text payloads, events,
+// header), and clear errors naming file:line for malformed logs.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <fstream>
+
+#include "device_log.h"
+
+using namespace fovea;
+
+namespace {
+std::string tmp(const char* name) { return "/tmp/fovea_log_test_" + std::to_string(getpid()) + name; }
+}
+
+TEST(DeviceLog, RoundTrip) {
+    std::string p = tmp("a.log");
+    LogHeader h;
+    h.device = "smi";
+    h.transport = "udp";
+    h.settings = {{"port", "5555"}, {"format", "%ET,%TU"}};
+    h.fields["Notes"] = "unit test";
+    h.mono_start_ns = 1'000'000'000;
+    {
+        DeviceLogWriter w(p, h, true);
+        std::string line = "ET_SPL b 1 2 \"q\"\\\n";
+        w.write(1'000'000'000, LogDir::ToDevice, std::span(reinterpret_cast<const uint8_t*>(line.data()), line.size()));
+        const uint8_t bin[] = {0x44, 0x00, 0xFF};
+        w.write(2'500'000'123, LogDir::ToHost, bin);
+        w.event(3'000'000'000, "hangup");
+    }
+    DeviceLogReader r(p);
+    EXPECT_EQ(r.header().device, "smi");
+    EXPECT_EQ(r.header().transport, "udp");
+    EXPECT_EQ(r.header().settings.at("format"), "%ET,%TU");
+    EXPECT_EQ(r.header().fields.at("Notes"), "unit test");
+    auto a = r.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->t_ns, 0);
+    EXPECT_EQ(a->dir, LogDir::ToDevice);
+    EXPECT_EQ(std::string(a->bytes.begin(), a->bytes.end()), "ET_SPL b 1 2 \"q\"\\\n");
+    auto b = r.next();
+    ASSERT_TRUE(b);
+    EXPECT_EQ(b->t_ns, 1'500'000'123);
+    EXPECT_EQ(b->bytes, (std::vector<uint8_t>{0x44, 0x00, 0xFF}));
+    auto c = r.next();
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->dir, LogDir::Event);
+    EXPECT_EQ(c->event(), "hangup");
+    EXPECT_FALSE(r.next());
+    unlink(p.c_str());
+}
+
+TEST(DeviceLog, MalformedLinesNameFileAndLine) {
+    std::string p = tmp("b.log");
+    {
+        std::ofstream f(p);
+        f << "# Fovea-Device-Log: 1\n# Device: iscan\n0.1 < 44 44\n0.2 < 4g\n";
+    }
+    DeviceLogReader r(p);
+    ASSERT_TRUE(r.next());
+    try {
+        r.next();
+        FAIL() << "expected an error";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(p + ":4:"), std::string::npos) << e.what();
+    }
+    {
+        std::ofstream f(p);
+        f << "hello\n";
+    }
+    EXPECT_THROW(DeviceLogReader r2(p), std::runtime_error);
+    LogEntry e;
+    std::string err;
+    EXPECT_FALSE(parse_log_line("0.5 ? 44", e, &err));
+    EXPECT_FALSE(parse_log_line("abc < 44", e, &err));
+    EXPECT_FALSE(parse_log_line("0.5 < \"open", e, &err));
+    unlink(p.c_str());
+}
