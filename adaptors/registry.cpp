@@ -2,6 +2,9 @@
 #include <algorithm>
 
 #include "adaptor.h"
+#include "fob/fob.h"
+#include "iscan/iscan.h"
+#include "smi/smi.h"
 #include "synthetic/synthetic.h"
 
 namespace fovea {
@@ -9,6 +12,9 @@ namespace fovea {
 static const Driver kDrivers[] = {
     {"synthetic", "artificial gaze path: constant, random scanpath, scripted, binocular",
      &make_synthetic},
+    {"iscan", "ISCAN eye tracker, binary serial output (44 44 + configured words)", &make_iscan},
+    {"smi", "SMI iView X Remote Command Language over UDP", &make_smi},
+    {"fob", "Ascension Flock of Birds head tracker, RS-232 host protocol", &make_fob},
 };
 
 std::span<const Driver> drivers() { return kDrivers; }

@@ -1,0 +1,16 @@
+# Device emulators, replay and the regression harness; binary fovea-sim.
+add_library(fovea_sim_lib STATIC
+  common/pty.cpp
+  emulators/serial_emulator.cpp emulators/iscan_emulator.cpp emulators/fob_emulator.cpp
+  emulators/smi_emulator.cpp
+  replay.cpp harness.cpp)
+add_library(fovea::sim ALIAS fovea_sim_lib)
+target_include_directories(fovea_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  ${CMAKE_CURRENT_SOURCE_DIR}/common ${CMAKE_CURRENT_SOURCE_DIR}/emulators)
+target_link_libraries(fovea_sim_lib PUBLIC fovea::observer fovea::transport fovea::adaptors
+  fovea::codec_iscan fovea::codec_fob fovea::codec_smi fovea::codec_hid fovea::codec_mouse
+  Threads::Threads)
+
+add_executable(fovea-sim main.cpp)
+target_link_libraries(fovea-sim PRIVATE fovea_sim_lib fovea::decode CLI11::CLI11)
+install(TARGETS fovea-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,138 @@
+#include "harness.h"
+
+#include <arpa/inet.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "config_error.h"
+#include "mono_clock.h"
+
+namespace fovea::sim {
+
+std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen) {
+    auto drv = t["driver"].value<std::string>();
+    if (!drv) throw std::runtime_error("device table has no driver");
+    const Driver* d = find_driver(*drv);
+    if (!d) throw std::runtime_error("unknown driver '" + *drv + "'");
+    static thread_local toml::table keep; // DeviceConfig holds a pointer; factories copy what they need
+    keep = t;
+    DeviceConfig cfg;
+    cfg.name = t["name"].value_or(std::string("dev"));
+    cfg.driver = *drv;
+    cfg.device_id = 1;
+    cfg.table = &keep;
+    cfg.source = "<inline>";
+    cfg.screen = screen;
+    return d->create(cfg);
+}
+
+std::unique_ptr<Adaptor> make_adaptor(const std::string& inline_table, const Screen& screen, toml::table* parsed) {
+    toml::table doc;
+    try {
+        doc = toml::parse("d = " + inline_table);
+    } catch (const toml::parse_error& e) {
+        throw std::runtime_error(fmt::format("bad device table '{}': {}", inline_table, e.description()));
+    }
+    const toml::table* t = doc["d"].as_table();
+    if (!t) throw std::runtime_error("device config is not a table");
+    if (parsed) *parsed = *t;
+    return make_adaptor(*t, screen);
+}
+
+namespace {
+std::string num(double v) {
+    if (!std::isfinite(v)) return "null";
+    return fmt::format("{:.4f}", v);
+}
+std::string eye_json(const fovea_eye& e) {
+    return fmt::format("{{\"valid\":{},\"x_px\":{},\"y_px\":{},\"pupil_mm\":{},\"raw\":[{},{}]}}", e.valid, num(e.x_px),
+                       num(e.y_px), num(e.pupil_mm), num(e.raw[0]), num(e.raw[1]));
+}
+} // namespace
+
+std::string gaze_json(const fovea_gaze_sample& s) {
+    return fmt::format("{{\"type\":\"gaze\",\"source_seq\":{},\"t_device_us\":{},\"left\":{},\"right\":{}}}", s.source_seq,
+                       s.h.t_device_ns == FOVEA_TIME_NONE ? std::string("null") : std::to_string(s.h.t_device_ns / 1000),
+                       eye_json(s.eye[0]), eye_json(s.eye[1]));
+}
+
+std::string pose_json(const fovea_head_pose& p) {
+    return fmt::format("{{\"type\":\"head\",\"sensor\":{},\"flags\":{},\"position_m\":[{},{},{}],\"orientation\":[{},{},{},{}]}}",
+                       p.sensor, p.h.flags, num(p.position_m[0]), num(p.position_m[1]), num(p.position_m[2]),
+                       num(p.orientation[0]), num(p.orientation[1]), num(p.orientation[2]), num(p.orientation[3]));
+}
+
+void JsonSink::gaze(fovea_gaze_sample& s) {
+    ++gazes_;
+    if (on_gaze) on_gaze(s);
+    if (!record_lines) return;
+    std::lock_guard<std::mutex> l(m_);
+    lines_.push_back(gaze_json(s));
+}
+
+void JsonSink::head_pose(fovea_head_pose& p) {
+    ++poses_;
+    if (on_pose) on_pose(p);
+    if (!record_lines) return;
+    std::lock_guard<std::mutex> l(m_);
+    lines_.push_back(pose_json(p));
+}
+
+void JsonSink::status(fovea_device_state st, uint32_t code, std::string_view msg) {
+    static const char* kState[] = {"absent", "opening", "streaming", "lost", "stopped", "error"};
+    std::lock_guard<std::mutex> l(m_);
+    // LOST carries a path-dependent message: keep only the code.
+    lines_.push_back(st == FOVEA_DEV_LOST
+                         ? fmt::format("{{\"type\":\"status\",\"state\":\"lost\",\"code\":{}}}", code)
+                         : fmt::format("{{\"type\":\"status\",\"state\":\"{}\",\"code\":{},\"message\":\"{}\"}}",
+                                       st < 6 ? kState[st] : "?", code, std::string(msg)));
+}
+
+std::vector<std::string> JsonSink::lines() const {
+    std::lock_guard<std::mutex> l(m_);
+    return lines_;
+}
+
+int run_with_retry(Adaptor& a, JsonSink& sink, const std::atomic<bool>& stop) {
+    int lost = 0;
+    int64_t backoff = 100'000'000;
+    while (!stop.load()) {
+        try {
+            a.open();
+        } catch (const DeviceError&) {
+            a.close();
+            int64_t until = mono_ns() + backoff;
+            while (!stop.load() && mono_ns() < until) sleep_for_ns(10'000'000);
+            backoff = std::min<int64_t>(backoff * 2, 1'000'000'000);
+            continue;
+        }
+        backoff = 100'000'000;
+        try {
+            a.run(sink, stop);
+        } catch (const DeviceError& e) {
+            ++lost;
+            sink.status(FOVEA_DEV_LOST, e.code(), e.what());
+        }
+        a.close();
+    }
+    return lost;
+}
+
+uint16_t free_udp_port() {
+    int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    socklen_t l = sizeof a;
+    getsockname(fd, reinterpret_cast<sockaddr*>(&a), &l);
+    ::close(fd);
+    return ntohs(a.sin_port);
+}
+
+} // namespace fovea::sim

@@ -1,0 +1,55 @@
+// What fovead's device thread does, in miniature, for fovea-sim's regress,
+// capture and probe commands and for tests: build an adaptor from a
+// [[device]] table, open/run it with retry and backoff, and turn what it
+// publishes into JSON lines (the .chk format, docs/devices.md).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "adaptor.h"
+
+namespace fovea::sim {
+
+// Builds an adaptor from an inline TOML table "{driver = "iscan", ...}";
+// throws ConfigError / std::runtime_error.
+std::unique_ptr<Adaptor> make_adaptor(const std::string& inline_table, const Screen& screen = {},
+                                      toml::table* parsed = nullptr);
+std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen = {});
+
+// JSON line per record, without host times (deterministic under replay).
+std::string gaze_json(const fovea_gaze_sample& s);
+std::string pose_json(const fovea_head_pose& p);
+
+// Collects records as JSON lines, and counts.
+class JsonSink final : public SampleSink {
+public:
+    void gaze(fovea_gaze_sample& s) override;
+    void head_pose(fovea_head_pose& p) override;
+    void status(fovea_device_state st, uint32_t code, std::string_view msg) override;
+    std::vector<std::string> lines() const;
+    uint64_t gazes() const { return gazes_; }
+    uint64_t poses() const { return poses_; }
+    std::function<void(const fovea_gaze_sample&)> on_gaze;   // optional taps (tests, probe)
+    std::function<void(const fovea_head_pose&)> on_pose;
+    bool record_lines = true;
+
+private:
+    mutable std::mutex m_;
+    std::vector<std::string> lines_;
+    std::atomic<uint64_t> gazes_{0}, poses_{0};
+};
+
+// open/run with 100 ms..1 s backoff until stop; a DeviceError from run() is
+// reported as status LOST (code only: messages carry paths). Returns the
+// number of times the device was lost.
+int run_with_retry(Adaptor& a, JsonSink& sink, const std::atomic<bool>& stop);
+
+// A free UDP port on 127.0.0.1 (bound and released).
+uint16_t free_udp_port();
+
+} // namespace fovea::sim

@@ -1,0 +1,260 @@
+// fovea-sim: device emulators (iscan, fob, smi), `replay LOG`, `regress LOG`
+// (replay through the adaptor, compare with .chk) and `decode` (the same
+// function as `fovea decode`). Emulators print the pty path or UDP port on
+// stdout's first line, then run until SIGINT/SIGTERM or --seconds.
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "decode.h"
+#include "fob_emulator.h"
+#include "harness.h"
+#include "iscan/codec.h"
+#include "iscan_emulator.h"
+#include "mono_clock.h"
+#include "replay.h"
+#include "smi_emulator.h"
+
+using namespace fovea;
+using namespace fovea::sim;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+void add_faults(CLI::App* c, Faults& f) {
+    c->add_option("--garbage-start", f.garbage_start, "random bytes before the first record");
+    c->add_option("--garbage-every", f.garbage_every_s, "a burst of garbage every S seconds");
+    c->add_option("--drop-every", f.drop_every, "drop a byte (datagram) every N records");
+    c->add_option("--stall-at", f.stall_at_s, "go silent at S seconds ...");
+    c->add_option("--stall-ms", f.stall_ms, "... for this many ms");
+    c->add_option("--disconnect-at", f.disconnect_at_s, "hang up at S seconds ...");
+    c->add_option("--reconnect-ms", f.reconnect_ms, "... and come back after this many ms");
+    c->add_flag("--wrong-baud", f.wrong_baud, "garble every byte as at a mismatched baud");
+    c->add_option("--error-code", f.error_code, "answer this device error code (Flock)");
+}
+
+void add_serial(CLI::App* c, SerialEmuOptions& s) {
+    c->add_option("--link", s.link, "symlink to the pty slave (stable across reconnects)");
+    c->add_option("--baud", s.baud, "wire pacing: 10 bits per byte at this rate");
+    c->add_option("--rate", s.rate_hz, "records per second");
+    c->add_option("--seconds", s.duration_s, "stop after this long (0 = until signalled)");
+    c->add_option("--truth", s.truth_path, "ground-truth JSONL (default LINK.truth.jsonl)");
+    c->add_option("--seed", s.seed, "noise seed");
+    c->add_option("--noise", s.noise, "device noise (px for ISCAN, inches for the Flock)");
+    c->add_option("--latency-ms", s.latency_ms, "device-internal latency");
+    add_faults(c, s.faults);
+}
+
+struct Capture {
+    std::string config, log;
+};
+
+void add_capture(CLI::App* c, Capture& k) {
+    c->add_option("--adaptor", k.config, "also run this adaptor (inline TOML table) against the emulator");
+    c->add_option("--adaptor-log", k.log, "... and record its raw traffic into this device log");
+}
+
+// Runs an adaptor in-process against the emulator (fixture capture, smoke runs).
+std::thread adaptor_thread(const Capture& k, const std::string& path, uint16_t cmd_port, uint16_t data_port,
+                           std::atomic<bool>& stop, JsonSink& sink) {
+    if (k.config.empty()) return {};
+    toml::table t;
+    make_adaptor(k.config, {}, &t); // validates
+    if (!path.empty()) t.insert_or_assign("path", path);
+    if (cmd_port) t.insert_or_assign("command_port", int64_t(cmd_port)), t.insert_or_assign("data_port", int64_t(data_port));
+    if (!k.log.empty()) t.insert_or_assign("log", k.log);
+    auto a = std::shared_ptr<Adaptor>(make_adaptor(t));
+    return std::thread([a, &stop, &sink] { run_with_retry(*a, sink, stop); });
+}
+
+int regress(const std::string& log, const std::string& chk, bool update, double speed) {
+    ReplayOptions ro;
+    ro.log = log;
+    ro.speed = speed;
+    ro.link = fmt::format("/tmp/fovea-regress-{}-{}.tty", getpid(), mono_ns() % 100000);
+    ro.command_port = free_udp_port();
+    ro.data_port = free_udp_port();
+    Replayer rp(ro);
+    auto it = rp.header().fields.find("Fovea-Config");
+    if (it == rp.header().fields.end()) {
+        std::cerr << log << ": no '# Fovea-Config:' header: cannot build the adaptor\n";
+        return 2;
+    }
+    toml::table t;
+    make_adaptor(it->second, {}, &t);
+    t.erase("log");
+    if (rp.header().transport == "serial") t.insert_or_assign("path", ro.link);
+    else {
+        t.insert_or_assign("host", "127.0.0.1");
+        t.insert_or_assign("command_port", int64_t(ro.command_port));
+        t.insert_or_assign("data_port", int64_t(ro.data_port));
+    }
+    auto a = make_adaptor(t);
+    rp.start();
+    std::atomic<bool> rstop{false}, astop{false};
+    std::thread th([&] { rp.run(rstop); });
+    JsonSink sink;
+    std::thread watcher([&] {
+        while (!rp.finished() && !g_stop) sleep_for_ns(10'000'000);
+        sleep_for_ns(300'000'000);
+        astop = true;
+    });
+    run_with_retry(*a, sink, astop);
+    watcher.join();
+    rstop = true;
+    th.join();
+    std::vector<std::string> got = sink.lines();
+    if (update || chk.empty()) {
+        std::ofstream out(update ? chk : "/dev/stdout");
+        for (auto& l : got) out << l << '\n';
+        return 0;
+    }
+    std::ifstream in(chk);
+    if (!in) {
+        std::cerr << chk << ": cannot read\n";
+        return 2;
+    }
+    std::vector<std::string> want;
+    for (std::string l; std::getline(in, l);) want.push_back(l);
+    size_t n = std::max(got.size(), want.size());
+    int diffs = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const std::string g = i < got.size() ? got[i] : "<missing>", w = i < want.size() ? want[i] : "<missing>";
+        if (g != w && diffs++ < 10) std::cerr << fmt::format("line {}:\n  want {}\n  got  {}\n", i + 1, w, g);
+    }
+    if (diffs) {
+        std::cerr << fmt::format("{}: {} of {} lines differ (got {}, want {})\n", log, diffs, n, got.size(), want.size());
+        return 1;
+    }
+    std::cout << fmt::format("{}: {} records match\n", log, got.size());
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc >= 2 && std::string(argv[1]) == "decode") { // `fovea decode` semantics, passthrough args
+        std::vector<std::string> args(argv + 2, argv + argc);
+        return decode_main(args, std::cin, std::cout, std::cerr);
+    }
+    CLI::App app{"fovea-sim: device emulators, log replay and the regression harness"};
+    app.require_subcommand(1);
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGPIPE, SIG_IGN);
+
+    IscanEmuOptions io;
+    std::string words = "por_h,por_v,pupil_d,por_h2,por_v2,pupil_d2", start = "0x80", stop = "0x81", first_eye = "right";
+    Capture ic;
+    auto* isc = app.add_subcommand("iscan", "ISCAN serial eye tracker on a pty");
+    add_serial(isc, io.serial);
+    isc->add_option("--words", words, "word list, as configured in DQW");
+    isc->add_option("--start-byte", start, "start byte (0x80, 0x84, none)");
+    isc->add_option("--stop-byte", stop, "stop byte (0x81, 0x88, none)");
+    isc->add_option("--first-eye", first_eye, "eye of the unsuffixed words");
+    add_capture(isc, ic);
+
+    FobEmuOptions fo;
+    fo.serial.baud = 38400;
+    fo.serial.rate_hz = 100;
+    Capture fc;
+    auto* fob = app.add_subcommand("fob", "Ascension Flock of Birds on a pty");
+    add_serial(fob, fo.serial);
+    fob->add_option("--birds", fo.birds, "receivers (1-14)");
+    fob->add_flag("--ert", fo.ert, "extended range transmitter at address 1");
+    fob->add_option("--sync-len", fo.sync_data_len, "data bytes after SYNC 'A' (1 or 2, [U])");
+    add_capture(fob, fc);
+
+    SmiEmuOptions so;
+    Capture sc;
+    auto* smi = app.add_subcommand("smi", "SMI iView X on UDP");
+    smi->add_option("--host", so.host);
+    smi->add_option("--command-port", so.command_port);
+    smi->add_option("--data-port", so.data_port);
+    smi->add_option("--rate", so.rate_hz);
+    smi->add_option("--seconds", so.duration_s);
+    smi->add_option("--noise", so.noise_px, "gaze noise, px");
+    smi->add_option("--latency-ms", so.latency_ms);
+    smi->add_option("--truth", so.truth_path);
+    smi->add_option("--seed", so.seed);
+    smi->add_option("--cal-step-ms", so.cal_step_ms);
+    add_faults(smi, so.faults);
+    add_capture(smi, sc);
+
+    ReplayOptions ro;
+    auto* rep = app.add_subcommand("replay", "play a device log through a pty or UDP");
+    rep->add_option("log", ro.log)->required();
+    rep->add_option("--link", ro.link, "symlink for the pty slave");
+    rep->add_option("--speed", ro.speed, "1 = original timing, 2 = twice as fast, 0 = as fast as read");
+    rep->add_option("--host", ro.host);
+    rep->add_option("--command-port", ro.command_port);
+    rep->add_option("--data-port", ro.data_port);
+
+    std::string rlog, rchk;
+    bool rupdate = false;
+    double rspeed = 1;
+    auto* reg = app.add_subcommand("regress", "replay LOG through its adaptor; compare with --chk");
+    reg->add_option("log", rlog)->required();
+    reg->add_option("--chk", rchk);
+    reg->add_flag("--update", rupdate, "write the output to --chk");
+    reg->add_option("--speed", rspeed);
+
+    CLI11_PARSE(app, argc, argv);
+    try {
+        if (reg->parsed()) return regress(rlog, rchk, rupdate, rspeed);
+        JsonSink sink;
+        sink.record_lines = false;
+        std::atomic<bool> astop{false};
+        if (isc->parsed()) {
+            std::string err;
+            if (!iscan::parse_word_list(words, io.words, &err)) throw std::runtime_error("--words: " + err);
+            auto byte = [](const std::string& s) { return s == "none" ? -1 : int(std::stoi(s, nullptr, 0)); };
+            io.start_byte = byte(start), io.stop_byte = byte(stop);
+            io.first_eye_left = first_eye == "left";
+            IscanEmulator e(io);
+            e.start();
+            std::cout << e.path() << std::endl;
+            auto th = adaptor_thread(ic, e.path(), 0, 0, astop, sink);
+            e.run(g_stop);
+            astop = true;
+            if (th.joinable()) th.join();
+            std::cerr << fmt::format("fovea-sim iscan: {} records sent, adaptor got {}\n", e.records_sent(), sink.gazes());
+        } else if (fob->parsed()) {
+            FobEmulator e(fo);
+            e.start();
+            std::cout << e.path() << std::endl;
+            auto th = adaptor_thread(fc, e.path(), 0, 0, astop, sink);
+            e.run(g_stop);
+            astop = true;
+            if (th.joinable()) th.join();
+            std::cerr << fmt::format("fovea-sim fob: {} records sent, adaptor got {}\n", e.records_sent(), sink.poses());
+        } else if (smi->parsed()) {
+            SmiEmulator e(so);
+            e.start();
+            std::cout << "udp " << so.host << ":" << e.command_port() << " -> data port " << so.data_port << std::endl;
+            auto th = adaptor_thread(sc, "", e.command_port(), so.data_port, astop, sink);
+            e.run(g_stop);
+            astop = true;
+            if (th.joinable()) th.join();
+            std::cerr << fmt::format("fovea-sim smi: {} samples sent, adaptor got {}\n", e.samples_sent(), sink.gazes());
+        } else if (rep->parsed()) {
+            Replayer r(ro);
+            r.start();
+            std::cout << (r.header().transport == "serial" ? r.path() : fmt::format("udp {}", r.command_port())) << std::endl;
+            r.run(g_stop);
+        }
+    } catch (const std::exception& e) {
+        std::cerr << "fovea-sim: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

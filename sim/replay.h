@@ -1,0 +1,62 @@
+// `fovea-sim replay LOG`: plays a raw device log back through a pty (serial
+// logs) or UDP (datagram logs) so that the daemon cannot tell it from the
+// device (gpsfake's design). Device->host entries keep their original
+// timing (scaled by speed; speed 0 = as fast as the reader takes it).
+// Host->device entries are synchronisation points: replay waits until the
+// host has sent that much (as the device would wait for a command), then
+// re-anchors its clock. A logged hang-up closes the pty and reopens it (same
+// link) when the next entry is due.
+#pragma once
+
+#include <netinet/in.h>
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "device_log.h"
+#include "pty.h"
+
+namespace fovea::sim {
+
+struct ReplayOptions {
+    std::string log;
+    std::string link;          // serial: symlink for the pty slave
+    double speed = 1.0;        // 0 = as fast as possible
+    std::string host = "127.0.0.1";
+    int command_port = -1;     // udp: default from the log's settings
+    int data_port = -1;
+    int sync_timeout_ms = 1500;
+};
+
+class Replayer {
+public:
+    explicit Replayer(const ReplayOptions& o); // reads the whole log; throws on a bad log
+    ~Replayer();
+    void start();                               // opens the pty / binds the port
+    const LogHeader& header() const { return header_; }
+    std::string path() const;                   // serial: what the host opens
+    uint16_t command_port() const;              // udp
+    void run(const std::atomic<bool>& stop);
+    bool finished() const { return finished_.load(); }
+
+private:
+    void serial_run(const std::atomic<bool>& stop);
+    void udp_run(const std::atomic<bool>& stop);
+    bool wait_until(int64_t t, const std::atomic<bool>& stop);
+    size_t drain_host(int timeout_ms);
+
+    ReplayOptions o_;
+    LogHeader header_;
+    std::vector<LogEntry> entries_;
+    size_t last_to_host_ = 0;
+    std::unique_ptr<Pty> pty_;
+    int fd_ = -1;
+    sockaddr_in peer_{};
+    bool have_peer_ = false;
+    uint64_t host_bytes_ = 0, host_datagrams_ = 0;
+    std::atomic<bool> finished_{false};
+};
+
+} // namespace fovea::sim
