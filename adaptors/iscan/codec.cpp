@@ -87,7 +87,7 @@ void Decoder::emit(size_t p) {
     ++st_.records;
 }
 
-bool Decoder::step() {
+bool Decoder::step(bool more) {
     if (locked_) {
         if (size_ < len_) {
             // A record cut by an idle gap: the device dropped bytes.
@@ -98,9 +98,12 @@ bool Decoder::step() {
             }
             return false;
         }
+        // Bytes of the same read follow: decide with the next header in view.
+        if (more && size_ < len_ + 2) return false;
         bool spans_gap = false;
         for (size_t i = 1; i < len_ && gap_ns_ > 0; ++i) spans_gap = spans_gap || gapflag_[i];
-        if (header_at(0) && !spans_gap) {
+        bool next_ok = size_ < len_ + 2 || header_at(len_) || (gap_ns_ > 0 && gapflag_[len_]);
+        if (header_at(0) && !spans_gap && next_ok) {
             emit(0);
             drop(len_, false);
             return true;

@@ -48,7 +48,9 @@ struct DecoderStats {
 //    that arrived after an idle gap >= gap_ns and the record lies inside
 //    that burst (the device's period separates records on the wire);
 //  - locked: every record must start with 44 44 and (with gap_ns) must not
-//    span an idle gap; otherwise the lock is dropped and hunting resumes.
+//    span an idle gap; when bytes after it arrived in the same read (the
+//    host fell behind and reads coalesced), the next header must follow it
+//    too. Otherwise the lock is dropped and hunting resumes.
 class Decoder {
 public:
     // gap_ns = 0 disables the timing rule (pure byte capture, e.g. decode).
@@ -60,10 +62,10 @@ public:
         bool chunk_start = true;
         bool gap = gap_ns_ > 0 && (last_t_ == INT64_MIN || t_ns - last_t_ >= gap_ns_);
         last_t_ = t_ns;
-        for (uint8_t b : chunk) {
-            push(b, t_ns, chunk_start && gap);
+        for (size_t i = 0; i < chunk.size(); ++i) {
+            push(chunk[i], t_ns, chunk_start && gap);
             chunk_start = false;
-            while (step()) on_record(out_);
+            while (step(i + 1 < chunk.size())) on_record(out_);
         }
     }
     const DecoderStats& stats() const { return st_; }
@@ -72,7 +74,7 @@ public:
 
 private:
     void push(uint8_t b, int64_t t, bool after_gap);
-    bool step();           // true when out_ holds a new record
+    bool step(bool more);  // true when out_ holds a new record; more: chunk continues
     void drop(size_t k, bool garbage);
     bool header_at(size_t p) const { return buf_[p] == kHeader && buf_[p + 1] == kHeader; }
     void emit(size_t p);

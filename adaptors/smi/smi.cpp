@@ -84,11 +84,13 @@ public:
             std::make_unique<UdpLink>(o_.local_host, o_.data_port, o_.host, o_.command_port);
         if (log_) l = std::make_unique<RecordingLink>(std::move(l), *log_);
         io_ = std::move(l);
-        send("ET_PNG");
-        int64_t deadline = mono_ns() + int64_t(o_.ping_timeout_ms) * 1000000;
+        // UDP may lose the ping or its answer: ask again every 250 ms.
+        int64_t deadline = mono_ns() + int64_t(o_.ping_timeout_ms) * 1000000, next_ping = 0;
         char buf[2048];
         for (;;) {
-            int64_t left = (deadline - mono_ns()) / 1000000;
+            if (mono_ns() >= next_ping) send("ET_PNG"), next_ping = mono_ns() + 250'000'000;
+            int64_t left = std::min((deadline - mono_ns()) / 1000000, (next_ping - mono_ns()) / 1000000 + 1);
+            if (mono_ns() >= deadline) left = 0;
             if (left <= 0)
                 throw DeviceError(fmt::format("smi {}:{}: no ET_PNG reply within {} ms", o_.host, o_.command_port,
                                               o_.ping_timeout_ms), ETIMEDOUT);

@@ -146,6 +146,7 @@ void SmiEmulator::run(const std::atomic<bool>& stop) {
         now = mono_ns();
         if (!stalled) cal_step(now);
         if (now < next) continue;
+        int64_t tick = next; // the device samples on its own clock, not when the host reads
         next += int64_t(1e9 / rate);
         if (now - next > 100'000'000) next = now;
         if (!streaming_ || stalled) continue;
@@ -157,7 +158,7 @@ void SmiEmulator::run(const std::atomic<bool>& stop) {
         const Truth& tr = obs_.at(tm);
         smi::Sample s;
         s.eye = 'b';
-        s.t_us = 100'000'000'000LL + (now - t0) / 1000; // device clock, µs
+        s.t_us = 100'000'000'000LL + (tick - t0) / 1000; // device clock, µs
         for (int e = 0; e < 2; ++e) {
             double* v = e == 0 ? s.left : s.right;
             const EyeTruth& et = tr.eye[e];

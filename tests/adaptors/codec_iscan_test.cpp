@@ -122,3 +122,29 @@ TEST(IscanCodec, RandomBytesAreBoundedWork) {
     EXPECT_EQ(d.stats().records, n);
     EXPECT_GT(d.stats().garbage_bytes, junk.size() / 2);
 }
+
+TEST(IscanCodec, CoalescedReadsWithDroppedBytesNeverYieldACorruptRecord) {
+    // The host fell behind: many records (some short a byte, some preceded by
+    // garbage) arrive in one read, so timing cannot help; length + the next
+    // header must.
+    std::mt19937_64 rng(9);
+    for (int64_t gap : {int64_t(0), int64_t(2'000'000)}) {
+        Decoder d(6, gap);
+        std::vector<uint8_t> s;
+        int sent = 0;
+        for (int k = 0; k < 5000; ++k) {
+            if (k % 13 == 0)
+                for (int g = 0; g < 16; ++g) s.push_back(uint8_t(rng()));
+            auto r = rec({int16_t(500 + k % 50), 198, 36, int16_t(500 + k % 50), 198, 36});
+            if (k % 25 == 0) r.erase(r.begin() + long(rng() % r.size()));
+            else ++sent;
+            s.insert(s.end(), r.begin(), r.end());
+        }
+        int good = 0, bad = 0;
+        for (size_t off = 0; off < s.size(); off += 700)
+            d.feed(std::span(s).subspan(off, std::min<size_t>(700, s.size() - off)), int64_t(off) * 1000000,
+                   [&](const Record& r) { (r.w[1] == 198 && r.w[2] == 36 && r.w[5] == 36 ? good : bad)++; });
+        EXPECT_EQ(bad, 0) << "gap " << gap;
+        EXPECT_GT(good, sent * 8 / 10) << "gap " << gap;
+    }
+}

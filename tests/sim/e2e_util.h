@@ -1,0 +1,93 @@
+// Helpers for the emulator end-to-end tests: unique pty links, ground truth
+// readers, and an adaptor running on its own thread the way fovead's device
+// thread runs it (open/run/retry).
+#pragma once
+
+#include <unistd.h>
+
+#include <atomic>
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <fmt/format.h>
+
+#include "config_error.h"
+#include "harness.h"
+#include "mono_clock.h"
+
+namespace fovea::test {
+
+inline std::string unique_path(const std::string& tag) {
+    static std::atomic<int> n{0};
+    return "/tmp/fovea-e2e-" + std::to_string(getpid()) + "-" + tag + "-" + std::to_string(n++);
+}
+
+inline std::vector<nlohmann::json> read_jsonl(const std::string& path) {
+    std::vector<nlohmann::json> v;
+    std::ifstream f(path);
+    for (std::string l; std::getline(f, l);)
+        if (!l.empty()) v.push_back(nlohmann::json::parse(l));
+    return v;
+}
+
+// An adaptor on a thread, collecting what it publishes.
+struct Running {
+    std::unique_ptr<Adaptor> a;
+    sim::JsonSink sink;
+    std::atomic<bool> stop{false};
+    std::atomic<int> lost{0};
+    std::mutex m;
+    std::vector<fovea_gaze_sample> gaze;
+    std::vector<fovea_head_pose> poses;
+    std::thread th;
+
+    explicit Running(std::unique_ptr<Adaptor> ad) : a(std::move(ad)) {
+        sink.record_lines = true;
+        sink.on_gaze = [this](const fovea_gaze_sample& s) {
+            std::lock_guard<std::mutex> l(m);
+            gaze.push_back(s);
+        };
+        sink.on_pose = [this](const fovea_head_pose& p) {
+            std::lock_guard<std::mutex> l(m);
+            poses.push_back(p);
+        };
+        th = std::thread([this] { lost = sim::run_with_retry(*a, sink, stop); });
+    }
+    ~Running() { finish(); }
+    void finish() {
+        stop = true;
+        if (th.joinable()) th.join();
+    }
+    size_t lost_events() const {
+        size_t n = 0;
+        for (auto& l : sink.lines()) n += l.find("\"lost\"") != std::string::npos;
+        return n;
+    }
+    bool has_status(const std::string& needle) const {
+        for (auto& l : sink.lines())
+            if (l.find("\"status\"") != std::string::npos && l.find(needle) != std::string::npos) return true;
+        return false;
+    }
+};
+
+// Runs f on a thread with its own stop flag (an emulator or replayer).
+struct Background {
+    std::atomic<bool> stop{false};
+    std::thread th;
+    template <typename F>
+    explicit Background(F f) : th([this, f]() mutable { f(stop); }) {}
+    ~Background() { finish(); }
+    void finish() {
+        stop = true;
+        if (th.joinable()) th.join();
+    }
+};
+
+inline void sleep_ms(int ms) { sleep_for_ns(int64_t(ms) * 1000000); }
+
+} // namespace fovea::test
