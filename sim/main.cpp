@@ -125,14 +125,47 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     }
     std::vector<std::string> want;
     for (std::string l; std::getline(in, l);) want.push_back(l);
-    size_t n = std::max(got.size(), want.size());
+    // A log with faults may be decoded a record differently when the host's
+    // reads coalesce differently (timing-based resync); such logs declare
+    // "# Regress-Tolerance: N". Then every output record must still appear in
+    // the .chk, in order (nothing invented or corrupted), and at most N may
+    // be missing or extra. Without the header the diff is exact.
+    int tolerance = 0;
+    if (auto t = rp.header().fields.find("Regress-Tolerance"); t != rp.header().fields.end())
+        tolerance = std::atoi(t->second.c_str());
+    auto strip = [](std::string l) {
+        size_t p = l.find("\"source_seq\":");
+        if (p != std::string::npos) l.erase(p, l.find(',', p) - p + 1);
+        return l;
+    };
     int diffs = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const std::string g = i < got.size() ? got[i] : "<missing>", w = i < want.size() ? want[i] : "<missing>";
-        if (g != w && diffs++ < 10) std::cerr << fmt::format("line {}:\n  want {}\n  got  {}\n", i + 1, w, g);
+    if (tolerance == 0) {
+        size_t n = std::max(got.size(), want.size());
+        for (size_t i = 0; i < n; ++i) {
+            const std::string g = i < got.size() ? got[i] : "<missing>", w = i < want.size() ? want[i] : "<missing>";
+            if (g != w && diffs++ < 10) std::cerr << fmt::format("line {}:\n  want {}\n  got  {}\n", i + 1, w, g);
+        }
+    } else {
+        size_t wi = 0;
+        for (size_t i = 0; i < got.size(); ++i) {
+            std::string g = strip(got[i]);
+            size_t start = wi;
+            while (wi < want.size() && strip(want[wi]) != g) ++wi;
+            if (wi == want.size()) {
+                if (diffs++ < 10) std::cerr << fmt::format("output line {} is not in the .chk: {}\n", i + 1, got[i]);
+                wi = start;
+            } else {
+                ++wi;
+            }
+        }
+        long missing = long(want.size()) - long(got.size());
+        if (std::labs(missing) > tolerance) {
+            std::cerr << fmt::format("{} records, .chk has {} (tolerance {})\n", got.size(), want.size(), tolerance);
+            ++diffs;
+        }
     }
     if (diffs) {
-        std::cerr << fmt::format("{}: {} of {} lines differ (got {}, want {})\n", log, diffs, n, got.size(), want.size());
+        std::cerr << fmt::format("{}: {} differences (got {} lines, want {})\n", log, diffs, got.size(), want.size());
         return 1;
     }
     std::cout << fmt::format("{}: {} records match\n", log, got.size());

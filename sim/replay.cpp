@@ -116,14 +116,19 @@ void Replayer::serial_run(const std::atomic<bool>& stop) {
             expect += e.bytes.size();
             int64_t deadline = mono_ns() + int64_t(o_.sync_timeout_ms) * 1000000;
             while (host_bytes_ < expect && mono_ns() < deadline && !stop.load()) drain_host(10);
-            base = std::max(base, mono_ns() - int64_t(double(e.t_ns) * k)); // re-anchor
+            base = mono_ns() - int64_t(double(e.t_ns) * k); // re-anchor: the host's command marks the log's time
             continue;
         }
         if (!wait_until(due, stop)) break;
         if (e.dir == LogDir::Event) {
             if (e.event() == "hangup") {
+                // The device comes back before the host's next command; the
+                // host's own retry timing then re-anchors the clock.
                 pty_->hangup();
-                int64_t next = i + 1 < entries_.size() ? base + int64_t(double(entries_[i + 1].t_ns) * k) : mono_ns();
+                size_t j = i + 1;
+                while (j < entries_.size() && entries_[j].dir == LogDir::Event) ++j;
+                int64_t back = j < entries_.size() ? entries_[j].t_ns : e.t_ns;
+                int64_t next = base + int64_t(double(e.t_ns + std::min<int64_t>(back - e.t_ns, 300'000'000)) * k);
                 while (!stop.load() && mono_ns() < next) sleep_for_ns(5'000'000);
                 pty_->open();
                 host_bytes_ = expect; // a reconnecting host starts its own count
@@ -150,7 +155,7 @@ void Replayer::udp_run(const std::atomic<bool>& stop) {
             int64_t deadline = mono_ns() + int64_t(o_.sync_timeout_ms) * 1000000;
             while (host_datagrams_ < expect && mono_ns() < deadline && !stop.load()) drain_host(10);
             if (host_datagrams_ > expect) host_datagrams_ = expect; // extra retries from the host
-            base = std::max(base, mono_ns() - int64_t(double(e.t_ns) * k));
+            base = mono_ns() - int64_t(double(e.t_ns) * k);
             continue;
         }
         if (!wait_until(base + int64_t(double(e.t_ns) * k), stop)) break;

@@ -130,7 +130,9 @@ private:
 };
 
 // Inline TOML of the [[device]] table, for the log header (replay config).
-inline std::string inline_toml(const toml::table& t) {
+inline std::string inline_toml(const toml::table& table) {
+    toml::table t = table;
+    t.erase("log"); // the recording's own path is not part of the device's setup
     std::ostringstream ss;
     ss << toml::toml_formatter(t, toml::format_flags::none);
     std::string s = ss.str(), out = "{";

@@ -2,3 +2,18 @@ set(_e2e_libs fovea::sim nlohmann_json::nlohmann_json)
 fovea_gtest(iscan_e2e_test SOURCES iscan_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(fob_e2e_test SOURCES fob_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(smi_e2e_test SOURCES smi_e2e_test.cpp LIBS ${_e2e_libs})
+
+# Regression suite (gpsd's .log/.chk design): every device log replays
+# through a pty or UDP into its adaptor; the output must match the .chk.
+file(GLOB _device_logs ${CMAKE_CURRENT_SOURCE_DIR}/../data/devices/*.log)
+foreach(_log ${_device_logs})
+  get_filename_component(_name ${_log} NAME_WE)
+  string(REGEX REPLACE "\\.log$" ".chk" _chk ${_log})
+  add_test(NAME regress.${_name} COMMAND fovea-sim regress ${_log} --chk ${_chk})
+  set_tests_properties(regress.${_name} PROPERTIES TIMEOUT 60)
+endforeach()
+# The harness must notice a wrong expectation.
+add_test(NAME regress.detects-mismatch COMMAND fovea-sim regress
+  ${CMAKE_CURRENT_SOURCE_DIR}/../data/devices/iscan-clean.log
+  --chk ${CMAKE_CURRENT_SOURCE_DIR}/../data/devices/iscan-garbage-start.chk)
+set_tests_properties(regress.detects-mismatch PROPERTIES WILL_FAIL TRUE TIMEOUT 60)
