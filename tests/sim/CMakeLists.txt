@@ -15,5 +15,5 @@ endforeach()
 # The harness must notice a wrong expectation.
 add_test(NAME regress.detects-mismatch COMMAND fovea-sim regress
   ${CMAKE_CURRENT_SOURCE_DIR}/../data/devices/iscan-clean.log
-  --chk ${CMAKE_CURRENT_SOURCE_DIR}/../data/devices/iscan-garbage-start.chk)
+  --chk ${CMAKE_CURRENT_SOURCE_DIR}/../data/devices/iscan-disconnect.chk)
 set_tests_properties(regress.detects-mismatch PROPERTIES WILL_FAIL TRUE TIMEOUT 60)
