@@ -3,6 +3,7 @@
 
 #include "adaptor.h"
 #include "fob/fob.h"
+#include "hid/hid.h"
 #include "iscan/iscan.h"
 #include "smi/smi.h"
 #include "synthetic/synthetic.h"
@@ -15,6 +16,7 @@ static const Driver kDrivers[] = {
     {"iscan", "ISCAN eye tracker, binary serial output (44 44 + configured words)", &make_iscan},
     {"smi", "SMI iView X Remote Command Language over UDP", &make_smi},
     {"fob", "Ascension Flock of Birds head tracker, RS-232 host protocol", &make_fob},
+    {"hid", "USB HID eye tracker (usage page 0x12, HUTRR74) through hidraw", &make_hid},
 };
 
 std::span<const Driver> drivers() { return kDrivers; }
