@@ -5,6 +5,7 @@
 #include "fob/fob.h"
 #include "hid/hid.h"
 #include "iscan/iscan.h"
+#include "mouse/mouse.h"
 #include "smi/smi.h"
 #include "synthetic/synthetic.h"
 
@@ -17,6 +18,7 @@ static const Driver kDrivers[] = {
     {"smi", "SMI iView X Remote Command Language over UDP", &make_smi},
     {"fob", "Ascension Flock of Birds head tracker, RS-232 host protocol", &make_fob},
     {"hid", "USB HID eye tracker (usage page 0x12, HUTRR74) through hidraw", &make_hid},
+    {"mouse", "mouse pointer as gaze, from evdev (seed 000's mouse-simulated tracker)", &make_mouse},
 };
 
 std::span<const Driver> drivers() { return kDrivers; }

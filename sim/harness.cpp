@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -104,7 +106,8 @@ int run_with_retry(Adaptor& a, JsonSink& sink, const std::atomic<bool>& stop) {
     while (!stop.load()) {
         try {
             a.open();
-        } catch (const DeviceError&) {
+        } catch (const DeviceError& e) {
+            if (std::getenv("FOVEA_SIM_DEBUG")) std::fprintf(stderr, "open failed: %s\n", e.what());
             a.close();
             int64_t until = mono_ns() + backoff;
             while (!stop.load() && mono_ns() < until) sleep_for_ns(10'000'000);
@@ -116,7 +119,12 @@ int run_with_retry(Adaptor& a, JsonSink& sink, const std::atomic<bool>& stop) {
             a.run(sink, stop);
         } catch (const DeviceError& e) {
             ++lost;
+            if (std::getenv("FOVEA_SIM_DEBUG")) std::fprintf(stderr, "lost: %s\n", e.what());
             sink.status(FOVEA_DEV_LOST, e.code(), e.what());
+            a.close();
+            int64_t until = mono_ns() + backoff; // a device that fails at once must not spin
+            while (!stop.load() && mono_ns() < until) sleep_for_ns(10'000'000);
+            continue;
         }
         a.close();
     }

@@ -104,8 +104,10 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     std::thread th([&] { rp.run(rstop); });
     JsonSink sink;
     std::thread watcher([&] {
+        // Replay drains for 200 ms after its last entry, less than any
+        // adaptor timeout in the logs: stop right away so no spurious
+        // end-of-log timeout enters the output.
         while (!rp.finished() && !g_stop) sleep_for_ns(10'000'000);
-        sleep_for_ns(300'000'000);
         astop = true;
     });
     run_with_retry(*a, sink, astop);
@@ -146,22 +148,24 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
             if (g != w && diffs++ < 10) std::cerr << fmt::format("line {}:\n  want {}\n  got  {}\n", i + 1, w, g);
         }
     } else {
-        size_t wi = 0;
+        // Greedy in-order match; unmatched lines on either side count
+        // against the tolerance (a record resynced differently this time).
+        size_t wi = 0, matched = 0;
         for (size_t i = 0; i < got.size(); ++i) {
             std::string g = strip(got[i]);
-            size_t start = wi;
-            while (wi < want.size() && strip(want[wi]) != g) ++wi;
-            if (wi == want.size()) {
-                if (diffs++ < 10) std::cerr << fmt::format("output line {} is not in the .chk: {}\n", i + 1, got[i]);
-                wi = start;
-            } else {
-                ++wi;
+            size_t j = wi;
+            while (j < want.size() && j < wi + 8 && strip(want[j]) != g) ++j;
+            if (j < want.size() && j < wi + 8) {
+                ++matched;
+                wi = j + 1;
+            } else if (diffs < 10) {
+                std::cerr << fmt::format("output line {} not matched in the .chk: {}\n", i + 1, got[i]);
             }
         }
-        long missing = long(want.size()) - long(got.size());
-        if (std::labs(missing) > tolerance) {
-            std::cerr << fmt::format("{} records, .chk has {} (tolerance {})\n", got.size(), want.size(), tolerance);
-            ++diffs;
+        size_t unmatched = (got.size() - matched) + (want.size() - matched);
+        if (unmatched > size_t(tolerance)) {
+            std::cerr << fmt::format("{} unmatched lines (tolerance {})\n", unmatched, tolerance);
+            diffs = int(unmatched);
         }
     }
     if (diffs) {

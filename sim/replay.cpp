@@ -119,6 +119,8 @@ void Replayer::serial_run(const std::atomic<bool>& stop) {
             base = mono_ns() - int64_t(double(e.t_ns) * k); // re-anchor: the host's command marks the log's time
             continue;
         }
+        // Host-side events (reopen, rts-on/off) are the host's doing: nothing to replay.
+        if (e.dir == LogDir::Event && e.event() != "hangup") continue;
         if (!wait_until(due, stop)) break;
         if (e.dir == LogDir::Event) {
             if (e.event() == "hangup") {

@@ -18,3 +18,4 @@ add_test(NAME regress.detects-mismatch COMMAND fovea-sim regress
   --chk ${CMAKE_CURRENT_SOURCE_DIR}/../data/devices/iscan-disconnect.chk)
 set_tests_properties(regress.detects-mismatch PROPERTIES WILL_FAIL TRUE TIMEOUT 60)
 fovea_gtest(hid_e2e_test SOURCES hid_e2e_test.cpp LIBS ${_e2e_libs})
+fovea_gtest(mouse_e2e_test SOURCES mouse_e2e_test.cpp LIBS ${_e2e_libs})

@@ -87,8 +87,9 @@ TEST(IscanE2E, CleanStreamMatchesGroundTruthIncludingTrackLoss) {
     EXPECT_GT(blinks, 0u) << "the model blinked; all-zero words must publish BLINK, not (0,0)";
     EXPECT_EQ(r.lost_events(), 0u);
     EXPECT_TRUE(r.has_status("streaming"));
-    // Arrival stamps are CLOCK_MONOTONIC and increase.
-    for (size_t i = 1; i < r.gaze.size(); ++i) EXPECT_GT(r.gaze[i].h.t_host_ns, r.gaze[i - 1].h.t_host_ns);
+    // Arrival stamps are CLOCK_MONOTONIC, stamped per read: records that
+    // arrive in one read (the host fell behind) share it; never decrease.
+    for (size_t i = 1; i < r.gaze.size(); ++i) EXPECT_GE(r.gaze[i].h.t_host_ns, r.gaze[i - 1].h.t_host_ns);
     unlink(o.serial.truth_path.c_str());
 }
 
