@@ -10,3 +10,6 @@ target_link_libraries(fovea_adaptor_api INTERFACE
 add_library(fovea_transport STATIC serial_port.cpp udp_link.cpp device_log.cpp)
 add_library(fovea::transport ALIAS fovea_transport)
 target_link_libraries(fovea_transport PUBLIC fovea::adaptor_api)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+target_sources(fovea_transport PRIVATE usb_watch.cpp)
+target_link_libraries(fovea_transport PRIVATE PkgConfig::LIBUSB)

@@ -17,6 +17,7 @@
 #include "device_log.h"
 #include "mono_clock.h"
 #include "serial_port.h"
+#include "usb_watch.h"
 
 namespace fovea {
 
@@ -66,6 +67,38 @@ inline std::unique_ptr<DeviceLogWriter> open_device_log(const std::string& path,
         throw DeviceError(e.what());
     }
 }
+
+// The optional `usb = "VVVV:PPPP"` key (hotplug gate); "" if absent.
+inline std::string get_usb(const toml::table& t, const std::string& f) {
+    std::string s = get_or<std::string>(t, f, "usb", "");
+    uint16_t v, p;
+    if (!s.empty() && !parse_vid_pid(s, &v, &p)) config_fail(f, t.get("usb"), "usb", "expected \"VVVV:PPPP\" in hex, e.g. \"0403:6001\"");
+    return s;
+}
+
+// Holds the USB presence watch for an adaptor with a `usb` key.
+class UsbGate {
+public:
+    explicit UsbGate(std::string vid_pid) : id_(std::move(vid_pid)) {}
+    // open(): the device must be on the bus.
+    void require() {
+        if (id_.empty()) return;
+        if (!w_) {
+            uint16_t v = 0, p = 0;
+            parse_vid_pid(id_, &v, &p);
+            w_ = std::make_unique<UsbWatch>(v, p);
+        }
+        if (!w_->present()) throw DeviceError(w_->describe() + ": not present", ENODEV);
+    }
+    // run(): throws when the device has left the bus.
+    void check() {
+        if (w_ && !w_->present()) throw DeviceError(w_->describe() + ": unplugged", ENODEV);
+    }
+
+private:
+    std::string id_;
+    std::unique_ptr<UsbWatch> w_;
+};
 
 // A gaze sample with every float NaN and both eyes invalid.
 inline fovea_gaze_sample blank_gaze(uint16_t device_id) {

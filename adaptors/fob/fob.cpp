@@ -18,6 +18,7 @@ namespace fovea {
 namespace {
 
 struct FobOptions {
+    std::string usb; // hotplug gate "VVVV:PPPP"
     std::string path;
     SerialSettings serial;
     fob::Format format = fob::Format::PosQuat;
@@ -45,9 +46,10 @@ FobOptions parse(const DeviceConfig& cfg) {
                         {"name", "driver", "role", "path", "baud", "framing", "rtscts", "format",
                          "birds", "first_addr", "group", "ert", "scale_in", "hemisphere", "mode",
                          "rate_hz", "rts_reset", "rts_ms", "boot_ms", "autoconfig_ms",
-                         "answer_timeout_ms", "timeout_ms", "lag_ms", "invert_quaternion", "log"},
+                         "answer_timeout_ms", "timeout_ms", "lag_ms", "invert_quaternion", "log", "usb"},
                         "a fob [[device]]");
     FobOptions o;
+    o.usb = get_usb(t, f);
     o.path = get_or<std::string>(t, f, "path", "");
     if (o.path.empty()) config_fail(f, &t, "path", "fob needs the serial device path");
     o.serial = get_serial(t, f, 38400);
@@ -126,7 +128,7 @@ void matrix_to_quat(const double m[3][3], float q[4]) {
 
 class Fob final : public Adaptor {
 public:
-    Fob(const DeviceConfig& cfg, FobOptions o) : cfg_(cfg), o_(std::move(o)) {}
+    Fob(const DeviceConfig& cfg, FobOptions o) : cfg_(cfg), o_(std::move(o)), usb_(o_.usb) {}
 
     Capabilities capabilities() const override {
         Capabilities c;
@@ -149,6 +151,7 @@ public:
                                 {"birds", std::to_string(o_.birds)},
                                 {"group", o_.group ? "1" : "0"}},
                                o_.config_inline, false);
+        usb_.require();
         std::unique_ptr<ByteStream> s = std::make_unique<SerialPort>(o_.path, o_.serial);
         if (log_) s = std::make_unique<RecordingStream>(std::move(s), *log_);
         io_ = std::move(s);
@@ -230,6 +233,7 @@ public:
                     last = r.t_ns;
                 });
             }
+            usb_.check();
             if ((n ? t : mono_ns()) - last > int64_t(o_.timeout_ms) * 1000000)
                 throw DeviceError(fmt::format("fob {}: no record for {} ms", o_.path, o_.timeout_ms), ETIMEDOUT);
         }
@@ -306,6 +310,7 @@ private:
     FobOptions o_;
     std::string model_;
     uint8_t pending_error_ = 0;
+    UsbGate usb_;
     std::unique_ptr<DeviceLogWriter> log_;
     std::unique_ptr<ByteStream> io_;
 };

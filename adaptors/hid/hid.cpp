@@ -18,6 +18,7 @@ namespace fovea {
 namespace {
 
 struct HidOptions {
+    std::string usb; // hotplug gate "VVVV:PPPP"
     std::string path;      // "" = enumerate by usage page
     int mode = hid::mode::GazePoint | hid::mode::EyePosition;
     int timeout_ms = 1000;
@@ -27,9 +28,10 @@ struct HidOptions {
 HidOptions parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
-    reject_unknown_keys(t, f, {"name", "driver", "role", "path", "mode_request", "timeout_ms", "rate_hz"},
+    reject_unknown_keys(t, f, {"name", "driver", "role", "path", "mode_request", "timeout_ms", "rate_hz", "usb"},
                         "a hid [[device]]");
     HidOptions o;
+    o.usb = get_usb(t, f);
     o.path = get_or<std::string>(t, f, "path", "");
     o.mode = get_or<int>(t, f, "mode_request", o.mode, 1, 7);
     o.timeout_ms = get_or<int>(t, f, "timeout_ms", 1000, 50, 60000);
@@ -40,7 +42,7 @@ HidOptions parse(const DeviceConfig& cfg) {
 class HidTracker final : public Adaptor {
 public:
     HidTracker(const DeviceConfig& cfg, HidOptions o, HidOpener opener)
-        : cfg_(cfg), o_(std::move(o)), opener_(std::move(opener)) {}
+        : cfg_(cfg), o_(std::move(o)), opener_(std::move(opener)), usb_(o_.usb) {}
 
     Capabilities capabilities() const override {
         Capabilities c;
@@ -57,6 +59,7 @@ public:
 
     void open() override {
         close();
+        usb_.require();
         if (opener_) dev_ = opener_();
         else {
             std::string path = o_.path;
@@ -116,6 +119,7 @@ public:
                     last_status = st.config_status;
                 } // other reports: ignored (counted as garbage would need a field)
             }
+            usb_.check();
             if (now - last > int64_t(o_.timeout_ms) * 1000000)
                 throw DeviceError(fmt::format("hid {}: no report for {} ms", where_, o_.timeout_ms), ETIMEDOUT);
         }
@@ -156,6 +160,7 @@ private:
     DeviceConfig cfg_;
     HidOptions o_;
     HidOpener opener_;
+    UsbGate usb_;
     std::unique_ptr<hid::HidDevice> dev_;
     hid::Descriptor desc_;
     bool desc_ok_ = false;

@@ -16,6 +16,7 @@ namespace fovea {
 namespace {
 
 struct IscanOptions {
+    std::string usb; // hotplug gate "VVVV:PPPP"
     std::string path;
     SerialSettings serial;
     std::vector<std::string> words;
@@ -36,9 +37,10 @@ IscanOptions parse(const DeviceConfig& cfg) {
     reject_unknown_keys(t, f,
                         {"name", "driver", "role", "path", "baud", "framing", "rtscts", "words",
                          "start_byte", "stop_byte", "rate_hz", "timeout_ms", "timing_sync",
-                         "first_eye", "por_scale", "por_offset", "pupil_scale", "log"},
+                         "first_eye", "por_scale", "por_offset", "pupil_scale", "log", "usb"},
                         "an iscan [[device]]");
     IscanOptions o;
+    o.usb = get_usb(t, f);
     o.path = get_or<std::string>(t, f, "path", "");
     if (o.path.empty()) config_fail(f, &t, "path", "iscan needs the serial device path");
     o.serial = get_serial(t, f, 115200);
@@ -76,7 +78,7 @@ enum Slot { PorH, PorV, PupilD, RawH, RawV, Other };
 
 class Iscan final : public Adaptor {
 public:
-    Iscan(const DeviceConfig& cfg, IscanOptions o) : cfg_(cfg), o_(std::move(o)) {
+    Iscan(const DeviceConfig& cfg, IscanOptions o) : cfg_(cfg), o_(std::move(o)), usb_(o_.usb) {
         for (const std::string& w : o_.words) {
             bool second = !w.empty() && w.back() == '2';
             std::string base = second ? w.substr(0, w.size() - 1) : w;
@@ -109,6 +111,7 @@ public:
         if (!log_) log_ = open_device_log(o_.log, "iscan", "serial",
                                {{"baud", std::to_string(o_.serial.baud)}, {"words", join(o_.words)}},
                                o_.config_inline, false);
+        usb_.require();
         std::unique_ptr<ByteStream> s = std::make_unique<SerialPort>(o_.path, o_.serial);
         if (log_) s = std::make_unique<RecordingStream>(std::move(s), *log_);
         io_ = std::move(s);
@@ -144,6 +147,7 @@ public:
                     bytes_since_record = 0;
                 });
             }
+            usb_.check();
             if (now - last_byte > int64_t(o_.timeout_ms) * 1000000)
                 throw DeviceError(fmt::format("iscan {}: no data for {} ms", o_.path, o_.timeout_ms), ETIMEDOUT);
             if (now - last_record > int64_t(o_.timeout_ms) * 1000000 && bytes_since_record > 0)
@@ -219,6 +223,7 @@ private:
     std::vector<Map> map_;
     uint32_t eyes_ = 0, caps_ = 0;
     std::unique_ptr<DeviceLogWriter> log_;
+    UsbGate usb_;
     std::unique_ptr<ByteStream> io_;
     iscan::DecoderStats stats_;
 };

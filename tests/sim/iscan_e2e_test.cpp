@@ -190,3 +190,20 @@ TEST(IscanE2E, ConfigErrorsNameTheKey) {
         EXPECT_NE(std::string(e.what()).find("'rat'"), std::string::npos) << e.what();
     }
 }
+
+TEST(IscanE2E, UsbGateKeepsAnAbsentUsbSerialAdaptorDown) {
+    // A configured VID:PID that is not on the bus: open() fails cleanly with
+    // ENODEV naming the device (libusb hotplug or polling decides presence).
+    std::string link = unique_path("iscan-usb");
+    sim::IscanEmulator e(emu(link));
+    e.start();
+    auto a = sim::make_adaptor(fmt::format("{{driver=\"iscan\", path=\"{}\", usb=\"dead:beef\", words=[\"por_h\"]}}", link));
+    try {
+        a->open();
+        FAIL() << "open() must fail while the USB device is absent";
+    } catch (const DeviceError& ex) {
+        EXPECT_EQ(ex.code(), uint32_t(ENODEV));
+        EXPECT_NE(std::string(ex.what()).find("dead:beef"), std::string::npos) << ex.what();
+    }
+    EXPECT_THROW(sim::make_adaptor("{driver=\"iscan\", path=\"x\", usb=\"12345\", words=[\"a\"]}"), ConfigError);
+}
