@@ -385,6 +385,21 @@ static inline uint32_t fovea_record_size(uint32_t type)
     }
 }
 
+/* Record type carried by each fixed stream of protocol v1; 0 if unknown. */
+static inline uint32_t fovea_stream_record_type(uint32_t stream_id)
+{
+    switch (stream_id) {
+    case FOVEA_STREAM_GAZE: return FOVEA_REC_GAZE;
+    case FOVEA_STREAM_GAZE_FILTERED: return FOVEA_REC_GAZE_FILTERED;
+    case FOVEA_STREAM_GAZE_3D: return FOVEA_REC_GAZE_3D;
+    case FOVEA_STREAM_HEAD_POSE: return FOVEA_REC_HEAD_POSE;
+    case FOVEA_STREAM_EVENTS: return FOVEA_REC_EVENT;
+    case FOVEA_STREAM_METRICS: return FOVEA_REC_METRICS;
+    case FOVEA_STREAM_DEVICE_STATUS: return FOVEA_REC_DEVICE_STATUS;
+    default: return 0;
+    }
+}
+
 #ifdef __cplusplus
 }
 #endif

@@ -13,8 +13,12 @@
  *   fovea_gaze_sample s;
  *   if (fovea_wait(r, 100) == FOVEA_OK && fovea_latest(r, &s, sizeof s) == FOVEA_OK) ...
  *
- * Thread safety: a fovea_client may be shared by threads for fovea_control;
- * a fovea_reader and a fovea_udp belong to one thread at a time.
+ * When the daemon restarts, readers reattach by themselves to the new segment
+ * (fovea_generation() changes), the client redeclares its subscriptions, and
+ * cursors restart at the new daemon's first record.
+ *
+ * Thread safety: fovea_control and fovea_(un)subscribe may be called from any
+ * thread; a client's readers, and a fovea_udp, belong to one thread at a time.
  */
 #ifndef FOVEA_H
 #define FOVEA_H
@@ -79,13 +83,16 @@ FOVEA_API int fovea_unsubscribe(fovea_client *c, uint32_t stream_id);
 FOVEA_API int fovea_reader_open(fovea_client *c, uint32_t stream_id, fovea_reader **out);
 FOVEA_API void fovea_reader_close(fovea_reader *r);
 
-/* Copy the newest record (record_size bytes at most cap). */
+/* Bytes of one record of the reader's stream. */
+FOVEA_API size_t fovea_reader_record_size(const fovea_reader *r);
+
+/* Copy the newest record (cap >= record size) and move the cursor past it. */
 FOVEA_API int fovea_latest(fovea_reader *r, void *record, size_t cap);
 
-/* Copy records published since the last call, oldest first, at most max.
- * *n = records copied; *lost = records overwritten before they were read. */
-FOVEA_API int fovea_read_new(fovea_reader *r, void *records, size_t record_cap, size_t max,
-                             size_t *n, uint64_t *lost);
+/* Copy records published since the cursor, oldest first, as many as fit in
+ * cap bytes. *n = records copied; *lost += records overwritten before they
+ * were read (a reader that falls behind never delays the writer). */
+FOVEA_API int fovea_read_new(fovea_reader *r, void *records, size_t cap, size_t *n, uint64_t *lost);
 
 /* Block until a record newer than the cursor exists, up to timeout_ms
  * (-1 = forever) without spinning (futex). Returns FOVEA_OK or FOVEA_ERR_TIMEOUT. */

@@ -1,0 +1,200 @@
+// Attaching to the daemon's segment and talking to its control socket.
+#include "client.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <stdlib.h>
+#include <sys/mman.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "error.h"
+#include "fovea_names.h"
+
+namespace fovea::client {
+
+int64_t mono_ns() {
+    timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+namespace {
+
+// The segment is untrusted input too: every descriptor must fit the mapping.
+int validate(const uint8_t* base, size_t size) {
+    auto* h = reinterpret_cast<const fovea_shm_header*>(base);
+    if (__atomic_load_n(&h->magic, __ATOMIC_ACQUIRE) != FOVEA_SHM_MAGIC)
+        return fail(FOVEA_ERR_PROTOCOL, "shared memory has no Fovea magic (daemon still starting?)");
+    if (h->version != FOVEA_PROTOCOL_VERSION)
+        return fail(FOVEA_ERR_PROTOCOL, "daemon speaks protocol {}, this library {}", h->version,
+                    FOVEA_PROTOCOL_VERSION);
+    if (h->header_size != sizeof(fovea_shm_header) || h->segment_size != size ||
+        h->stream_count > FOVEA_MAX_STREAMS)
+        return fail(FOVEA_ERR_PROTOCOL, "shared memory header is inconsistent (size {} vs {})",
+                    h->segment_size, size);
+    for (uint32_t i = 0; i < h->stream_count; ++i) {
+        const fovea_stream_desc& d = h->streams[i];
+        bool pow2 = d.slot_count && !(d.slot_count & (d.slot_count - 1));
+        if (d.record_size != fovea_record_size(d.record_type) || !pow2 ||
+            d.slot_size < d.record_size + sizeof(fovea_slot_header) || d.slot_size % 8 ||
+            d.ring_offset % 8 || d.ring_offset > size ||
+            uint64_t(d.slot_size) * d.slot_count > size - d.ring_offset)
+            return fail(FOVEA_ERR_PROTOCOL, "stream {} descriptor is inconsistent", i);
+    }
+    return FOVEA_OK;
+}
+
+} // namespace
+
+int attach(fovea_client* c) {
+    int fd = shm_open(c->shm_name.c_str(), O_RDONLY | O_CLOEXEC, 0);
+    if (fd < 0)
+        return fail(FOVEA_ERR_NO_DAEMON, "no daemon in {} (shm {}: {})", c->runtime_dir, c->shm_name,
+                    std::strerror(errno));
+    struct stat st;
+    if (fstat(fd, &st) != 0 || size_t(st.st_size) < sizeof(fovea_shm_header)) {
+        close(fd);
+        return fail(FOVEA_ERR_PROTOCOL, "shm {} is too small to be a Fovea segment", c->shm_name);
+    }
+    void* p = mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_SHARED, fd, 0);
+    close(fd);
+    if (p == MAP_FAILED) return fail(FOVEA_ERR_SYSTEM, "mmap {}: {}", c->shm_name, std::strerror(errno));
+    int r = validate(static_cast<const uint8_t*>(p), size_t(st.st_size));
+    if (r != FOVEA_OK) {
+        munmap(p, size_t(st.st_size));
+        return r;
+    }
+    detach(c);
+    c->base = static_cast<const uint8_t*>(p);
+    c->size = size_t(st.st_size);
+    c->ino = st.st_ino;
+    c->generation = c->hdr()->generation;
+    c->last_check_ns = mono_ns();
+    return FOVEA_OK;
+}
+
+void detach(fovea_client* c) {
+    if (c->base) munmap(const_cast<uint8_t*>(c->base), c->size);
+    c->base = nullptr;
+    c->size = 0;
+}
+
+bool check_restart(fovea_client* c, bool force) {
+    int64_t now = mono_ns();
+    bool closed = __atomic_load_n(&c->hdr()->state, __ATOMIC_ACQUIRE) == FOVEA_SHM_STATE_CLOSED;
+    if (!force && !closed && now - c->last_check_ns < 200'000'000) return false;
+    c->last_check_ns = now;
+    int fd = shm_open(c->shm_name.c_str(), O_RDONLY | O_CLOEXEC, 0);
+    if (fd < 0) return false; // gone and not back yet: keep the old mapping for now
+    struct stat st;
+    bool same = fstat(fd, &st) == 0 && st.st_ino == c->ino;
+    close(fd);
+    if (same) return false;
+    uint64_t old = c->generation;
+    if (attach(c) != FOVEA_OK) return false; // new daemon still initialising: try later
+    if (c->generation == old) return false;
+    redeclare(c); // the new daemon must learn this client's needs at once
+    return true;
+}
+
+namespace {
+
+int connect_control(fovea_client* c) {
+    std::string path = c->runtime_dir + "/" FOVEA_CONTROL_SOCKET;
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    if (path.size() >= sizeof a.sun_path) return fail(FOVEA_ERR_ARGUMENT, "socket path too long: {}", path);
+    std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
+    int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) return fail(FOVEA_ERR_SYSTEM, "socket: {}", std::strerror(errno));
+    if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+        int e = errno;
+        close(fd);
+        return fail(FOVEA_ERR_NO_DAEMON, "control socket {}: {}", path, std::strerror(e));
+    }
+    c->ctl_fd = fd;
+    return FOVEA_OK;
+}
+
+int roundtrip(int fd, const std::string& line, std::string& reply) {
+    std::string msg = line + "\n";
+    for (size_t off = 0; off < msg.size();) {
+        ssize_t n = send(fd, msg.data() + off, msg.size() - off, MSG_NOSIGNAL);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return fail(FOVEA_ERR_NO_DAEMON, "control socket send: {}", std::strerror(errno));
+        off += size_t(n);
+    }
+    reply.clear();
+    int64_t deadline = mono_ns() + 5'000'000'000;
+    char buf[4096];
+    for (;;) {
+        int left = int((deadline - mono_ns()) / 1'000'000);
+        if (left <= 0) return fail(FOVEA_ERR_TIMEOUT, "control socket: no answer within 5 s");
+        pollfd p{fd, POLLIN, 0};
+        if (poll(&p, 1, left) <= 0) continue;
+        ssize_t n = recv(fd, buf, sizeof buf, 0);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return fail(FOVEA_ERR_NO_DAEMON, "control socket closed by the daemon");
+        reply.append(buf, size_t(n));
+        size_t nl = reply.find('\n');
+        if (nl != std::string::npos) {
+            reply.resize(nl);
+            return FOVEA_OK;
+        }
+        if (reply.size() > (16u << 20)) return fail(FOVEA_ERR_PROTOCOL, "control answer over 16 MiB");
+    }
+}
+
+// Redeclares subscriptions on a fresh connection (after a daemon restart).
+int resubscribe(fovea_client* c) {
+    if (!c->subscribed) return FOVEA_OK;
+    std::string ids;
+    for (uint32_t i = 0; i < FOVEA_MAX_STREAMS; ++i)
+        if (c->subscribed & (1u << i)) ids += (ids.empty() ? "" : ",") + std::to_string(i);
+    std::string reply;
+    return roundtrip(c->ctl_fd, "{\"cmd\":\"subscribe\",\"streams\":[" + ids + "]}", reply);
+}
+
+} // namespace
+
+void redeclare(fovea_client* c) {
+    std::lock_guard lk(c->ctl_mu);
+    if (c->ctl_fd >= 0) close(c->ctl_fd);
+    c->ctl_fd = -1;
+    if (!c->subscribed || connect_control(c) != FOVEA_OK) return; // retried on the next request
+    if (resubscribe(c) != FOVEA_OK) {
+        close(c->ctl_fd);
+        c->ctl_fd = -1;
+    }
+}
+
+int control_request(fovea_client* c, const std::string& line, std::string& reply) {
+    std::lock_guard lk(c->ctl_mu);
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        if (c->ctl_fd < 0) {
+            int r = connect_control(c);
+            if (r != FOVEA_OK) return r;
+            r = resubscribe(c);
+            if (r != FOVEA_OK) {
+                close(c->ctl_fd);
+                c->ctl_fd = -1;
+                return r;
+            }
+        }
+        int r = roundtrip(c->ctl_fd, line, reply);
+        if (r == FOVEA_OK) return r;
+        close(c->ctl_fd); // stale connection (daemon restarted): reconnect once
+        c->ctl_fd = -1;
+        if (r == FOVEA_ERR_TIMEOUT) return r;
+    }
+    return fail(FOVEA_ERR_NO_DAEMON, "control socket: daemon not answering");
+}
+
+} // namespace fovea::client

@@ -1,0 +1,39 @@
+// Internal state of a libfovea client (shared memory attachment + control).
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <mutex>
+#include <string>
+
+#include "fovea/fovea.h"
+
+struct fovea_client {
+    std::string runtime_dir;
+    std::string shm_name;
+    const uint8_t* base = nullptr;
+    size_t size = 0;
+    ino_t ino = 0;
+    uint64_t generation = 0;
+    int64_t last_check_ns = 0;
+    std::mutex ctl_mu;          // control socket: one request at a time
+    int ctl_fd = -1;
+    uint32_t subscribed = 0;    // redeclared after a daemon restart
+
+    const fovea_shm_header* hdr() const { return reinterpret_cast<const fovea_shm_header*>(base); }
+};
+
+namespace fovea::client {
+
+int64_t mono_ns();
+int attach(fovea_client* c);           // map the current segment (validates it)
+void detach(fovea_client* c);
+// Reattaches if the daemon was replaced or closed; cheap, rate-limited to one
+// check per 200 ms unless force. Returns true if the segment changed.
+bool check_restart(fovea_client* c, bool force);
+int control_request(fovea_client* c, const std::string& line, std::string& reply);
+// Reconnects the control socket and redeclares the client's subscriptions.
+void redeclare(fovea_client* c);
+
+} // namespace fovea::client

@@ -1,0 +1,21 @@
+// The `fovea` CLI: one file per subcommand, registered in main.cpp's table.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace fovea::cli {
+
+using Args = std::vector<std::string>; // arguments after the subcommand name
+
+int cmd_status(const Args& a);
+int cmd_devices(const Args& a);
+int cmd_streams(const Args& a);
+int cmd_tail(const Args& a);
+int cmd_bench(const Args& a);
+int cmd_bench_reader(const Args& a); // internal: one reader process of `bench latency`
+
+// Directory of the running executable (to find fovead and fovea-bench-*).
+std::string self_dir();
+
+} // namespace fovea::cli

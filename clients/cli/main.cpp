@@ -1,0 +1,47 @@
+// fovea: the user CLI for a running fovead.
+#include <cstdio>
+#include <cstring>
+#include <string_view>
+
+#include "commands.h"
+
+namespace {
+
+struct Command {
+    std::string_view name;
+    int (*run)(const fovea::cli::Args&);
+    std::string_view help;
+};
+
+const Command kCommands[] = {
+    {"status", fovea::cli::cmd_status, "daemon, devices, streams, stages and UDP state"},
+    {"devices", fovea::cli::cmd_devices, "devices with capabilities and state"},
+    {"streams", fovea::cli::cmd_streams, "streams with publish counts and demand"},
+    {"tail", fovea::cli::cmd_tail, "tail STREAM [--json] [--count N] [--seconds S]: live records"},
+    {"bench", fovea::cli::cmd_bench, "bench NAME [--json] ...: latency, or fovea-bench-NAME"},
+    {"bench-reader", fovea::cli::cmd_bench_reader, "(internal) a reader process of bench latency"},
+};
+
+void usage(FILE* out) {
+    std::fprintf(out, "usage: fovea [--runtime-dir DIR] COMMAND [ARGS]\n\ncommands:\n");
+    for (const Command& c : kCommands)
+        if (c.name != "bench-reader") std::fprintf(out, "  %-10.*s %.*s\n", int(c.name.size()), c.name.data(),
+                                                   int(c.help.size()), c.help.data());
+    std::fprintf(out, "\nEvery command also takes --runtime-dir DIR (default $FOVEA_RUNTIME_DIR,\n"
+                      "$XDG_RUNTIME_DIR/fovea, /run/fovea).\n");
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "--help")) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    fovea::cli::Args args(argv + 2, argv + argc);
+    for (const Command& c : kCommands)
+        if (c.name == argv[1]) return c.run(args);
+    std::fprintf(stderr, "fovea: unknown command '%s'\n\n", argv[1]);
+    usage(stderr);
+    return 2;
+}

@@ -1,0 +1,52 @@
+// Tiny option parsing shared by the subcommands (flags and --key value).
+#pragma once
+
+#include <cstdlib>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "commands.h"
+
+namespace fovea::cli {
+
+class Options {
+public:
+    explicit Options(const Args& a) : a_(a) {}
+    bool flag(const std::string& name) const {
+        for (const auto& s : a_)
+            if (s == name) return true;
+        return false;
+    }
+    std::optional<std::string> value(const std::string& name) const {
+        for (size_t i = 0; i + 1 < a_.size(); ++i)
+            if (a_[i] == name) return a_[i + 1];
+        return std::nullopt;
+    }
+    double number(const std::string& name, double fallback) const {
+        auto v = value(name);
+        if (!v) return fallback;
+        char* end = nullptr;
+        double d = std::strtod(v->c_str(), &end);
+        if (end == v->c_str() || *end) throw std::invalid_argument(name + " expects a number, got '" + *v + "'");
+        return d;
+    }
+    // First argument that is neither an option nor an option's value.
+    std::optional<std::string> positional(size_t k = 0) const {
+        for (size_t i = 0; i < a_.size(); ++i) {
+            if (a_[i].rfind("--", 0) == 0) {
+                if (i + 1 < a_.size() && a_[i + 1].rfind("--", 0) != 0 && !is_flag(a_[i])) ++i;
+                continue;
+            }
+            if (k-- == 0) return a_[i];
+        }
+        return std::nullopt;
+    }
+    std::string runtime_dir() const { return value("--runtime-dir").value_or(""); }
+
+private:
+    static bool is_flag(const std::string& s) { return s == "--json" || s == "--spin" || s == "--raw"; }
+    const Args& a_;
+};
+
+} // namespace fovea::cli

@@ -1,0 +1,143 @@
+// Header-only C++20 wrapper over libfovea's C ABI: RAII handles, exceptions
+// carrying the library's message, spans for batches.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fovea/fovea.h"
+
+namespace fovea {
+
+class Error : public std::runtime_error {
+public:
+    Error(int code, const std::string& what) : std::runtime_error(what), code_(code) {}
+    int code() const { return code_; }
+
+private:
+    int code_;
+};
+
+namespace detail {
+inline void check(int r) {
+    if (r != FOVEA_OK) throw Error(r, std::string(fovea_result_name(r)) + ": " + fovea_last_error());
+}
+// Returns true for ok, false for timeout, throws otherwise.
+inline bool ok_or_timeout(int r) {
+    if (r == FOVEA_ERR_TIMEOUT) return false;
+    check(r);
+    return true;
+}
+struct ClientDeleter { void operator()(fovea_client* c) const { fovea_close(c); } };
+struct ReaderDeleter { void operator()(fovea_reader* r) const { fovea_reader_close(r); } };
+struct UdpDeleter { void operator()(fovea_udp* u) const { fovea_udp_close(u); } };
+} // namespace detail
+
+// A cursor on one stream, typed by its record struct (fovea_gaze_sample, ...).
+template <typename Record>
+class Reader {
+public:
+    explicit Reader(fovea_reader* r) : r_(r) {
+        if (fovea_reader_record_size(r) != sizeof(Record))
+            throw Error(FOVEA_ERR_ARGUMENT, "record type does not match the stream");
+    }
+    std::optional<Record> latest() {
+        Record rec;
+        int res = fovea_latest(r_.get(), &rec, sizeof rec);
+        if (res == FOVEA_ERR_NO_DATA) return std::nullopt;
+        detail::check(res);
+        return rec;
+    }
+    // Fills buf with new records, oldest first; returns the filled part.
+    std::span<Record> read_new(std::span<Record> buf, uint64_t* lost = nullptr) {
+        size_t n = 0;
+        detail::check(fovea_read_new(r_.get(), buf.data(), buf.size_bytes(), &n, lost));
+        return buf.first(n);
+    }
+    bool wait(std::chrono::milliseconds t) { return detail::ok_or_timeout(fovea_wait(r_.get(), int(t.count()))); }
+    bool wait_spin(std::chrono::milliseconds t) {
+        return detail::ok_or_timeout(fovea_wait_spin(r_.get(), int(t.count())));
+    }
+
+private:
+    std::unique_ptr<fovea_reader, detail::ReaderDeleter> r_;
+};
+
+class Client {
+public:
+    explicit Client(const std::string& runtime_dir = "") {
+        fovea_client* c = nullptr;
+        detail::check(fovea_open(&c, runtime_dir.empty() ? nullptr : runtime_dir.c_str()));
+        c_.reset(c);
+    }
+    uint64_t generation() const { return fovea_generation(c_.get()); }
+    fovea_shm_header header() {
+        fovea_shm_header h;
+        detail::check(fovea_header(c_.get(), &h));
+        return h;
+    }
+    uint32_t stream(const std::string& name) {
+        uint32_t id;
+        detail::check(fovea_stream_by_name(c_.get(), name.c_str(), &id));
+        return id;
+    }
+    void subscribe(uint32_t stream) { detail::check(fovea_subscribe(c_.get(), stream)); }
+    void unsubscribe(uint32_t stream) { detail::check(fovea_unsubscribe(c_.get(), stream)); }
+    template <typename Record>
+    Reader<Record> reader(uint32_t stream) {
+        fovea_reader* r = nullptr;
+        detail::check(fovea_reader_open(c_.get(), stream, &r));
+        return Reader<Record>(r);
+    }
+    // One JSON request line -> the JSON answer. Throws on {"ok":false,...}.
+    std::string control(const std::string& request) {
+        std::vector<char> buf(1 << 20);
+        detail::check(fovea_control(c_.get(), request.c_str(), buf.data(), buf.size()));
+        return buf.data();
+    }
+    fovea_client* get() { return c_.get(); }
+
+private:
+    std::unique_ptr<fovea_client, detail::ClientDeleter> c_;
+};
+
+// A UDP subscription; records of all subscribed streams arrive in one queue.
+class UdpSubscriber {
+public:
+    explicit UdpSubscriber(const fovea_udp_options& opt) {
+        fovea_udp* u = nullptr;
+        detail::check(fovea_udp_open(&u, &opt));
+        u_.reset(u);
+    }
+    struct Batch {
+        uint32_t stream = 0;
+        size_t count = 0;
+        const uint8_t* data = nullptr; // count records of the stream's record size
+        template <typename Record>
+        std::span<const Record> as() const {
+            return {reinterpret_cast<const Record*>(data), count};
+        }
+    };
+    // Next datagram's records, or nullopt on timeout.
+    std::optional<Batch> recv(std::chrono::milliseconds t) {
+        Batch b;
+        int r = fovea_udp_recv(u_.get(), buf_, sizeof buf_, &b.stream, &b.count, &lost_, int(t.count()));
+        if (!detail::ok_or_timeout(r)) return std::nullopt;
+        b.data = buf_;
+        return b;
+    }
+    uint64_t lost() const { return lost_; }
+
+private:
+    std::unique_ptr<fovea_udp, detail::UdpDeleter> u_;
+    alignas(8) uint8_t buf_[FOVEA_DGRAM_MAX];
+    uint64_t lost_ = 0;
+};
+
+} // namespace fovea

@@ -1,0 +1,27 @@
+# Pure signal-processing stages (no I/O): every .cpp in stages/.
+file(GLOB FOVEA_STAGE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stages/*.cpp)
+add_library(fovea_stages STATIC ${FOVEA_STAGE_SOURCES})
+add_library(fovea::stages ALIAS fovea_stages)
+target_include_directories(fovea_stages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fovea_stages PUBLIC fovea::protocol)
+
+# The daemon as a library (tests drive it in-process too) plus its main.
+add_library(fovead_core STATIC
+  config.cpp
+  control_server.cpp
+  daemon.cpp
+  device_runner.cpp
+  event_loop.cpp
+  graph/filter_node.cpp
+  graph/stage_graph.cpp
+  runtime_dir.cpp
+  segment.cpp
+  udp_publisher.cpp)
+target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(fovead_core PRIVATE FOVEA_VERSION="${PROJECT_VERSION}")
+target_link_libraries(fovead_core PUBLIC fovea::stages fovea::adaptors fovea::adaptor_api
+  Threads::Threads rt)
+
+add_executable(fovead main.cpp)
+target_link_libraries(fovead PRIVATE fovead_core CLI11::CLI11)
+install(TARGETS fovead RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

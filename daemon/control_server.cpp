@@ -1,0 +1,144 @@
+#include "control_server.h"
+
+#include <sys/epoll.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "log.h"
+
+namespace fovea {
+
+namespace {
+nlohmann::json error_reply(std::string msg) { return {{"ok", false}, {"error", std::move(msg)}}; }
+
+void send_all(int fd, const std::string& s) {
+    size_t off = 0;
+    while (off < s.size()) {
+        ssize_t n = send(fd, s.data() + off, s.size() - off, MSG_NOSIGNAL);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return; // peer gone or not reading: it loses its answer, nobody else does
+        off += size_t(n);
+    }
+}
+} // namespace
+
+ControlServer::ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close)
+    : loop_(loop), path_(std::move(path)), handler_(std::move(h)), on_close_(std::move(on_close)) {
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    if (path_.size() >= sizeof addr.sun_path)
+        throw std::runtime_error(fmt::format("control socket path too long: {}", path_));
+    std::memcpy(addr.sun_path, path_.c_str(), path_.size() + 1);
+    listen_fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    if (listen_fd_ < 0) throw std::runtime_error(fmt::format("socket(AF_UNIX): {}", std::strerror(errno)));
+    unlink(path_.c_str()); // the lock file guarantees no live daemon owns it
+    if (bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
+        chmod(path_.c_str(), 0660) != 0 || listen(listen_fd_, 16) != 0) {
+        int e = errno;
+        close(listen_fd_);
+        throw std::runtime_error(fmt::format("control socket {}: {}", path_, std::strerror(e)));
+    }
+    loop_.add(listen_fd_, EPOLLIN, [this](uint32_t) { accept_one(); });
+}
+
+ControlServer::~ControlServer() {
+    while (!sessions_.empty()) drop(sessions_.begin()->first);
+    loop_.remove(listen_fd_);
+    close(listen_fd_);
+    unlink(path_.c_str());
+}
+
+void ControlServer::accept_one() {
+    int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
+    if (fd < 0) return;
+    if (sessions_.size() >= kMaxSessions) {
+        send_all(fd, error_reply("too many control connections").dump() + "\n");
+        close(fd);
+        return;
+    }
+    auto s = std::make_unique<ControlSession>();
+    s->fd = fd;
+    sessions_[fd] = std::move(s);
+    loop_.add(fd, EPOLLIN | EPOLLRDHUP, [this, fd](uint32_t) { on_data(fd); });
+}
+
+void ControlServer::drop(int fd) {
+    auto it = sessions_.find(fd);
+    if (it == sessions_.end()) return;
+    on_close_(*it->second);
+    loop_.remove(fd);
+    close(fd);
+    sessions_.erase(it);
+}
+
+void ControlServer::on_data(int fd) {
+    auto it = sessions_.find(fd);
+    if (it == sessions_.end()) return;
+    ControlSession& s = *it->second;
+    char buf[8192];
+    for (;;) {
+        ssize_t n = recv(fd, buf, sizeof buf, 0);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+        if (n <= 0) {
+            drop(fd);
+            return;
+        }
+        for (ssize_t i = 0; i < n; ++i) {
+            char c = buf[i];
+            if (c == '\n') {
+                if (s.discarding) {
+                    s.discarding = false;
+                    send_all(fd, error_reply(fmt::format("request longer than {} bytes", kMaxLine)).dump() + "\n");
+                } else {
+                    std::string line;
+                    line.swap(s.in);
+                    answer(s, line);
+                    if (sessions_.find(fd) == sessions_.end()) return;
+                }
+            } else if (!s.discarding) {
+                s.in.push_back(c);
+                if (s.in.size() > kMaxLine) {
+                    s.in.clear();
+                    s.in.shrink_to_fit();
+                    s.discarding = true;
+                }
+            }
+        }
+    }
+}
+
+void ControlServer::answer(ControlSession& s, std::string line) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) return; // blank line: ignore
+    nlohmann::json reply;
+    nlohmann::json req = nlohmann::json::parse(line, nullptr, false);
+    if (req.is_discarded()) {
+        reply = error_reply("request is not valid JSON");
+    } else if (!req.is_object() || !req.contains("cmd") || !req["cmd"].is_string()) {
+        reply = error_reply("request must be a JSON object with a string \"cmd\"");
+    } else {
+        try {
+            reply = handler_(req, s);
+        } catch (const std::exception& e) {
+            reply = error_reply(e.what());
+        }
+    }
+    // "ok" goes first: minimal clients may test the prefix {"ok":true.
+    nlohmann::ordered_json out;
+    out["ok"] = reply.is_object() && reply.value("ok", false);
+    if (reply.is_object())
+        for (auto& [k, v] : reply.items())
+            if (k != "ok") out[k] = v;
+    send_all(s.fd, out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+}
+
+} // namespace fovea

@@ -1,0 +1,298 @@
+#include "udp_publisher.h"
+
+#include <arpa/inet.h>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "clock.h"
+#include "fovea_ring.h"
+#include "graph/stage_graph.h"
+#include "log.h"
+#include "segment.h"
+
+namespace fovea {
+
+namespace {
+bool same_addr(const sockaddr_in& a, const sockaddr_in& b) {
+    return a.sin_addr.s_addr == b.sin_addr.s_addr && a.sin_port == b.sin_port;
+}
+constexpr uint32_t kAllStreams = (1u << FOVEA_STREAM_COUNT) - 1;
+} // namespace
+
+UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph)
+    : cfg_(cfg), seg_(seg), graph_(graph), subs_(cfg.max_subscribers) {
+    sock_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    if (sock_ < 0) throw std::runtime_error(fmt::format("udp socket: {}", std::strerror(errno)));
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(cfg.port);
+    if (inet_pton(AF_INET, cfg.bind.c_str(), &a.sin_addr) != 1) {
+        close(sock_);
+        throw std::runtime_error(fmt::format("udp bind address '{}' is not an IPv4 address", cfg.bind));
+    }
+    if (bind(sock_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+        int e = errno;
+        close(sock_);
+        throw std::runtime_error(fmt::format("udp bind {}:{}: {}", cfg.bind, cfg.port, std::strerror(e)));
+    }
+    socklen_t len = sizeof a;
+    getsockname(sock_, reinterpret_cast<sockaddr*>(&a), &len);
+    port_ = ntohs(a.sin_port);
+    int sndbuf = 1 << 20;
+    setsockopt(sock_, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
+    event_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+    stop_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+}
+
+UdpPublisher::~UdpPublisher() {
+    stop();
+    seg_.watch(-1, 0);
+    close(sock_);
+    close(event_fd_);
+    close(stop_fd_);
+}
+
+void UdpPublisher::start() { thread_ = std::thread([this] { loop(); }); }
+
+void UdpPublisher::stop() {
+    if (!thread_.joinable()) return;
+    uint64_t one = 1;
+    (void)!write(stop_fd_, &one, sizeof one);
+    thread_.join();
+    // Withdraw this publisher's demand so a restarted one starts from zero.
+    for (auto& s : subs_)
+        if (s.used) set_subscriber(&s, 0);
+}
+
+void UdpPublisher::loop() {
+    pollfd fds[3] = {{sock_, POLLIN, 0}, {event_fd_, POLLIN, 0}, {stop_fd_, POLLIN, 0}};
+    alignas(8) uint8_t buf[2048];
+    for (;;) {
+        int n = poll(fds, 3, 50); // 50 ms: lease expiry and partial-batch flush
+        int64_t now = mono_ns();
+        if (n > 0 && (fds[2].revents & POLLIN)) return;
+        if (n > 0 && (fds[0].revents & POLLIN)) {
+            for (int k = 0; k < 64; ++k) { // bounded: a flood cannot starve the data path
+                sockaddr_in from{};
+                socklen_t fl = sizeof from;
+                ssize_t r = recvfrom(sock_, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &fl);
+                if (r < 0) break;
+                on_datagram(buf, size_t(r), from);
+            }
+        }
+        if (n > 0 && (fds[1].revents & POLLIN)) {
+            uint64_t v;
+            (void)!read(event_fd_, &v, sizeof v);
+        }
+        drain_streams(now);
+        expire(now);
+    }
+}
+
+void UdpPublisher::on_datagram(const uint8_t* p, size_t n, const sockaddr_in& from) {
+    fovea_dgram_header h;
+    if (n < sizeof h) {
+        bad_.fetch_add(1);
+        return; // too short to be ours: no reply (no amplification for garbage)
+    }
+    std::memcpy(&h, p, sizeof h);
+    if (h.magic != FOVEA_DGRAM_MAGIC || h.version != FOVEA_PROTOCOL_VERSION) {
+        bad_.fetch_add(1);
+        return;
+    }
+    if (h.kind == FOVEA_DGRAM_SUBSCRIBE) {
+        fovea_subscribe_body b;
+        if (n != sizeof h + sizeof b) {
+            bad_.fetch_add(1);
+            reply(from, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+            return;
+        }
+        std::memcpy(&b, p + sizeof h, sizeof b);
+        subscribe(h, b, from);
+    } else if (h.kind == FOVEA_DGRAM_UNSUBSCRIBE) {
+        unsubscribe(from);
+    } else {
+        bad_.fetch_add(1);
+        reply(from, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+    }
+}
+
+void UdpPublisher::subscribe(const fovea_dgram_header&, const fovea_subscribe_body& b,
+                             const sockaddr_in& from) {
+    if (b.stream_mask == 0 || (b.stream_mask & ~kAllStreams)) {
+        reply(from, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_EBADSTREAM);
+        return;
+    }
+    Subscriber* sub = nullptr;
+    for (auto& s : subs_)
+        if (s.used && same_addr(s.addr, from)) sub = &s;
+    if (!sub) {
+        for (auto& s : subs_)
+            if (!s.used) {
+                sub = &s;
+                break;
+            }
+        if (!sub) {
+            reply(from, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_ETOOMANY);
+            return;
+        }
+        *sub = Subscriber{};
+        sub->used = true;
+        sub->addr = from;
+        n_subs_.fetch_add(1);
+    }
+    uint32_t lease = std::clamp<uint32_t>(b.lease_ms ? b.lease_ms : 5000, 1000, 60000);
+    sub->expires_ns = mono_ns() + int64_t(lease) * 1'000'000;
+    sub->max_rate_hz = b.max_rate_hz;
+    sub->batch = std::max<uint32_t>(1, b.batch);
+    set_subscriber(sub, b.stream_mask);
+    reply(from, FOVEA_DGRAM_ACK, b.client_nonce, lease, FOVEA_DGRAM_OK);
+}
+
+void UdpPublisher::unsubscribe(const sockaddr_in& from) {
+    for (auto& s : subs_)
+        if (s.used && same_addr(s.addr, from)) set_subscriber(&s, 0);
+}
+
+// Applies a new stream mask (0 = remove), keeping demand and watch in step.
+void UdpPublisher::set_subscriber(Subscriber* sub, uint32_t new_mask) {
+    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) {
+        bool had = sub->mask & (1u << i), has = new_mask & (1u << i);
+        if (had == has) continue;
+        if (has) {
+            if (watchers_[i]++ == 0) cursor_[i] = fovea_ring_write_seq(&seg_.stream(fovea_stream_id(i)));
+            sub->s[i] = PerStream{};
+            graph_.set_demand(fovea_stream_id(i), +1);
+        } else {
+            flush(*sub, i);
+            --watchers_[i];
+            graph_.set_demand(fovea_stream_id(i), -1);
+        }
+        // Subscriber's batch limit never exceeds what fits in one datagram.
+    }
+    sub->mask = new_mask;
+    if (new_mask == 0) {
+        sub->used = false;
+        n_subs_.fetch_sub(1);
+    }
+    update_watch();
+}
+
+void UdpPublisher::update_watch() {
+    uint32_t mask = 0;
+    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
+        if (watchers_[i] > 0) mask |= 1u << i;
+    seg_.watch(event_fd_, mask);
+}
+
+void UdpPublisher::reply(const sockaddr_in& to, uint16_t kind, uint64_t nonce, uint32_t lease, uint32_t status) {
+    struct {
+        fovea_dgram_header h;
+        fovea_ack_body b;
+    } m{};
+    m.h.magic = FOVEA_DGRAM_MAGIC;
+    m.h.version = FOVEA_PROTOCOL_VERSION;
+    m.h.kind = kind;
+    m.h.generation = seg_.header().generation;
+    m.b.client_nonce = nonce;
+    m.b.lease_ms = lease;
+    m.b.status = status;
+    sendto(sock_, &m, sizeof m, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+}
+
+void UdpPublisher::drain_streams(int64_t now) {
+    alignas(8) uint8_t rec[256];
+    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) {
+        if (watchers_[i] == 0) continue;
+        const fovea_stream_desc& d = seg_.stream(fovea_stream_id(i));
+        uint64_t end = fovea_ring_write_seq(&d);
+        if (end - cursor_[i] > d.slot_count) { // fell a whole ring behind
+            lost_.fetch_add(end - cursor_[i] - d.slot_count);
+            cursor_[i] = end - d.slot_count;
+        }
+        for (; cursor_[i] < end; ++cursor_[i]) {
+            fovea_ring_status st = fovea_ring_read(seg_.base(), &d, cursor_[i], rec);
+            if (st == FOVEA_RING_NOT_YET) break;
+            if (st == FOVEA_RING_OVERWRITTEN) {
+                lost_.fetch_add(1);
+                continue;
+            }
+            for (auto& sub : subs_)
+                if (sub.used && (sub.mask & (1u << i))) offer(sub, i, rec, d.record_size, cursor_[i], now);
+        }
+        // Partial batches older than 20 ms go out anyway (bounded latency).
+        for (auto& sub : subs_)
+            if (sub.used && (sub.mask & (1u << i)) && sub.s[i].count &&
+                now - sub.s[i].last_sent_ns > 20'000'000)
+                flush(sub, i);
+    }
+}
+
+void UdpPublisher::offer(Subscriber& sub, uint32_t stream, const uint8_t* rec, uint32_t size,
+                         uint64_t seq, int64_t now) {
+    PerStream& ps = sub.s[stream];
+    if (sub.max_rate_hz) { // rate cap: drop records closer than 1/rate to the last one taken
+        int64_t min_gap = 1'000'000'000 / sub.max_rate_hz;
+        auto* h = reinterpret_cast<const fovea_record_header*>(rec);
+        if (ps.last_sent_ns && h->t_host_ns - ps.last_sent_ns < min_gap) return;
+        ps.last_sent_ns = h->t_host_ns;
+    }
+    uint32_t cap = std::min<uint32_t>(sub.batch, uint32_t(FOVEA_UDP_MAX_RECORDS(size)));
+    if (ps.count == 0) ps.first_seq = seq;
+    std::memcpy(ps.buf + sizeof(fovea_dgram_header) + size_t(ps.count) * size, rec, size);
+    ++ps.count;
+    if (!sub.max_rate_hz) ps.last_sent_ns = now;
+    if (ps.count >= cap) flush(sub, stream);
+}
+
+void UdpPublisher::flush(Subscriber& sub, uint32_t stream) {
+    PerStream& ps = sub.s[stream];
+    if (ps.count == 0) return;
+    const fovea_stream_desc& d = seg_.stream(fovea_stream_id(stream));
+    fovea_dgram_header h{};
+    h.magic = FOVEA_DGRAM_MAGIC;
+    h.version = FOVEA_PROTOCOL_VERSION;
+    h.kind = FOVEA_DGRAM_DATA;
+    h.stream_id = stream;
+    h.record_size = uint16_t(d.record_size);
+    h.count = ps.count;
+    h.generation = seg_.header().generation;
+    h.dgram_seq = ps.dgram_seq++;
+    h.first_seq = ps.first_seq;
+    std::memcpy(ps.buf, &h, sizeof h);
+    size_t len = sizeof h + size_t(ps.count) * d.record_size;
+    if (sendto(sock_, ps.buf, len, 0, reinterpret_cast<const sockaddr*>(&sub.addr), sizeof sub.addr) < 0)
+        dropped_.fetch_add(1); // full socket buffer: the client sees a dgram_seq gap
+    else
+        sent_.fetch_add(1);
+    ps.count = 0;
+}
+
+void UdpPublisher::expire(int64_t now) {
+    for (auto& s : subs_)
+        if (s.used && now > s.expires_ns) {
+            log_info("udp subscriber {}:{} expired (no renewal)", inet_ntoa(s.addr.sin_addr), ntohs(s.addr.sin_port));
+            set_subscriber(&s, 0);
+        }
+}
+
+nlohmann::json UdpPublisher::describe() const {
+    return {{"bind", cfg_.bind},
+            {"port", port_},
+            {"subscribers", n_subs_.load()},
+            {"datagrams_sent", sent_.load()},
+            {"datagrams_dropped", dropped_.load()},
+            {"bad_datagrams", bad_.load()},
+            {"records_lost", lost_.load()}};
+}
+
+} // namespace fovea

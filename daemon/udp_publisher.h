@@ -1,0 +1,76 @@
+// UDP publisher: its own thread owns the socket, the subscriber table and the
+// per-subscriber send state, so nothing is shared with the device threads but
+// the ring and one eventfd. Subscribers renew a lease; silent ones expire.
+#pragma once
+
+#include <netinet/in.h>
+
+#include <array>
+#include <atomic>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config.h"
+#include "fovea_protocol.h"
+
+namespace fovea {
+
+class Segment;
+class StageGraph;
+
+class UdpPublisher {
+public:
+    UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph);
+    ~UdpPublisher();
+    void start();
+    void stop();
+    uint16_t port() const { return port_; }
+    nlohmann::json describe() const;
+
+private:
+    struct PerStream {
+        uint64_t dgram_seq = 0;
+        int64_t last_sent_ns = 0;
+        uint16_t count = 0;
+        uint64_t first_seq = 0;
+        alignas(8) uint8_t buf[FOVEA_DGRAM_MAX];
+    };
+    struct Subscriber {
+        bool used = false;
+        sockaddr_in addr{};
+        uint32_t mask = 0;
+        uint32_t max_rate_hz = 0;
+        uint32_t batch = 1;
+        int64_t expires_ns = 0;
+        std::array<PerStream, FOVEA_STREAM_COUNT> s{};
+    };
+
+    void loop();
+    void on_datagram(const uint8_t* p, size_t n, const sockaddr_in& from);
+    void subscribe(const fovea_dgram_header& h, const fovea_subscribe_body& b, const sockaddr_in& from);
+    void unsubscribe(const sockaddr_in& from);
+    void reply(const sockaddr_in& to, uint16_t kind, uint64_t nonce, uint32_t lease, uint32_t status);
+    void drain_streams(int64_t now);
+    void offer(Subscriber& sub, uint32_t stream, const uint8_t* rec, uint32_t size, uint64_t seq, int64_t now);
+    void flush(Subscriber& sub, uint32_t stream);
+    void expire(int64_t now);
+    void set_subscriber(Subscriber* sub, uint32_t new_mask);
+    void update_watch();
+
+    UdpConfig cfg_;
+    Segment& seg_;
+    StageGraph& graph_;
+    int sock_ = -1, event_fd_ = -1, stop_fd_ = -1;
+    uint16_t port_ = 0;
+    std::thread thread_;
+    std::vector<Subscriber> subs_;
+    std::array<uint64_t, FOVEA_STREAM_COUNT> cursor_{};   // next seq to send per stream
+    std::array<int, FOVEA_STREAM_COUNT> watchers_{};      // subscribers per stream
+    std::atomic<uint64_t> sent_{0}, dropped_{0}, bad_{0}, lost_{0};
+    std::atomic<uint32_t> n_subs_{0};
+};
+
+} // namespace fovea
