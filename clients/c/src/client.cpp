@@ -25,34 +25,6 @@ int64_t mono_ns() {
     return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
-namespace {
-
-// The segment is untrusted input too: every descriptor must fit the mapping.
-int validate(const uint8_t* base, size_t size) {
-    auto* h = reinterpret_cast<const fovea_shm_header*>(base);
-    if (__atomic_load_n(&h->magic, __ATOMIC_ACQUIRE) != FOVEA_SHM_MAGIC)
-        return fail(FOVEA_ERR_PROTOCOL, "shared memory has no Fovea magic (daemon still starting?)");
-    if (h->version != FOVEA_PROTOCOL_VERSION)
-        return fail(FOVEA_ERR_PROTOCOL, "daemon speaks protocol {}, this library {}", h->version,
-                    FOVEA_PROTOCOL_VERSION);
-    if (h->header_size != sizeof(fovea_shm_header) || h->segment_size != size ||
-        h->stream_count > FOVEA_MAX_STREAMS)
-        return fail(FOVEA_ERR_PROTOCOL, "shared memory header is inconsistent (size {} vs {})",
-                    h->segment_size, size);
-    for (uint32_t i = 0; i < h->stream_count; ++i) {
-        const fovea_stream_desc& d = h->streams[i];
-        bool pow2 = d.slot_count && !(d.slot_count & (d.slot_count - 1));
-        if (d.record_size != fovea_record_size(d.record_type) || !pow2 ||
-            d.slot_size < d.record_size + sizeof(fovea_slot_header) || d.slot_size % 8 ||
-            d.ring_offset % 8 || d.ring_offset > size ||
-            uint64_t(d.slot_size) * d.slot_count > size - d.ring_offset)
-            return fail(FOVEA_ERR_PROTOCOL, "stream {} descriptor is inconsistent", i);
-    }
-    return FOVEA_OK;
-}
-
-} // namespace
-
 int attach(fovea_client* c) {
     int fd = shm_open(c->shm_name.c_str(), O_RDONLY | O_CLOEXEC, 0);
     if (fd < 0)
@@ -66,7 +38,7 @@ int attach(fovea_client* c) {
     void* p = mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_SHARED, fd, 0);
     close(fd);
     if (p == MAP_FAILED) return fail(FOVEA_ERR_SYSTEM, "mmap {}: {}", c->shm_name, std::strerror(errno));
-    int r = validate(static_cast<const uint8_t*>(p), size_t(st.st_size));
+    int r = fovea_check_header(static_cast<const fovea_shm_header*>(p), size_t(st.st_size));
     if (r != FOVEA_OK) {
         munmap(p, size_t(st.st_size));
         return r;

@@ -151,26 +151,20 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
         int pr = poll(&p, 1, int((wait_ns + 999'999) / 1'000'000));
         if (pr <= 0) continue;
         ssize_t len = recv(u->fd, buf, sizeof buf, 0);
-        if (len < ssize_t(sizeof(fovea_dgram_header))) continue; // ICMP error or runt: ignore
+        if (len < 0) continue; // ICMP port unreachable while the daemon restarts
         fovea_dgram_header h;
-        std::memcpy(&h, buf, sizeof h);
-        if (h.magic != FOVEA_DGRAM_MAGIC || h.version != FOVEA_PROTOCOL_VERSION) continue;
-        if (h.kind == FOVEA_DGRAM_ACK && size_t(len) >= sizeof h + sizeof(fovea_ack_body)) {
+        const void* payload;
+        size_t body;
+        int r = fovea_decode_datagram(buf, size_t(len), &h, &payload, &body);
+        if (r != FOVEA_OK) return r; // the message names what was wrong; the next call goes on
+        if (h.kind == FOVEA_DGRAM_ACK) {
             fovea_ack_body b;
-            std::memcpy(&b, buf + sizeof h, sizeof b);
+            std::memcpy(&b, payload, sizeof b);
             u->lease_ms = b.lease_ms;
             u->next_renew_ns = mono_ns() + int64_t(b.lease_ms) * 500'000;
             continue;
         }
         if (h.kind != FOVEA_DGRAM_DATA) continue;
-        if (h.stream_id >= FOVEA_STREAM_COUNT ||
-            h.record_size != fovea_record_size(fovea_stream_record_type(h.stream_id)))
-            return fail(FOVEA_ERR_PROTOCOL, "datagram for stream {} with record size {}", h.stream_id,
-                        h.record_size);
-        size_t body = size_t(h.count) * h.record_size;
-        if (h.count == 0 || sizeof h + body != size_t(len))
-            return fail(FOVEA_ERR_PROTOCOL, "datagram of {} bytes does not hold {} records of {}", len, h.count,
-                        h.record_size);
         if (body > cap) return fail(FOVEA_ERR_ARGUMENT, "buffer {} < {} bytes of records", cap, body);
         if (h.generation != u->generation) { // daemon restarted: sequences start over
             u->generation = h.generation;
@@ -180,7 +174,7 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
             *lost += h.dgram_seq - u->expect[h.stream_id];
         u->seen[h.stream_id] = true;
         u->expect[h.stream_id] = h.dgram_seq + 1;
-        std::memcpy(records, buf + sizeof h, body);
+        std::memcpy(records, payload, body);
         *stream_id = h.stream_id;
         *n = h.count;
         return FOVEA_OK;

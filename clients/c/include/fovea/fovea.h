@@ -122,6 +122,18 @@ FOVEA_API int fovea_udp_recv(fovea_udp *u, void *records, size_t cap, uint32_t *
                              size_t *n, uint64_t *lost, int timeout_ms);
 FOVEA_API int fovea_udp_fd(const fovea_udp *u);
 
+/* ------------------------------------------------------------- decoding */
+
+/* Validates one datagram of buf[0..len): magic, version, kind, sizes, and for
+ * DATA the record size of the stream and count * record_size == body. On
+ * success *hdr is the header and *body, *body_len the bytes after it. */
+FOVEA_API int fovea_decode_datagram(const void *buf, size_t len, fovea_dgram_header *hdr,
+                                    const void **body, size_t *body_len);
+
+/* Validates a segment header against the size of its mapping: magic,
+ * version, and every stream descriptor (record sizes, rings inside it). */
+FOVEA_API int fovea_check_header(const fovea_shm_header *h, size_t mapping_size);
+
 /* ------------------------------------------------------------- control */
 
 /* Send one JSON request line to the control socket and copy the JSON answer

@@ -1,0 +1,146 @@
+// Every protocol vector decodes to its JSON through the C structs and the C
+// decoders of libfovea, and regenerating the vectors reproduces the bytes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "fovea/fovea.h"
+#include "vector_json.h"
+
+namespace fs = std::filesystem;
+using namespace fovea::vectors;
+using nlohmann::json;
+
+namespace {
+
+const std::string kDir = std::string(FOVEA_SOURCE_DIR) + "/protocol/vectors";
+
+std::vector<uint8_t> read_bin(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+
+json read_json(const fs::path& p) {
+    std::ifstream in(p);
+    return json::parse(in);
+}
+
+// Compares every field of the JSON object with the bytes at base.
+void expect_fields(const uint8_t* base, const std::vector<Field>& table, const json& want, const std::string& ctx) {
+    ASSERT_EQ(want.size(), table.size()) << ctx << ": field count";
+    for (const Field& f : table) {
+        ASSERT_TRUE(want.contains(f.name)) << ctx << ": missing " << f.name;
+        json got = field_json(base, f);
+        if (f.kind == Kind::F32 && got.is_number())
+            EXPECT_EQ(float(got.get<double>()), float(want[f.name].get<double>())) << ctx << "." << f.name;
+        else
+            EXPECT_EQ(got, want[f.name]) << ctx << "." << f.name;
+    }
+}
+
+std::vector<fs::path> vectors() {
+    std::vector<fs::path> v;
+    for (auto& e : fs::directory_iterator(kDir))
+        if (e.path().extension() == ".bin") v.push_back(e.path());
+    std::sort(v.begin(), v.end());
+    return v;
+}
+
+} // namespace
+
+TEST(ProtocolVectors, EveryLayoutIsCovered) {
+    std::set<std::string> layouts;
+    std::set<uint32_t> types;
+    for (auto& p : vectors()) {
+        json j = read_json(fs::path(p).replace_extension(".json"));
+        layouts.insert(j["layout"]);
+        if (j["layout"] == "record") types.insert(j["record_type"].get<uint32_t>());
+    }
+    EXPECT_EQ(layouts, (std::set<std::string>{"record", "shm_header", "datagram"}));
+    for (uint32_t t = FOVEA_REC_GAZE; t <= FOVEA_REC_DEVICE_STATUS; ++t) EXPECT_TRUE(types.count(t)) << "type " << t;
+}
+
+TEST(ProtocolVectors, DecodeToTheirJson) {
+    for (auto& p : vectors()) {
+        SCOPED_TRACE(p.filename().string());
+        auto bin = read_bin(p);
+        json j = read_json(fs::path(p).replace_extension(".json"));
+        ASSERT_EQ(bin.size(), j["size"].get<size_t>());
+        if (j["layout"] == "record") {
+            uint32_t type = j["record_type"];
+            ASSERT_EQ(bin.size(), fovea_record_size(type));
+            expect_fields(bin.data(), fields_of(type), j["fields"], "record");
+        } else if (j["layout"] == "shm_header") {
+            fovea_shm_header h;
+            ASSERT_EQ(bin.size(), sizeof h);
+            std::memcpy(&h, bin.data(), sizeof h);
+            expect_fields(bin.data(), shm_header_fields(h.stream_count), j["fields"], "shm");
+            EXPECT_EQ(fovea_check_header(&h, h.segment_size), FOVEA_OK) << fovea_last_error();
+            EXPECT_EQ(fovea_check_header(&h, h.segment_size - 1), FOVEA_ERR_PROTOCOL);
+        } else {
+            fovea_dgram_header h;
+            const void* body;
+            size_t body_len;
+            ASSERT_EQ(fovea_decode_datagram(bin.data(), bin.size(), &h, &body, &body_len), FOVEA_OK)
+                << fovea_last_error();
+            expect_fields(bin.data(), dgram_header_fields(), j["header"], "header");
+            auto* b = static_cast<const uint8_t*>(body);
+            if (h.kind == FOVEA_DGRAM_DATA) {
+                ASSERT_EQ(j["records"].size(), h.count);
+                uint32_t type = fovea_stream_record_type(h.stream_id);
+                for (size_t i = 0; i < h.count; ++i)
+                    expect_fields(b + i * h.record_size, fields_of(type), j["records"][i], "record");
+            } else if (h.kind == FOVEA_DGRAM_SUBSCRIBE) {
+                expect_fields(b, subscribe_fields(), j["body"], "subscribe");
+            } else {
+                expect_fields(b, ack_fields(), j["body"], "ack");
+            }
+        }
+    }
+}
+
+TEST(ProtocolVectors, RegeneratingReproducesTheBytes) {
+    std::string tmp = (fs::temp_directory_path() / ("fovea-vectors-" + std::to_string(getpid()))).string();
+    fs::create_directories(tmp);
+    ASSERT_EQ(std::system((std::string(FOVEA_BIN_DIR) + "/fovea-make-vectors " + tmp).c_str()), 0);
+    for (auto& p : vectors()) {
+        EXPECT_EQ(read_bin(p), read_bin(fs::path(tmp) / p.filename())) << p.filename();
+        EXPECT_EQ(read_json(fs::path(p).replace_extension(".json")),
+                  read_json((fs::path(tmp) / p.filename()).replace_extension(".json")))
+            << p.filename();
+    }
+    fs::remove_all(tmp);
+}
+
+TEST(ProtocolVectors, DatagramDecoderRejectsMalformedInput) {
+    auto bin = read_bin(fs::path(kDir) / "dgram_head_multi.bin");
+    fovea_dgram_header h;
+    const void* body;
+    size_t n;
+    // Truncated by one byte, by a whole record, down to the header, below it.
+    for (size_t cut : {size_t(1), sizeof(fovea_head_pose), bin.size() - sizeof h, bin.size() - 3}) {
+        EXPECT_EQ(fovea_decode_datagram(bin.data(), bin.size() - cut, &h, &body, &n), FOVEA_ERR_PROTOCOL) << cut;
+        EXPECT_NE(std::string(fovea_last_error()), "");
+    }
+    auto bad = bin;
+    bad[0] ^= 0xff; // magic
+    EXPECT_EQ(fovea_decode_datagram(bad.data(), bad.size(), &h, &body, &n), FOVEA_ERR_PROTOCOL);
+    bad = bin;
+    bad[offsetof(fovea_dgram_header, record_size)] += 8; // record size not the stream's
+    EXPECT_EQ(fovea_decode_datagram(bad.data(), bad.size(), &h, &body, &n), FOVEA_ERR_PROTOCOL);
+    bad = bin;
+    bad[offsetof(fovea_dgram_header, stream_id)] = 99; // no such stream
+    EXPECT_EQ(fovea_decode_datagram(bad.data(), bad.size(), &h, &body, &n), FOVEA_ERR_PROTOCOL);
+    // Random bytes never crash the decoder and are never accepted as data.
+    srand(1);
+    for (int i = 0; i < 20000; ++i) {
+        uint8_t r[FOVEA_DGRAM_MAX];
+        size_t len = size_t(rand()) % sizeof r;
+        for (size_t k = 0; k < len; ++k) r[k] = uint8_t(rand());
+        int res = fovea_decode_datagram(r, len, &h, &body, &n);
+        EXPECT_EQ(res, FOVEA_ERR_PROTOCOL);
+    }
+}
