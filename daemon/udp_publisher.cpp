@@ -166,7 +166,9 @@ void UdpPublisher::unsubscribe(const sockaddr_in& from) {
 // Applies a new stream mask (0 = remove), keeping demand and watch in step.
 void UdpPublisher::set_subscriber(Subscriber* sub, uint32_t new_mask) {
     for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) {
-        bool had = sub->mask & (1u << i), has = new_mask & (1u << i);
+        const uint32_t bit = 1u << i;
+        const bool had = (sub->mask & bit) != 0;
+        const bool has = (new_mask & bit) != 0;
         if (had == has) continue;
         if (has) {
             if (watchers_[i]++ == 0) cursor_[i] = fovea_ring_write_seq(&seg_.stream(fovea_stream_id(i)));

@@ -67,11 +67,12 @@ inline void reject_unknown_keys(const toml::table& t, const std::string& file,
                                 std::initializer_list<std::string_view> allowed,
                                 std::string_view context) {
     for (auto&& [k, node] : t) {
+        (void)node;
         bool ok = false;
         for (auto a : allowed) ok = ok || a == k.str();
         if (!ok)
             throw ConfigError(fmt::format("{}: key '{}': unknown key in {}",
-                                          where(file, node.source()), k.str(), context));
+                                          where(file, k.source()), k.str(), context));
     }
 }
 

@@ -1,0 +1,207 @@
+// A slow reader loses records without delaying the writer; a daemon restart
+// under a client is followed; malformed datagrams, garbage control lines and
+// bad configurations get clear errors while well-behaved clients lose nothing.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <random>
+#include <thread>
+
+#include "daemon_process.h"
+#include "fovea/fovea.hpp"
+#include "scripted.h"
+
+using namespace fovea::test;
+using namespace std::chrono_literals;
+
+namespace {
+
+double measured_rate(DaemonProcess& d) { return d.status()["devices"][0]["measured_rate_hz"].get<double>(); }
+
+int udp_socket_to(int port, sockaddr_in& a) {
+    int s = socket(AF_INET, SOCK_DGRAM, 0);
+    a = {};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(uint16_t(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    return s;
+}
+
+} // namespace
+
+TEST(Robustness, SlowReaderIsToldItsLossAndNeverDelaysTheWriter) {
+    // 8192-slot ring at 4 kHz holds ~2 s; the reader sleeps 3 s.
+    DaemonProcess d(scripted_config(4000));
+    fovea::Client c(d.runtime());
+    auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
+    std::vector<fovea_gaze_sample> buf(16384);
+    uint64_t lost = 0;
+    r.read_new(buf, &lost);
+    uint64_t start = c.header().streams[FOVEA_STREAM_GAZE].write_seq;
+    std::this_thread::sleep_for(3s);
+    uint64_t end = c.header().streams[FOVEA_STREAM_GAZE].write_seq;
+    auto got = r.read_new(buf, &lost);
+    EXPECT_GT(lost, 3000u) << "lost count not reported";
+    EXPECT_GE(got.size(), 8000u) << "the newest ring-full should still be readable";
+    // Published + lost + read accounts for every record; the writer kept its rate.
+    EXPECT_NEAR(double(end - start), 3.0 * 4000, 0.1 * 3.0 * 4000);
+    EXPECT_NEAR(measured_rate(d), 4000, 400);
+    for (size_t i = 1; i < got.size(); ++i) ASSERT_EQ(got[i].h.seq, got[i - 1].h.seq + 1);
+}
+
+TEST(Robustness, DaemonRestartUnderAClientIsFollowed) {
+    DaemonProcess d(scripted_config(500));
+    fovea::Client c(d.runtime());
+    c.subscribe(FOVEA_STREAM_GAZE_FILTERED);
+    auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE_FILTERED);
+    ASSERT_TRUE(r.wait(1s));
+    uint64_t gen1 = c.generation();
+    for (int sig : {SIGTERM, SIGKILL}) {
+        SCOPED_TRACE(sig == SIGTERM ? "clean stop" : "crash");
+        d.stop(sig);
+        d.start();
+        // The reader reattaches, redeclares its need (filtered gaze flows
+        // again only if it did) and reads the new daemon's records from seq 0.
+        fovea_gaze_sample buf[64];
+        bool resumed = eventually([&] {
+            r.wait(100ms);
+            auto got = r.read_new(buf);
+            return !got.empty() && c.generation() != gen1;
+        }, 5s);
+        EXPECT_TRUE(resumed);
+        EXPECT_NE(c.generation(), gen1);
+        gen1 = c.generation();
+        EXPECT_EQ(d.status()["streams"][FOVEA_STREAM_GAZE_FILTERED]["demand"], 1);
+    }
+}
+
+TEST(Robustness, MalformedDatagramsAreIgnoredAndSubscribersLoseNothing) {
+    DaemonProcess d(scripted_config(1000));
+    fovea_udp_options o{};
+    o.port = uint16_t(d.udp_port());
+    o.stream_mask = 1u << FOVEA_STREAM_GAZE;
+    fovea::UdpSubscriber good(o);
+    sockaddr_in a;
+    int s = udp_socket_to(d.udp_port(), a);
+    std::mt19937 rng(7);
+    std::atomic<bool> done{false};
+    std::thread attacker([&] {
+        uint8_t junk[1500];
+        for (int i = 0; i < 3000 && !done; ++i) {
+            size_t n = rng() % sizeof junk;
+            for (size_t k = 0; k < n; ++k) junk[k] = uint8_t(rng());
+            if (i % 3 == 0 && n >= sizeof(fovea_dgram_header)) { // valid magic, broken rest
+                fovea_dgram_header h{};
+                h.magic = FOVEA_DGRAM_MAGIC;
+                h.version = FOVEA_PROTOCOL_VERSION;
+                h.kind = uint16_t(rng() % 8);
+                std::memcpy(junk, &h, sizeof h);
+            }
+            sendto(s, junk, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+            if (i % 50 == 0) std::this_thread::sleep_for(1ms);
+        }
+    });
+    uint64_t last = 0, records = 0;
+    bool first = true;
+    auto until = std::chrono::steady_clock::now() + 1500ms;
+    while (std::chrono::steady_clock::now() < until) {
+        auto b = good.recv(200ms);
+        ASSERT_TRUE(b.has_value()) << "the well-behaved subscriber starved";
+        for (auto& rec : b->as<fovea_gaze_sample>()) {
+            if (!first) {
+                EXPECT_EQ(rec.h.seq, last + 1);
+            }
+            first = false;
+            last = rec.h.seq;
+            ++records;
+        }
+    }
+    done = true;
+    attacker.join();
+    close(s);
+    EXPECT_EQ(good.lost(), 0u);
+    EXPECT_GT(records, 1000u);
+    EXPECT_GT(d.status()["udp"]["bad_datagrams"].get<uint64_t>(), 100u);
+}
+
+TEST(Robustness, GarbageControlLinesGetErrorsAndTheConnectionCarriesOn) {
+    DaemonProcess d(scripted_config(250));
+    Control c(d.runtime());
+    auto err = [&](const std::string& line, const std::string& needle) {
+        c.send_raw(line + "\n");
+        auto j = nlohmann::json::parse(c.read_line());
+        EXPECT_EQ(j["ok"], false) << line.substr(0, 80);
+        EXPECT_NE(j["error"].get<std::string>().find(needle), std::string::npos) << j.dump();
+    };
+    err("this is not json", "not valid JSON");
+    err("[1,2,3]", "\"cmd\"");
+    err("{\"cmd\":42}", "\"cmd\"");
+    err("{\"cmd\":\"frobnicate\"}", "unknown cmd");
+    err("{\"cmd\":\"subscribe\"}", "streams");
+    err("{\"cmd\":\"subscribe\",\"streams\":[\"nope\"]}", "unknown stream");
+    err("{\"cmd\":\"subscribe\",\"streams\":[99]}", "bad stream");
+    err(std::string(200000, 'x'), "longer than");
+    std::string bin_junk;
+    for (int i = 0; i < 256; ++i) bin_junk.push_back(char(i == '\n' ? 0 : i));
+    err(bin_junk, "not valid JSON");
+    auto ok = c.request({{"cmd", "status"}});
+    EXPECT_EQ(ok["ok"], true);
+    EXPECT_EQ(ok["devices"][0]["state"], "streaming");
+}
+
+TEST(Robustness, BadConfigurationsNameFileLineAndKeyAndExit2) {
+    TempDir t;
+    struct Case {
+        std::string toml, needle;
+    } cases[] = {
+        {"[udp]\nprot = 4747\n", ":2:1: key 'prot': unknown key in [udp]"},
+        {"[udp]\nport = \"x\"\n", ":2:8: key 'port': expected an integer"},
+        {"[udp]\nport = 70000\n", "key 'port': 70000 is out of range"},
+        {"[[device]]\ndriver = \"nonesuch\"\n", "key 'driver': unknown driver \"nonesuch\""},
+        {"[[device]]\ndriver = \"synthetic\"\nrate_hz = -5\n", ":3:11: key 'rate_hz'"},
+        {"[[device]]\ndriver = \"synthetic\"\nmode = \"scripted\"\n", "needs a 'script'"},
+        {"[screen\nwidth_px = 3\n", ":1:"},
+        {"[[device]]\nname=\"a\"\ndriver=\"synthetic\"\n[[device]]\nname=\"b\"\ndriver=\"synthetic\"\n",
+         "both eye sources"},
+    };
+    for (auto& c : cases) {
+        std::string path = t.file("bad.toml", c.toml);
+        auto [code, out] = run_fovead({"--config", path, "--runtime-dir", t.path + "/run"});
+        EXPECT_EQ(code, 2) << c.toml << out;
+        EXPECT_NE(out.find(path), std::string::npos) << out;
+        EXPECT_NE(out.find(c.needle), std::string::npos) << "wanted '" << c.needle << "' in: " << out;
+    }
+    auto [code, out] = run_fovead({"--config", t.path + "/missing.toml"});
+    EXPECT_EQ(code, 2);
+    EXPECT_NE(out.find("cannot open"), std::string::npos);
+}
+
+TEST(Robustness, ReloadOnSighupAppliesGoodConfigsAndKeepsServingOnBadOnes) {
+    DaemonProcess d(scripted_config(250));
+    EXPECT_TRUE(eventually([&] { return std::abs(measured_rate(d) - 250) < 30; }, 4s));
+    d.rewrite_config(scripted_config(1000));
+    d.signal(SIGHUP);
+    EXPECT_TRUE(eventually([&] { return std::abs(measured_rate(d) - 1000) < 100; }, 4s)) << measured_rate(d);
+    d.rewrite_config("[udp]\nport = \"broken\"\n");
+    d.signal(SIGHUP);
+    std::this_thread::sleep_for(300ms);
+    auto st = d.status();
+    EXPECT_EQ(st["devices"][0]["state"], "streaming");
+    EXPECT_EQ(st["devices"][0]["nominal_rate_hz"], 1000.0);
+    EXPECT_NE(d.log().find("reload failed"), std::string::npos);
+    // The same through the control socket, with the error in the answer.
+    auto r = d.request({{"cmd", "reload"}});
+    EXPECT_EQ(r["ok"], false);
+    EXPECT_NE(r["error"].get<std::string>().find("key 'port'"), std::string::npos);
+}
+
+TEST(Robustness, OneDaemonPerRuntimeFolder) {
+    DaemonProcess d(scripted_config(250));
+    auto [code, out] = run_fovead({"--runtime-dir", d.runtime()});
+    EXPECT_EQ(code, 1);
+    EXPECT_NE(out.find("already runs in"), std::string::npos) << out;
+    EXPECT_EQ(d.request({{"cmd", "ping"}})["ok"], true);
+}
