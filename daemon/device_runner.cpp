@@ -75,13 +75,10 @@ void DeviceRunner::gaze(fovea_gaze_sample& s) {
     s.h.type = FOVEA_REC_GAZE;
     s.h.size = sizeof s;
     s.h.device_id = id_;
-    const int64_t t0 = mono_ns();
     seg_.publish(FOVEA_STREAM_GAZE, &s);
     graph_.feed(FOVEA_STREAM_GAZE, &s);
-    const int64_t dt = mono_ns() - t0;
     samples_.fetch_add(1, std::memory_order_relaxed);
-    size_t b = std::min<size_t>(size_t(std::max<int64_t>(dt, 0) / kHistStepNs), kHistBuckets - 1);
-    pipeline_hist_[b].fetch_add(1, std::memory_order_relaxed);
+    pipeline_ns_.record(mono_ns() - s.h.t_host_ns); // what the daemon adds after the read
 }
 
 void DeviceRunner::head_pose(fovea_head_pose& p) {
@@ -157,15 +154,6 @@ const char* state_name(uint32_t s) {
 }
 } // namespace
 
-nlohmann::json DeviceRunner::hist_json() const {
-    // Sparse: [bucket_upper_ns, count] pairs of the non-empty buckets.
-    nlohmann::json h = nlohmann::json::array();
-    for (size_t i = 0; i < kHistBuckets; ++i)
-        if (uint32_t n = pipeline_hist_[i].load(std::memory_order_relaxed))
-            h.push_back({int64_t(i + 1) * kHistStepNs, n});
-    return h;
-}
-
 nlohmann::json DeviceRunner::describe() const {
     std::lock_guard lk(info_mu_);
     return {{"name", name_},
@@ -181,7 +169,7 @@ nlohmann::json DeviceRunner::describe() const {
             {"losses", losses_.load()},
             {"error_code", error_code_.load()},
             {"message", message_},
-            {"pipeline_hist", hist_json()}};
+            {"pipeline_hist", pipeline_ns_.json()}};
 }
 
 } // namespace fovea

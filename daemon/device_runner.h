@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "adaptor.h"
+#include "histogram.h"
 
 namespace fovea {
 
@@ -46,7 +47,6 @@ public:
 
 private:
     void loop();
-    nlohmann::json hist_json() const;
     void sleep_backoff(int64_t ns);
     void gaze(fovea_gaze_sample& s) override;
     void head_pose(fovea_head_pose& p) override;
@@ -62,11 +62,7 @@ private:
     std::thread thread_;
     std::atomic<bool> stop_{false};
 
-    // Cost of one sample's trip through publish + stage graph, 25 ns buckets
-    // up to 10 us (last bucket: more). Single writer, relaxed counters.
-    static constexpr size_t kHistBuckets = 401;
-    static constexpr int64_t kHistStepNs = 25;
-    std::array<std::atomic<uint32_t>, kHistBuckets> pipeline_hist_{};
+    Histogram pipeline_ns_; // read stamp -> published and through the stage graph
 
     std::atomic<uint64_t> samples_{0};
     std::atomic<uint32_t> state_{FOVEA_DEV_ABSENT};

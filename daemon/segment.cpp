@@ -133,8 +133,8 @@ uint64_t Segment::publish(fovea_stream_id id, void* record) {
     static_cast<fovea_record_header*>(record)->seq = seq;
     fovea_ring_write(base_, &d, seq, record);
     __atomic_fetch_add(&hdr_->notify_any, 1u, __ATOMIC_RELEASE);
-    futex_wake_all(&d.notify);
-    futex_wake_all(&hdr_->notify_any);
+    futex_wake(&d.notify, kWakeFanout);
+    futex_wake(&hdr_->notify_any, kWakeFanout);
     if (watch_mask_.load(std::memory_order_relaxed) & (1u << id)) {
         uint64_t one = 1;
         (void)!write(watch_fd_.load(std::memory_order_relaxed), &one, sizeof one);

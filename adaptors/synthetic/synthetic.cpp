@@ -116,19 +116,19 @@ public:
                 due = start + int64_t(k) * period;
             }
             const sim::Truth& tr = obs.at(int64_t(k) * period);
-            fovea_gaze_sample s = sample(tr, k, now);
+            fovea_gaze_sample s = sample(tr, k);
+            s.h.t_host_ns = now_ns(); // "read" the sample as it leaves the device
             sink.gaze(s);
             ++k;
         }
     }
 
 private:
-    fovea_gaze_sample sample(const sim::Truth& tr, uint64_t k, int64_t now) {
+    fovea_gaze_sample sample(const sim::Truth& tr, uint64_t k) {
         fovea_gaze_sample s{};
         s.h.type = FOVEA_REC_GAZE;
         s.h.size = sizeof s;
         s.h.device_id = cfg_.device_id;
-        s.h.t_host_ns = now;
         s.h.t_device_ns = tr.t_ns;
         s.source_seq = k;
         const Screen& sc = cfg_.screen;

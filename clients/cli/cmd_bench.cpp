@@ -102,6 +102,14 @@ int bench_latency(const Options& o) {
         "[udp]\nport = 0\n\n[[device]]\nname = \"bench\"\ndriver = \"synthetic\"\nmode = \"random\"\n"
         "rate_hz = {}\nnoise_deg = 0.1\n", rate);
     std::string bindir = self_dir();
+    // A spinning reader must own its core, or the writer it waits for queues
+    // behind it: for that phase the daemon goes to CPU 0 and the reader to the
+    // others. Waiting readers run unpinned (a pinned, idle vCPU wakes slowly).
+    const int ncpu = int(std::thread::hardware_concurrency());
+    const bool pin = ncpu >= 2 && !o.flag("--no-pin");
+    Cpus all_cpus, daemon_cpus{0}, spin_cpus;
+    for (int c = 0; c < ncpu; ++c) all_cpus.push_back(c);
+    for (int c = 1; c < ncpu; ++c) spin_cpus.push_back(c);
     d.pid = spawn({bindir + "/fovead", "--config", cfg, "--runtime-dir", d.runtime, "--quiet"});
     json st = wait_status(d.runtime, 5000);
     int port = st["udp"]["port"].get<int>();
@@ -114,7 +122,10 @@ int bench_latency(const Options& o) {
     };
     json out;
     for (const char* mode : {"shm_wait", "shm_spin", "udp"}) {
-        std::string text = run_capture(reader(mode));
+        const bool spin = pin && std::string(mode) == "shm_spin";
+        if (spin) set_process_affinity(d.pid, daemon_cpus);
+        std::string text = run_capture(reader(mode), spin ? spin_cpus : Cpus{});
+        if (spin) set_process_affinity(d.pid, all_cpus);
         out[mode] = json::parse(text, nullptr, false);
         if (out[mode].is_discarded()) out[mode] = {{"error", "reader produced no result"}};
     }
@@ -124,7 +135,7 @@ int bench_latency(const Options& o) {
     std::string script = std::string(FOVEA_SOURCE_DIR) + "/bench/lsl_latency.py";
     if (run_status({py, "-c", "import pylsl"}) == 0 && access(script.c_str(), R_OK) == 0) {
         json l = json::parse(run_capture({py, script, "--seconds", secs, "--rate", fmt::format("{}", rate)}),
-                             nullptr, false);
+                             nullptr, false); // not pinned: it runs its own outlet and inlet processes
         out["lsl"] = l.is_discarded() ? json{{"error", "lsl bench failed"}} : l;
     } else {
         out["lsl"] = {{"skipped", "pylsl not importable (run scripts/bootstrap.sh)"}};
@@ -164,6 +175,7 @@ int bench_latency(const Options& o) {
     char date[32];
     std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
     out["meta"] = {{"rate_hz", rate}, {"seconds_per_phase", seconds}, {"date", date},
+                   {"spin_phase_pinned", pin},
                    {"machine", fmt::format("{} {} {} cpus", u.machine, u.release, std::thread::hardware_concurrency())}};
     std::printf("%s\n", out.dump(o.flag("--json") ? -1 : 2).c_str());
     return 0;

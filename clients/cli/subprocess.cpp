@@ -1,12 +1,14 @@
 #include "subprocess.h"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <limits.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 #include "commands.h"
@@ -21,11 +23,17 @@ std::vector<char*> c_argv(const std::vector<std::string>& argv) {
     return v;
 }
 
-pid_t fork_exec(const std::vector<std::string>& argv, int out_fd, bool quiet) {
+pid_t fork_exec(const std::vector<std::string>& argv, int out_fd, bool quiet, const Cpus& cpus = {}) {
     auto v = c_argv(argv);
     pid_t pid = fork();
     if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
     if (pid == 0) {
+        if (!cpus.empty()) {
+            cpu_set_t set;
+            CPU_ZERO(&set);
+            for (int c : cpus) CPU_SET(c, &set);
+            sched_setaffinity(0, sizeof set, &set);
+        }
         if (out_fd >= 0) dup2(out_fd, STDOUT_FILENO);
         if (quiet) {
             int null = open("/dev/null", O_WRONLY);
@@ -49,12 +57,12 @@ std::string self_dir() {
     return s.substr(0, s.rfind('/'));
 }
 
-pid_t spawn(const std::vector<std::string>& argv) { return fork_exec(argv, -1, false); }
+pid_t spawn(const std::vector<std::string>& argv, const Cpus& cpus) { return fork_exec(argv, -1, false, cpus); }
 
-pid_t spawn_capture(const std::vector<std::string>& argv, int* out_fd) {
+pid_t spawn_capture(const std::vector<std::string>& argv, int* out_fd, const Cpus& cpus) {
     int p[2];
     if (pipe2(p, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-    pid_t pid = fork_exec(argv, p[1], false);
+    pid_t pid = fork_exec(argv, p[1], false, cpus);
     close(p[1]);
     *out_fd = p[0];
     return pid;
@@ -71,9 +79,9 @@ std::string read_all_and_wait(pid_t pid, int fd) {
     return s;
 }
 
-std::string run_capture(const std::vector<std::string>& argv) {
+std::string run_capture(const std::vector<std::string>& argv, const Cpus& cpus) {
     int fd;
-    pid_t pid = spawn_capture(argv, &fd);
+    pid_t pid = spawn_capture(argv, &fd, cpus);
     return read_all_and_wait(pid, fd);
 }
 
@@ -82,6 +90,15 @@ int run_status(const std::vector<std::string>& argv) {
     int st = 0;
     waitpid(pid, &st, 0);
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+void set_process_affinity(pid_t pid, const Cpus& cpus) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    for (int c : cpus) CPU_SET(c, &set);
+    std::error_code ec;
+    for (auto& t : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec))
+        sched_setaffinity(pid_t(std::stol(t.path().filename().string())), sizeof set, &set);
 }
 
 void exec_replace(const std::vector<std::string>& argv) {

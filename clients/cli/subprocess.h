@@ -8,11 +8,15 @@
 
 namespace fovea::cli {
 
-pid_t spawn(const std::vector<std::string>& argv);                   // inherits stdout
-pid_t spawn_capture(const std::vector<std::string>& argv, int* out_fd); // stdout to a pipe
+// cpus: CPU numbers the child may run on (empty = inherit).
+using Cpus = std::vector<int>;
+pid_t spawn(const std::vector<std::string>& argv, const Cpus& cpus = {});  // inherits stdout
+pid_t spawn_capture(const std::vector<std::string>& argv, int* out_fd, const Cpus& cpus = {});
 std::string read_all_and_wait(pid_t pid, int fd);
-std::string run_capture(const std::vector<std::string>& argv);
+std::string run_capture(const std::vector<std::string>& argv, const Cpus& cpus = {});
 int run_status(const std::vector<std::string>& argv); // exit status, output discarded
+// Moves every thread of a running process onto cpus.
+void set_process_affinity(pid_t pid, const Cpus& cpus);
 [[noreturn]] void exec_replace(const std::vector<std::string>& argv);
 
 } // namespace fovea::cli

@@ -114,6 +114,11 @@ int fovea_wait(fovea_reader* r, int timeout_ms) {
         int64_t slice = std::min<int64_t>(deadline - now, 200'000'000);
         timespec ts{time_t(slice / 1'000'000'000), long(slice % 1'000'000'000)};
         syscall(SYS_futex, &d.notify, FUTEX_WAIT, seen, &ts, nullptr, 0);
+        if (fovea_ring_write_seq(&d) > r->cursor) {
+            // Pass the wake-up on (fan-out 2): the writer wakes only two readers.
+            syscall(SYS_futex, &d.notify, FUTEX_WAKE, 2, nullptr, nullptr, 0);
+            return FOVEA_OK;
+        }
     }
 }
 
