@@ -198,6 +198,12 @@ TEST(Robustness, ReloadOnSighupAppliesGoodConfigsAndKeepsServingOnBadOnes) {
     EXPECT_NE(r["error"].get<std::string>().find("key 'port'"), std::string::npos);
 }
 
+TEST(Robustness, ShippedExampleConfigurationIsValid) {
+    auto [code, out] = run_fovead({"--check-config", "--config", std::string(FOVEA_SOURCE_DIR) + "/config/fovead.example.toml"});
+    EXPECT_EQ(code, 0) << out;
+    EXPECT_NE(out.find("ok (1 device)"), std::string::npos) << out;
+}
+
 TEST(Robustness, OneDaemonPerRuntimeFolder) {
     DaemonProcess d(scripted_config(250));
     auto [code, out] = run_fovead({"--runtime-dir", d.runtime()});
