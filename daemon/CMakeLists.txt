@@ -11,6 +11,7 @@ add_library(fovead_core STATIC
   control_server.cpp
   daemon.cpp
   device_runner.cpp
+  device_set.cpp
   event_loop.cpp
   graph/filter_node.cpp
   graph/stage_graph.cpp

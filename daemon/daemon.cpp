@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "clock.h"
+#include "device_set.h"
 #include "fovea_names.h"
 #include "graph/filter_node.h"
 #include "log.h"
@@ -82,29 +83,9 @@ Daemon::~Daemon() {
 
 std::vector<std::unique_ptr<DeviceRunner>> Daemon::make_devices(const DaemonConfig& cfg) {
     std::vector<std::unique_ptr<DeviceRunner>> out;
-    const DeviceEntry* eye = nullptr;
-    const DeviceEntry* head = nullptr;
-    uint16_t id = 1;
-    for (const DeviceEntry& d : cfg.devices) {
-        DeviceConfig dc;
-        dc.name = d.name;
-        dc.driver = d.driver;
-        dc.device_id = id;
-        dc.table = d.table;
-        dc.source = cfg.source;
-        dc.screen = cfg.screen;
-        auto adaptor = find_driver(d.driver)->create(dc);
-        Capabilities caps = adaptor->capabilities();
-        const DeviceEntry*& slot = (caps.flags & FOVEA_CAP_HEAD_POSE) ? head : eye;
-        if (slot)
-            config_fail(cfg.source, d.table, "device",
-                        fmt::format("\"{}\" and \"{}\" are both {} sources; protocol v1 streams one of each "
-                                    "per daemon (run a second fovead with its own --runtime-dir)",
-                                    slot->name, d.name, (caps.flags & FOVEA_CAP_HEAD_POSE) ? "head" : "eye"));
-        slot = &d;
-        out.push_back(std::make_unique<DeviceRunner>(d.name, d.driver, id++, std::move(adaptor), seg_,
-                                                     graph_, status_pub_));
-    }
+    for (BuiltDevice& d : build_devices(cfg))
+        out.push_back(std::make_unique<DeviceRunner>(d.entry->name, d.entry->driver, d.id, std::move(d.adaptor),
+                                                     seg_, graph_, status_pub_));
     return out;
 }
 

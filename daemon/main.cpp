@@ -7,6 +7,7 @@
 
 #include "config_error.h"
 #include "daemon.h"
+#include "device_set.h"
 #include "log.h"
 
 int main(int argc, char** argv) {
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
         if (check) {
             fovea::DaemonConfig cfg = config.empty() ? fovea::parse_config("", "<built-in defaults>")
                                                      : fovea::load_config(config);
+            fovea::build_devices(cfg); // every driver validates its own options
             std::printf("%s: ok (%zu device%s)\n", cfg.source.c_str(), cfg.devices.size(),
                         cfg.devices.size() == 1 ? "" : "s");
             return 0;

@@ -3,7 +3,9 @@
 #include <time.h>
 
 #include <cmath>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "config_error.h"
 #include "observer.h"
@@ -40,12 +42,40 @@ sim::Target parse_target(const toml::table& t, const std::string& file, std::str
     return g;
 }
 
+// A script file: one target per line, "x y dwell_ms [depth_m]" (normalised
+// screen units, ms, m); '#' starts a comment. Relative paths are relative to
+// the configuration file.
+std::vector<sim::Target> load_script_file(std::string path, const std::string& cfg_file, const toml::node* at) {
+    if (!path.empty() && path[0] != '/' && cfg_file.find('/') != std::string::npos)
+        path = cfg_file.substr(0, cfg_file.rfind('/') + 1) + path;
+    std::ifstream in(path);
+    if (!in) config_fail(cfg_file, at, "script_file", fmt::format("cannot open '{}'", path));
+    std::vector<sim::Target> out;
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+        line = line.substr(0, line.find('#'));
+        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        std::istringstream ls(line);
+        sim::Target g;
+        ls >> g.x_norm >> g.y_norm >> g.dwell_ms;
+        if (!ls) throw ConfigError(fmt::format("{}:{}: expected 'x y dwell_ms [depth_m]'", path, n));
+        if (!(ls >> g.depth_m)) g.depth_m = 0;
+        if (g.x_norm < -1 || g.x_norm > 2 || g.y_norm < -1 || g.y_norm > 2 || g.dwell_ms < 1 || g.dwell_ms > 3.6e6 ||
+            g.depth_m < 0 || g.depth_m > 100)
+            throw ConfigError(fmt::format("{}:{}: value out of range", path, n));
+        if (out.size() >= 100000) throw ConfigError(fmt::format("{}:{}: more than 100000 targets", path, n));
+        out.push_back(g);
+    }
+    if (out.empty()) config_fail(cfg_file, at, "script_file", fmt::format("'{}' holds no targets", path));
+    return out;
+}
+
 SyntheticOptions parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
     reject_unknown_keys(t, f,
                         {"name", "driver", "mode", "rate_hz", "seed", "noise_deg", "binocular",
-                         "ipd_m", "vergence_depth_m", "x", "y", "script", "loop", "blink_rate_hz",
+                         "ipd_m", "vergence_depth_m", "x", "y", "script", "script_file", "loop", "blink_rate_hz",
                          "fixation_mean_ms", "saccade_max_deg", "pso", "pupil_mm"},
                         "a synthetic [[device]]");
     SyntheticOptions o;
@@ -78,8 +108,12 @@ SyntheticOptions parse(const DeviceConfig& cfg) {
             p.script.push_back(parse_target(*et, f, "a script entry"));
         }
     }
+    if (const toml::node* sf = t.get("script_file")) {
+        if (!p.script.empty()) config_fail(f, sf, "script_file", "give either 'script' or 'script_file', not both");
+        p.script = load_script_file(get_or<std::string>(t, f, "script_file", ""), f, sf);
+    }
     if (p.mode == sim::ObserverParams::Mode::Scripted && p.script.empty())
-        config_fail(f, t.get("mode"), "mode", "\"scripted\" needs a 'script' array");
+        config_fail(f, t.get("mode"), "mode", "\"scripted\" needs a 'script' array or a 'script_file'");
     return o;
 }
 

@@ -198,6 +198,19 @@ TEST(Robustness, ReloadOnSighupAppliesGoodConfigsAndKeepsServingOnBadOnes) {
     EXPECT_NE(r["error"].get<std::string>().find("key 'port'"), std::string::npos);
 }
 
+TEST(Robustness, ScriptFilesAreReadAndTheirErrorsNameTheLine) {
+    TempDir t;
+    t.file("path.txt", "# x y dwell_ms [depth_m]\n0.25 0.5 300\n0.75 0.3 300 1.5\n");
+    t.file("bad.txt", "0.25 0.5 300\n0.75 oops 300\n");
+    std::string good = t.file("good.toml", "[[device]]\ndriver = \"synthetic\"\nmode = \"scripted\"\nscript_file = \"path.txt\"\n");
+    auto [code, out] = run_fovead({"--check-config", "--config", good});
+    EXPECT_EQ(code, 0) << out;
+    std::string bad = t.file("bad.toml", "[[device]]\ndriver = \"synthetic\"\nmode = \"scripted\"\nscript_file = \"bad.txt\"\n");
+    std::tie(code, out) = run_fovead({"--check-config", "--config", bad});
+    EXPECT_EQ(code, 2);
+    EXPECT_NE(out.find("bad.txt:2: expected 'x y dwell_ms [depth_m]'"), std::string::npos) << out;
+}
+
 TEST(Robustness, ShippedExampleConfigurationIsValid) {
     auto [code, out] = run_fovead({"--check-config", "--config", std::string(FOVEA_SOURCE_DIR) + "/config/fovead.example.toml"});
     EXPECT_EQ(code, 0) << out;
