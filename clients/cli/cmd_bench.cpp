@@ -1,218 +1,43 @@
-// fovea bench NAME: `latency` is built in (it orchestrates fovead and reader
-// processes); any other NAME runs the bench program fovea-bench-NAME.
-#include <signal.h>
-#include <stdlib.h>
-#include <sys/utsname.h>
-#include <sys/wait.h>
+// fovea bench NAME [args]: runs the bench program fovea-bench-NAME that sits
+// beside this executable (latency, devices, filter, vergence, events, ...).
+#include <limits.h>
 #include <unistd.h>
 
-#include <chrono>
+#include <cerrno>
 #include <cstdio>
-#include <ctime>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <map>
-#include <thread>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
-#include "fovea/fovea.hpp"
-#include "options.h"
-#include "stats.h"
-#include "subprocess.h"
+#include "commands.h"
 
 namespace fovea::cli {
 
-namespace {
-
-using nlohmann::json;
-namespace fs = std::filesystem;
-
-struct DaemonProc {
-    pid_t pid = -1;
-    std::string runtime;
-    ~DaemonProc() { stop(); }
-    void stop() {
-        if (pid > 0) {
-            kill(pid, SIGTERM);
-            waitpid(pid, nullptr, 0);
-            pid = -1;
-        }
-    }
-};
-
-// Waits until the daemon answers on its control socket.
-json wait_status(const std::string& runtime, int timeout_ms) {
-    auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-    while (std::chrono::steady_clock::now() < until) {
-        try {
-            Client c(runtime);
-            return json::parse(c.control("{\"cmd\":\"status\"}"));
-        } catch (const std::exception&) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
-    }
-    throw std::runtime_error("fovead did not come up within " + std::to_string(timeout_ms) + " ms");
-}
-
-std::map<int64_t, uint64_t> pipeline_hist(const std::string& runtime) {
-    std::map<int64_t, uint64_t> h;
-    json st = wait_status(runtime, 2000);
-    for (const auto& d : st["devices"])
-        for (const auto& b : d["pipeline_hist"]) h[b[0].get<int64_t>()] += b[1].get<uint64_t>();
-    return h;
-}
-
-// Percentiles of the writer's per-sample cost between two histogram snapshots.
-json hist_delta(const std::map<int64_t, uint64_t>& a, const std::map<int64_t, uint64_t>& b) {
-    std::vector<std::pair<int64_t, uint64_t>> d;
-    uint64_t total = 0;
-    for (auto& [k, v] : b) {
-        auto it = a.find(k);
-        uint64_t n = v - (it == a.end() ? 0 : it->second);
-        if (n) d.push_back({k, n}), total += n;
-    }
-    auto pct = [&](double p) {
-        uint64_t want = uint64_t(p / 100 * double(total)), acc = 0;
-        for (auto& [k, n] : d)
-            if ((acc += n) >= want && want > 0) return k;
-        return d.empty() ? int64_t(0) : d.back().first;
-    };
-    return {{"samples", total}, {"p50_ns", pct(50)}, {"p99_ns", pct(99)}};
-}
-
-std::string python_for_lsl() {
-    std::string venv = FOVEA_VENV_PYTHON;
-    return access(venv.c_str(), X_OK) == 0 ? venv : "python3";
-}
-
-int bench_latency(const Options& o) {
-    const double seconds = o.number("--seconds", 5);
-    const double rate = o.number("--rate", 2000);
-    std::vector<int> reader_counts = {1, 8, 32};
-    if (auto r = o.value("--readers")) reader_counts = {std::stoi(*r)};
-
-    char tmpl[] = "/tmp/fovea-bench-XXXXXX";
-    if (!mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
-    DaemonProc d;
-    d.runtime = tmpl;
-    std::string cfg = d.runtime + "/bench.toml";
-    std::ofstream(cfg) << fmt::format(
-        "[udp]\nport = 0\n\n[[device]]\nname = \"bench\"\ndriver = \"synthetic\"\nmode = \"random\"\n"
-        "rate_hz = {}\nnoise_deg = 0.1\n", rate);
-    std::string bindir = self_dir();
-    // A spinning reader must own its core, or the writer it waits for queues
-    // behind it: for that phase the daemon goes to CPU 0 and the reader to the
-    // others. Waiting readers run unpinned (a pinned, idle vCPU wakes slowly).
-    const int ncpu = int(std::thread::hardware_concurrency());
-    const bool pin = ncpu >= 2 && !o.flag("--no-pin");
-    Cpus all_cpus, daemon_cpus{0}, spin_cpus;
-    for (int c = 0; c < ncpu; ++c) all_cpus.push_back(c);
-    for (int c = 1; c < ncpu; ++c) spin_cpus.push_back(c);
-    d.pid = spawn({bindir + "/fovead", "--config", cfg, "--runtime-dir", d.runtime, "--quiet"});
-    json st = wait_status(d.runtime, 5000);
-    int port = st["udp"]["port"].get<int>();
-    std::this_thread::sleep_for(std::chrono::milliseconds(300)); // let the tracker settle
-
-    std::string secs = fmt::format("{}", seconds);
-    auto reader = [&](const std::string& mode) {
-        return std::vector<std::string>{bindir + "/fovea", "bench-reader", "--mode", mode, "--seconds", secs,
-                                        "--runtime-dir", d.runtime, "--port", std::to_string(port)};
-    };
-    json out;
-    for (const char* mode : {"shm_wait", "shm_spin", "udp"}) {
-        const bool spin = pin && std::string(mode) == "shm_spin";
-        if (spin) set_process_affinity(d.pid, daemon_cpus);
-        std::string text = run_capture(reader(mode), spin ? spin_cpus : Cpus{});
-        if (spin) set_process_affinity(d.pid, all_cpus);
-        out[mode] = json::parse(text, nullptr, false);
-        if (out[mode].is_discarded()) out[mode] = {{"error", "reader produced no result"}};
-    }
-
-    // LSL reference: pylsl outlet -> inlet in two processes, loopback only.
-    std::string py = python_for_lsl();
-    std::string script = std::string(FOVEA_SOURCE_DIR) + "/bench/lsl_latency.py";
-    if (run_status({py, "-c", "import pylsl"}) == 0 && access(script.c_str(), R_OK) == 0) {
-        json l = json::parse(run_capture({py, script, "--seconds", secs, "--rate", fmt::format("{}", rate)}),
-                             nullptr, false); // not pinned: it runs its own outlet and inlet processes
-        out["lsl"] = l.is_discarded() ? json{{"error", "lsl bench failed"}} : l;
-    } else {
-        out["lsl"] = {{"skipped", "pylsl not importable (run scripts/bootstrap.sh)"}};
-    }
-
-    // Writer cost against the number of waiting readers.
-    json sweep = json::array();
-    for (int n : reader_counts) {
-        auto before = pipeline_hist(d.runtime);
-        std::vector<pid_t> pids;
-        std::vector<int> fds;
-        for (int i = 0; i < n; ++i) {
-            int fd;
-            pids.push_back(spawn_capture(reader("shm_wait"), &fd));
-            fds.push_back(fd);
-        }
-        std::vector<double> p50s;
-        for (size_t i = 0; i < pids.size(); ++i) {
-            json r = json::parse(read_all_and_wait(pids[i], fds[i]), nullptr, false);
-            if (!r.is_discarded() && r.contains("p50_us") && r["p50_us"].is_number()) p50s.push_back(r["p50_us"]);
-        }
-        auto after = pipeline_hist(d.runtime);
-        sweep.push_back({{"readers", n},
-                         {"writer_ns", hist_delta(before, after)},
-                         {"reader_p50_us_median", std::round(percentile(p50s, 50) * 100) / 100}});
-    }
-    out["readers"] = sweep;
-    d.stop();
-    fs::remove_all(d.runtime);
-
-    if (out["shm_wait"].contains("p50_us") && out["lsl"].contains("p50_us"))
-        out["lsl_over_shm_wait_p50"] =
-            std::round(out["lsl"]["p50_us"].get<double>() / out["shm_wait"]["p50_us"].get<double>() * 10) / 10;
-    utsname u{};
-    uname(&u);
-    std::time_t now = std::time(nullptr);
-    char date[32];
-    std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-    out["meta"] = {{"rate_hz", rate}, {"seconds_per_phase", seconds}, {"date", date},
-                   {"spin_phase_pinned", pin},
-                   {"machine", fmt::format("{} {} {} cpus", u.machine, u.release, std::thread::hardware_concurrency())}};
-    std::printf("%s\n", out.dump(o.flag("--json") ? -1 : 2).c_str());
-    return 0;
-}
-
-} // namespace
-
 int cmd_bench(const Args& a) {
-    Options o(a);
-    auto name = o.positional();
-    if (!name) {
-        std::fprintf(stderr, "usage: fovea bench NAME [--json] [options]\n  latency  shm/UDP/LSL latency\n"
-                             "  other NAME runs fovea-bench-NAME from %s\n", self_dir().c_str());
+    if (a.empty() || a[0].rfind("-", 0) == 0) {
+        std::fprintf(stderr, "usage: fovea bench NAME [--json] [options]\nbenches here:");
+        for (auto& e : std::filesystem::directory_iterator(self_dir())) {
+            std::string n = e.path().filename().string();
+            if (n.rfind("fovea-bench-", 0) == 0) std::fprintf(stderr, " %s", n.c_str() + 12);
+        }
+        std::fprintf(stderr, "\n");
         return 2;
     }
-    try {
-        if (*name == "latency") return bench_latency(o);
-        std::string prog = self_dir() + "/fovea-bench-" + *name;
-        if (access(prog.c_str(), X_OK) != 0) {
-            std::fprintf(stderr, "fovea bench: no benchmark '%s' (%s not found)\n", name->c_str(), prog.c_str());
-            return 2;
-        }
-        std::vector<std::string> argv{prog};
-        bool skipped = false;
-        for (const auto& s : a) {
-            if (!skipped && s == *name) {
-                skipped = true;
-                continue;
-            }
-            argv.push_back(s);
-        }
-        exec_replace(argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "fovea bench %s: %s\n", name->c_str(), e.what());
-        return 1;
-    }
-    return 1;
+    std::string prog = self_dir() + "/fovea-bench-" + a[0];
+    std::vector<char*> argv{prog.data()};
+    for (size_t i = 1; i < a.size(); ++i) argv.push_back(const_cast<char*>(a[i].c_str()));
+    argv.push_back(nullptr);
+    execv(prog.c_str(), argv.data());
+    std::fprintf(stderr, "fovea bench: no benchmark '%s' (%s: %s)\n", a[0].c_str(), prog.c_str(), std::strerror(errno));
+    return 2;
+}
+
+std::string self_dir() {
+    char buf[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+    if (n <= 0) return ".";
+    buf[n] = 0;
+    std::string s(buf);
+    return s.substr(0, s.rfind('/'));
 }
 
 } // namespace fovea::cli

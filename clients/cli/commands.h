@@ -15,7 +15,7 @@ int cmd_tail(const Args& a);
 int cmd_bench(const Args& a);
 int cmd_bench_reader(const Args& a); // internal: one reader process of `bench latency`
 
-// Directory of the running executable (to find fovead and fovea-bench-*).
+// Directory of the running executable (to find fovea-bench-*).
 std::string self_dir();
 
 } // namespace fovea::cli

@@ -18,15 +18,13 @@ const Command kCommands[] = {
     {"devices", fovea::cli::cmd_devices, "devices with capabilities and state"},
     {"streams", fovea::cli::cmd_streams, "streams with publish counts and demand"},
     {"tail", fovea::cli::cmd_tail, "tail STREAM [--json] [--count N] [--seconds S]: live records"},
-    {"bench", fovea::cli::cmd_bench, "bench NAME [--json] ...: latency, or fovea-bench-NAME"},
-    {"bench-reader", fovea::cli::cmd_bench_reader, "(internal) a reader process of bench latency"},
+    {"bench", fovea::cli::cmd_bench, "bench NAME [--json] ...: runs fovea-bench-NAME (latency, ...)"},
 };
 
 void usage(FILE* out) {
     std::fprintf(out, "usage: fovea [--runtime-dir DIR] COMMAND [ARGS]\n\ncommands:\n");
     for (const Command& c : kCommands)
-        if (c.name != "bench-reader") std::fprintf(out, "  %-10.*s %.*s\n", int(c.name.size()), c.name.data(),
-                                                   int(c.help.size()), c.help.data());
+        std::fprintf(out, "  %-10.*s %.*s\n", int(c.name.size()), c.name.data(), int(c.help.size()), c.help.data());
     std::fprintf(out, "\nEvery command also takes --runtime-dir DIR (default $FOVEA_RUNTIME_DIR,\n"
                       "$XDG_RUNTIME_DIR/fovea, /run/fovea).\n");
 }

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace fovea::cli {
+namespace fovea::bench {
 
 // cpus: CPU numbers the child may run on (empty = inherit).
 using Cpus = std::vector<int>;
@@ -18,5 +18,7 @@ int run_status(const std::vector<std::string>& argv); // exit status, output dis
 // Moves every thread of a running process onto cpus.
 void set_process_affinity(pid_t pid, const Cpus& cpus);
 [[noreturn]] void exec_replace(const std::vector<std::string>& argv);
+// Directory of the running executable (where fovead and the benches live).
+std::string self_dir();
 
-} // namespace fovea::cli
+} // namespace fovea::bench

@@ -11,9 +11,8 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "commands.h"
 
-namespace fovea::cli {
+namespace fovea::bench {
 
 namespace {
 std::vector<char*> c_argv(const std::vector<std::string>& argv) {
@@ -107,4 +106,4 @@ void exec_replace(const std::vector<std::string>& argv) {
     throw std::runtime_error(std::string("exec ") + argv[0] + ": " + std::strerror(errno));
 }
 
-} // namespace fovea::cli
+} // namespace fovea::bench

@@ -1,15 +1,15 @@
-// One reader process of `fovea bench latency`: observes records of the raw
-// gaze stream and prints {"n","p50_us","p90_us","p99_us"} of stamp->observe.
+// One reader process of the latency bench: observes records of the raw gaze
+// stream and prints {"n","p50_us","p90_us","p99_us"} of stamp -> observe.
 #include <time.h>
 
 #include <cstdio>
 #include <vector>
 
 #include "fovea/fovea.hpp"
-#include "options.h"
+#include "latency.h"
 #include "stats.h"
 
-namespace fovea::cli {
+namespace fovea::bench {
 
 namespace {
 int64_t now_ns() {
@@ -20,10 +20,9 @@ int64_t now_ns() {
 constexpr size_t kWarmup = 200; // first records include page faults and wake-up of caches
 } // namespace
 
-int cmd_bench_reader(const Args& a) {
-    Options o(a);
-    std::string mode = o.value("--mode").value_or("shm_wait");
-    double seconds = o.number("--seconds", 3);
+int run_reader(const ReaderOptions& o) {
+    const std::string& mode = o.mode;
+    const double seconds = o.seconds;
     std::vector<double> lat;
     lat.reserve(size_t(seconds * 20000) + 1024);
     const int64_t end = now_ns() + int64_t(seconds * 1e9);
@@ -31,7 +30,7 @@ int cmd_bench_reader(const Args& a) {
     try {
         if (mode == "udp") {
             fovea_udp_options opt{};
-            opt.port = uint16_t(o.number("--port", FOVEA_UDP_DEFAULT_PORT));
+            opt.port = uint16_t(o.port);
             opt.stream_mask = 1u << FOVEA_STREAM_GAZE;
             UdpSubscriber u(opt);
             while (now_ns() < end) {
@@ -42,7 +41,7 @@ int cmd_bench_reader(const Args& a) {
                     if (++seen > kWarmup) lat.push_back(double(t - rec.h.t_host_ns) * 1e-3);
             }
         } else {
-            Client c(o.runtime_dir());
+            Client c(o.runtime_dir);
             auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
             const bool spin = mode == "shm_spin";
             fovea_gaze_sample buf[64];
@@ -55,11 +54,11 @@ int cmd_bench_reader(const Args& a) {
             }
         }
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "fovea bench-reader (%s): %s\n", mode.c_str(), e.what());
+        std::fprintf(stderr, "fovea-bench-latency reader (%s): %s\n", mode.c_str(), e.what());
         return 1;
     }
     std::printf("%s\n", summary_us(std::move(lat)).dump().c_str());
     return 0;
 }
 
-} // namespace fovea::cli
+} // namespace fovea::bench

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace fovea::cli {
+namespace fovea::bench {
 
 inline double percentile(std::vector<double>& v, double p) {
     if (v.empty()) return NAN;
@@ -24,4 +24,4 @@ inline nlohmann::json summary_us(std::vector<double> us) {
             {"p99_us", r(percentile(us, 99))}};
 }
 
-} // namespace fovea::cli
+} // namespace fovea::bench

@@ -1,0 +1,2 @@
+fovea_gtest(test_bench_latency_output SOURCES test_latency_output.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_bench_latency_output fovea-bench-latency fovea_cli)

@@ -1,0 +1,28 @@
+// The latency bench runs end to end and prints the JSON shape the docs
+// promise. Its numbers are not checked here: benchmarks are not tests.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+TEST(BenchLatency, PrintsEveryPhaseAsJson) {
+    std::string cmd = std::string(FOVEA_BIN_DIR) + "/fovea bench latency --json --seconds 0.5 --rate 1000 --readers 2";
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string out;
+    char buf[4096];
+    while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    ASSERT_EQ(pclose(p), 0) << out;
+    auto j = nlohmann::json::parse(out);
+    for (const char* k : {"shm_wait", "shm_spin", "udp"}) {
+        ASSERT_TRUE(j.contains(k)) << k;
+        EXPECT_GT(j[k]["n"].get<int>(), 100) << k << " saw too few samples";
+        for (const char* q : {"p50_us", "p90_us", "p99_us"}) EXPECT_TRUE(j[k][q].is_number()) << k << q;
+    }
+    ASSERT_TRUE(j.contains("lsl")); // a result, or the reason it was skipped
+    EXPECT_TRUE(j["lsl"].contains("p50_us") || j["lsl"].contains("skipped")) << j["lsl"].dump();
+    ASSERT_EQ(j["readers"].size(), 1u);
+    EXPECT_EQ(j["readers"][0]["readers"], 2);
+    EXPECT_GT(j["readers"][0]["writer_ns"]["samples"].get<int>(), 100);
+}
