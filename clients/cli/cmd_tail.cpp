@@ -39,6 +39,7 @@ int cmd_tail(const Args& a) {
         Client c(o.runtime_dir());
         struct Tail {
             uint32_t id;
+            std::string name;
             fovea_reader* r;
         };
         std::vector<Tail> tails;
@@ -50,7 +51,7 @@ int cmd_tail(const Args& a) {
             c.subscribe(id);
             fovea_reader* r = nullptr;
             detail::check(fovea_reader_open(c.get(), id, &r));
-            tails.push_back({id, r});
+            tails.push_back({id, n, r});
             if (end == std::string::npos) break;
             start = end + 1;
         }
@@ -69,7 +70,7 @@ int cmd_tail(const Args& a) {
                     const void* rec = buf + i * rs;
                     if (json) {
                         auto j = record_json(t.id, rec);
-                        j["stream"] = tails.size() > 1 ? std::to_string(t.id) : *names;
+                        j["stream"] = t.name;
                         std::printf("%s\n", j.dump().c_str());
                     } else {
                         std::printf("%s\n", record_line(t.id, rec).c_str());
