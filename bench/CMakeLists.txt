@@ -2,3 +2,4 @@
 # They print JSON; none of them is a test.
 add_subdirectory(common)
 add_subdirectory(latency)
+add_subdirectory(devices)

@@ -3,7 +3,7 @@ add_library(fovea_sim_lib STATIC
   common/pty.cpp
   emulators/serial_emulator.cpp emulators/iscan_emulator.cpp emulators/fob_emulator.cpp
   emulators/smi_emulator.cpp emulators/hid_emulator.cpp
-  replay.cpp harness.cpp)
+  replay.cpp harness.cpp probe.cpp)
 add_library(fovea::sim ALIAS fovea_sim_lib)
 target_include_directories(fovea_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/common ${CMAKE_CURRENT_SOURCE_DIR}/emulators)
@@ -14,3 +14,11 @@ target_link_libraries(fovea_sim_lib PUBLIC fovea::observer fovea::transport fove
 add_executable(fovea-sim main.cpp)
 target_link_libraries(fovea-sim PRIVATE fovea_sim_lib fovea::decode CLI11::CLI11)
 install(TARGETS fovea-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# `fovea decode` and `fovea probe` run these (the CLI itself links only the
+# client library; like `fovea bench NAME` -> fovea-bench-NAME).
+add_executable(fovea-decode decode_main.cpp)
+target_link_libraries(fovea-decode PRIVATE fovea::decode)
+add_executable(fovea-probe probe_main.cpp)
+target_link_libraries(fovea-probe PRIVATE fovea_sim_lib)
+install(TARGETS fovea-decode fovea-probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -18,6 +18,8 @@ const Command kCommands[] = {
     {"devices", fovea::cli::cmd_devices, "devices with capabilities and state"},
     {"streams", fovea::cli::cmd_streams, "streams with publish counts and demand"},
     {"tail", fovea::cli::cmd_tail, "tail STREAM [--json] [--count N] [--seconds S]: live records"},
+    {"decode", fovea::cli::cmd_decode, "decode DEVICE [options] < raw: device bytes as JSON (docs/decode.md)"},
+    {"probe", fovea::cli::cmd_probe, "probe DEVICE [key=value ...]: capabilities claimed vs delivered"},
     {"bench", fovea::cli::cmd_bench, "bench NAME [--json] ...: runs fovea-bench-NAME (latency, ...)"},
 };
 

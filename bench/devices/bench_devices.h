@@ -1,0 +1,14 @@
+// fovea-bench-devices: decode cost per record for each codec, and the
+// latency from an emulator's write into a pty to (a) a plain read of the
+// slave, (b) the ISCAN adaptor's sample, (c) a shared-memory client of a real
+// fovead. Prints JSON; not a test.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+namespace fovea::bench {
+
+nlohmann::json decode_cost(int records);
+nlohmann::json pty_latency(int samples, double rate_hz, const std::string& bin_dir);
+
+} // namespace fovea::bench

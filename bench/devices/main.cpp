@@ -1,0 +1,32 @@
+// fovea-bench-devices [--json] [--records N] [--samples N] [--rate HZ]
+// (`fovea bench devices --json`). Measurements, not tests: medians and p99.
+#include <limits.h>
+#include <unistd.h>
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "bench_devices.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"decode cost per record and emulator->client latency through a pty"};
+    bool json = false;
+    int records = 200000, samples = 2000;
+    double rate = 500;
+    app.add_flag("--json", json, "print JSON (always JSON; the flag is accepted for `fovea bench`)");
+    app.add_option("--records", records, "records per codec pass");
+    app.add_option("--samples", samples, "latency samples per path");
+    app.add_option("--rate", rate, "records per second written into the pty");
+    CLI11_PARSE(app, argc, argv);
+    char buf[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+    std::string dir = n > 0 ? std::string(buf, size_t(n)) : ".";
+    dir = dir.substr(0, dir.rfind('/'));
+    nlohmann::json out;
+    out["bench"] = "devices";
+    out["decode"] = fovea::bench::decode_cost(records);
+    out["latency"] = fovea::bench::pty_latency(samples, rate, dir);
+    std::cout << out.dump(2) << std::endl;
+    return 0;
+}
