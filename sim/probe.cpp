@@ -22,6 +22,7 @@ struct Observed {
              raw = 0, device_time = 0, blink = 0;
     int64_t first = 0, last = 0;
     int lost = 0;
+    uint32_t sensors = 0; // bit per head-pose sensor seen (rate is per sensor)
 };
 
 struct Verdict {
@@ -117,6 +118,7 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
         if (!o.first) o.first = p.h.t_host_ns;
         o.last = p.h.t_host_ns;
         ++o.poses;
+        o.sensors |= 1u << (p.sensor & 31);
         o.device_time += p.h.t_device_ns != FOVEA_TIME_NONE;
     };
     std::atomic<bool> stop{false};
@@ -141,7 +143,8 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
     Capabilities c = a->capabilities(); // after open: includes what the device reported
     uint64_t records = o.gaze + o.poses;
     double span = o.last > o.first ? double(o.last - o.first) * 1e-9 : 0;
-    double rate = span > 0 && records > 1 ? double((o.gaze ? o.gaze : o.poses) - 1) / span : 0;
+    int per = o.gaze ? 1 : std::max(1, __builtin_popcount(o.sensors));
+    double rate = span > 0 && records > 1 ? double((o.gaze ? o.gaze : o.poses) - 1) / span / per : 0;
     bool any = records > 0;
     const Verdict v[] = {
         {"gaze", bool(c.flags & FOVEA_CAP_GAZE), o.gaze_valid > 0},

@@ -19,3 +19,4 @@ add_test(NAME regress.detects-mismatch COMMAND fovea-sim regress
 set_tests_properties(regress.detects-mismatch PROPERTIES WILL_FAIL TRUE TIMEOUT 60)
 fovea_gtest(hid_e2e_test SOURCES hid_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(mouse_e2e_test SOURCES mouse_e2e_test.cpp LIBS ${_e2e_libs})
+fovea_gtest(probe_test SOURCES probe_test.cpp LIBS ${_e2e_libs})
