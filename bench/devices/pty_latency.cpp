@@ -6,6 +6,8 @@
 // real fovead owning the slave, read by a shared-memory client spinning on
 // the gaze stream. The daemon's share is (c) minus (a).
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -108,6 +110,41 @@ nlohmann::json adaptor_path(int samples, double rate, const std::string& link) {
     return {{"write_to_sample", summary_us(total)}, {"read_to_sample", summary_us(adaptor_only)}};
 }
 
+// fovead's own per-sample pipeline histogram (read -> published), from the
+// control socket's status.
+nlohmann::json daemon_pipeline(const std::string& runtime) {
+    int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::string p = runtime + "/control";
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", p.c_str());
+    nlohmann::json out = {{"error", "no control socket"}};
+    if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+        std::string req = "{\"cmd\":\"status\"}\n", buf;
+        (void)!write(fd, req.data(), req.size());
+        char b[65536];
+        ssize_t n;
+        while (buf.find('\n') == std::string::npos && (n = read(fd, b, sizeof b)) > 0) buf.append(b, size_t(n));
+        try {
+            // [[upper_ns, count], ...] -> percentiles (bucket upper bounds, µs).
+            auto h = nlohmann::json::parse(buf.substr(0, buf.find('\n')))["devices"][0]["pipeline_hist"];
+            double total = 0;
+            for (auto& b : h) total += b[1].get<double>();
+            auto pct = [&](double p) {
+                double acc = 0;
+                for (auto& b : h)
+                    if ((acc += b[1].get<double>()) >= p / 100 * total) return b[0].get<double>() / 1e3;
+                return double(NAN);
+            };
+            out = {{"n", total}, {"p50_us_le", pct(50)}, {"p90_us_le", pct(90)}, {"p99_us_le", pct(99)}};
+        } catch (const std::exception& e) {
+            out = {{"error", e.what()}};
+        }
+    }
+    close(fd);
+    return out;
+}
+
 nlohmann::json daemon_path(int samples, double rate, const std::string& link, const std::string& bin_dir) {
     std::string fovead = bin_dir + "/fovead";
     if (!std::filesystem::exists(fovead)) return {{"skipped", "no fovead beside this program"}};
@@ -131,20 +168,21 @@ nlohmann::json daemon_path(int samples, double rate, const std::string& link, co
     nlohmann::json out;
     try {
         std::unique_ptr<Client> c;
-        for (int i = 0; i < 200 && !c; ++i) {
+        for (int i = 0; i < 600 && !c; ++i) {
             try {
                 c = std::make_unique<Client>(dir + "/run");
             } catch (const std::exception&) {
                 sleep_for_ns(25'000'000);
             }
         }
-        if (!c) throw std::runtime_error("fovead did not start");
+        if (!c) throw std::runtime_error("fovead did not start within 15 s");
         auto r = c->reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
         std::vector<fovea_gaze_sample> buf(64);
         w.start(samples, rate, 300'000'000);
         int64_t end = mono_ns() + int64_t(samples / rate * 1e9) + 3'000'000'000;
         while (mono_ns() < end && us.size() < size_t(samples)) {
-            if (!r.wait_spin(std::chrono::milliseconds(100))) continue;
+            // Futex wait, not spin: on a 2-core host a spinning reader starves the daemon.
+            if (!r.wait(std::chrono::milliseconds(100))) continue;
             int64_t now = mono_ns();
             for (auto& s : r.read_new(buf)) {
                 int k = Writer::seq_of(s.eye[1].x_px, s.eye[1].y_px);
@@ -152,6 +190,7 @@ nlohmann::json daemon_path(int samples, double rate, const std::string& link, co
             }
         }
         out = summary_us(us);
+        out["fovead_pipeline_read_to_publish"] = daemon_pipeline(dir + "/run");
     } catch (const std::exception& e) {
         out = {{"error", e.what()}};
     }
@@ -175,9 +214,11 @@ nlohmann::json pty_latency(int samples, double rate, const std::string& bin_dir)
     if (out["fovead_shm_client"].contains("p99_us")) {
         auto& d = out["fovead_shm_client"];
         auto& p = out["pty_write_to_read"];
+        // Differences of separate runs: host stalls make the p99 difference noisy.
         out["daemon_adds_us"] = {{"p50", std::round((d["p50_us"].get<double>() - p["p50_us"].get<double>()) * 100) / 100},
                                  {"p99", std::round((d["p99_us"].get<double>() - p["p99_us"].get<double>()) * 100) / 100},
-                                 {"target_p99", 10}};
+                                 {"target_p99", 10},
+                                 {"note", "fovead shm client minus plain pty read, separate runs"}};
     }
     return out;
 }
