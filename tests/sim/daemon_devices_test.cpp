@@ -1,0 +1,180 @@
+// Daemon level: a real fovead owns ISCAN + Flock (ptys) or SMI (UDP) played
+// by the emulators, and a shared-memory client reads what it publishes. A
+// Flock disconnect is marked lost and recovers without a restart while the
+// ISCAN gaze stream is not disturbed. A device log replays through fovead
+// (fovea-sim replay as its own process) to exactly the .chk's samples.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <fstream>
+
+#include "daemon_process.h"
+#include "e2e_util.h"
+#include "fob_emulator.h"
+#include "fovea/fovea.hpp"
+#include "iscan_emulator.h"
+#include "smi_emulator.h"
+
+using namespace fovea;
+using namespace fovea::test;
+
+namespace {
+
+std::string device_state(DaemonProcess& d, const std::string& name) {
+    auto st = d.status();
+    for (auto& dev : st["devices"])
+        if (dev["name"] == name) return dev["state"];
+    if (std::getenv("FOVEA_TEST_DEBUG")) std::fprintf(stderr, "%s\n", st.dump().substr(0, 600).c_str());
+    return "?";
+}
+
+template <typename R>
+std::vector<R> drain(fovea::Reader<R>& r, std::vector<R>& acc) {
+    std::vector<R> buf(4096);
+    for (auto& x : r.read_new(buf)) acc.push_back(x);
+    return acc;
+}
+
+} // namespace
+
+TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
+    std::string il = unique_path("d-iscan"), fl = unique_path("d-fob");
+    sim::IscanEmuOptions io;
+    io.serial.link = il;
+    io.serial.rate_hz = 240;
+    io.serial.truth_path = il + ".truth";
+    sim::IscanEmulator ie(io);
+    ie.start();
+    sim::FobEmuOptions fo;
+    fo.serial.link = fl;
+    fo.serial.baud = 115200;
+    fo.serial.rate_hz = 100;
+    fo.serial.faults.disconnect_at_s = 1.0;
+    fo.serial.faults.reconnect_ms = 600;
+    sim::FobEmulator fe(fo);
+    fe.start();
+    Background bi([&](std::atomic<bool>& s) { ie.run(s); });
+    Background bf([&](std::atomic<bool>& s) { fe.run(s); });
+    DaemonProcess d(fmt::format(R"([udp]
+port = 0
+
+[[device]]
+name = "eyes"
+driver = "iscan"
+path = "{}"
+rate_hz = 240
+timeout_ms = 300
+pupil_scale = 0.1
+words = ["por_h", "por_v", "pupil_d", "por_h2", "por_v2", "pupil_d2"]
+
+[[device]]
+name = "head"
+driver = "fob"
+path = "{}"
+baud = 115200
+boot_ms = 0
+rts_ms = 0
+timeout_ms = 300
+)",
+                                il, fl));
+    fovea::Client c(d.runtime());
+    auto gr = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
+    auto hr = c.reader<fovea_head_pose>(FOVEA_STREAM_HEAD_POSE);
+    std::vector<fovea_gaze_sample> gaze;
+    std::vector<fovea_head_pose> head;
+    bool saw_lost = false;
+    int64_t end = mono_ns() + 2'600'000'000;
+    while (mono_ns() < end) {
+        drain(gr, gaze);
+        drain(hr, head);
+        std::string st = device_state(d, "head");
+        if (std::getenv("FOVEA_TEST_DEBUG")) std::fprintf(stderr, "%s ", st.c_str());
+        saw_lost = saw_lost || st == "lost";
+        sleep_ms(20);
+    }
+    EXPECT_TRUE(saw_lost) << "the Flock's hang-up must show as lost";
+    EXPECT_TRUE(eventually([&] { return device_state(d, "head") == "streaming"; }, std::chrono::seconds(3)))
+        << "the Flock must come back without a daemon restart";
+    drain(hr, head);
+    ASSERT_GT(gaze.size(), 400u);
+    ASSERT_GT(head.size(), 50u);
+    // Gaze never paused while the Flock was gone (240 Hz: 4.2 ms period).
+    int64_t worst = 0;
+    for (size_t i = 1; i < gaze.size(); ++i) worst = std::max(worst, gaze[i].h.t_host_ns - gaze[i - 1].h.t_host_ns);
+    EXPECT_LT(worst, 100'000'000) << "the ISCAN stream was disturbed";
+    // Head poses on both sides of the outage.
+    int64_t hgap = 0;
+    for (size_t i = 1; i < head.size(); ++i) hgap = std::max(hgap, head[i].h.t_host_ns - head[i - 1].h.t_host_ns);
+    EXPECT_GT(hgap, 500'000'000);
+    // Published gaze equals the emulator's truth (quantised to whole px).
+    auto truth = read_jsonl(io.serial.truth_path);
+    size_t ti = 0, matched = 0, valid = 0;
+    for (auto& g : gaze) {
+        if (!(g.eye[1].valid & FOVEA_EYE_GAZE)) continue;
+        ++valid;
+        while (ti < truth.size() && std::abs(truth[ti]["right"]["x_px"].get<double>() - g.eye[1].x_px) > 0.501) ++ti;
+        if (ti < truth.size()) ++matched;
+    }
+    EXPECT_GT(matched, valid * 9 / 10);
+    unlink(io.serial.truth_path.c_str());
+}
+
+TEST(DaemonDevices, SmiThroughFoveadKeepsDeviceTime) {
+    uint16_t cmd = sim::free_udp_port(), data = sim::free_udp_port();
+    sim::SmiEmuOptions o;
+    o.command_port = cmd;
+    o.data_port = data;
+    o.rate_hz = 250;
+    sim::SmiEmulator e(o);
+    e.start();
+    Background b([&](std::atomic<bool>& s) { e.run(s); });
+    DaemonProcess d(fmt::format("[udp]\nport = 0\n\n[[device]]\nname = \"smi\"\ndriver = \"smi\"\ncommand_port = {}\n"
+                                "data_port = {}\nformat = \"%ET %TU %SX %SY %PD\"\n",
+                                cmd, data));
+    fovea::Client c(d.runtime());
+    auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
+    std::vector<fovea_gaze_sample> g;
+    ASSERT_TRUE(eventually([&] { return drain(r, g).size() > 100; }, std::chrono::seconds(5)));
+    for (auto& s : g) {
+        EXPECT_NE(s.h.t_device_ns, FOVEA_TIME_NONE);
+        EXPECT_TRUE((s.eye[0].valid & FOVEA_EYE_GAZE) || s.eye[0].valid == FOVEA_EYE_BLINK);
+    }
+}
+
+TEST(DaemonDevices, DeviceLogReplaysThroughFoveadToTheChk) {
+    const std::string dir = std::string(FOVEA_SOURCE_DIR) + "/tests/data/devices/";
+    std::string link = unique_path("d-replay");
+    TempDir t;
+    std::string out = t.path + "/replay.out";
+    // The replay waits for the host's start byte, so fovead may start second.
+    pid_t rp = spawn({bin("fovea-sim"), "replay", dir + "iscan-clean.log", "--link", link}, out);
+    ASSERT_TRUE(eventually([&] { return access(link.c_str(), F_OK) == 0; }, std::chrono::seconds(5)));
+    DaemonProcess d(fmt::format("[udp]\nport = 0\n\n[[device]]\nname = \"eyes\"\ndriver = \"iscan\"\npath = \"{}\"\n"
+                                "rate_hz = 240\ntimeout_ms = 300\npupil_scale = 0.1\n"
+                                "words = [\"por_h\", \"por_v\", \"pupil_d\", \"por_h2\", \"por_v2\", \"pupil_d2\"]\n",
+                                link));
+    fovea::Client c(d.runtime());
+    auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
+    std::vector<fovea_gaze_sample> g;
+    int st = 0;
+    int64_t end = mono_ns() + 5'000'000'000;
+    while (mono_ns() < end && waitpid(rp, &st, WNOHANG) == 0) {
+        drain(r, g);
+        sleep_ms(20);
+    }
+    sleep_ms(100);
+    drain(r, g);
+    kill(rp, SIGTERM);
+    waitpid(rp, &st, 0);
+    std::vector<std::string> want;
+    std::ifstream chk(dir + "iscan-clean.chk");
+    for (std::string l; std::getline(chk, l);)
+        if (l.find("\"gaze\"") != std::string::npos) want.push_back(l);
+    // The client attaches once fovead answers; records published before that
+    // are not read. What it read must be exactly the .chk's last records.
+    ASSERT_LE(g.size(), want.size());
+    size_t off = want.size() - g.size();
+    EXPECT_LE(off, 20u);
+    for (size_t i = 0; i < g.size(); ++i) ASSERT_EQ(sim::gaze_json(g[i]), want[off + i]) << "sample " << i;
+}
