@@ -1,0 +1,5 @@
+# Signal-processing stages (daemon/stages): golden vectors, truth recovery on
+# the observer model, and adversarial-input properties.
+fovea_gtest(test_stages_filters
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/one_euro_test.cpp ${CMAKE_CURRENT_LIST_DIR}/filters_test.cpp
+  LIBS fovea_stages fovea_observer)
