@@ -25,7 +25,7 @@ enum class FilterKind { None, OneEuro, MovingAverage, Kalman, Stampe };
 
 struct GazeFilterParams {
     FilterKind kind = FilterKind::OneEuro;
-    OneEuroParams one_euro{0.5, 0.25, 1.0, 500.0}; // mincutoff Hz, beta 1/deg, dcutoff, rate
+    OneEuroParams one_euro{0.5, 0.5, 1.0, 500.0}; // mincutoff Hz, beta 1/deg, dcutoff, rate (docs/accuracy.md)
     size_t moving_average_n = 8;
     KalmanParams kalman{};
     int stampe_stages = 2;
