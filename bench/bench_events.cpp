@@ -33,7 +33,7 @@ std::map<std::string, double*> param_table(fovea::EventDetectorParams& p) {
             {"noise_factor", &p.noise_factor}, {"min_onset_dps", &p.min_onset_dps},
             {"min_peak_dps", &p.min_peak_dps}, {"min_saccade_ms", &p.min_saccade_ms},
             {"max_saccade_ms", &p.max_saccade_ms}, {"max_pso_ms", &p.max_pso_ms},
-            {"pso_factor", &p.pso_factor}, {"offset_fraction", &p.offset_fraction}, {"pso_quiet_ms", &p.pso_quiet_ms}, {"min_blink_ms", &p.min_blink_ms},
+            {"pso_factor", &p.pso_factor}, {"offset_fraction", &p.offset_fraction}, {"pso_quiet_ms", &p.pso_quiet_ms}, {"resume_fraction", &p.resume_fraction}, {"min_blink_ms", &p.min_blink_ms},
             {"blink_pre_ms", &p.blink_pre_ms}, {"blink_post_ms", &p.blink_post_ms},
             {"pursuit_dps", &p.pursuit_dps}, {"pursuit_window_ms", &p.pursuit_window_ms},
             {"min_pursuit_ms", &p.min_pursuit_ms}};
@@ -121,9 +121,9 @@ int main(int argc, char** argv) {
         for (auto& l : det) std::fwrite(l.data(), 1, l.size(), f);
         std::fclose(f);
     }
-    // Speed: median of 5 timed passes over all recordings.
+    // Speed: median of 15 timed passes over all recordings.
     std::vector<double> ns;
-    for (int rep = 0; rep < 5; ++rep) {
+    for (int rep = 0; rep < 15; ++rep) {
         const double t0 = fovea::bench::now_ns();
         for (auto& r : recs) detect(r, p, nullptr);
         ns.push_back((fovea::bench::now_ns() - t0) / double(total));
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
     out["info"]["recordings"] = recs.size();
     out["info"]["samples"] = total;
     out["info"]["events"] = events;
-    out["info"]["note"] = "ns_per_sample includes label bookkeeping of the bench sink; median of 5 passes";
+    out["info"]["note"] = "ns_per_sample includes label bookkeeping of the bench sink; median of 15 passes";
     std::printf("%s\n", out.dump(1).c_str());
     return 0;
 }

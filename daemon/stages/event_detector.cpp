@@ -127,7 +127,7 @@ void EventDetector::velocity_at(uint64_t c) {
     const double dt = span_s / (2 * m_);
     s.vx = sx / (sj2 * dt);
     s.vy = sy / (sj2 * dt);
-    s.v = std::hypot(s.vx, s.vy);
+    s.v = std::sqrt(s.vx * s.vx + s.vy * s.vy); // bounded inputs: no hypot needed (and it is slow)
     if (!std::isfinite(s.v)) { s.v = NAN; return; }
     // Sliding speed histogram for the adaptive thresholds.
     const int b = std::min(kBins - 1, int(s.v / kBinDps));
@@ -191,6 +191,14 @@ void EventDetector::classify(uint64_t c) {
     const double pso_thr = p_.pso_factor * onset_thr_;
     switch (state_) {
     case State::Pso:
+        // A stop followed by renewed forward motion is one saccade with a
+        // hesitation (coders label it so), not a PSO: the wobble's first lobe
+        // runs backwards.
+        if (!bad && c - sac_end_ <= uint64_t(pso_quiet_n_ + 1) &&
+            sc.vx * dir_x_ + sc.vy * dir_y_ > std::max(onset_thr_, p_.resume_fraction * cand_vmax_)) {
+            state_ = State::Candidate;
+            return;
+        }
         // Within max_pso after a saccade everything above the PSO threshold is
         // wobble (no new saccade starts that soon); the PSO ends after
         // pso_quiet samples below it, or at the window's end.
@@ -268,22 +276,36 @@ bool EventDetector::near_blink(uint64_t k) {
 }
 
 bool EventDetector::slow_is_pursuit(uint64_t k) {
-    // Regression slope of position over +-h samples (all valid, none of them
-    // saccade/PSO/blink): robust to the per-sample noise that dominates fixations.
-    if (k < uint64_t(pursuit_half_) || k + pursuit_half_ >= n_) return false;
-    double sx = 0, sy = 0, sj2 = 0;
+    // Regression slope of position over the slow run around k (at most +-h
+    // samples, stopping at loss, saccades and PSOs so a catch-up saccade does
+    // not count as motion): robust to the per-sample noise of fixations.
+    auto slow = [&](const Slot& o) {
+        return o.valid && o.label != EyeClass::Saccade && o.label != EyeClass::Pso && o.label != EyeClass::Blink;
+    };
+    int lo = 0, hi = 0;
+    while (lo < pursuit_half_ && k > uint64_t(lo) && k - lo - 1 + kRing > n_ && slow(at(k - lo - 1))) ++lo;
+    while (hi < pursuit_half_ && k + hi + 1 < n_ && slow(at(k + hi + 1))) ++hi;
+    if (lo + hi < pursuit_half_) return false; // too short to tell drift from motion
     const Slot& c = at(k);
-    for (int j = -pursuit_half_; j <= pursuit_half_; ++j) {
+    double st = 0, sx = 0, sy = 0, stt = 0, stx = 0, sty = 0;
+    // Every stride-th sample: ~20 points fit the slope as well as all of them.
+    const int stride = std::max(1, pursuit_half_ / 10);
+    double n = 0;
+    for (int j = -lo; j <= hi; j += stride) {
         const Slot& o = at(k + j);
-        if (!o.valid || o.label == EyeClass::Saccade || o.label == EyeClass::Blink) return false;
-        sx += j * (o.x - c.x);
-        sy += j * (o.y - c.y);
-        sj2 += double(j) * j;
+        n += 1;
+        const double t = double(o.t - c.t) * 1e-9;
+        st += t;
+        sx += o.x - c.x;
+        sy += o.y - c.y;
+        stt += t * t;
+        stx += t * (o.x - c.x);
+        sty += t * (o.y - c.y);
     }
-    const double span_s = double(at(k + pursuit_half_).t - at(k - pursuit_half_).t) * 1e-9;
-    if (!(span_s > 0)) return false;
-    const double dt = span_s / (2 * pursuit_half_);
-    return std::hypot(sx, sy) / (sj2 * dt) > p_.pursuit_dps;
+    const double den = stt - st * st / n;
+    if (!(den > 0)) return false;
+    const double bx = (stx - st * sx / n) / den, by = (sty - st * sy / n) / den;
+    return bx * bx + by * by > p_.pursuit_dps * p_.pursuit_dps;
 }
 
 void EventDetector::emit(uint64_t k, EventSink& sink) {
@@ -292,7 +314,18 @@ void EventDetector::emit(uint64_t k, EventSink& sink) {
     // the velocity rules made of them.
     EyeClass c = s.label;
     if (near_blink(k)) c = EyeClass::Blink;
-    else if (c == EyeClass::None && s.valid) c = slow_is_pursuit(k) ? EyeClass::Pursuit : EyeClass::Fixation;
+    else if (c == EyeClass::None && s.valid) {
+        // The slope over +-h barely changes between neighbours: refit every
+        // other sample within a slow run.
+        if (!(pursuit_cache_k_ + 1 == k && pursuit_cache_fresh_)) {
+            pursuit_cache_ = slow_is_pursuit(k);
+            pursuit_cache_fresh_ = true;
+        } else {
+            pursuit_cache_fresh_ = false;
+        }
+        pursuit_cache_k_ = k;
+        c = pursuit_cache_ ? EyeClass::Pursuit : EyeClass::Fixation;
+    }
     s.label = c;
     LabelledSample out;
     out.t_ns = s.t;

@@ -62,12 +62,13 @@ struct EventDetectorParams {
     double min_saccade_ms = 8;
     double max_saccade_ms = 120;
     double max_pso_ms = 36;
-    double pso_factor = 0.45;      // PSO: speed > pso_factor · onset threshold
-    double offset_fraction = 0.1;  // saccade ends when its forward speed drops below this fraction of its peak
+    double pso_factor = 0.6;       // PSO: speed > pso_factor · onset threshold
+    double offset_fraction = 0.0;  // saccade ends when its forward speed drops below this fraction of its peak
+    double resume_fraction = 0.3;  // forward speed (of peak) that resumes a saccade right after its end
     double pso_quiet_ms = 6;       // PSO ends after this long below the PSO threshold
     double min_blink_ms = 10;
-    double blink_pre_ms = 26, blink_post_ms = 30; // lid-artefact margins around loss
-    double pursuit_dps = 3.5;      // smoothed speed above this: pursuit
+    double blink_pre_ms = 40, blink_post_ms = 120; // lid-artefact margins around loss
+    double pursuit_dps = 8;        // smoothed speed above this: pursuit
     double pursuit_window_ms = 80;
     double min_pursuit_ms = 60;
 };
@@ -127,7 +128,8 @@ private:
     enum class State { Idle, Candidate, Pso } state_ = State::Idle;
     uint64_t cand_start_ = 0, sac_end_ = 0, pso_last_ = 0;
     bool cand_peak_ = false;
-    bool cand_from_pso_ = false;
+    uint64_t pursuit_cache_k_ = UINT64_MAX;
+    bool pursuit_cache_ = false, pursuit_cache_fresh_ = false;
     double cand_vmax_ = 0, dir_x_ = 0, dir_y_ = 0;
     int pso_quiet_ = 0;
 
