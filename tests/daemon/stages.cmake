@@ -6,3 +6,6 @@ fovea_gtest(test_stages_filters
 fovea_gtest(test_stages_events
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/event_detector_test.cpp
   LIBS fovea_stages fovea_observer)
+fovea_gtest(test_stages_vergence
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/vergence_test.cpp
+  LIBS fovea_stages)
