@@ -123,6 +123,7 @@ void Observer::fill_eyes(double cx, double cy, double depth) {
         o.y_px = s.height_px / 2 + sy * s.px_per_m_y();
         o.x_deg = s.px_to_deg_x(o.x_px);
         o.y_deg = s.px_to_deg_y(o.y_px);
+        p_.raw.raw(e, o.x_deg, o.y_deg, o.raw_x, o.raw_y);
     }
     truth_.depth_m = depth;
     truth_.target_x_norm = (s.width_px / 2 + px * scale * s.px_per_m_x()) / s.width_px;

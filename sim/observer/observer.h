@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "raw_measure.h"
 #include "screen.h"
 
 namespace fovea::sim {
@@ -40,6 +41,7 @@ struct ObserverParams {
     double blink_rate_hz = 0.25, blink_ms = 150;
     bool pso = true;               // post-saccadic oscillation (damped wobble)
     double pupil_mm = 3.5, pupil_var_mm = 0.2;
+    RawMeasureModel raw;           // pupil-CR vector model (EyeTruth::raw_x/raw_y)
 };
 
 // One eye's true state.
@@ -47,6 +49,7 @@ struct EyeTruth {
     double x_deg = 0, y_deg = 0; // visual angle from the screen centre, x right, y down
     double x_px = 0, y_px = 0;
     double pupil_mm = 0;
+    double raw_x = 0, raw_y = 0; // pupil-CR vector (camera px) from RawMeasureModel
     bool open = true;
 };
 

@@ -9,3 +9,6 @@ fovea_gtest(test_stages_events
 fovea_gtest(test_stages_vergence
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/vergence_test.cpp
   LIBS fovea_stages)
+fovea_gtest(test_stages_calibration
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/calibration_test.cpp
+  LIBS fovea_stages fovea_observer)
