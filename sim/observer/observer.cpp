@@ -27,7 +27,7 @@ ObserverParams::Mode parse_mode(const char* s, bool* ok) {
     return ObserverParams::Mode::Random;
 }
 
-Observer::Observer(const ObserverParams& p) : p_(p), rng_(p.seed) {
+Observer::Observer(const ObserverParams& p) : p_(p), rng_(p.seed), pupil_rng_(p.seed ^ 0x9e3779b97f4a7c15ull) {
     const Screen& s = p_.screen;
     auto to_deg = [&](const Target& t, double& x, double& y) {
         x = s.px_to_deg_x(t.x_norm * s.width_px);
@@ -55,8 +55,11 @@ void Observer::begin_fixation(int64_t t) {
     seg_start_ = t;
     drift_x_ = drift_y_ = 0;
     if (p_.mode == ObserverParams::Mode::Random) {
-        // Exponential tail above a minimum: roughly the shape of free-viewing fixations.
-        double d = p_.fixation_min_ms - std::log(1 - uniform()) * (p_.fixation_mean_ms - p_.fixation_min_ms);
+        // Exponential tail above a minimum: roughly the shape of free-viewing
+        // fixations (reading: shorter, 225 ms mean, Rayner 1998).
+        const double mean = p_.scene == ObserverParams::Scene::Reading ? 225.0 : p_.fixation_mean_ms;
+        const double mn = std::min(p_.fixation_min_ms, mean * 0.9);
+        double d = mn - std::log(1 - uniform()) * (mean - mn);
         seg_end_ = t + static_cast<int64_t>(d * kMs);
     } else {
         seg_end_ = INT64_MAX;
@@ -91,6 +94,19 @@ void Observer::next_target(int64_t t) {
         const Target& g = p_.script[script_i_];
         double d = g.depth_m > 0 ? g.depth_m : (p_.vergence_depth_m > 0 ? p_.vergence_depth_m : s.distance_m);
         begin_saccade(t, s.px_to_deg_x(g.x_norm * s.width_px), s.px_to_deg_y(g.y_norm * s.height_px), d);
+        return;
+    }
+    if (p_.scene == ObserverParams::Scene::Reading) {
+        // Words ~2 deg apart along a line; a return sweep to the next line.
+        double half_w = s.px_to_deg_x(s.width_px * 0.9), half_h = s.px_to_deg_y(s.height_px * 0.9);
+        double nx = fx_ + 1.5 + uniform(), ny = fy_ + 0.1 * gauss();
+        if (++reading_word_ >= 10 || nx > half_w) {
+            reading_word_ = 0;
+            nx = -half_w * 0.6 + 0.5 * gauss();
+            ny = fy_ + 1.2;
+            if (ny > half_h) ny = -half_h * 0.8;
+        }
+        begin_saccade(t, nx, ny, depth_);
         return;
     }
     // Random: amplitude uniform in [min,max], direction uniform, kept on screen.
@@ -190,7 +206,7 @@ const Truth& Observer::at(int64_t t) {
     fill_eyes(cx, cy, depth);
 
     pupil_phase_ += dt * 2 * kPi * 0.1;
-    double pupil = p_.pupil_mm + p_.pupil_var_mm * std::sin(pupil_phase_);
+    double pupil = pupil_at(t);
     bool open = phase_ != Phase::Blink;
     if (!open) truth_.label = Label::Blink;
     for (auto& e : truth_.eye) {
@@ -199,6 +215,29 @@ const Truth& Observer::at(int64_t t) {
     }
     truth_.t_ns = t;
     return truth_;
+}
+
+double Observer::pupil_at(int64_t t) {
+    // Slow drift + tonic load dilation + phasic task-evoked responses + noise.
+    double d = p_.pupil_mm + p_.pupil_var_mm * std::sin(pupil_phase_) + 0.3 * p_.pupil_load;
+    {
+        std::uniform_real_distribution<double> u01(0.0, 1.0);
+        std::normal_distribution<double> n01(0.0, 1.0);
+        const double rate = 0.25 + 2.75 * std::clamp(p_.pupil_load, 0.0, 1.0);
+        while (t >= next_phasic_) {
+            phasic_amp_[phasic_n_ % 16] = -0.1 * std::log(1 - u01(pupil_rng_));
+            phasic_[phasic_n_++ % 16] = next_phasic_;
+            next_phasic_ += static_cast<int64_t>(-std::log(1 - u01(pupil_rng_)) / rate * 1e9) + 1;
+        }
+        for (int i = 0; i < std::min(phasic_n_, 16); ++i) {
+            const double u = double(t - phasic_[i]) * 1e-9;
+            if (u < 0 || u > 2.0) continue;
+            // Fast rise (50 ms) then exponential decay (300 ms).
+            d += phasic_amp_[i] * (u < 0.05 ? u / 0.05 : std::exp(-(u - 0.05) / 0.3));
+        }
+        d += p_.pupil_noise_mm * n01(pupil_rng_);
+    }
+    return d;
 }
 
 } // namespace fovea::sim

@@ -41,6 +41,16 @@ struct ObserverParams {
     double blink_rate_hz = 0.25, blink_ms = 150;
     bool pso = true;               // post-saccadic oscillation (damped wobble)
     double pupil_mm = 3.5, pupil_var_mm = 0.2;
+    // Scene for Random mode: Free scanning (the statistics above) or Reading
+    // (short rightward saccades along lines, a return sweep every ~10
+    // fixations, shorter fixations): focal vs ambient viewing for metrics.
+    enum class Scene { Free, Reading } scene = Scene::Free;
+    // Cognitive-load manipulation of the pupil (0 = none, 1 = high): phasic
+    // task-evoked dilations (rise 50 ms, decay 300 ms, exponentially
+    // distributed size, mean 0.1 mm) whose rate grows from 0.25 Hz to 3 Hz,
+    // and a tonic dilation of 0.3 mm*load.
+    double pupil_load = 0;
+    double pupil_noise_mm = 0.005; // measurement noise of the pupil diameter
     RawMeasureModel raw;           // pupil-CR vector model (EyeTruth::raw_x/raw_y)
 };
 
@@ -100,6 +110,15 @@ private:
     int64_t next_blink_ = 0;
     size_t script_i_ = 0;
     double pupil_phase_ = 0;
+    int reading_word_ = 0;
+    double line_start_x_ = 0;
+    // Phasic pupil responses: onset times of the recent ones (ring).
+    int64_t phasic_[16] = {};
+    double phasic_amp_[16] = {};
+    int phasic_n_ = 0;
+    int64_t next_phasic_ = 0;
+    double pupil_at(int64_t t);
+    std::mt19937_64 pupil_rng_; // separate stream: pupil options never change the scanpath
 };
 
 ObserverParams::Mode parse_mode(const char* s, bool* ok);

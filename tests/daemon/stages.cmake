@@ -12,3 +12,6 @@ fovea_gtest(test_stages_vergence
 fovea_gtest(test_stages_calibration
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/calibration_test.cpp
   LIBS fovea_stages fovea_observer)
+fovea_gtest(test_stages_metrics
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/metrics_test.cpp
+  LIBS fovea_stages fovea_observer)
