@@ -7,28 +7,21 @@ namespace fovea {
 
 MovingAverage::MovingAverage(size_t n) : n_(std::clamp<size_t>(n, 1, kMax)) {}
 
-void MovingAverage::reset() {
-    head_ = count_ = 0;
-    sum_ = 0;
-    since_resum_ = 0;
-}
+void MovingAverage::reset() { head_ = count_ = 0; }
 
 double MovingAverage::operator()(double x, double t_s) {
     if (!std::isfinite(x) || !std::isfinite(t_s) || std::fabs(x) > 1e150) {
         reset();
         return x;
     }
-    if (count_ == n_) sum_ -= buf_[head_];
-    else ++count_;
     buf_[head_] = x;
-    sum_ += x;
     head_ = (head_ + 1) % n_;
-    if (++since_resum_ >= 4096) { // running sums drift; re-add exactly now and then
-        since_resum_ = 0;
-        sum_ = 0;
-        for (size_t i = 0; i < count_; ++i) sum_ += buf_[i];
-    }
-    return sum_ / double(count_);
+    if (count_ < n_) ++count_;
+    // Re-add the window (n <= 64): exact, so no running-sum drift or residue
+    // from huge past values, and cheap.
+    double sum = 0;
+    for (size_t i = 0; i < count_; ++i) sum += buf_[i];
+    return sum / double(count_);
 }
 
 template <class T>

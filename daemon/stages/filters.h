@@ -22,8 +22,6 @@ public:
 private:
     std::array<double, kMax> buf_{};
     size_t n_, head_ = 0, count_ = 0;
-    double sum_ = 0;
-    long since_resum_ = 0; // periodic exact re-sum bounds the rounding drift
 };
 
 // Constant-velocity Kalman filter (Komogortsev & Khan 2007 state model).

@@ -33,8 +33,10 @@ RayHit<T> ray_midpoint(V3<T> o1, V3<T> d1, V3<T> o2, V3<T> d2, const DepthLimits
     d2 = normalized(d2, &ok2);
     const V3<T> oc = (o1 + o2) * T(0.5);
     const V3<T> dc = normalized(d1 + d2, &okc);
-    if (!ok1 || !ok2 || !okc || !o1.finite() || !o2.finite())
-        return cyclopean_fallback<T>(o1.finite() && o2.finite() ? oc : V3<T>{}, dc, T(0), T(0), lim);
+    const T om = T(lim.max_origin_m);
+    const bool origins_ok = o1.finite() && o2.finite() && std::fabs(o1.x) <= om && std::fabs(o1.y) <= om &&
+                            std::fabs(o1.z) <= om && std::fabs(o2.x) <= om && std::fabs(o2.y) <= om && std::fabs(o2.z) <= om;
+    if (!ok1 || !ok2 || !okc || !origins_ok) return cyclopean_fallback<T>(origins_ok ? oc : V3<T>{}, dc, T(0), T(0), lim);
     const V3<T> w0 = o1 - o2;
     const T b = d1.dot(d2), d = d1.dot(w0), e = d2.dot(w0);
     const T den = T(1) - b * b; // |d1 x d2|^2 for unit rays
@@ -77,7 +79,9 @@ RayHit<T> screen_disparity(T xl, T yl, T xr, T yr, T b, T f, const DepthLimits& 
     h.point = {s * xc, s * yc, -s * f};
     h.depth = h.point.norm();
     h.vergence_deg = verg;
-    if (!h.point.finite()) return cyclopean_fallback<T>(V3<T>{}, dc, T(0), T(0), lim);
+    // Eccentric gaze (huge y, or x far off screen) can put the point beyond
+    // the clamp even when the disparity is fine: flag and clamp that too.
+    if (!h.point.finite() || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(V3<T>{}, dc, T(0), verg, lim);
     if (h.depth < T(lim.min_depth_m)) {
         h.depth = T(lim.min_depth_m);
         h.point = dc * h.depth;

@@ -43,6 +43,7 @@ struct RayHit {
 struct DepthLimits {
     double min_depth_m = 0.05, max_depth_m = 10.0;
     double parallel_eps = 1e-10; // |d1 x d2|^2 below this (unit rays): parallel
+    double max_origin_m = 2.0;   // ray origins (eyes) farther than this from the head origin are garbage
 };
 
 // Closest approach of rays o1 + s d1, o2 + t d2 (d normalised inside).

@@ -15,3 +15,7 @@ fovea_gtest(test_stages_calibration
 fovea_gtest(test_stages_metrics
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/metrics_test.cpp
   LIBS fovea_stages fovea_observer)
+fovea_gtest(test_stages_stability
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/stability_test.cpp
+  LIBS fovea_stages)
+target_include_directories(test_stages_stability PRIVATE ${PROJECT_SOURCE_DIR}/bench)
