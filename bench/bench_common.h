@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <time.h>
 #include <string>
 #include <vector>
 
@@ -71,13 +72,32 @@ inline double now_ns() {
                       std::chrono::steady_clock::now().time_since_epoch()).count());
 }
 
+// CPU time of this thread: unlike wall time it does not count the time the
+// shared host spends running other processes, so per-sample costs stay
+// comparable under load (cache interference still shows).
+inline double cpu_ns() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e9 + double(ts.tv_nsec);
+}
+
+inline double load_average_1min() {
+    double l = NAN;
+    if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+        if (std::fscanf(f, "%lf", &l) != 1) l = NAN;
+        std::fclose(f);
+    }
+    return l;
+}
+
 inline nlohmann::json run_info(const char* bench) {
     char date[32];
     std::time_t t = std::time(nullptr);
     std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
     utsname u{};
     uname(&u);
-    return {{"bench", bench}, {"date", date}, {"machine", std::string(u.machine) + " " + u.sysname + " " + u.release}};
+    return {{"bench", bench}, {"date", date}, {"machine", std::string(u.machine) + " " + u.sysname + " " + u.release},
+            {"load_average_1min", load_average_1min()}, {"timing", "ns_per_sample = thread CPU time"}};
 }
 
 inline double median(std::vector<double> v) {

@@ -122,21 +122,26 @@ int main(int argc, char** argv) {
         std::fclose(f);
     }
     // Speed: median of 15 timed passes over all recordings.
-    std::vector<double> ns;
+    std::vector<double> ns, wall;
     for (int rep = 0; rep < 15; ++rep) {
-        const double t0 = fovea::bench::now_ns();
+        const double t0 = fovea::bench::cpu_ns(), w0 = fovea::bench::now_ns();
         for (auto& r : recs) detect(r, p, nullptr);
-        ns.push_back((fovea::bench::now_ns() - t0) / double(total));
+        ns.push_back((fovea::bench::cpu_ns() - t0) / double(total));
+        wall.push_back((fovea::bench::now_ns() - w0) / double(total));
     }
     json out = kappas(recs, det);
     out["ns_per_sample"] = std::round(fovea::bench::median(ns) * 10) / 10;
+    out["info"]["ns_per_sample_p90"] = std::round(fovea::bench::percentile(ns, 90) * 10) / 10;
+    out["info"]["wall_ns_per_sample_median"] = std::round(fovea::bench::median(wall) * 10) / 10;
     out["baselines"]["ivt"] = kappas(recs, iv);
     out["baselines"]["idt"] = kappas(recs, id);
+    const json timing = out["info"];
     out["info"] = fovea::bench::run_info("events");
+    for (auto& [k, v] : timing.items()) out["info"][k] = v;
     out["info"]["recordings"] = recs.size();
     out["info"]["samples"] = total;
     out["info"]["events"] = events;
-    out["info"]["note"] = "ns_per_sample includes label bookkeeping of the bench sink; median of 15 passes";
+    out["info"]["note"] = "ns_per_sample: median thread CPU time of 15 passes over all recordings, including the bench sink's label bookkeeping";
     std::printf("%s\n", out.dump(1).c_str());
     return 0;
 }

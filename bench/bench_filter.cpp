@@ -76,12 +76,12 @@ Score score(const Signal& s, MakeFilter make) {
     auto fy = make();
     const size_t N = s.t.size();
     std::vector<double> ox(N), oy(N);
-    const double t0 = fovea::bench::now_ns();
+    const double t0 = fovea::bench::cpu_ns();
     for (size_t i = 0; i < N; ++i) {
         ox[i] = fx(s.x[i], s.t[i]);
         oy[i] = fy(s.y[i], s.t[i]);
     }
-    const double ns = (fovea::bench::now_ns() - t0) / double(2 * N);
+    const double ns = (fovea::bench::cpu_ns() - t0) / double(2 * N);
     double se = 0;
     size_t n = 0;
     for (size_t i = 0; i < N; ++i)

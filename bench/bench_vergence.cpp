@@ -98,9 +98,9 @@ int main(int argc, char** argv) {
                 }
                 std::vector<fovea_gaze3d> res(in.size());
                 std::vector<uint8_t> ok(in.size());
-                const double t0 = fovea::bench::now_ns();
+                const double t0 = fovea::bench::cpu_ns();
                 for (size_t i = 0; i < in.size(); ++i) ok[i] = stage.push(in[i], nullptr, res[i]);
-                const double t_ns = fovea::bench::now_ns() - t0;
+                const double t_ns = fovea::bench::cpu_ns() - t0;
                 for (size_t i = 0; i < in.size(); ++i) {
                     if (!scored[i] || !ok[i]) continue;
                     ++r.n;
