@@ -96,17 +96,24 @@ int main(int argc, char** argv) {
                         scored.push_back(test && i >= settle);
                     }
                 }
-                std::vector<fovea_gaze3d> res(in.size());
+                // Keep only what is scored, so the timing is the stage, not page faults.
+                std::vector<float> depth(in.size());
+                std::vector<uint16_t> flags(in.size());
                 std::vector<uint8_t> ok(in.size());
+                fovea_gaze3d o3;
                 const double t0 = fovea::bench::cpu_ns();
-                for (size_t i = 0; i < in.size(); ++i) ok[i] = stage.push(in[i], nullptr, res[i]);
+                for (size_t i = 0; i < in.size(); ++i) {
+                    ok[i] = stage.push(in[i], nullptr, o3);
+                    depth[i] = o3.depth_m;
+                    flags[i] = o3.h.flags;
+                }
                 const double t_ns = fovea::bench::cpu_ns() - t0;
                 for (size_t i = 0; i < in.size(); ++i) {
                     if (!scored[i] || !ok[i]) continue;
                     ++r.n;
-                    if (res[i].h.flags & FOVEA_G3D_DEPTH_FLAGGED) ++r.flagged;
-                    r.err.push_back(std::fabs(res[i].depth_m - truth[i]));
-                    r.signed_err.push_back(res[i].depth_m - truth[i]);
+                    if (flags[i] & FOVEA_G3D_DEPTH_FLAGGED) ++r.flagged;
+                    r.err.push_back(std::fabs(depth[i] - truth[i]));
+                    r.signed_err.push_back(depth[i] - truth[i]);
                 }
                 r.ns = t_ns / double(k);
                 json row = {{"depth_m", Z}, {"noise_deg", sigma},
