@@ -163,6 +163,14 @@ const Truth& Observer::at(int64_t t) {
             depth_ = to_depth_;
             pso_end_ = p_.pso && amp_ > 2 ? end + static_cast<int64_t>(20 * kMs) : end;
             begin_fixation(end);
+            pursuit_ = false;
+            if (p_.pursuit_prob > 0 && p_.mode == ObserverParams::Mode::Random && uniform() < p_.pursuit_prob) {
+                const double v = p_.pursuit_min_dps + uniform() * (p_.pursuit_max_dps - p_.pursuit_min_dps);
+                const double th = uniform() * 2 * kPi;
+                pursuit_ = true;
+                pv_x_ = v * std::cos(th);
+                pv_y_ = v * std::sin(th);
+            }
             if (p_.mode == ObserverParams::Mode::Scripted && !p_.script.empty())
                 seg_end_ = end + static_cast<int64_t>(p_.script[script_i_].dwell_ms * kMs);
         } else { // blink over: resume fixating where the eye was
@@ -187,6 +195,17 @@ const Truth& Observer::at(int64_t t) {
         depth = from_depth_ + (to_depth_ - from_depth_) * k;
         truth_.label = Label::Saccade;
     } else {
+        if (pursuit_ && phase_ == Phase::Fixation) { // the target moves; the eye follows it
+            const Screen& sc = p_.screen;
+            const double lim_x = sc.px_to_deg_x(sc.width_px * 0.95), lim_y = sc.px_to_deg_y(sc.height_px * 0.95);
+            if (std::fabs(fx_ + pv_x_ * dt) > lim_x || std::fabs(fy_ + pv_y_ * dt) > lim_y) pursuit_ = false;
+            else {
+                fx_ += pv_x_ * dt;
+                fy_ += pv_y_ * dt;
+                cx = fx_;
+                cy = fy_;
+            }
+        }
         if (p_.mode == ObserverParams::Mode::Random && phase_ == Phase::Fixation) {
             double step = p_.drift_deg_per_s * std::sqrt(std::max(dt, 0.0));
             drift_x_ += step * gauss();
@@ -201,6 +220,8 @@ const Truth& Observer::at(int64_t t) {
             cx += pso_dir_x_ * wob;
             cy += pso_dir_y_ * wob;
             truth_.label = Label::Pso;
+        } else if (pursuit_ && phase_ == Phase::Fixation) {
+            truth_.label = Label::Pursuit;
         }
     }
     fill_eyes(cx, cy, depth);

@@ -51,6 +51,11 @@ struct ObserverParams {
     // and a tonic dilation of 0.3 mm*load.
     double pupil_load = 0;
     double pupil_noise_mm = 0.005; // measurement noise of the pupil diameter
+    // Smooth pursuit (Random mode): after a saccade, with this probability the
+    // eye follows a target moving at pursuit_min..max deg/s in a random
+    // direction for the segment's duration instead of fixating (label Pursuit).
+    double pursuit_prob = 0;
+    double pursuit_min_dps = 5, pursuit_max_dps = 20;
     RawMeasureModel raw;           // pupil-CR vector model (EyeTruth::raw_x/raw_y)
 };
 
@@ -111,6 +116,8 @@ private:
     size_t script_i_ = 0;
     double pupil_phase_ = 0;
     int reading_word_ = 0;
+    bool pursuit_ = false;
+    double pv_x_ = 0, pv_y_ = 0; // pursuit velocity, deg/s
     double line_start_x_ = 0;
     // Phasic pupil responses: onset times of the recent ones (ring).
     int64_t phasic_[16] = {};

@@ -28,9 +28,10 @@ struct ObsRun {
     size_t truth_saccades = 0;
 };
 
-ObsRun run_observer(double seconds, double noise_deg, uint64_t seed) {
+ObsRun run_observer(double seconds, double noise_deg, uint64_t seed, double pursuit_prob = 0) {
     fovea::sim::ObserverParams p;
     p.seed = seed;
+    p.pursuit_prob = pursuit_prob;
     fovea::sim::Observer obs(p);
     fovea::EventDetectorParams dp;
     dp.geometry = {p.screen.width_px, p.screen.height_px, p.screen.width_m, p.screen.height_m, p.screen.distance_m};
@@ -84,6 +85,18 @@ TEST(EventDetector, RecoversObserverTruth) {
             EXPECT_LT(e.duration_ms, 120);
         }
     EXPECT_NEAR(double(sacc), double(r.truth_saccades), 0.1 * r.truth_saccades + 2);
+}
+
+TEST(EventDetector, SeparatesPursuitFromFixationOnTheModel) {
+    // Half the inter-saccade segments are pursuit at 5-20 deg/s.
+    const ObsRun r = run_observer(60, 0.05, 13, 0.5);
+    const double kp = kappa(r.truth, r.rec.samples, EyeClass::Pursuit);
+    const double kf = kappa(r.truth, r.rec.samples, EyeClass::Fixation);
+    EXPECT_GT(kp, 0.7);
+    EXPECT_GT(kf, 0.7);
+    EXPECT_GT(kappa(r.truth, r.rec.samples, EyeClass::Saccade), 0.8);
+    RecordProperty("kappa_pursuit", std::to_string(kp));
+    RecordProperty("kappa_fixation", std::to_string(kf));
 }
 
 TEST(EventDetector, EventsPairAndCarryFields) {
