@@ -35,7 +35,7 @@ std::map<std::string, double*> param_table(fovea::EventDetectorParams& p) {
             {"max_saccade_ms", &p.max_saccade_ms}, {"max_pso_ms", &p.max_pso_ms},
             {"pso_factor", &p.pso_factor}, {"offset_fraction", &p.offset_fraction}, {"pso_quiet_ms", &p.pso_quiet_ms}, {"resume_fraction", &p.resume_fraction}, {"min_blink_ms", &p.min_blink_ms},
             {"blink_pre_ms", &p.blink_pre_ms}, {"blink_post_ms", &p.blink_post_ms},
-            {"pursuit_dps", &p.pursuit_dps}, {"pursuit_window_ms", &p.pursuit_window_ms},
+            {"pursuit_dps", &p.pursuit_dps}, {"pursuit_back_ms", &p.pursuit_back_ms}, {"pursuit_ahead_ms", &p.pursuit_ahead_ms},
             {"min_pursuit_ms", &p.min_pursuit_ms}};
 }
 

@@ -21,10 +21,11 @@ EventDetector::EventDetector(const EventDetectorParams& p) : p_(p) {
     min_blink_n_ = samples(p_.min_blink_ms, r, 1, 200);
     blink_pre_n_ = samples(p_.blink_pre_ms, r, 0, 200);
     blink_post_n_ = samples(p_.blink_post_ms, r, 0, 200);
-    pursuit_half_ = samples(p_.pursuit_window_ms / 2, r, 2, 200);
-    min_pursuit_n_ = samples(p_.min_pursuit_ms, r, 1, 400);
+    pursuit_back_n_ = samples(p_.pursuit_back_ms, r, 1, 600);
+    pursuit_ahead_n_ = samples(p_.pursuit_ahead_ms, r, 1, 200);
+    min_pursuit_n_ = samples(p_.min_pursuit_ms, r, 2, 400);
     // The look-ahead must cover every window that looks forward.
-    const int need = m_ + std::max({pso_n_ + 2, pursuit_half_ + 1, blink_pre_n_ + min_blink_n_}) + 1;
+    const int need = m_ + std::max({pso_n_ + 2, pursuit_ahead_n_ + 1, blink_pre_n_ + min_blink_n_}) + 1;
     delay_ = std::clamp(std::max(samples(p_.delay_ms, r, 1, kRing - 64), need), 1, kRing - 64);
     hist_cap_ = std::clamp(int(p_.noise_window_s * r), 200, kHist);
     reset();
@@ -42,6 +43,10 @@ void EventDetector::reset() {
     runs_head_ = runs_len_ = 0;
     in_loss_ = loss_logged_ = false;
     ev_class_ = EyeClass::None;
+    slow_start_ = 0;
+    prev_slow_ = false;
+    pursuit_cache_k_ = UINT64_MAX;
+    pursuit_cache_fresh_ = false;
 }
 
 void EventDetector::push(const fovea_gaze_sample& s, EventSink& sink) {
@@ -282,14 +287,16 @@ bool EventDetector::slow_is_pursuit(uint64_t k) {
     auto slow = [&](const Slot& o) {
         return o.valid && o.label != EyeClass::Saccade && o.label != EyeClass::Pso && o.label != EyeClass::Blink;
     };
-    int lo = 0, hi = 0;
-    while (lo < pursuit_half_ && k > uint64_t(lo) && k - lo - 1 + kRing > n_ && slow(at(k - lo - 1))) ++lo;
-    while (hi < pursuit_half_ && k + hi + 1 < n_ && slow(at(k + hi + 1))) ++hi;
-    if (lo + hi < pursuit_half_) return false; // too short to tell drift from motion
+    // Back: the run start is tracked at emission (no scan); ahead: scan.
+    int hi = 0;
+    int lo = int(std::min<uint64_t>(uint64_t(pursuit_back_n_), k - slow_start_));
+    while (lo > 0 && k - uint64_t(lo) + kRing <= n_) --lo; // stay inside the ring
+    while (hi < pursuit_ahead_n_ && k + hi + 1 < n_ && slow(at(k + hi + 1))) ++hi;
+    if (lo + hi < min_pursuit_n_) return false; // too short to tell drift from motion
     const Slot& c = at(k);
     double st = 0, sx = 0, sy = 0, stt = 0, stx = 0, sty = 0;
-    // Every stride-th sample: ~20 points fit the slope as well as all of them.
-    const int stride = std::max(1, pursuit_half_ / 10);
+    // Every stride-th sample: ~24 points fit the slope as well as all of them.
+    const int stride = std::max(1, (lo + hi) / 24);
     double n = 0;
     for (int j = -lo; j <= hi; j += stride) {
         const Slot& o = at(k + j);
@@ -313,7 +320,11 @@ void EventDetector::emit(uint64_t k, EventSink& sink) {
     // Lid artefacts around a blink-length loss belong to the blink, whatever
     // the velocity rules made of them.
     EyeClass c = s.label;
-    if (near_blink(k)) c = EyeClass::Blink;
+    const bool blink = near_blink(k);
+    const bool slow_now = s.valid && !blink && c != EyeClass::Saccade && c != EyeClass::Pso && c != EyeClass::Blink;
+    if (!(slow_now && prev_slow_)) slow_start_ = k;
+    prev_slow_ = slow_now;
+    if (blink) c = EyeClass::Blink;
     else if (c == EyeClass::None && s.valid) {
         // The slope over +-h barely changes between neighbours: refit every
         // other sample within a slow run.

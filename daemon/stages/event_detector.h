@@ -17,8 +17,9 @@
 // crosses the onset threshold on the way to a peak, end at the first
 // sub-threshold sample; PSOs are the above-noise wobble within max_pso_ms
 // after a saccade; blinks are signal-loss runs >= min_blink_ms, widened by
-// the lid-artefact margin; pursuit is a slow segment whose smoothed
-// (window-regression) speed stays above pursuit_dps. Bounded memory (fixed
+// the lid-artefact margin; pursuit is a slow segment whose smoothed speed
+// (regression slope over the slow run, pursuit_back_ms back to
+// pursuit_ahead_ms ahead) is above pursuit_dps. Bounded memory (fixed
 // ring buffers), allocation-free per sample, deterministic.
 #pragma once
 
@@ -68,9 +69,10 @@ struct EventDetectorParams {
     double pso_quiet_ms = 6;       // PSO ends after this long below the PSO threshold
     double min_blink_ms = 10;
     double blink_pre_ms = 40, blink_post_ms = 120; // lid-artefact margins around loss
-    double pursuit_dps = 8;        // smoothed speed above this: pursuit
-    double pursuit_window_ms = 80;
-    double min_pursuit_ms = 60;
+    double pursuit_dps = 4;        // smoothed speed above this: pursuit
+    double pursuit_back_ms = 300;  // regression window: this far back ...
+    double pursuit_ahead_ms = 80;  // ... and ahead (within the slow run)
+    double min_pursuit_ms = 150;   // less sustained motion than this is a fixation
 };
 
 class EventDetector {
@@ -112,7 +114,7 @@ private:
 
     EventDetectorParams p_;
     int delay_ = 50, m_ = 3, pso_n_ = 18, max_sac_n_ = 60, min_sac_n_ = 4, min_blink_n_ = 5;
-    int pso_quiet_n_ = 3, blink_pre_n_ = 13, blink_post_n_ = 15, pursuit_half_ = 20, min_pursuit_n_ = 30;
+    int pso_quiet_n_ = 3, blink_pre_n_ = 13, blink_post_n_ = 15, pursuit_back_n_ = 20, pursuit_ahead_n_ = 20, min_pursuit_n_ = 20;
     uint64_t n_ = 0;        // samples pushed
     uint64_t emitted_ = 0;  // samples emitted
     std::array<Slot, kRing> ring_{};
@@ -129,6 +131,8 @@ private:
     uint64_t cand_start_ = 0, sac_end_ = 0, pso_last_ = 0;
     bool cand_peak_ = false;
     uint64_t pursuit_cache_k_ = UINT64_MAX;
+    uint64_t slow_start_ = 0; // first sample of the emitted slow run containing the current one
+    bool prev_slow_ = false;
     bool pursuit_cache_ = false, pursuit_cache_fresh_ = false;
     double cand_vmax_ = 0, dir_x_ = 0, dir_y_ = 0;
     int pso_quiet_ = 0;

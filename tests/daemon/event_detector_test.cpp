@@ -32,6 +32,10 @@ ObsRun run_observer(double seconds, double noise_deg, uint64_t seed, double purs
     fovea::sim::ObserverParams p;
     p.seed = seed;
     p.pursuit_prob = pursuit_prob;
+    // Pursuit needs 150 ms of sustained motion to be called (the first ~70 ms
+    // of each are labelled fixation by design): give the segments the length
+    // of real pursuit episodes (~400 ms, Andersson et al.'s dots).
+    if (pursuit_prob > 0) p.fixation_mean_ms = 500;
     fovea::sim::Observer obs(p);
     fovea::EventDetectorParams dp;
     dp.geometry = {p.screen.width_px, p.screen.height_px, p.screen.width_m, p.screen.height_m, p.screen.distance_m};
