@@ -4,6 +4,9 @@
 // agree; incremental quaternion updates stay unit length without drift.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <vector>
+
 #include "stability_harness.h"
 
 namespace {
@@ -35,6 +38,61 @@ TEST(Stability, FloatAndDoubleKalmanAgree) {
         worst = std::max(worst, std::fabs(double(f(float(x), float(t))) - d(x, t)));
     }
     EXPECT_LT(worst, 1e-3); // deg; float time over 40 s keeps ~4 us resolution
+}
+
+} // namespace
+
+namespace {
+
+// Replaying the same input through a fresh instance gives bit-identical records.
+TEST(Stability, ReplayIsBitIdenticalForEveryStage) {
+    auto run = [](std::vector<fovea_gaze_sample>& filt, std::vector<fovea_gaze3d>& g3, std::vector<fovea_metrics>& met) {
+        fovea::stress::Adversary adv(77);
+        fovea::GazeFilter gf;
+        fovea::Vergence3D v;
+        fovea::Metrics m;
+        int64_t t = 0;
+        for (int i = 0; i < 20000; ++i) {
+            t += adv.step_ns(2'000'000);
+            fovea_gaze_sample g{};
+            g.h.t_host_ns = t;
+            g.h.t_device_ns = FOVEA_TIME_NONE;
+            g.h.seq = uint64_t(i);
+            for (auto& e : g.eye) {
+                e.x_px = float(960 + adv.value(300));
+                e.y_px = float(540 + adv.value(200));
+                e.valid = adv.pick(10) ? FOVEA_EYE_GAZE : 0;
+            }
+            fovea_gaze_sample o;
+            gf.push(g, o);
+            filt.push_back(o);
+            fovea_gaze3d o3{};
+            if (v.push(g, nullptr, o3)) g3.push_back(o3);
+            fovea_event e{};
+            e.phase = FOVEA_PHASE_OFFSET;
+            e.event_type = uint16_t(1 + i % 2);
+            e.offset_ns = t;
+            e.duration_ms = float(100 + i % 300);
+            e.amplitude_deg = float(1 + i % 7);
+            m.on_event(e);
+            m.on_gaze(t, adv.value(10), adv.value(10), true, 3.5 + 0.01 * (i % 17), true);
+            fovea_metrics mo;
+            if (m.poll(t, mo)) met.push_back(mo);
+        }
+    };
+    std::vector<fovea_gaze_sample> fa, fb;
+    std::vector<fovea_gaze3d> ga, gb;
+    std::vector<fovea_metrics> ma, mb;
+    run(fa, ga, ma);
+    run(fb, gb, mb);
+    ASSERT_EQ(fa.size(), fb.size());
+    ASSERT_EQ(ga.size(), gb.size());
+    ASSERT_EQ(ma.size(), mb.size());
+    ASSERT_GT(ga.size(), 1000u);
+    ASSERT_GT(ma.size(), 10u);
+    EXPECT_EQ(0, std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(fa[0])));
+    EXPECT_EQ(0, std::memcmp(ga.data(), gb.data(), ga.size() * sizeof(ga[0])));
+    EXPECT_EQ(0, std::memcmp(ma.data(), mb.data(), ma.size() * sizeof(ma[0])));
 }
 
 } // namespace
