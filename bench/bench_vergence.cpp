@@ -7,7 +7,9 @@
 // screen plane and fed to the Vergence3D stage as a tracker would. Scored:
 // test-depth fixation samples from settle_ms after target onset. Errors use
 // the depth from the cyclopean eye; flagged (parallel/diverging) samples are
-// scored at their clamped depth and counted in flagged_pct.
+// scored at their clamped depth and counted in flagged_pct. median_settle_ms:
+// time from target onset until the depth stays within 10 % of the truth for
+// 50 ms (600 = never within the fixation).
 // Options: --fixations N (60) --settle-ms MS (100) --seed N (1) --json
 #include <cmath>
 #include <cstdio>
@@ -22,7 +24,7 @@ namespace {
 using fovea::V3;
 using nlohmann::json;
 
-struct Result { std::vector<double> err, signed_err; size_t flagged = 0, n = 0; double ns = 0; };
+struct Result { std::vector<double> err, signed_err, settle_ms; size_t flagged = 0, n = 0; double ns = 0; };
 
 } // namespace
 
@@ -108,6 +110,22 @@ int main(int argc, char** argv) {
                     flags[i] = o3.h.flags;
                 }
                 const double t_ns = fovea::bench::cpu_ns() - t0;
+                // Settling: per test fixation, time from target onset until the
+                // depth stays within 10 % of the truth for 50 ms.
+                for (int f = 0; f < 2 * fix; f += 2) {
+                    const size_t a0 = size_t(f) * size_t(per);
+                    int run = 0;
+                    double settle = NAN;
+                    for (int i = 0; i < per; ++i) {
+                        const size_t k2 = a0 + size_t(i);
+                        run = ok[k2] && std::fabs(depth[k2] - truth[k2]) < 0.1 * truth[k2] ? run + 1 : 0;
+                        if (run >= int(0.05 * rate)) {
+                            settle = (i - run + 1) * 1e3 / rate;
+                            break;
+                        }
+                    }
+                    r.settle_ms.push_back(std::isfinite(settle) ? settle : 600.0); // never: whole fixation
+                }
                 for (size_t i = 0; i < in.size(); ++i) {
                     if (!scored[i] || !ok[i]) continue;
                     ++r.n;
@@ -121,6 +139,7 @@ int main(int argc, char** argv) {
                             {"p90_abs_error_m", fovea::bench::percentile(r.err, 90)},
                             {"median_bias_m", fovea::bench::median(r.signed_err)},
                             {"flagged_pct", 100.0 * double(r.flagged) / double(std::max<size_t>(1, r.n))},
+                            {"median_settle_ms", fovea::bench::median(r.settle_ms)},
                             {"samples", r.n}, {"ns_per_sample", r.ns}};
                 out["methods"][m.name].push_back(row);
             }
