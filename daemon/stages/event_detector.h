@@ -63,7 +63,7 @@ struct EventDetectorParams {
     double min_saccade_ms = 8;
     double max_saccade_ms = 120;
     double max_pso_ms = 36;
-    double pso_factor = 0.6;       // PSO: speed > pso_factor · onset threshold
+    double pso_factor = 0.8;       // PSO: speed > pso_factor · onset threshold
     double offset_fraction = 0.0;  // saccade ends when its forward speed drops below this fraction of its peak
     double resume_fraction = 0.3;  // forward speed (of peak) that resumes a saccade right after its end
     double pso_quiet_ms = 6;       // PSO ends after this long below the PSO threshold
