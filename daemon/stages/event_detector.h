@@ -14,12 +14,16 @@
 // deg/s; adaptive, data-driven thresholds from a sliding histogram of speeds
 // (REMoDNaV/NH style: peak = median + 2·k·MAD, onset = median + k·MAD,
 // iterated below the current peak threshold); saccades start where speed
-// crosses the onset threshold on the way to a peak, end at the first
-// sub-threshold sample; PSOs are the above-noise wobble within max_pso_ms
-// after a saccade; blinks are signal-loss runs >= min_blink_ms, widened by
+// crosses the onset threshold on the way to a peak and end on arrival, when
+// the eye stops moving forward along the saccade (or slows below onset);
+// renewed forward motion right after resumes the saccade; PSOs are the
+// above-threshold wobble within max_pso_ms after a saccade; blinks are signal-loss runs >= min_blink_ms, widened by
 // the lid-artefact margin; pursuit is a slow segment whose smoothed speed
 // (regression slope over the slow run, pursuit_back_ms back to
-// pursuit_ahead_ms ahead) is above pursuit_dps. Bounded memory (fixed
+// pursuit_ahead_ms ahead, covering >= min_pursuit_ms) is above pursuit_dps.
+// Short signal loss (< min_blink_ms) is labelled None. The input's nominal
+// rate must be given (rate_hz): velocities need the sample spacing to be
+// within 0.25-4x of it, else they count as a gap. Bounded memory (fixed
 // ring buffers), allocation-free per sample, deterministic.
 #pragma once
 
