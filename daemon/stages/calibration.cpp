@@ -120,6 +120,11 @@ bool PolyMap::map(double rx, double ry, double& x, double& y) const {
         x += ax[i] * t[i];
         y += ay[i] * t[i];
     }
+    if (degrees) {
+        if (!(std::fabs(x) < 89 && std::fabs(y) < 89)) return false; // beyond the screen plane
+        x = geometry.x_px(x);
+        y = geometry.y_px(y);
+    }
     return std::isfinite(x) && std::isfinite(y) && std::fabs(x) < 1e7 && std::fabs(y) < 1e7;
 }
 
@@ -182,8 +187,8 @@ CalibrationResult fit_calibration(const std::vector<CalTarget>& targets, const C
             double tt[kTerms];
             terms((t.raw_x - m.cx) / m.sx, (t.raw_y - m.cy) / m.sy, tt);
             for (size_t j = 0; j < kTerms; ++j) svd.a[j * svd.n + k] = tt[j];
-            bx[k] = t.target_x_px;
-            by[k] = t.target_y_px;
+            bx[k] = p.fit_in_degrees ? p.geometry.x_deg(t.target_x_px) : t.target_x_px;
+            by[k] = p.fit_in_degrees ? p.geometry.y_deg(t.target_y_px) : t.target_y_px;
         }
         svd.compute();
         r.condition = svd.condition();
@@ -195,6 +200,8 @@ CalibrationResult fit_calibration(const std::vector<CalTarget>& targets, const C
         m.ax = svd.solve(bx);
         m.ay = svd.solve(by);
         m.valid = true;
+        m.degrees = p.fit_in_degrees;
+        m.geometry = p.geometry;
         // Residuals in degrees at every target (dropped ones too, for the report).
         std::vector<double> res;
         size_t worst = keep[0];

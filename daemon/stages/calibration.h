@@ -5,7 +5,8 @@
 // Calibration: per eye and axis a 2nd-order polynomial
 //   X = a0 + a1 u + a2 v + a3 u v + a4 u^2 + a5 v^2
 // from the device's raw measure (e.g. pupil-CR vector), normalised to
-// u, v in about [-1, 1], to screen pixels. Least squares by SVD (one-sided
+// u, v in about [-1, 1], to the screen position: by default the target's
+// visual angle (deg, converted to px by the geometry), or px directly. Least squares by SVD (one-sided
 // Jacobi), whose singular values also give the condition number; a fit whose
 // condition number exceeds max_condition is refused. Outlier targets (the
 // worst residual above outlier_deg and outlier_factor x the median residual)
@@ -38,6 +39,11 @@ struct CalTarget {
 
 struct CalibrationParams {
     ViewGeometry geometry{};
+    // Fit the polynomial to the targets' visual angles (deg, from the
+    // geometry) and convert to px afterwards, or to px directly. The raw
+    // measure follows the eye's rotation, so angles leave the polynomial less
+    // nonlinearity to absorb (tan of the screen) and it interpolates better.
+    bool fit_in_degrees = true;
     double max_condition = 1e4;  // of the normalised design matrix
     double outlier_deg = 1.0;    // never drop a target with a residual below this
     double outlier_factor = 3.0; // ... or below this multiple of the median residual
@@ -49,6 +55,8 @@ struct PolyMap {
     std::array<double, 6> ax{}, ay{};
     double cx = 0, cy = 0, sx = 1, sy = 1; // raw normalisation: u = (raw_x - cx) / sx
     bool valid = false;
+    bool degrees = false;  // polynomial gives visual angle; geometry converts to px
+    ViewGeometry geometry{};
     // Per sample: allocation-free; non-finite raw gives valid = false.
     bool map(double raw_x, double raw_y, double& x_px, double& y_px) const;
 };

@@ -64,16 +64,40 @@ TEST(Calibration, RecoversEmulatorMappingPerEye) {
                 v.push_back(emu.fixate(eye, fx * kGeo.width_px, fy * kGeo.height_px, 250, true, &r.map).validation_target());
         const auto rep = fovea::validate(v, kGeo);
         ASSERT_TRUE(rep.ok) << rep.error;
-        // Between the targets a 2nd-order polynomial cannot follow the odd
-        // (cubic) part of sin-law raw vs tan-law screen: ~0.2 deg at +-16 deg
-        // (documented in docs/accuracy.md); at the targets it is within 0.1.
-        EXPECT_LE(rep.accuracy_mean_deg, 0.25) << "eye " << eye;
-        EXPECT_LE(rep.accuracy_max_deg, 0.4) << "eye " << eye;
+        // Recovery between the targets too: the fit in visual angle leaves the
+        // polynomial only the mild asin nonlinearity of the sin-law raw measure
+        // (fitting px directly: 0.18 deg mean, see PixelSpaceFitInterpolatesWorse).
+        EXPECT_LE(rep.accuracy_mean_deg, 0.1) << "eye " << eye;
+        EXPECT_LE(rep.accuracy_max_deg, 0.25) << "eye " << eye;
         EXPECT_STREQ(rep.grade, "GOOD");
+        RecordProperty("eye" + std::to_string(eye) + "_residual_mean_deg", std::to_string(r.residual_mean_deg));
+        RecordProperty("eye" + std::to_string(eye) + "_validation_mean_deg", std::to_string(rep.accuracy_mean_deg));
+        RecordProperty("eye" + std::to_string(eye) + "_validation_max_deg", std::to_string(rep.accuracy_max_deg));
         // White noise of 0.2 deg per axis: SD = 0.2*sqrt(2), RMS-S2S = sqrt(2) * SD.
         EXPECT_NEAR(rep.sd_mean_deg, 0.2 * std::sqrt(2.0), 0.03);
         EXPECT_NEAR(rep.rms_s2s_mean_deg / rep.sd_mean_deg, std::sqrt(2.0), 0.1);
     }
+}
+
+TEST(Calibration, PixelSpaceFitInterpolatesWorse) {
+    // The same data fitted to pixels: a quadratic cannot follow tan(asin(raw))
+    // between the targets, which is why degrees are the default.
+    Emu emu;
+    fovea::CalibrationParams px;
+    px.fit_in_degrees = false;
+    const auto r = fovea::fit_calibration(nine_points(emu, 0), px);
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_LE(r.residual_mean_deg, 0.1);
+    std::vector<fovea::ValidationTarget> v;
+    for (double fy : {0.2, 0.35, 0.5, 0.65, 0.8})
+        for (double fx : {0.2, 0.35, 0.5, 0.65, 0.8})
+            v.push_back(emu.fixate(0, fx * kGeo.width_px, fy * kGeo.height_px, 250, true, &r.map).validation_target());
+    const auto rep = fovea::validate(v, kGeo);
+    ASSERT_TRUE(rep.ok);
+    EXPECT_GT(rep.accuracy_mean_deg, 0.12);
+    EXPECT_LT(rep.accuracy_mean_deg, 0.3);
+    RecordProperty("px_validation_mean_deg", std::to_string(rep.accuracy_mean_deg));
+    RecordProperty("px_validation_max_deg", std::to_string(rep.accuracy_max_deg));
 }
 
 TEST(Calibration, ExactForAMappingInsideThePolynomialClass) {
@@ -93,7 +117,9 @@ TEST(Calibration, ExactForAMappingInsideThePolynomialClass) {
             c.target_y_px = 540 + 450 * w + 25 * u * u;
             t.push_back(c);
         }
-    const auto r = fovea::fit_calibration(t, {});
+    fovea::CalibrationParams px;
+    px.fit_in_degrees = false; // the mapping above is a polynomial in pixels
+    const auto r = fovea::fit_calibration(t, px);
     ASSERT_TRUE(r.ok) << r.error;
     EXPECT_LT(r.residual_max_deg, 1e-9);
     double x, y;
