@@ -1,0 +1,1 @@
+"""Fovea client: read the daemon's streams over shared memory or UDP."""

@@ -1,0 +1,30 @@
+"""Fovea wire protocol v1: constants, numpy dtypes, struct codec.
+
+Everything in protocol/fovea_protocol.h has a counterpart here: constants by
+their C name without the FOVEA_ prefix, each struct as a Layout (``GAZE_SAMPLE``,
+``SHM_HEADER``, ...) with a numpy ``dtype`` and a ``struct`` format, and dict
+decode/encode functions. Layout sizes and offsets are checked at import.
+"""
+
+from .constants import *  # noqa: F401,F403
+from .layout import (ACK_BODY, DEVICE_STATUS, DGRAM_HEADER, EVENT, EYE, GAZE3D, GAZE_SAMPLE,  # noqa: F401
+                     HEAD_POSE, METRICS, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER, STREAM_DESC,
+                     SUBSCRIBE_BODY, Field, Layout, ack_body_dtype, device_status_dtype,
+                     dgram_header_dtype, eye_dtype, event_dtype, gaze3d_dtype, gaze_sample_dtype,
+                     head_pose_dtype, metrics_dtype, record_header_dtype, record_size, shm_header_dtype,
+                     stream_desc_dtype, stream_record_type, subscribe_body_dtype, udp_max_records)
+from .codec import (decode, decode_datagram, decode_record, decode_shm_header,  # noqa: F401
+                    decode_stream_desc, encode, encode_datagram, encode_record, encode_shm_header,
+                    encode_stream_desc, record_layout)
+from .flat import from_flat, known_names, to_flat  # noqa: F401
+
+
+def record_dtype(record_type: int):
+    """numpy dtype of record_type."""
+    return record_layout(record_type).dtype
+
+
+def to_dict(record) -> dict:
+    """A numpy structured scalar or 1-element array of any record type as a dict."""
+    raw = record.tobytes()
+    return decode_record(raw)
