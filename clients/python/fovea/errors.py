@@ -27,3 +27,7 @@ class DaemonError(FoveaError):
     def __init__(self, message: str, reply=None):
         super().__init__(message)
         self.reply = reply
+
+
+class ArgumentError(FoveaError, ValueError):
+    """A bad argument: unknown stream, wrong type (FOVEA_ERR_ARGUMENT)."""

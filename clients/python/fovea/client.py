@@ -1,0 +1,198 @@
+"""fovea.Client: attach to a daemon's segment, talk to its control socket,
+follow it across restarts (like libfovea's fovea_client)."""
+
+from __future__ import annotations
+
+import json
+import os
+import threading
+import time
+from typing import Any, Dict, Optional, Union
+
+from . import protocol as P
+from .control import ControlConnection, parse_answer
+from .errors import ArgumentError, FoveaError, FoveaTimeout, NoDaemonError
+from .names import SHM_DIR, control_path, resolve_runtime_dir, shm_name
+from .segment import Segment
+
+CHECK_INTERVAL_NS = 200_000_000  # restart checks at most every 200 ms (unless the segment says CLOSED)
+
+Stream = Union[int, str]
+
+
+class Client:
+    """A client of one fovead instance, named by its runtime folder.
+
+    runtime_dir None resolves like libfovea: $FOVEA_RUNTIME_DIR, else
+    $XDG_RUNTIME_DIR/fovea, else /run/fovea. Raises NoDaemonError when no
+    daemon runs there and ProtocolError when its segment does not validate.
+    """
+
+    def __init__(self, runtime_dir: Optional[str] = None):
+        self.runtime_dir = resolve_runtime_dir(runtime_dir)
+        self.shm_name = shm_name(self.runtime_dir)
+        self._seg = Segment(self.shm_name)
+        self._last_check_ns = time.monotonic_ns()
+        self._ctl: Optional[ControlConnection] = None
+        self._ctl_lock = threading.Lock()
+        self._subscribed = 0  # stream bits, redeclared after a daemon restart
+        self._redeclare_pending = False
+
+    # ------------------------------------------------------------ lifecycle
+    def close(self) -> None:
+        with self._ctl_lock:
+            if self._ctl:
+                self._ctl.close()  # the daemon drops this client's declared needs
+                self._ctl = None
+
+    def __enter__(self) -> "Client":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ------------------------------------------------------------- segment
+    @property
+    def generation(self) -> int:
+        """Generation of the daemon currently attached (changes on restart)."""
+        return self._seg.generation
+
+    @property
+    def segment(self) -> Segment:
+        return self._seg
+
+    def header(self) -> Dict[str, Any]:
+        """A fresh decode of the segment header (streams, heartbeat, clock offset)."""
+        self.check_restart()
+        return self._seg.live_header()
+
+    def stream(self, stream: Stream) -> int:
+        """Stream id by name ("gaze", "gaze.filtered", ...) or checked id."""
+        seg = self._seg
+        if isinstance(stream, bool) or not isinstance(stream, (int, str)):
+            raise ArgumentError(f"stream must be a name or an id, not {stream!r}")
+        if isinstance(stream, int):
+            if 0 <= stream < seg.stream_count:
+                return stream
+            raise ArgumentError(f"no stream {stream} (the daemon has {seg.stream_count})")
+        for i in range(seg.stream_count):
+            if seg.desc(i)["name"] == stream:
+                return i
+        names = ", ".join(seg.desc(i)["name"] for i in range(seg.stream_count))
+        raise ArgumentError(f"no stream named {stream!r} (known: {names})")
+
+    def reader(self, stream: Stream) -> "Reader":
+        from .reader import Reader
+        return Reader(self, self.stream(stream))
+
+    def check_restart(self, force: bool = False) -> bool:
+        """Reattaches if the daemon was replaced; cheap (one stat per 200 ms at
+        most, unless the segment is marked closed). True if the generation changed."""
+        now = time.monotonic_ns()
+        closed = self._seg.state() == P.SHM_STATE_CLOSED
+        if not force and not closed and now - self._last_check_ns < CHECK_INTERVAL_NS:
+            return False
+        self._last_check_ns = now
+        if self._redeclare_pending:
+            self._redeclare()
+        try:
+            st = os.stat(SHM_DIR + self.shm_name)
+        except OSError:
+            return False  # gone and not back yet: keep the old mapping for now
+        if st.st_ino == self._seg.ino:
+            return False
+        old = self._seg.generation
+        try:
+            seg = Segment(self.shm_name)
+        except FoveaError:
+            return False  # new daemon still initialising: try later
+        self._seg = seg
+        if seg.generation == old:
+            return False
+        self._redeclare_pending = True
+        self._redeclare()
+        return True
+
+    # ------------------------------------------------------------- control
+    def control(self, request: Dict[str, Any]) -> Dict[str, Any]:
+        """Sends one request ({"cmd": "status"} ...) and returns the answer.
+        Raises DaemonError when the daemon answers {"ok": false}."""
+        if not isinstance(request, dict):
+            raise ArgumentError("a control request is a dict like {'cmd': 'status'}")
+        return parse_answer(self._request(json.dumps(request, separators=(",", ":"))))
+
+    def subscribe(self, stream: Stream) -> Dict[str, Any]:
+        """Declares the need for a derived stream; it lasts while this client is open."""
+        return self._change(stream, True)
+
+    def unsubscribe(self, stream: Stream) -> Dict[str, Any]:
+        return self._change(stream, False)
+
+    @property
+    def subscribed(self) -> int:
+        return self._subscribed
+
+    def _change(self, stream: Stream, on: bool) -> Dict[str, Any]:
+        sid = self.stream(stream)
+        if sid >= P.STREAM_COUNT:
+            raise ArgumentError(f"stream {sid} cannot be subscribed (protocol v1 has {P.STREAM_COUNT})")
+        cmd = "subscribe" if on else "unsubscribe"
+        ans = parse_answer(self._request(f'{{"cmd":"{cmd}","streams":[{sid}]}}'))
+        if on:
+            self._subscribed |= 1 << sid
+        else:
+            self._subscribed &= ~(1 << sid)
+        return ans
+
+    def _resubscribe_line(self) -> str:
+        ids = ",".join(str(i) for i in range(P.MAX_STREAMS) if self._subscribed & (1 << i))
+        return f'{{"cmd":"subscribe","streams":[{ids}]}}'
+
+    def _connect(self) -> ControlConnection:
+        ctl = ControlConnection(control_path(self.runtime_dir))
+        if self._subscribed:
+            try:
+                parse_answer(ctl.roundtrip(self._resubscribe_line()))
+            except FoveaError:
+                ctl.close()
+                raise
+        self._redeclare_pending = False
+        return ctl
+
+    def _redeclare(self) -> None:
+        """After a restart: a fresh connection that redeclares the subscriptions.
+        The new daemon maps its segment before it listens on its control socket,
+        so this may fail at first: it is then retried on every restart check
+        (every 200 ms of reader activity) until it succeeds."""
+        with self._ctl_lock:
+            if self._ctl:
+                self._ctl.close()
+                self._ctl = None
+            if not self._subscribed:
+                self._redeclare_pending = False
+                return
+            try:
+                self._ctl = self._connect()
+            except FoveaError:
+                self._redeclare_pending = True
+
+    def _request(self, line: str) -> str:
+        with self._ctl_lock:
+            for attempt in range(2):
+                if self._ctl is None:
+                    self._ctl = self._connect()
+                try:
+                    return self._ctl.roundtrip(line)
+                except FoveaTimeout:
+                    # A late answer would be read as the next one's: drop the
+                    # connection; the subscriptions come back with the next.
+                    self._ctl.close()
+                    self._ctl = None
+                    self._redeclare_pending = bool(self._subscribed)
+                    raise
+                except NoDaemonError:
+                    self._ctl.close()  # stale connection (daemon restarted): reconnect once
+                    self._ctl = None
+                    if attempt == 1:
+                        raise
+            raise NoDaemonError("control socket: daemon not answering")  # pragma: no cover

@@ -1,0 +1,152 @@
+"""fovea.Reader: a cursor on one shared-memory ring (like libfovea's fovea_reader).
+
+Batches are read with the seqlock vectorised over numpy views of the ring: all
+lock words of the range, then all records, then all lock words again; a record
+is good when both lock reads equal 2*seq+2. So a batch costs a few numpy
+copies, not Python objects per record.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Optional, Tuple
+
+import numpy as np
+
+from . import protocol as P
+from .errors import NoDataError
+from .futex import futex_wait, futex_wake
+
+WAIT_SLICE_S = 0.2  # longest futex sleep: a daemon killed without waking us is noticed
+WAKE_FANOUT = 2  # a woken reader wakes this many more (the writer wakes only a few)
+
+
+class Reader:
+    """Starts at the newest record: read_new() returns what is published after."""
+
+    def __init__(self, client, stream_id: int):
+        self._c = client
+        self.stream_id = stream_id
+        self._bind()
+        self.cursor = self._write_seq()
+        self.lost = 0  # records lost over this reader's life (read_new's counts summed)
+
+    def _bind(self) -> None:
+        seg = self._c.segment
+        d = seg.desc(self.stream_id)
+        self._seg = seg
+        self.generation = seg.generation
+        self.name = d["name"]
+        self.record_type = d["record_type"]
+        self.record_size = d["record_size"]
+        self.slot_count = d["slot_count"]
+        self.dtype = P.record_dtype(self.record_type)
+        self._mask = self.slot_count - 1
+        self._slot = d["slot_size"]
+        self._ring = d["ring_offset"]
+        self._locks = np.ndarray((self.slot_count,), np.uint64, buffer=seg.mm, offset=self._ring,
+                                 strides=(self._slot,))
+        self._recs = np.ndarray((self.slot_count,), self.dtype, buffer=seg.mm,
+                                offset=self._ring + P.SLOT_HEADER_SIZE, strides=(self._slot,))
+        self._ws = seg.write_seq_index(self.stream_id)
+        self._nt = seg.notify_index(self.stream_id)
+        self._notify_addr = seg.base_address + self._nt * 4
+
+    def _write_seq(self) -> int:
+        return self._seg.u64[self._ws]
+
+    def _follow(self) -> None:
+        """Follows a daemon restart: the new daemon's records start again at seq 0."""
+        self._c.check_restart()
+        if self._c.segment is not self._seg:
+            gen = self.generation
+            self._bind()
+            if self.generation != gen:
+                self.cursor = 0
+
+    # ---------------------------------------------------------------- reads
+    def latest(self, as_dict: bool = False):
+        """The newest record (numpy structured scalar, or dict) and moves the cursor past it."""
+        self._follow()
+        u64, mm, size = self._seg.u64, self._seg.mm, self.record_size
+        for _ in range(16):
+            end = u64[self._ws]
+            if end == 0:
+                raise NoDataError(f"stream {self.name} has no record yet")
+            off = self._ring + ((end - 1) & self._mask) * self._slot
+            want = 2 * end  # 2 * (end - 1) + 2
+            if u64[off // 8] != want:
+                continue  # already overwritten by a newer record: take that one
+            raw = mm[off + 8: off + 8 + size]
+            if u64[off // 8] == want:
+                self.cursor = end
+                rec = np.frombuffer(raw, self.dtype)[0]
+                return P.decode(P.record_layout(self.record_type), raw) if as_dict else rec
+        raise NoDataError(f"stream {self.name}: writer kept overtaking the read")
+
+    def read_new(self, max_records: Optional[int] = None) -> Tuple[np.ndarray, int]:
+        """Records published since the cursor, oldest first (at most max_records,
+        default one ring), and how many were overwritten before they were read."""
+        self._follow()
+        end = self._write_seq()
+        lost = 0
+        if end - self.cursor > self.slot_count:  # fell behind by more than a ring
+            lost += end - self.cursor - self.slot_count
+            self.cursor = end - self.slot_count
+        n = end - self.cursor
+        if max_records is not None:
+            n = min(n, max(0, int(max_records)))
+        if n <= 0:
+            self.lost += lost
+            return np.empty(0, self.dtype), lost
+        first = self.cursor & self._mask
+        l1 = self._take(self._locks, first, n)
+        recs = self._take(self._recs, first, n)
+        l2 = self._take(self._locks, first, n)
+        want = np.arange(2 * self.cursor + 2, 2 * (self.cursor + n) + 2, 2, dtype=np.uint64)
+        good = (l1 == want) & (l2 == want)
+        self.cursor += n
+        bad = n - int(np.count_nonzero(good))
+        if bad:
+            recs = recs[good]
+            lost += bad
+        self.lost += lost
+        return recs, lost
+
+    def _take(self, view: np.ndarray, first: int, n: int) -> np.ndarray:
+        """Copies n ring entries from index first, wrapping at the ring's end."""
+        if first + n <= self.slot_count:
+            return view[first:first + n].copy()
+        return np.concatenate((view[first:], view[:first + n - self.slot_count]))
+
+    # ---------------------------------------------------------------- waits
+    def wait(self, timeout: Optional[float] = None) -> bool:
+        """Blocks until a record newer than the cursor exists (True) or timeout
+        seconds pass (False), sleeping in FUTEX_WAIT on the stream's notify word."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            self._follow()
+            seen = self._seg.u32[self._nt]
+            if self._write_seq() > self.cursor:
+                return True
+            left = WAIT_SLICE_S if deadline is None else deadline - time.monotonic()
+            if left <= 0:
+                return False
+            futex_wait(self._notify_addr, seen, min(left, WAIT_SLICE_S))
+            if self._write_seq() > self.cursor:
+                # Pass the wake-up on, as libfovea does: the writer wakes only
+                # WAKE_FANOUT waiters, each woken one wakes as many more.
+                futex_wake(self._notify_addr, WAKE_FANOUT)
+                return True
+
+    def wait_spin(self, timeout: Optional[float] = None) -> bool:
+        """Same, busy-polling write_seq: lowest latency, burns a core."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            self._follow()
+            u64, ws, cursor = self._seg.u64, self._ws, self.cursor
+            for _ in range(4096):
+                if u64[ws] > cursor:
+                    return True
+            if deadline is not None and time.monotonic() >= deadline:
+                return False

@@ -1,0 +1,102 @@
+"""Runs real fovead processes for the Python client tests: each in a private
+runtime folder under tmp_path, stopped with SIGTERM at the end."""
+
+import os
+import pathlib
+import signal
+import subprocess
+import time
+
+import pytest
+
+import fovea
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BUILD = pathlib.Path(os.environ.get("FOVEA_BUILD_DIR", ROOT / "build"))
+FOVEAD = BUILD / "bin" / "fovead"
+
+TARGETS = ((0.25, 0.5), (0.75, 0.5))  # the scripted gaze path, normalized screen units
+
+
+def scripted_config(rate_hz=500, dwell_ms=300, extra=""):
+    (ax, ay), (bx, by) = TARGETS
+    return f"""[udp]
+port = 0
+
+[[device]]
+name = "scripted"
+driver = "synthetic"
+mode = "scripted"
+rate_hz = {rate_hz}
+noise_deg = 0
+blink_rate_hz = 0
+script = [{{x = {ax}, y = {ay}, dwell_ms = {dwell_ms}}}, {{x = {bx}, y = {by}, dwell_ms = {dwell_ms}}}]
+{extra}
+"""
+
+
+class Daemon:
+    """One fovead process. start() returns once its control socket answers."""
+
+    def __init__(self, runtime_dir: pathlib.Path, config: str, log: pathlib.Path):
+        self.runtime_dir = runtime_dir
+        self.config_path = runtime_dir.parent / "fovead.toml"
+        self.config_path.write_text(config)
+        self.log = log
+        self.proc = None
+
+    def start(self, timeout=5.0):
+        if not FOVEAD.exists():
+            pytest.skip(f"{FOVEAD} not built (set FOVEA_BUILD_DIR or run cmake --build build)")
+        logf = open(self.log, "ab")
+        self.proc = subprocess.Popen([str(FOVEAD), "--config", str(self.config_path), "--runtime-dir",
+                                      str(self.runtime_dir)], stdout=logf, stderr=subprocess.STDOUT)
+        logf.close()
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise AssertionError(f"fovead exited with {self.proc.returncode}: {self.log.read_text()}")
+            try:
+                with fovea.Client(str(self.runtime_dir)) as c:
+                    self.status = c.control({"cmd": "status"})
+                return self
+            except fovea.FoveaError:
+                time.sleep(0.02)
+        raise AssertionError(f"fovead did not answer within {timeout} s: {self.log.read_text()}")
+
+    @property
+    def udp_port(self) -> int:
+        return self.status["udp"]["port"]
+
+    def stop(self, sig=signal.SIGTERM, timeout=5.0) -> int:
+        if self.proc is None or self.proc.poll() is not None:
+            return self.proc.returncode if self.proc else 0
+        self.proc.send_signal(sig)
+        try:
+            return self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+            raise AssertionError(f"fovead ignored signal {sig} for {timeout} s")
+
+
+@pytest.fixture
+def runtime_dir(tmp_path):
+    d = tmp_path / "run"
+    d.mkdir()
+    return d
+
+
+@pytest.fixture
+def fovead(tmp_path, runtime_dir):
+    """Factory: fovead(config_text) starts a daemon in this test's runtime folder."""
+    started = []
+
+    def start(config=None):
+        d = Daemon(runtime_dir, config or scripted_config(), tmp_path / "fovead.log")
+        started.append(d)
+        return d.start()
+
+    yield start
+    for d in started:
+        d.stop()
