@@ -10,6 +10,7 @@ import pathlib
 import pytest
 
 import fovea.protocol as P
+from fovea import ProtocolError
 
 VECTORS = pathlib.Path(__file__).resolve().parents[2] / "protocol" / "vectors"
 BINS = sorted(VECTORS.glob("*.bin"))
@@ -97,3 +98,45 @@ def test_nan_round_trips_as_the_daemon_writes_it():
     spec, data = load(VECTORS / "gaze_sample.bin")
     d = P.decode_record(data)
     assert math.isnan(d["eye"][1]["x_norm"]) and d["eye"][1]["valid"] == P.EYE_BLINK
+
+
+def _mutate(data, offset, fmt, value):
+    b = bytearray(data)
+    import struct
+    struct.pack_into(fmt, b, offset, value)
+    return bytes(b)
+
+
+@pytest.mark.parametrize("change,message", [
+    (lambda d: d[:39], "need 40 bytes"),
+    (lambda d: _mutate(d, 0, "<I", 0xDEADBEEF), "magic"),
+    (lambda d: _mutate(d, 4, "<H", 2), "version 2"),
+    (lambda d: _mutate(d, 6, "<H", 9), "unknown datagram kind 9"),
+    (lambda d: _mutate(d, 8, "<I", 3), "records are 64"),     # head-pose stream, gaze-size records
+    (lambda d: _mutate(d, 8, "<I", 99), "unknown stream 99"),
+    (lambda d: _mutate(d, 14, "<H", 2), "does not hold 2"),
+    (lambda d: _mutate(d, 14, "<H", 0), "does not hold 0"),
+    (lambda d: d + b"\0", "does not hold"),
+    (lambda d: d[:-1], "does not hold"),
+])
+def test_malformed_datagrams_are_refused_with_a_reason(change, message):
+    _, data = load(VECTORS / "dgram_gaze.bin")
+    with pytest.raises(ProtocolError, match=message):
+        P.decode_datagram(change(data))
+
+
+def test_malformed_bodies_are_refused():
+    _, sub = load(VECTORS / "dgram_subscribe.bin")
+    _, ack = load(VECTORS / "dgram_ack.bin")
+    with pytest.raises(ProtocolError, match="SUBSCRIBE body is 23"):
+        P.decode_datagram(sub[:-1])
+    with pytest.raises(ProtocolError, match="ACK/ERROR body is 17"):
+        P.decode_datagram(ack + b"\0")
+    with pytest.raises(ProtocolError, match="name: 32 bytes do not fit 32"):
+        rec = P.decode_record(load(VECTORS / "device_status.bin")[1])
+        rec["name"] = "x" * 32
+        P.encode_record(rec)
+    with pytest.raises(ProtocolError, match="missing field"):
+        P.encode(P.HEAD_POSE, {"h": P.decode(P.RECORD_HEADER, bytes(32))})
+    with pytest.raises(ProtocolError, match="says size 100"):
+        P.decode_record(_mutate(load(VECTORS / "head_pose.bin")[1], 2, "<H", 100))

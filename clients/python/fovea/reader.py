@@ -14,7 +14,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from . import protocol as P
-from .errors import NoDataError
+from .errors import NoDataError, ProtocolError
 from .futex import futex_wait, futex_wake
 
 WAIT_SLICE_S = 0.2  # longest futex sleep: a daemon killed without waking us is noticed
@@ -34,6 +34,9 @@ class Reader:
     def _bind(self) -> None:
         seg = self._c.segment
         d = seg.desc(self.stream_id)
+        if d["record_size"] == 0:
+            raise ProtocolError(f"stream {self.stream_id} ({d['name']!r}) has record type {d['record_type']}, "
+                                f"unknown to protocol v{P.PROTOCOL_VERSION}")
         self._seg = seg
         self.generation = seg.generation
         self.name = d["name"]

@@ -46,9 +46,9 @@ def check_header(h: dict, size: int) -> None:
         d = h["streams"][i]
         n = d["slot_count"]
         want = P.record_size(d["record_type"])
-        # want == 0 (unknown type) is refused too: a zero record size would
-        # make every later size computation meaningless.
-        if (want == 0 or d["record_size"] != want or n == 0 or n & (n - 1)
+        # An unknown type passes only with record_size 0, as in libfovea;
+        # Reader refuses such a stream instead of dividing by its size.
+        if (d["record_size"] != want or n == 0 or n & (n - 1)
                 or d["slot_size"] < d["record_size"] + P.SLOT_HEADER_SIZE or d["slot_size"] % 8
                 or d["ring_offset"] % 8 or d["ring_offset"] > size
                 or d["slot_size"] * n > size - d["ring_offset"]):

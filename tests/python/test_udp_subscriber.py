@@ -1,0 +1,153 @@
+"""UdpSubscriber against a scripted peer on a real UDP socket: handshake,
+lease renewal, loss from dgram_seq gaps, generation changes, malformed data."""
+
+import socket
+import struct
+import threading
+import time
+
+import pytest
+
+import fovea
+import fovea.protocol as P
+from fake_segment import FakeSegment
+
+HDR = struct.Struct(P.DGRAM_HEADER.fmt)
+ACK = struct.Struct(P.ACK_BODY.fmt)
+
+
+class Peer:
+    """Answers SUBSCRIBE with ACK (or ERROR) and records every request."""
+
+    def __init__(self, lease_ms=1000, refuse=None, generation=77):
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.settimeout(0.05)
+        self.port = self.sock.getsockname()[1]
+        self.lease_ms, self.refuse, self.generation = lease_ms, refuse, generation
+        self.requests = []  # (monotonic time, decoded datagram)
+        self.client = None
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self.run, daemon=True)
+        self.thread.start()
+
+    def run(self):
+        while not self.stop.is_set():
+            try:
+                data, addr = self.sock.recvfrom(2048)
+            except socket.timeout:
+                continue
+            d = P.decode_datagram(data)
+            self.requests.append((time.monotonic(), d))
+            self.client = addr
+            if d["header"]["kind"] == P.DGRAM_SUBSCRIBE:
+                kind = P.DGRAM_ERROR if self.refuse else P.DGRAM_ACK
+                body = ACK.pack(d["subscribe"]["client_nonce"], self.lease_ms, self.refuse or 0)
+                self.sock.sendto(HDR.pack(P.DGRAM_MAGIC, 1, kind, 0, 0, 0, self.generation, 0, 0) + body, addr)
+
+    def data(self, dgram_seq, first_seq, count=1, generation=None, stream=0, record_size=None, extra=b""):
+        recs = b"".join(FakeSegment.record(first_seq + i) for i in range(count))
+        hdr = HDR.pack(P.DGRAM_MAGIC, 1, P.DGRAM_DATA, stream, record_size or P.GAZE_SAMPLE.size, count,
+                       self.generation if generation is None else generation, dgram_seq, first_seq)
+        self.sock.sendto(hdr + recs + extra, self.client)
+
+    def close(self):
+        self.stop.set()
+        self.thread.join()
+        self.sock.close()
+
+
+@pytest.fixture
+def peer():
+    made = []
+
+    def make(**kw):
+        p = Peer(**kw)
+        made.append(p)
+        return p
+
+    yield make
+    for p in made:
+        p.close()
+
+
+def test_subscribe_carries_the_options(peer):
+    p = peer(lease_ms=1500)
+    with fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze", "gaze.filtered"], max_rate_hz=120, batch=4,
+                             lease_ms=3000) as u:
+        assert u.lease_ms == 1500 and u.generation == 77
+        sub = p.requests[0][1]["subscribe"]
+        assert sub == {"stream_mask": 3, "max_rate_hz": 120, "batch": 4, "lease_ms": 3000,
+                       "client_nonce": u.nonce}
+    time.sleep(0.1)
+    assert p.requests[-1][1]["header"]["kind"] == P.DGRAM_UNSUBSCRIBE
+
+
+def test_lease_is_renewed_at_half_the_granted_lease(peer):
+    p = peer(lease_ms=1000)
+    with fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze"]) as u:
+        t_ack = time.monotonic()
+        with pytest.raises(fovea.FoveaTimeout):
+            u.recv(1.2)
+        renewals = [t - t_ack for t, d in p.requests[1:] if d["header"]["kind"] == P.DGRAM_SUBSCRIBE]
+        assert len(renewals) >= 2, renewals  # at ~0.5 s and ~1.0 s
+        assert renewals[0] < 0.9
+
+
+def test_gaps_count_as_lost_and_generations_restart_the_count(peer):
+    p = peer()
+    with fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze"]) as u:
+        p.data(0, 100)
+        p.data(1, 101, count=3)
+        p.data(4, 110)  # dgram 2 and 3 never arrive
+        sid, b = u.recv(1.0)
+        assert sid == 0 and [int(s) for s in b["h"]["seq"]] == [100]
+        _, b = u.recv(1.0)
+        assert [int(s) for s in b["h"]["seq"]] == [101, 102, 103] and u.lost == 0
+        _, b = u.recv(1.0)
+        assert int(b["h"]["seq"][0]) == 110 and u.lost == 2
+        p.data(0, 0, generation=78)  # daemon restarted: its sequences start over
+        _, b = u.recv(1.0)
+        assert u.generation == 78 and u.lost == 2
+
+
+@pytest.mark.parametrize("kw,message", [
+    ({"record_size": 100}, "record size 100"),
+    ({"count": 2, "extra": b""}, "do not hold"),
+    ({"extra": b"xx"}, "do not hold"),
+    ({"stream": 42}, "stream 42"),
+])
+def test_malformed_data_raises_then_reception_goes_on(peer, kw, message):
+    p = peer()
+    with fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze"]) as u:
+        if kw.get("count") == 2:  # header says two records, body has one
+            hdr = HDR.pack(P.DGRAM_MAGIC, 1, P.DGRAM_DATA, 0, P.GAZE_SAMPLE.size, 2, 77, 0, 0)
+            p.sock.sendto(hdr + FakeSegment.record(0), p.client)
+        else:
+            p.data(0, 0, **kw)
+        with pytest.raises(fovea.ProtocolError, match=message):
+            u.recv(1.0)
+        p.data(1, 1)
+        _, b = u.recv(1.0)
+        assert int(b["h"]["seq"][0]) == 1
+
+
+def test_refused_subscription(peer):
+    p = peer(refuse=P.DGRAM_ETOOMANY)
+    with pytest.raises(fovea.DaemonError, match="status 2"):
+        fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze"])
+
+
+def test_nobody_listening():
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    with pytest.raises(fovea.NoDaemonError, match="no answer"):
+        fovea.UdpSubscriber("127.0.0.1", port, ["gaze"])
+
+
+@pytest.mark.parametrize("streams", [[], ["nope"], [7], [True], "gaze.3d.x"])
+def test_bad_streams(streams):
+    with pytest.raises(fovea.ArgumentError):
+        fovea.UdpSubscriber("127.0.0.1", 1, streams)
