@@ -69,6 +69,13 @@ def test_a_slot_overwritten_during_the_read_is_lost_not_returned(seg, runtime_di
     assert seqs(batch) == [0, 1, 2, 4, 5, 6, 7] and lost == 1
     # latest() skips nothing it can read and never returns a torn record.
     assert int(r.latest()["h"]["seq"]) == 7
+    # The single-record path checks the lock word the same way.
+    s.publish()
+    s.u64[s.slot_lock_index(8)] = 2 * 16 + 1
+    batch, lost = r.read_new()
+    assert seqs(batch) == [] and lost == 1 and r.cursor == 9
+    s.publish()
+    assert seqs(r.read_new()[0]) == [9]
 
 
 def test_latest(seg, runtime_dir):

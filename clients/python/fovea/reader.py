@@ -49,7 +49,9 @@ class Reader:
         self._ring = d["ring_offset"]
         self._locks = np.ndarray((self.slot_count,), np.uint64, buffer=seg.mm, offset=self._ring,
                                  strides=(self._slot,))
-        self._recs = np.ndarray((self.slot_count,), self.dtype, buffer=seg.mm,
+        # Records as opaque bytes: copying a void dtype is a memcpy per slot,
+        # copying the nested structured dtype would go field by field.
+        self._recs = np.ndarray((self.slot_count,), np.dtype((np.void, self.record_size)), buffer=seg.mm,
                                 offset=self._ring + P.SLOT_HEADER_SIZE, strides=(self._slot,))
         self._ws = seg.write_seq_index(self.stream_id)
         self._nt = seg.notify_index(self.stream_id)
@@ -102,6 +104,8 @@ class Reader:
         if n <= 0:
             self.lost += lost
             return np.empty(0, self.dtype), lost
+        if n == 1:
+            return self._read_one(lost)
         first = self.cursor & self._mask
         l1 = self._take(self._locks, first, n)
         recs = self._take(self._recs, first, n)
@@ -114,7 +118,22 @@ class Reader:
             recs = recs[good]
             lost += bad
         self.lost += lost
-        return recs, lost
+        return recs.view(self.dtype), lost
+
+    def _read_one(self, lost: int) -> Tuple[np.ndarray, int]:
+        """read_new of a single record (the common case for a reader that keeps
+        up): the same seqlock with plain loads, no numpy temporaries."""
+        seq = self.cursor
+        off = self._ring + (seq & self._mask) * self._slot
+        u64, want = self._seg.u64, 2 * seq + 2
+        self.cursor = seq + 1
+        if u64[off // 8] == want:
+            raw = self._seg.mm[off + 8: off + 8 + self.record_size]
+            if u64[off // 8] == want:
+                self.lost += lost
+                return np.frombuffer(raw, self.dtype), lost
+        self.lost += lost + 1
+        return np.empty(0, self.dtype), lost + 1
 
     def _take(self, view: np.ndarray, first: int, n: int) -> np.ndarray:
         """Copies n ring entries from index first, wrapping at the ring's end."""
