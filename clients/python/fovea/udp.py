@@ -20,6 +20,9 @@ _HDR = struct.Struct(P.DGRAM_HEADER.fmt)
 _SUB = struct.Struct(P.SUBSCRIBE_BODY.fmt)
 _ACK = struct.Struct(P.ACK_BODY.fmt)
 _HSZ = _HDR.size
+# Per stream id: (record size, opaque-bytes dtype, record dtype).
+_STREAM_TYPES = {sid: (P.record_size(rt), np.dtype((np.void, P.record_size(rt))), P.record_dtype(rt))
+                 for sid, rt in P.STREAM_RECORD_TYPE.items()}
 ACK_TRIES = 3
 ACK_WAIT_S = 0.3
 
@@ -61,6 +64,8 @@ class UdpSubscriber:
         self._buf = bytearray(P.DGRAM_MAX + 64)
         self._next_renew = 0.0
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._poll = select.poll()
+        self._poll.register(self.sock, select.POLLIN)
         try:
             self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
             self.sock.connect((host, self.port))
@@ -137,7 +142,7 @@ class UdpSubscriber:
             if deadline is not None and now >= deadline:
                 raise FoveaTimeout(f"no datagram within {timeout:g} s")
             wait = self._next_renew - now if deadline is None else min(deadline, self._next_renew) - now
-            if not select.select([self.sock], [], [], max(0.0, wait))[0]:
+            if not self._poll.poll(max(0, int(wait * 1000 + 0.999))):
                 continue
             try:
                 n = self.sock.recv_into(buf)
@@ -169,7 +174,7 @@ class UdpSubscriber:
             return sid, None
         if kind != P.DGRAM_DATA:
             raise ProtocolError(f"unexpected datagram kind {kind} from the daemon")
-        want = P.record_size(P.stream_record_type(sid))
+        want, void, dtype = _STREAM_TYPES.get(sid, (0, None, None))
         if not want or rsize != want:
             raise ProtocolError(f"data for stream {sid} with record size {rsize} (expected {want})")
         if count == 0 or count * rsize != body:
@@ -181,5 +186,6 @@ class UdpSubscriber:
         if exp is not None and dseq > exp:
             self.lost += dseq - exp
         self._expect[sid] = dseq + 1
-        dtype = P.record_layout(P.stream_record_type(sid)).dtype
-        return sid, np.frombuffer(buf, dtype, count, _HSZ).copy()
+        # Copied as opaque bytes (a memcpy), then viewed as records.
+        raw = np.frombuffer(buf, void, count, _HSZ).copy()
+        return sid, raw.view(dtype)
