@@ -295,3 +295,32 @@ def test_bad_config_exits_2_naming_file_line_and_key(tmp_path, body, key, line):
                        capture_output=True, text=True, timeout=10)
     assert p.returncode == 2, p.stderr
     assert f"{cfg}:{line}:" in p.stderr and f"'{key}'" in p.stderr, p.stderr
+
+
+WAITER = r"""
+import sys, time, json, numpy as np, fovea
+r = fovea.Client(sys.argv[1]).reader("gaze")
+lat, end = [], time.monotonic() + 1.5
+while time.monotonic() < end:
+    if r.wait(1.0):
+        t = time.monotonic_ns()
+        b, _ = r.read_new()
+        if len(b):
+            lat.append(t - int(b["h"]["t_host_ns"][0]))  # how long the oldest new record waited
+print(json.dumps({"wakes": len(lat), "median_ms": float(np.median(lat)) / 1e6 if lat else None}))
+"""
+
+
+def test_many_waiting_readers_are_all_woken_by_the_wake_chain(fovead, runtime_dir):
+    """The writer wakes only two waiters; every woken reader passes the wake on.
+    At 20 Hz, were the chain broken, six of eight readers would notice a record
+    only at the next publish (50 ms later) or the end of a 200 ms wait slice."""
+    import subprocess
+    import sys
+    fovead(scripted_config(rate_hz=20))
+    procs = [subprocess.Popen([sys.executable, "-c", WAITER, str(runtime_dir)], stdout=subprocess.PIPE, text=True)
+             for _ in range(8)]
+    results = [json.loads(p.communicate(timeout=30)[0]) for p in procs]
+    assert all(res["wakes"] >= 15 for res in results), results
+    medians = sorted(res["median_ms"] for res in results)
+    assert medians[len(medians) // 2] < 20, f"readers waited for records: {results}"
