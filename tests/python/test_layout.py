@@ -53,3 +53,7 @@ def test_layout_matches_c(c_layout, lay):
 def test_names_match_c(c_layout):
     assert c_layout[("shm_name",)] == shm_name("/run/user/1000/fovea/")
     assert int(c_layout[("fnv",)]) == fnv1a64("/tmp/f\u00e9")
+
+
+def test_shm_name_example_of_the_protocol_doc():
+    assert shm_name("/run/fovea") == shm_name("/run/fovea/") == "/fovea.853fab3266d52191"
