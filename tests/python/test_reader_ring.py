@@ -180,3 +180,68 @@ def test_runtime_dir_resolution(monkeypatch, seg, runtime_dir):
     assert fovea.default_runtime_dir() == str(runtime_dir.parent) + "/fovea"
     monkeypatch.delenv("XDG_RUNTIME_DIR")
     assert fovea.default_runtime_dir() == "/run/fovea"
+
+
+class ControlPeer:
+    """A scripted control socket: answers every line with ok and records it."""
+
+    def __init__(self, path):
+        import socket
+        self.path, self.lines = str(path), []
+        self.srv = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self.srv.bind(self.path)
+        self.srv.listen(4)
+        self.srv.settimeout(0.05)
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self.run, daemon=True)
+        self.thread.start()
+
+    def run(self):
+        import socket
+        conns = []
+        while not self.stop.is_set():
+            try:
+                conns.append(self.srv.accept()[0])
+                conns[-1].settimeout(0.01)
+            except socket.timeout:
+                pass
+            for c in conns:
+                try:
+                    data = c.recv(4096)
+                except socket.timeout:
+                    continue
+                for line in data.decode().splitlines():
+                    self.lines.append(line)
+                    c.sendall(b'{"ok":true}\n')
+        for c in conns:
+            c.close()
+
+    def close(self):
+        import os
+        self.stop.set()
+        self.thread.join()
+        self.srv.close()
+        os.unlink(self.path)
+
+
+def test_subscriptions_are_redeclared_once_the_new_control_socket_listens(seg, runtime_dir):
+    """A new daemon maps its segment before its control socket listens: the
+    client must keep trying to redeclare, not give up after the first try."""
+    s = seg(generation=1)
+    peer = ControlPeer(runtime_dir / "control")
+    c = fovea.Client(str(runtime_dir))
+    c.subscribe(0)
+    r = c.reader("gaze")
+    assert peer.lines == ['{"cmd":"subscribe","streams":[0]}']
+    s.set_state(P.SHM_STATE_CLOSED)
+    peer.close()
+    s.close()
+    seg(generation=2)  # the new segment, no control socket yet
+    r.wait(0.05)
+    assert c.generation == 2
+    peer2 = ControlPeer(runtime_dir / "control")
+    deadline = time.monotonic() + 2
+    while not peer2.lines and time.monotonic() < deadline:
+        r.wait(0.05)  # reader activity drives the retries
+    peer2.close()
+    assert peer2.lines == ['{"cmd":"subscribe","streams":[0]}']
