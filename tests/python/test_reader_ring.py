@@ -90,6 +90,10 @@ def test_latest(seg, runtime_dir):
     d = r.latest(as_dict=True)
     assert d["h"]["seq"] == 2 and d["eye"][1]["valid"] == P.EYE_GAZE
     assert P.to_dict(rec) == d
+    s.publish()
+    s.publish()
+    batch, _ = r.read_new()
+    assert [x["h"]["seq"] for x in P.to_dict(batch)] == [3, 4]
 
 
 def test_wait_wakes_on_futex_and_polls_in_slices(seg, runtime_dir):

@@ -26,6 +26,10 @@ class Client:
     runtime_dir None resolves like libfovea: $FOVEA_RUNTIME_DIR, else
     $XDG_RUNTIME_DIR/fovea, else /run/fovea. Raises NoDaemonError when no
     daemon runs there and ProtocolError when its segment does not validate.
+
+    Threads: control(), subscribe() and unsubscribe() may be called from any
+    thread; the client's readers (which follow restarts) belong to one thread
+    at a time, as in libfovea.
     """
 
     def __init__(self, runtime_dir: Optional[str] = None):

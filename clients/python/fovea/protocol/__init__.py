@@ -24,7 +24,10 @@ def record_dtype(record_type: int):
     return record_layout(record_type).dtype
 
 
-def to_dict(record) -> dict:
-    """A numpy structured scalar or 1-element array of any record type as a dict."""
-    raw = record.tobytes()
-    return decode_record(raw)
+def to_dict(records):
+    """A numpy record (structured scalar) as a dict; a batch (array) as a list of dicts."""
+    raw = records.tobytes()
+    if getattr(records, "ndim", 0) == 0:
+        return decode_record(raw)
+    size = records.dtype.itemsize
+    return [decode_record(raw, i * size) for i in range(len(records))]
