@@ -100,6 +100,7 @@ void Daemon::stop_devices() {
 int Daemon::run() {
     start_devices();
     if (udp_) udp_->start();
+    seg_.mark_running(); // the control socket already listens (constructor)
     log_info("running: runtime {} shm {} control {}{}", opt_.runtime_dir, seg_.name(), control_->path(),
              udp_ ? fmt::format(" udp {}:{}", cfg_.udp.bind, udp_->port()) : std::string());
     sd_notify_ready();

@@ -108,6 +108,9 @@ Segment::Segment(const std::string& runtime_dir) {
     }
     hdr_->streams[FOVEA_STREAM_DEVICE_STATUS].flags = FOVEA_STREAM_ACTIVE; // always produced
     __atomic_store_n(&hdr_->magic, FOVEA_SHM_MAGIC, __ATOMIC_RELEASE); // last: readers trust it
+}
+
+void Segment::mark_running() {
     __atomic_store_n(&hdr_->state, FOVEA_SHM_STATE_RUNNING, __ATOMIC_RELEASE);
 }
 

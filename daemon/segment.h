@@ -45,6 +45,9 @@ public:
     void watch(int event_fd, uint32_t mask);
 
     void heartbeat(int64_t now_ns);
+    // STARTING -> RUNNING once the control socket listens: clients attach to
+    // a segment only when they can also declare their needs.
+    void mark_running();
     void mark_closed();
 
 private:

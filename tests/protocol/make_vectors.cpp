@@ -198,9 +198,9 @@ int main(int argc, char** argv) {
     s0.notify = 12345;
     std::snprintf(s0.name, sizeof s0.name, "gaze");
     fovea_stream_desc& s1 = sh.streams[1];
-    s1.stream_id = FOVEA_STREAM_DEVICE_STATUS;
-    s1.record_type = FOVEA_REC_DEVICE_STATUS;
-    s1.record_size = sizeof(fovea_device_status);
+    s1.stream_id = FOVEA_STREAM_GAZE_FILTERED; // descriptor i describes stream i
+    s1.record_type = FOVEA_REC_GAZE_FILTERED;
+    s1.record_size = sizeof(fovea_gaze_sample);
     s1.slot_size = 192;
     s1.slot_count = 256;
     s1.flags = FOVEA_STREAM_ACTIVE;
@@ -208,7 +208,7 @@ int main(int argc, char** argv) {
     s1.write_seq = 2;
     s1.notify = 2;
     s1.demand = 1;
-    std::snprintf(s1.name, sizeof s1.name, "status");
+    std::snprintf(s1.name, sizeof s1.name, "gaze.filtered");
     {
         ordered_json j;
         j["layout"] = "shm_header";

@@ -80,6 +80,16 @@ TEST(ProtocolVectors, DecodeToTheirJson) {
             expect_fields(bin.data(), shm_header_fields(h.stream_count), j["fields"], "shm");
             EXPECT_EQ(fovea_check_header(&h, h.segment_size), FOVEA_OK) << fovea_last_error();
             EXPECT_EQ(fovea_check_header(&h, h.segment_size - 1), FOVEA_ERR_PROTOCOL);
+            fovea_shm_header bad = h; // an unknown record type with size 0 (a reader would divide by it)
+            bad.streams[1].record_type = 99;
+            bad.streams[1].record_size = 0;
+            EXPECT_EQ(fovea_check_header(&bad, bad.segment_size), FOVEA_ERR_PROTOCOL);
+            bad = h; // descriptor i must describe stream i
+            bad.streams[1].stream_id = 5;
+            EXPECT_EQ(fovea_check_header(&bad, bad.segment_size), FOVEA_ERR_PROTOCOL);
+            bad = h; // a ring reaching past the mapping
+            bad.streams[1].slot_count = 1u << 20;
+            EXPECT_EQ(fovea_check_header(&bad, bad.segment_size), FOVEA_ERR_PROTOCOL);
         } else {
             fovea_dgram_header h;
             const void* body;

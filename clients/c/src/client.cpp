@@ -39,6 +39,9 @@ int attach(fovea_client* c) {
     close(fd);
     if (p == MAP_FAILED) return fail(FOVEA_ERR_SYSTEM, "mmap {}: {}", c->shm_name, std::strerror(errno));
     int r = fovea_check_header(static_cast<const fovea_shm_header*>(p), size_t(st.st_size));
+    if (r == FOVEA_OK &&
+        __atomic_load_n(&static_cast<const fovea_shm_header*>(p)->state, __ATOMIC_ACQUIRE) == FOVEA_SHM_STATE_STARTING)
+        r = fail(FOVEA_ERR_NO_DAEMON, "daemon in {} is still starting", c->runtime_dir);
     if (r != FOVEA_OK) {
         munmap(p, size_t(st.st_size));
         return r;
@@ -63,6 +66,7 @@ bool check_restart(fovea_client* c, bool force) {
     bool closed = __atomic_load_n(&c->hdr()->state, __ATOMIC_ACQUIRE) == FOVEA_SHM_STATE_CLOSED;
     if (!force && !closed && now - c->last_check_ns < 200'000'000) return false;
     c->last_check_ns = now;
+    if (c->redeclare_pending) redeclare(c); // an earlier attempt found no control socket yet
     int fd = shm_open(c->shm_name.c_str(), O_RDONLY | O_CLOEXEC, 0);
     if (fd < 0) return false; // gone and not back yet: keep the old mapping for now
     struct stat st;
@@ -72,6 +76,7 @@ bool check_restart(fovea_client* c, bool force) {
     uint64_t old = c->generation;
     if (attach(c) != FOVEA_OK) return false; // new daemon still initialising: try later
     if (c->generation == old) return false;
+    c->redeclare_pending = true;
     redeclare(c); // the new daemon must learn this client's needs at once
     return true;
 }
@@ -140,11 +145,17 @@ void redeclare(fovea_client* c) {
     std::lock_guard lk(c->ctl_mu);
     if (c->ctl_fd >= 0) close(c->ctl_fd);
     c->ctl_fd = -1;
-    if (!c->subscribed || connect_control(c) != FOVEA_OK) return; // retried on the next request
+    if (!c->subscribed) {
+        c->redeclare_pending = false;
+        return;
+    }
+    if (connect_control(c) != FOVEA_OK) return; // still pending: retried at the next restart check
     if (resubscribe(c) != FOVEA_OK) {
         close(c->ctl_fd);
         c->ctl_fd = -1;
+        return;
     }
+    c->redeclare_pending = false;
 }
 
 int control_request(fovea_client* c, const std::string& line, std::string& reply) {
@@ -162,7 +173,9 @@ int control_request(fovea_client* c, const std::string& line, std::string& reply
         }
         int r = roundtrip(c->ctl_fd, line, reply);
         if (r == FOVEA_OK) return r;
-        close(c->ctl_fd); // stale connection (daemon restarted): reconnect once
+        // Stale connection (daemon restarted), or a timeout whose late answer
+        // would be read as the next request's: reconnect (redeclaring needs).
+        close(c->ctl_fd);
         c->ctl_fd = -1;
         if (r == FOVEA_ERR_TIMEOUT) return r;
     }

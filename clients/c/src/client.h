@@ -20,6 +20,7 @@ struct fovea_client {
     std::mutex ctl_mu;          // control socket: one request at a time
     int ctl_fd = -1;
     uint32_t subscribed = 0;    // redeclared after a daemon restart
+    bool redeclare_pending = false; // restart seen, needs not yet redeclared
 
     const fovea_shm_header* hdr() const { return reinterpret_cast<const fovea_shm_header*>(base); }
 };

@@ -59,7 +59,7 @@ int fovea_check_header(const fovea_shm_header* h, size_t size) {
     for (uint32_t i = 0; i < h->stream_count; ++i) {
         const fovea_stream_desc& d = h->streams[i];
         bool pow2 = d.slot_count && !(d.slot_count & (d.slot_count - 1));
-        if (d.record_size != fovea_record_size(d.record_type) || !pow2 ||
+        if (d.stream_id != i || d.record_size == 0 || d.record_size != fovea_record_size(d.record_type) || !pow2 ||
             d.slot_size < d.record_size + sizeof(fovea_slot_header) || d.slot_size % 8 || d.ring_offset % 8 ||
             d.ring_offset > size || uint64_t(d.slot_size) * d.slot_count > size - d.ring_offset)
             return fail(FOVEA_ERR_PROTOCOL, "stream {} descriptor is inconsistent", i);
