@@ -3,3 +3,9 @@
 add_subdirectory(common)
 add_subdirectory(latency)
 add_subdirectory(devices)
+# Science benches (filter, vergence, events, stability) live in science.cmake;
+# any further bench family can add its own .cmake file here.
+file(GLOB _fovea_bench_parts ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(_part ${_fovea_bench_parts})
+  include(${_part})
+endforeach()

@@ -27,7 +27,7 @@ ObserverParams::Mode parse_mode(const char* s, bool* ok) {
     return ObserverParams::Mode::Random;
 }
 
-Observer::Observer(const ObserverParams& p) : p_(p), rng_(p.seed) {
+Observer::Observer(const ObserverParams& p) : p_(p), rng_(p.seed), pupil_rng_(p.seed ^ 0x9e3779b97f4a7c15ull) {
     const Screen& s = p_.screen;
     auto to_deg = [&](const Target& t, double& x, double& y) {
         x = s.px_to_deg_x(t.x_norm * s.width_px);
@@ -55,8 +55,11 @@ void Observer::begin_fixation(int64_t t) {
     seg_start_ = t;
     drift_x_ = drift_y_ = 0;
     if (p_.mode == ObserverParams::Mode::Random) {
-        // Exponential tail above a minimum: roughly the shape of free-viewing fixations.
-        double d = p_.fixation_min_ms - std::log(1 - uniform()) * (p_.fixation_mean_ms - p_.fixation_min_ms);
+        // Exponential tail above a minimum: roughly the shape of free-viewing
+        // fixations (reading: shorter, 225 ms mean, Rayner 1998).
+        const double mean = p_.scene == ObserverParams::Scene::Reading ? 225.0 : p_.fixation_mean_ms;
+        const double mn = std::min(p_.fixation_min_ms, mean * 0.9);
+        double d = mn - std::log(1 - uniform()) * (mean - mn);
         seg_end_ = t + static_cast<int64_t>(d * kMs);
     } else {
         seg_end_ = INT64_MAX;
@@ -93,6 +96,19 @@ void Observer::next_target(int64_t t) {
         begin_saccade(t, s.px_to_deg_x(g.x_norm * s.width_px), s.px_to_deg_y(g.y_norm * s.height_px), d);
         return;
     }
+    if (p_.scene == ObserverParams::Scene::Reading) {
+        // Words ~2 deg apart along a line; a return sweep to the next line.
+        double half_w = s.px_to_deg_x(s.width_px * 0.9), half_h = s.px_to_deg_y(s.height_px * 0.9);
+        double nx = fx_ + 1.5 + uniform(), ny = fy_ + 0.1 * gauss();
+        if (++reading_word_ >= 10 || nx > half_w) {
+            reading_word_ = 0;
+            nx = -half_w * 0.6 + 0.5 * gauss();
+            ny = fy_ + 1.2;
+            if (ny > half_h) ny = -half_h * 0.8;
+        }
+        begin_saccade(t, nx, ny, depth_);
+        return;
+    }
     // Random: amplitude uniform in [min,max], direction uniform, kept on screen.
     double half_w = s.px_to_deg_x(s.width_px * 0.95), half_h = s.px_to_deg_y(s.height_px * 0.95);
     for (int tries = 0; tries < 16; ++tries) {
@@ -123,6 +139,7 @@ void Observer::fill_eyes(double cx, double cy, double depth) {
         o.y_px = s.height_px / 2 + sy * s.px_per_m_y();
         o.x_deg = s.px_to_deg_x(o.x_px);
         o.y_deg = s.px_to_deg_y(o.y_px);
+        p_.raw.raw(e, o.x_deg, o.y_deg, o.raw_x, o.raw_y);
     }
     truth_.depth_m = depth;
     truth_.target_x_norm = (s.width_px / 2 + px * scale * s.px_per_m_x()) / s.width_px;
@@ -146,6 +163,14 @@ const Truth& Observer::at(int64_t t) {
             depth_ = to_depth_;
             pso_end_ = p_.pso && amp_ > 2 ? end + static_cast<int64_t>(20 * kMs) : end;
             begin_fixation(end);
+            pursuit_ = false;
+            if (p_.pursuit_prob > 0 && p_.mode == ObserverParams::Mode::Random && uniform() < p_.pursuit_prob) {
+                const double v = p_.pursuit_min_dps + uniform() * (p_.pursuit_max_dps - p_.pursuit_min_dps);
+                const double th = uniform() * 2 * kPi;
+                pursuit_ = true;
+                pv_x_ = v * std::cos(th);
+                pv_y_ = v * std::sin(th);
+            }
             if (p_.mode == ObserverParams::Mode::Scripted && !p_.script.empty())
                 seg_end_ = end + static_cast<int64_t>(p_.script[script_i_].dwell_ms * kMs);
         } else { // blink over: resume fixating where the eye was
@@ -170,6 +195,17 @@ const Truth& Observer::at(int64_t t) {
         depth = from_depth_ + (to_depth_ - from_depth_) * k;
         truth_.label = Label::Saccade;
     } else {
+        if (pursuit_ && phase_ == Phase::Fixation) { // the target moves; the eye follows it
+            const Screen& sc = p_.screen;
+            const double lim_x = sc.px_to_deg_x(sc.width_px * 0.95), lim_y = sc.px_to_deg_y(sc.height_px * 0.95);
+            if (std::fabs(fx_ + pv_x_ * dt) > lim_x || std::fabs(fy_ + pv_y_ * dt) > lim_y) pursuit_ = false;
+            else {
+                fx_ += pv_x_ * dt;
+                fy_ += pv_y_ * dt;
+                cx = fx_;
+                cy = fy_;
+            }
+        }
         if (p_.mode == ObserverParams::Mode::Random && phase_ == Phase::Fixation) {
             double step = p_.drift_deg_per_s * std::sqrt(std::max(dt, 0.0));
             drift_x_ += step * gauss();
@@ -184,12 +220,14 @@ const Truth& Observer::at(int64_t t) {
             cx += pso_dir_x_ * wob;
             cy += pso_dir_y_ * wob;
             truth_.label = Label::Pso;
+        } else if (pursuit_ && phase_ == Phase::Fixation) {
+            truth_.label = Label::Pursuit;
         }
     }
     fill_eyes(cx, cy, depth);
 
     pupil_phase_ += dt * 2 * kPi * 0.1;
-    double pupil = p_.pupil_mm + p_.pupil_var_mm * std::sin(pupil_phase_);
+    double pupil = pupil_at(t);
     bool open = phase_ != Phase::Blink;
     if (!open) truth_.label = Label::Blink;
     for (auto& e : truth_.eye) {
@@ -198,6 +236,29 @@ const Truth& Observer::at(int64_t t) {
     }
     truth_.t_ns = t;
     return truth_;
+}
+
+double Observer::pupil_at(int64_t t) {
+    // Slow drift + tonic load dilation + phasic task-evoked responses + noise.
+    double d = p_.pupil_mm + p_.pupil_var_mm * std::sin(pupil_phase_) + 0.3 * p_.pupil_load;
+    {
+        std::uniform_real_distribution<double> u01(0.0, 1.0);
+        std::normal_distribution<double> n01(0.0, 1.0);
+        const double rate = 0.25 + 2.75 * std::clamp(p_.pupil_load, 0.0, 1.0);
+        while (t >= next_phasic_) {
+            phasic_amp_[phasic_n_ % 16] = -0.1 * std::log(1 - u01(pupil_rng_));
+            phasic_[phasic_n_++ % 16] = next_phasic_;
+            next_phasic_ += static_cast<int64_t>(-std::log(1 - u01(pupil_rng_)) / rate * 1e9) + 1;
+        }
+        for (int i = 0; i < std::min(phasic_n_, 16); ++i) {
+            const double u = double(t - phasic_[i]) * 1e-9;
+            if (u < 0 || u > 2.0) continue;
+            // Fast rise (50 ms) then exponential decay (300 ms).
+            d += phasic_amp_[i] * (u < 0.05 ? u / 0.05 : std::exp(-(u - 0.05) / 0.3));
+        }
+        d += p_.pupil_noise_mm * n01(pupil_rng_);
+    }
+    return d;
 }
 
 } // namespace fovea::sim
