@@ -16,6 +16,7 @@
 #include "decode.h"
 #include "fob_emulator.h"
 #include "harness.h"
+#include "hid_emulator.h"
 #include "iscan/codec.h"
 #include "iscan_emulator.h"
 #include "mono_clock.h"
@@ -227,6 +228,17 @@ int main(int argc, char** argv) {
     add_faults(smi, so.faults);
     add_capture(smi, sc);
 
+    HidEmuOptions ho;
+    double hid_seconds = 1;
+    auto* hid = app.add_subcommand("hid", "HID eye tracker: write its input reports to stdout (no uhid here)");
+    hid->add_option("--rate", ho.rate_hz);
+    hid->add_option("--seconds", hid_seconds);
+    hid->add_option("--noise", ho.noise_px, "gaze noise, px");
+    hid->add_option("--truth", ho.truth_path);
+    hid->add_option("--seed", ho.seed);
+    hid->add_flag("--with-head", ho.with_head, "declare the head position as data");
+    add_faults(hid, ho.faults);
+
     ReplayOptions ro;
     auto* rep = app.add_subcommand("replay", "play a device log through a pty or UDP");
     rep->add_option("log", ro.log)->required();
@@ -283,6 +295,20 @@ int main(int argc, char** argv) {
             astop = true;
             if (th.joinable()) th.join();
             std::cerr << fmt::format("fovea-sim smi: {} samples sent, adaptor got {}\n", e.samples_sent(), sink.gazes());
+        } else if (hid->parsed()) {
+            // Where /dev/uhid exists these reports would go to UHID_INPUT2; here
+            // they go to stdout, a capture `fovea decode hid` reads.
+            HidEmulator e(ho);
+            auto dev = e.open();
+            uint8_t ctl[2] = {0x14, 3};
+            dev->set_feature(ctl);
+            std::vector<uint8_t> buf(256);
+            int64_t end = mono_ns() + int64_t(hid_seconds * 1e9);
+            while (!g_stop && mono_ns() < end) {
+                size_t n = dev->read_input(buf, 50, nullptr);
+                if (n) std::fwrite(buf.data(), 1, n, stdout);
+            }
+            std::fflush(stdout);
         } else if (rep->parsed()) {
             Replayer r(ro);
             r.start();

@@ -176,7 +176,7 @@ Counts decode_smi(const Opts& o, const std::string& input, std::ostream& out) {
 }
 
 Counts decode_hid(const Opts& o, const std::string& input, std::ostream& out) {
-    std::vector<uint8_t> desc = hid::gazehid_descriptor(true);
+    std::vector<uint8_t> desc = hid::gazehid_descriptor(false); // GazeHid: head fields are padding
     if (!o.descriptor.empty()) {
         std::ifstream f(o.descriptor, std::ios::binary);
         if (!f) throw std::runtime_error("--descriptor: cannot read " + o.descriptor);

@@ -22,3 +22,10 @@ fovea_gtest(mouse_e2e_test SOURCES mouse_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(probe_test SOURCES probe_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(daemon_devices_test SOURCES daemon_devices_test.cpp LIBS ${_e2e_libs} fovea::cpp fovea_test_support)
 add_dependencies(daemon_devices_test fovead fovea-sim)
+
+# The `fovea decode` command line on real captures: a Flock log and the HID
+# emulator's report stream.
+add_test(NAME decode.cli-fob-log COMMAND sh -c
+  "$<TARGET_FILE:fovea_cli> decode fob --group < ${CMAKE_CURRENT_SOURCE_DIR}/../data/devices/fob-clean.log | head -1 | grep -q '\"addr\":1,\"x_in\"'")
+add_test(NAME decode.cli-hid-emulator COMMAND sh -c
+  "$<TARGET_FILE:fovea-sim> hid --seconds 0.3 | $<TARGET_FILE:fovea_cli> decode hid | grep -c gaze_x_um | awk '{exit !($1 >= 15)}'")
