@@ -18,8 +18,11 @@ namespace fovea::sim {
 Replayer::Replayer(const ReplayOptions& o) : o_(o) {
     DeviceLogReader r(o.log);
     header_ = r.header();
+    size_t bytes = 0; // replay holds the log in memory: bound it
     while (auto e = r.next()) {
-        if (entries_.size() >= 10'000'000) throw std::runtime_error(o.log + ": more than 10 million entries");
+        bytes += e->bytes.size() + sizeof(LogEntry);
+        if (entries_.size() >= 10'000'000 || bytes > (size_t(256) << 20))
+            throw std::runtime_error(o.log + ": too large to replay (over 10 million entries or 256 MiB)");
         entries_.push_back(std::move(*e));
         if (entries_.back().dir == LogDir::ToHost) last_to_host_ = entries_.size();
     }

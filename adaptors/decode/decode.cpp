@@ -41,24 +41,43 @@ struct Counts {
 
 void emit(std::ostream& out, const ojson& j) { out << j.dump() << '\n'; }
 
-// Chunks of device->host bytes: the whole input, or a log's '<' entries.
+// Streams device->host bytes in chunks: raw input as read (64 KiB at a
+// time, so memory stays bounded whatever the capture size), or a log's '<'
+// entries. Sets *bad when the input could not be read.
+struct Input {
+    std::istream& in;
+    bool bad = false;
+};
+
 template <typename F>
-void for_each_chunk(const std::string& input, F&& f) {
-    if (input.rfind("# Fovea-Device-Log:", 0) == 0) {
-        std::istringstream ss(input);
+void for_each_chunk(Input& input, F&& f) {
+    static constexpr char kMagic[] = "# Fovea-Device-Log:";
+    std::string head(sizeof kMagic - 1, '\0');
+    input.in.read(head.data(), std::streamsize(head.size()));
+    head.resize(size_t(input.in.gcount()));
+    if (head == kMagic) {
         std::string line;
         LogEntry e;
-        while (std::getline(ss, line)) {
+        std::getline(input.in, line); // rest of the magic line
+        while (std::getline(input.in, line)) {
+            if (line.size() > DeviceLogReader::kMaxLine) continue;
             if (line.empty() || line[0] == '#') continue;
             if (parse_log_line(line, e, nullptr) && e.dir == LogDir::ToHost) f(e.bytes, e.t_ns);
         }
-        return;
+    } else {
+        std::vector<uint8_t> b(head.begin(), head.end());
+        if (!b.empty()) f(b, 0);
+        b.resize(1 << 16);
+        while (input.in) {
+            input.in.read(reinterpret_cast<char*>(b.data()), std::streamsize(b.size()));
+            size_t n = size_t(input.in.gcount());
+            if (n) f(std::vector<uint8_t>(b.begin(), b.begin() + long(n)), 0);
+        }
     }
-    std::vector<uint8_t> b(input.begin(), input.end());
-    f(b, 0);
+    input.bad = input.in.bad();
 }
 
-Counts decode_iscan(const Opts& o, const std::string& input, std::ostream& out) {
+Counts decode_iscan(const Opts& o, Input& input, std::ostream& out) {
     std::vector<std::string> names;
     std::string e;
     if (!iscan::parse_word_list(o.words, names, &e)) throw std::invalid_argument("--words: " + e);
@@ -74,7 +93,7 @@ Counts decode_iscan(const Opts& o, const std::string& input, std::ostream& out) 
     return {d.stats().records, d.stats().garbage_bytes};
 }
 
-Counts decode_fob(const Opts& o, const std::string& input, std::ostream& out) {
+Counts decode_fob(const Opts& o, Input& input, std::ostream& out) {
     fob::Layout l;
     if (!fob::format_from_name(o.fob_format, &l.format))
         throw std::invalid_argument("--format: unknown Flock record format '" + o.fob_format + "'");
@@ -126,7 +145,7 @@ ojson eye_json(const smi::Format& f, const double* v) {
     return j;
 }
 
-Counts decode_smi(const Opts& o, const std::string& input, std::ostream& out) {
+Counts decode_smi(const Opts& o, Input& input, std::ostream& out) {
     smi::Format f;
     std::string e;
     if (!smi::parse_format(o.smi_format, f, &e)) throw std::invalid_argument("--format: " + e);
@@ -162,20 +181,32 @@ Counts decode_smi(const Opts& o, const std::string& input, std::ostream& out) {
         }
         ++c.garbage;
     };
+    std::string partial; // a line cut by a chunk boundary (bounded)
     for_each_chunk(input, [&](const std::vector<uint8_t>& b, int64_t) {
         std::string_view s(reinterpret_cast<const char*>(b.data()), b.size());
         size_t i = 0;
         while (i < s.size()) {
             size_t j = s.find_first_of("\r\n", i);
-            if (j == std::string_view::npos) j = s.size();
-            line(s.substr(i, j - i));
+            if (j == std::string_view::npos) {
+                partial.append(s.substr(i));
+                if (partial.size() > (1u << 16)) partial.clear(), ++c.garbage; // no line is that long
+                break;
+            }
+            if (!partial.empty()) {
+                partial.append(s.substr(i, j - i));
+                line(partial);
+                partial.clear();
+            } else {
+                line(s.substr(i, j - i));
+            }
             i = j + 1;
         }
     });
+    if (!partial.empty()) line(partial);
     return c;
 }
 
-Counts decode_hid(const Opts& o, const std::string& input, std::ostream& out) {
+Counts decode_hid(const Opts& o, Input& input, std::ostream& out) {
     std::vector<uint8_t> desc = hid::gazehid_descriptor(false); // GazeHid: head fields are padding
     if (!o.descriptor.empty()) {
         std::ifstream f(o.descriptor, std::ios::binary);
@@ -186,12 +217,15 @@ Counts decode_hid(const Opts& o, const std::string& input, std::ostream& out) {
     std::string e;
     if (!d.parse(desc, &e)) throw std::invalid_argument("--descriptor: " + e);
     Counts c;
-    for_each_chunk(input, [&](const std::vector<uint8_t>& b, int64_t) {
+    std::vector<uint8_t> b; // carried-over bytes of a report cut by a chunk boundary
+    for_each_chunk(input, [&](const std::vector<uint8_t>& chunk, int64_t) {
+        b.insert(b.end(), chunk.begin(), chunk.end());
         // A capture is a sequence of input reports, each starting with its id.
         size_t i = 0;
         while (i < b.size()) {
             size_t len = d.report_bytes(hid::Kind::Input, b[i]);
-            if (len == 0 || i + len > b.size()) {
+            if (len != 0 && i + len > b.size()) break; // the rest comes with the next chunk
+            if (len == 0) {
                 ++c.garbage;
                 ++i;
                 continue;
@@ -216,11 +250,13 @@ Counts decode_hid(const Opts& o, const std::string& input, std::ostream& out) {
             ++c.records;
             i += len;
         }
+        b.erase(b.begin(), b.begin() + long(i));
     });
+    c.garbage += b.size();
     return c;
 }
 
-Counts decode_mouse(const Opts& o, const std::string& input, std::ostream& out) {
+Counts decode_mouse(const Opts& o, Input& input, std::ostream& out) {
     mouse::Decoder d(o.width, o.height);
     Counts c;
     for_each_chunk(input, [&](const std::vector<uint8_t>& b, int64_t) {
@@ -234,7 +270,6 @@ Counts decode_mouse(const Opts& o, const std::string& input, std::ostream& out) 
             ++c.records;
         });
     });
-    c.garbage = input.size() % mouse::kEventBytes;
     return c;
 }
 
@@ -284,11 +319,7 @@ int decode_main(const std::vector<std::string>& args, std::istream& in, std::ost
         err << "fovea decode: " << e.what() << "\n" << decode_usage();
         return 2;
     }
-    std::string input((std::istreambuf_iterator<char>(in)), {});
-    if (in.bad()) {
-        err << "fovea decode: cannot read the input\n";
-        return 1;
-    }
+    Input input{in};
     Counts c;
     try {
         if (o.device == "iscan") c = decode_iscan(o, input, out);
@@ -305,6 +336,10 @@ int decode_main(const std::vector<std::string>& args, std::istream& in, std::ost
         return 2;
     } catch (const std::exception& e) {
         err << "fovea decode: " << e.what() << "\n";
+        return 1;
+    }
+    if (input.bad) {
+        err << "fovea decode: cannot read the input\n";
         return 1;
     }
     err << fmt::format("fovea decode: {} records, {} {} skipped\n", c.records, c.garbage,
