@@ -43,6 +43,46 @@ void add_faults(CLI::App* c, Faults& f) {
     c->add_option("--error-code", f.error_code, "answer this device error code (Flock)");
 }
 
+// Scripted scene: targets at known screen positions and depths, in a TOML
+// file: targets = [{x = 0.25, y = 0.5, depth_m = 0.65, dwell_ms = 500}, ...]
+// (x, y normalised; depth 0 = the screen plane). Without one, the observer
+// runs its random scanpath.
+void load_scene(const std::string& path, ObserverParams& p) {
+    if (path.empty()) return;
+    toml::table t = toml::parse_file(path);
+    const toml::array* a = t["targets"].as_array();
+    if (!a || a->empty()) throw std::runtime_error(path + ": needs targets = [{x=.., y=.., depth_m=.., dwell_ms=..}, ...]");
+    for (const toml::node& n : *a) {
+        const toml::table* e = n.as_table();
+        if (!e) throw std::runtime_error(path + ": each target is an inline table");
+        Target g;
+        g.x_norm = (*e)["x"].value_or(0.5);
+        g.y_norm = (*e)["y"].value_or(0.5);
+        g.depth_m = (*e)["depth_m"].value_or(0.0);
+        g.dwell_ms = std::max(1.0, (*e)["dwell_ms"].value_or(500.0));
+        p.script.push_back(g);
+    }
+    p.mode = ObserverParams::Mode::Scripted;
+}
+
+struct SceneOpts {
+    std::string file;
+    double blink_rate = -1;
+    uint64_t seed = 0;
+};
+
+void add_scene(CLI::App* c, SceneOpts& s) {
+    c->add_option("--scene", s.file, "TOML file with targets = [{x, y, depth_m, dwell_ms}, ...]");
+    c->add_option("--blink-rate", s.blink_rate, "blinks per second (random scanpath)");
+    c->add_option("--observer-seed", s.seed, "observer model seed");
+}
+
+void apply_scene(const SceneOpts& s, ObserverParams& p) {
+    load_scene(s.file, p);
+    if (s.blink_rate >= 0) p.blink_rate_hz = s.blink_rate;
+    if (s.seed) p.seed = s.seed;
+}
+
 void add_serial(CLI::App* c, SerialEmuOptions& s) {
     c->add_option("--link", s.link, "symlink to the pty slave (stable across reconnects)");
     c->add_option("--baud", s.baud, "wire pacing: 10 bits per byte at this rate");
@@ -200,6 +240,8 @@ int main(int argc, char** argv) {
     isc->add_option("--stop-byte", stop, "stop byte (0x81, 0x88, none)");
     isc->add_option("--first-eye", first_eye, "eye of the unsuffixed words");
     add_capture(isc, ic);
+    SceneOpts iscene, sscene, hscene;
+    add_scene(isc, iscene);
 
     FobEmuOptions fo;
     fo.serial.baud = 38400;
@@ -227,6 +269,7 @@ int main(int argc, char** argv) {
     smi->add_option("--cal-step-ms", so.cal_step_ms);
     add_faults(smi, so.faults);
     add_capture(smi, sc);
+    add_scene(smi, sscene);
 
     HidEmuOptions ho;
     double hid_seconds = 1;
@@ -238,6 +281,7 @@ int main(int argc, char** argv) {
     hid->add_option("--seed", ho.seed);
     hid->add_flag("--with-head", ho.with_head, "declare the head position as data");
     add_faults(hid, ho.faults);
+    add_scene(hid, hscene);
 
     ReplayOptions ro;
     auto* rep = app.add_subcommand("replay", "play a device log through a pty or UDP");
@@ -269,6 +313,7 @@ int main(int argc, char** argv) {
             auto byte = [](const std::string& s) { return s == "none" ? -1 : int(std::stoi(s, nullptr, 0)); };
             io.start_byte = byte(start), io.stop_byte = byte(stop);
             io.first_eye_left = first_eye == "left";
+            apply_scene(iscene, io.observer);
             IscanEmulator e(io);
             e.start();
             std::cout << e.path() << std::endl;
@@ -287,6 +332,7 @@ int main(int argc, char** argv) {
             if (th.joinable()) th.join();
             std::cerr << fmt::format("fovea-sim fob: {} records sent, adaptor got {}\n", e.records_sent(), sink.poses());
         } else if (smi->parsed()) {
+            apply_scene(sscene, so.observer);
             SmiEmulator e(so);
             e.start();
             std::cout << "udp " << so.host << ":" << e.command_port() << " -> data port " << so.data_port << std::endl;
@@ -298,6 +344,7 @@ int main(int argc, char** argv) {
         } else if (hid->parsed()) {
             // Where /dev/uhid exists these reports would go to UHID_INPUT2; here
             // they go to stdout, a capture `fovea decode hid` reads.
+            apply_scene(hscene, ho.observer);
             HidEmulator e(ho);
             auto dev = e.open();
             uint8_t ctl[2] = {0x14, 3};

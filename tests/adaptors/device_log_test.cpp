@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <random>
 
 #include "device_log.h"
 
@@ -77,4 +78,24 @@ TEST(DeviceLog, MalformedLinesNameFileAndLine) {
     EXPECT_FALSE(parse_log_line("abc < 44", e, &err));
     EXPECT_FALSE(parse_log_line("0.5 < \"open", e, &err));
     unlink(p.c_str());
+}
+
+TEST(DeviceLog, RandomLinesAreRefusedOrParsedBoundedly) {
+    std::mt19937 rng(4);
+    const char alphabet[] = "0123456789. <>!\"\\xabcdefn";
+    int ok = 0;
+    for (int i = 0; i < 20000; ++i) {
+        std::string l;
+        size_t n = rng() % 80;
+        for (size_t k = 0; k < n; ++k) l += alphabet[rng() % (sizeof alphabet - 1)];
+        LogEntry e;
+        std::string err;
+        if (parse_log_line(l, e, &err)) {
+            ++ok;
+            EXPECT_LE(e.bytes.size(), l.size());
+        } else {
+            EXPECT_FALSE(err.empty());
+        }
+    }
+    EXPECT_LT(ok, 20000);
 }
