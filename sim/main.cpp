@@ -291,6 +291,7 @@ int main(int argc, char** argv) {
     rep->add_option("--host", ro.host);
     rep->add_option("--command-port", ro.command_port);
     rep->add_option("--data-port", ro.data_port);
+    rep->add_option("--sync-timeout-ms", ro.sync_timeout_ms, "how long to wait for each logged host command");
 
     std::string rlog, rchk;
     bool rupdate = false;
