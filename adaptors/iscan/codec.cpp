@@ -89,21 +89,16 @@ void Decoder::emit(size_t p) {
 
 bool Decoder::step(bool more) {
     if (locked_) {
-        if (size_ < len_) {
-            // A record cut by an idle gap: the device dropped bytes.
-            if (gap_ns_ > 0 && size_ > 1 && gapflag_[size_ - 1]) {
-                locked_ = false;
-                ++st_.resyncs;
-                drop(size_ - 1, true);
-            }
-            return false;
-        }
+        if (size_ < len_) return false;
         // Bytes of the same read follow: decide with the next header in view.
         if (more && size_ < len_ + 2) return false;
+        // A record that straddles an idle gap may be short a byte (the tail
+        // came from the next record): only the next header can clear it.
         bool spans_gap = false;
         for (size_t i = 1; i < len_ && gap_ns_ > 0; ++i) spans_gap = spans_gap || gapflag_[i];
-        bool next_ok = size_ < len_ + 2 || header_at(len_) || (gap_ns_ > 0 && gapflag_[len_]);
-        if (header_at(0) && !spans_gap && next_ok) {
+        if (spans_gap && size_ < len_ + 2) return false;
+        bool next_ok = size_ < len_ + 2 || header_at(len_) || (gap_ns_ > 0 && gapflag_[len_] && !spans_gap);
+        if (header_at(0) && next_ok) {
             emit(0);
             drop(len_, false);
             return true;
@@ -129,10 +124,7 @@ bool Decoder::step(bool more) {
             }
         }
         if (size_ < len_ + 2) {
-            // Not enough to confirm yet; unless a gap proves this is not a record.
-            bool spans = false;
-            for (size_t i = 1; i < size_ && gap_ns_ > 0; ++i) spans = spans || gapflag_[i];
-            if (!spans) return false;
+            return false; // not enough to confirm yet
         } else if (header_at(len_)) {
             locked_ = true;
             emit(0);

@@ -47,10 +47,13 @@ struct DecoderStats {
 //    follows exactly one record later, or p is the first byte of a chunk
 //    that arrived after an idle gap >= gap_ns and the record lies inside
 //    that burst (the device's period separates records on the wire);
-//  - locked: every record must start with 44 44 and (with gap_ns) must not
-//    span an idle gap; when bytes after it arrived in the same read (the
-//    host fell behind and reads coalesced), the next header must follow it
-//    too. Otherwise the lock is dropped and hunting resumes.
+//  - locked: every record must start with 44 44. When bytes after it arrived
+//    in the same read (the host fell behind and reads coalesced), or when the
+//    record straddles an idle gap (it may be short a byte, its tail taken
+//    from the next record), the next header must follow it too before it is
+//    emitted. Otherwise the lock is dropped and hunting resumes. A gap is
+//    thus never a reason to drop bytes by itself, only to ask for proof, so
+//    the result does not depend on how a replay's reads are chunked.
 class Decoder {
 public:
     // gap_ns = 0 disables the timing rule (pure byte capture, e.g. decode).

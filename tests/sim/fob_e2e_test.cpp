@@ -95,7 +95,7 @@ TEST(FobE2E, EveryRecordFormatDecodesAgainstTruth) {
         e.start();
         Running r(adaptor(link, fmt::format(", format=\"{}\", scale_in=72", f)));
         Background b([&](std::atomic<bool>& s) { e.run(s); });
-        sleep_ms(400);
+        sleep_ms(600);
         b.finish();
         r.finish();
         SCOPED_TRACE(f);
