@@ -251,3 +251,20 @@ TEST(FobE2E, VrpnVrjAndOpenTrackerInitSequencesWork) {
     talk(p, {0x01}, 0, 30);
     EXPECT_EQ(talk(p, {'O', 0x0A}, 1), (std::vector<uint8_t>{6}));
 }
+
+TEST(FobE2E, FourteenBirdsInGroupModeShareTheWire) {
+    // 14 x 15 bytes per cycle at 115200 baud is 18 ms of wire time: the
+    // flock runs slower than 100 Hz, but every bird's records arrive.
+    std::string link = unique_path("fob14");
+    sim::FobEmulator e(emu(link, 14));
+    e.start();
+    Running r(adaptor(link, ", birds=14"));
+    Background b([&](std::atomic<bool>& s) { e.run(s); });
+    sleep_ms(900);
+    b.finish();
+    r.finish();
+    int per[15] = {};
+    for (auto& p : r.poses)
+        if (p.sensor >= 1 && p.sensor <= 14) ++per[p.sensor];
+    for (int a = 1; a <= 14; ++a) EXPECT_GT(per[a], 3) << "bird " << a;
+}
