@@ -43,7 +43,7 @@ FobOptions parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
     reject_unknown_keys(t, f,
-                        {"name", "driver", "role", "path", "baud", "framing", "rtscts", "format",
+                        {"name", "driver", "path", "baud", "framing", "rtscts", "format",
                          "birds", "first_addr", "group", "ert", "scale_in", "hemisphere", "mode",
                          "rate_hz", "rts_reset", "rts_ms", "boot_ms", "autoconfig_ms",
                          "answer_timeout_ms", "timeout_ms", "lag_ms", "invert_quaternion", "log", "usb"},

@@ -28,7 +28,7 @@ struct HidOptions {
 HidOptions parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
-    reject_unknown_keys(t, f, {"name", "driver", "role", "path", "mode_request", "timeout_ms", "rate_hz", "usb"},
+    reject_unknown_keys(t, f, {"name", "driver", "path", "mode_request", "timeout_ms", "rate_hz", "usb"},
                         "a hid [[device]]");
     HidOptions o;
     o.usb = get_usb(t, f);

@@ -35,7 +35,7 @@ IscanOptions parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
     reject_unknown_keys(t, f,
-                        {"name", "driver", "role", "path", "baud", "framing", "rtscts", "words",
+                        {"name", "driver", "path", "baud", "framing", "rtscts", "words",
                          "start_byte", "stop_byte", "rate_hz", "timeout_ms", "timing_sync",
                          "first_eye", "por_scale", "por_offset", "pupil_scale", "log", "usb"},
                         "an iscan [[device]]");

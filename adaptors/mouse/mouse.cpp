@@ -32,7 +32,7 @@ struct MouseOptions {
 MouseOptions parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
-    reject_unknown_keys(t, f, {"name", "driver", "role", "path", "gain", "abs_max_x", "abs_max_y", "timeout_ms", "grab"},
+    reject_unknown_keys(t, f, {"name", "driver", "path", "gain", "abs_max_x", "abs_max_y", "timeout_ms", "grab"},
                         "a mouse [[device]]");
     MouseOptions o;
     o.path = get_or<std::string>(t, f, "path", "");

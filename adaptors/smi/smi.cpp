@@ -35,7 +35,7 @@ SmiOptions parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
     reject_unknown_keys(t, f,
-                        {"name", "driver", "role", "host", "command_port", "data_port", "local_host",
+                        {"name", "driver", "host", "command_port", "data_port", "local_host",
                          "format", "rate_hz", "nominal_rate_hz", "ping_timeout_ms", "timeout_ms", "log"},
                         "an smi [[device]]");
     SmiOptions o;
