@@ -16,6 +16,8 @@
 #include "decode.h"
 #include "fob_emulator.h"
 #include "harness.h"
+#include "hid/hid.h"
+#include "hid/hid_log.h"
 #include "hid_emulator.h"
 #include "iscan/codec.h"
 #include "iscan_emulator.h"
@@ -117,7 +119,58 @@ std::thread adaptor_thread(const Capture& k, const std::string& path, uint16_t c
     return std::thread([a, &stop, &sink] { run_with_retry(*a, sink, stop); });
 }
 
+// A non-owning handle on one HID device, so an adaptor's re-open after a
+// logged unplug continues the same log (or emulator).
+struct HidHandle final : hid::HidDevice {
+    hid::HidDevice& d;
+    explicit HidHandle(hid::HidDevice& x) : d(x) {}
+    std::vector<uint8_t> report_descriptor() override { return d.report_descriptor(); }
+    size_t read_input(std::span<uint8_t> b, int t, int64_t* ts) override { return d.read_input(b, t, ts); }
+    size_t get_feature(uint8_t id, std::span<uint8_t> b) override { return d.get_feature(id, b); }
+    bool set_feature(std::span<const uint8_t> r) override { return d.set_feature(r); }
+    std::string describe() const override { return d.describe(); }
+};
+
+std::unique_ptr<Adaptor> hid_adaptor(const toml::table& t, HidOpener opener) {
+    static thread_local toml::table keep;
+    keep = t;
+    DeviceConfig cfg;
+    cfg.name = "hid";
+    cfg.driver = "hid";
+    cfg.table = &keep;
+    cfg.source = "<inline>";
+    return make_hid_with(cfg, std::move(opener));
+}
+
+// HID logs replay behind the adaptor's transport seam (no uhid here).
+std::vector<std::string> regress_hid(const std::string& log) {
+    hid::LogHidDevice dev(log);
+    auto it = dev.header().fields.find("Fovea-Config");
+    toml::table t;
+    if (it != dev.header().fields.end()) make_adaptor(it->second, {}, &t); // parse only
+    t.erase("log");
+    t.erase("usb");
+    t.insert_or_assign("driver", "hid");
+    auto a = hid_adaptor(t, [&dev] { return std::make_unique<HidHandle>(dev); });
+    JsonSink sink;
+    std::atomic<bool> stop{false};
+    std::thread watcher([&] {
+        while (!dev.finished() && !g_stop) sleep_for_ns(10'000'000);
+        sleep_for_ns(100'000'000);
+        stop = true;
+    });
+    run_with_retry(*a, sink, stop);
+    watcher.join();
+    return sink.lines();
+}
+
 int regress(const std::string& log, const std::string& chk, bool update, double speed) {
+    std::vector<std::string> got;
+    LogHeader lh = DeviceLogReader(log).header();
+    std::map<std::string, std::string> fields = lh.fields;
+    if (lh.transport == "hid") {
+        got = regress_hid(log);
+    } else {
     ReplayOptions ro;
     ro.log = log;
     ro.speed = speed;
@@ -155,7 +208,8 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     watcher.join();
     rstop = true;
     th.join();
-    std::vector<std::string> got = sink.lines();
+    got = sink.lines();
+    }
     if (update || chk.empty()) {
         std::ofstream out(update ? chk : "/dev/stdout");
         for (auto& l : got) out << l << '\n';
@@ -174,7 +228,7 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     // the .chk, in order (nothing invented or corrupted), and at most N may
     // be missing or extra. Without the header the diff is exact.
     int tolerance = 0;
-    if (auto t = rp.header().fields.find("Regress-Tolerance"); t != rp.header().fields.end())
+    if (auto t = fields.find("Regress-Tolerance"); t != fields.end())
         tolerance = std::atoi(t->second.c_str());
     auto strip = [](std::string l) {
         size_t p = l.find("\"source_seq\":");
@@ -282,6 +336,8 @@ int main(int argc, char** argv) {
     hid->add_flag("--with-head", ho.with_head, "declare the head position as data");
     add_faults(hid, ho.faults);
     add_scene(hid, hscene);
+    Capture hc;
+    add_capture(hid, hc);
 
     ReplayOptions ro;
     auto* rep = app.add_subcommand("replay", "play a device log through a pty or UDP");
@@ -347,6 +403,18 @@ int main(int argc, char** argv) {
             // they go to stdout, a capture `fovea decode hid` reads.
             apply_scene(hscene, ho.observer);
             HidEmulator e(ho);
+            if (!hc.config.empty()) { // run the HID adaptor against it (fixture capture)
+                toml::table t;
+                make_adaptor(hc.config, {}, &t);
+                if (!hc.log.empty()) t.insert_or_assign("log", hc.log);
+                auto a = hid_adaptor(t, [&e] { return e.open(); });
+                std::thread th([&] { run_with_retry(*a, sink, astop); });
+                sleep_for_ns(int64_t(hid_seconds * 1e9));
+                astop = true;
+                th.join();
+                std::cerr << fmt::format("fovea-sim hid: adaptor got {}\n", sink.gazes());
+                return 0;
+            }
             auto dev = e.open();
             uint8_t ctl[2] = {0x14, 3};
             dev->set_feature(ctl);

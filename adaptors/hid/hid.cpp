@@ -13,6 +13,7 @@
 
 #include "adaptor_util.h"
 #include "hid/codec.h"
+#include "hid_log.h"
 
 namespace fovea {
 namespace {
@@ -23,12 +24,14 @@ struct HidOptions {
     int mode = hid::mode::GazePoint | hid::mode::EyePosition;
     int timeout_ms = 1000;
     double nominal_rate_hz = 90;
+    std::string log;
+    std::string config_inline;
 };
 
 HidOptions parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
-    reject_unknown_keys(t, f, {"name", "driver", "path", "mode_request", "timeout_ms", "rate_hz", "usb"},
+    reject_unknown_keys(t, f, {"name", "driver", "path", "mode_request", "timeout_ms", "rate_hz", "usb", "log"},
                         "a hid [[device]]");
     HidOptions o;
     o.usb = get_usb(t, f);
@@ -36,6 +39,8 @@ HidOptions parse(const DeviceConfig& cfg) {
     o.mode = get_or<int>(t, f, "mode_request", o.mode, 1, 7);
     o.timeout_ms = get_or<int>(t, f, "timeout_ms", 1000, 50, 60000);
     o.nominal_rate_hz = get_or<double>(t, f, "rate_hz", 90.0, 1.0, 2000.0);
+    o.log = get_or<std::string>(t, f, "log", "");
+    o.config_inline = inline_toml(t);
     return o;
 }
 
@@ -70,6 +75,8 @@ public:
             }
             dev_ = hid::open_hidraw(path);
         }
+        if (!o_.log.empty()) // raw traffic, one file across re-plugs
+            dev_ = std::make_unique<hid::RecordingHid>(std::move(dev_), &log_, o_.log, o_.config_inline);
         where_ = dev_->describe();
         std::string err;
         desc_ok_ = desc_.parse(dev_->report_descriptor(), &err);
@@ -168,6 +175,7 @@ private:
     hid::ConfigurationReport config_;
     hid::StatusReport status_;
     std::string where_;
+    std::unique_ptr<DeviceLogWriter> log_; // outlives dev_ (declared before it is reset in close)
 };
 
 } // namespace
