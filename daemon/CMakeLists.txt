@@ -13,7 +13,9 @@ add_library(fovead_core STATIC
   device_runner.cpp
   device_set.cpp
   event_loop.cpp
+  graph/events_node.cpp
   graph/filter_node.cpp
+  graph/gaze3d_node.cpp
   graph/stage_graph.cpp
   runtime_dir.cpp
   segment.cpp

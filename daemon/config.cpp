@@ -1,5 +1,6 @@
 #include "config.h"
 
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -33,11 +34,54 @@ void parse_udp(const toml::table& t, const std::string& f, UdpConfig& u) {
     u.max_subscribers = uint32_t(get_or<int64_t>(t, f, "max_subscribers", u.max_subscribers, 1, 1024));
 }
 
+std::string one_of(const toml::table& t, const std::string& f, std::string_view key, std::string fallback,
+                   std::initializer_list<std::string_view> allowed) {
+    std::string v = get_or<std::string>(t, f, key, fallback);
+    for (auto a : allowed)
+        if (v == a) return v;
+    std::string list;
+    for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+    config_fail(f, t.get(key), key, fmt::format("\"{}\" is not one of {}", v, list));
+}
+
+void get_vec3(const toml::table& t, const std::string& f, std::string_view key, double out[3]) {
+    const toml::node* n = t.get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) config_fail(f, n, key, "expected [x, y, z] in metres");
+    for (size_t i = 0; i < 3; ++i) {
+        auto v = (*a)[i].value<double>();
+        if (!v || !std::isfinite(*v) || std::fabs(*v) > 10) config_fail(f, n, key, "expected 3 numbers within 10 m");
+        out[i] = *v;
+    }
+}
+
 void parse_filter(const toml::table& t, const std::string& f, FilterConfig& c) {
-    reject_unknown_keys(t, f, {"mincutoff_hz", "beta_per_deg", "dcutoff_hz"}, "[filter]");
+    reject_unknown_keys(t, f, {"kind", "mincutoff_hz", "beta_per_deg", "dcutoff_hz", "moving_average_n", "kalman_q",
+                               "kalman_r"}, "[filter]");
+    c.kind = one_of(t, f, "kind", c.kind, {"one_euro", "moving_average", "kalman", "stampe", "none"});
     c.mincutoff_hz = get_or<double>(t, f, "mincutoff_hz", c.mincutoff_hz, 1e-3, 1000.0);
     c.beta_per_deg = get_or<double>(t, f, "beta_per_deg", c.beta_per_deg, 0.0, 1000.0);
     c.dcutoff_hz = get_or<double>(t, f, "dcutoff_hz", c.dcutoff_hz, 1e-3, 1000.0);
+    c.moving_average_n = get_or<int>(t, f, "moving_average_n", c.moving_average_n, 1, 256);
+    c.kalman_q = get_or<double>(t, f, "kalman_q", c.kalman_q, 1e-6, 1e9);
+    c.kalman_r = get_or<double>(t, f, "kalman_r", c.kalman_r, 1e-9, 1e3);
+}
+
+void parse_vergence(const toml::table& t, const std::string& f, VergenceConfig& c) {
+    reject_unknown_keys(t, f, {"method", "ipd_m", "tracker_offset_m", "eyes_in_sensor_m"}, "[vergence]");
+    c.method = one_of(t, f, "method", c.method, {"filtered", "ray_midpoint", "screen_disparity"});
+    c.ipd_m = get_or<double>(t, f, "ipd_m", c.ipd_m, 0.0, 0.1);
+    get_vec3(t, f, "tracker_offset_m", c.tracker_offset_m);
+    get_vec3(t, f, "eyes_in_sensor_m", c.eyes_in_sensor_m);
+}
+
+void parse_events(const toml::table& t, const std::string& f, EventsConfig& c) {
+    reject_unknown_keys(t, f, {"eye", "delay_ms", "metrics_window_s", "metrics_update_hz"}, "[events]");
+    c.eye = one_of(t, f, "eye", c.eye, {"average", "left", "right"});
+    c.delay_ms = get_or<double>(t, f, "delay_ms", c.delay_ms, 20.0, 500.0);
+    c.metrics_window_s = get_or<double>(t, f, "metrics_window_s", c.metrics_window_s, 1.0, 600.0);
+    c.metrics_update_hz = get_or<double>(t, f, "metrics_update_hz", c.metrics_update_hz, 0.1, 100.0);
 }
 
 void parse_devices(const toml::table& root, const std::string& f, DaemonConfig& cfg) {
@@ -79,10 +123,12 @@ DaemonConfig parse_config(std::string_view text, const std::string& source) {
         throw ConfigError(fmt::format("{}: {}", where(source, e.source()), e.description()));
     }
     const toml::table& root = *cfg.root;
-    reject_unknown_keys(root, source, {"screen", "udp", "filter", "device"}, "the top level");
+    reject_unknown_keys(root, source, {"screen", "udp", "filter", "vergence", "events", "device"}, "the top level");
     if (auto* s = subtable(root, source, "screen")) parse_screen(*s, source, cfg.screen);
     if (auto* u = subtable(root, source, "udp")) parse_udp(*u, source, cfg.udp);
     if (auto* fl = subtable(root, source, "filter")) parse_filter(*fl, source, cfg.filter);
+    if (auto* v = subtable(root, source, "vergence")) parse_vergence(*v, source, cfg.vergence);
+    if (auto* e = subtable(root, source, "events")) parse_events(*e, source, cfg.events);
     parse_devices(root, source, cfg);
     if (cfg.devices.empty()) {
         // No devices configured: the synthetic tracker, so a bare fovead shows gaze.

@@ -24,10 +24,30 @@ struct UdpConfig {
     uint32_t max_subscribers = 64;
 };
 
+// gaze.filtered (docs/accuracy.md chooses the defaults from the jitter-lag curve).
 struct FilterConfig {
+    std::string kind = "one_euro"; // one_euro | moving_average | kalman | stampe | none
     double mincutoff_hz = 0.5;
-    double beta_per_deg = 0.4; // cutoff gains beta Hz per deg/s of gaze speed
+    double beta_per_deg = 0.5;     // cutoff gains beta Hz per deg/s of gaze speed
     double dcutoff_hz = 1.0;
+    int moving_average_n = 8;
+    double kalman_q = 1000, kalman_r = 0.04;
+};
+
+// gaze.3d: binocular vergence and the world point through the head pose.
+struct VergenceConfig {
+    std::string method = "filtered"; // filtered | ray_midpoint | screen_disparity
+    double ipd_m = 0.063;
+    double tracker_offset_m[3] = {0, 0, 0};  // tracker frame -> head frame
+    double eyes_in_sensor_m[3] = {0, 0, 0};  // head frame in the head sensor's frame
+};
+
+// events and metrics.
+struct EventsConfig {
+    std::string eye = "average"; // average | left | right
+    double delay_ms = 100;       // decision look-ahead
+    double metrics_window_s = 10;
+    double metrics_update_hz = 2;
 };
 
 struct DeviceEntry {
@@ -41,7 +61,10 @@ struct DaemonConfig {
     Screen screen;
     UdpConfig udp;
     FilterConfig filter;
+    VergenceConfig vergence;
+    EventsConfig events;
     std::vector<DeviceEntry> devices;
+    double eye_rate_hz = 250; // set from the eye device's nominal rate once devices are built
     std::shared_ptr<toml::table> root; // keeps device tables alive
 };
 

@@ -12,7 +12,9 @@
 #include "clock.h"
 #include "device_set.h"
 #include "fovea_names.h"
+#include "graph/events_node.h"
 #include "graph/filter_node.h"
+#include "graph/gaze3d_node.h"
 #include "log.h"
 
 #ifndef FOVEA_VERSION
@@ -51,8 +53,12 @@ DaemonConfig Daemon::load(const std::string& path) {
 Daemon::Daemon(DaemonOptions opt)
     : opt_(std::move(opt)), cfg_(load(opt_.config_path)), lock_(opt_.runtime_dir),
       seg_(opt_.runtime_dir), graph_(seg_), status_pub_(seg_) {
-    graph_.add(std::make_unique<FilterNode>(cfg_.filter, cfg_.screen));
     devices_ = make_devices(cfg_); // validates every device before anything starts
+    // The graph, in topological order. Every node reads raw gaze; each runs
+    // only while one of its outputs is needed.
+    graph_.add(std::make_unique<FilterNode>(cfg_));
+    graph_.add(std::make_unique<Gaze3DNode>(cfg_, seg_));
+    graph_.add(std::make_unique<EventsNode>(cfg_));
     if (cfg_.udp.enabled) udp_ = std::make_unique<UdpPublisher>(cfg_.udp, seg_, graph_);
 
     sigset_t set;
@@ -81,11 +87,14 @@ Daemon::~Daemon() {
     close(signal_fd_);
 }
 
-std::vector<std::unique_ptr<DeviceRunner>> Daemon::make_devices(const DaemonConfig& cfg) {
+std::vector<std::unique_ptr<DeviceRunner>> Daemon::make_devices(DaemonConfig& cfg) {
     std::vector<std::unique_ptr<DeviceRunner>> out;
-    for (BuiltDevice& d : build_devices(cfg))
+    for (BuiltDevice& d : build_devices(cfg)) {
+        Capabilities caps = d.adaptor->capabilities();
+        if ((caps.flags & FOVEA_CAP_GAZE) && caps.nominal_rate_hz > 0) cfg.eye_rate_hz = caps.nominal_rate_hz;
         out.push_back(std::make_unique<DeviceRunner>(d.entry->name, d.entry->driver, d.id, std::move(d.adaptor),
                                                      seg_, graph_, status_pub_));
+    }
     return out;
 }
 

@@ -34,7 +34,8 @@ public:
 
 private:
     static DaemonConfig load(const std::string& path);
-    std::vector<std::unique_ptr<DeviceRunner>> make_devices(const DaemonConfig& cfg);
+    // Builds the runners and records the eye device's nominal rate in cfg.
+    std::vector<std::unique_ptr<DeviceRunner>> make_devices(DaemonConfig& cfg);
     void start_devices();
     void stop_devices();
     std::string reload(); // "" on success, else the error

@@ -125,7 +125,8 @@ typedef struct fovea_gaze3d {
 
 typedef enum fovea_vergence_method {
     FOVEA_VERGENCE_SCREEN_DISPARITY = 1, /* seed 001 equation 1 */
-    FOVEA_VERGENCE_RAY_MIDPOINT = 2      /* closest-approach midpoint */
+    FOVEA_VERGENCE_RAY_MIDPOINT = 2,     /* closest-approach midpoint */
+    FOVEA_VERGENCE_FILTERED = 3          /* rays low-passed in angle space, then intersected */
 } fovea_vergence_method;
 
 /* fovea_head_pose.h.flags */

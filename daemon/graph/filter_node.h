@@ -1,30 +1,26 @@
-// Graph node: raw gaze -> filtered gaze with the 1€ filter per eye and axis.
+// Graph node: raw gaze -> gaze.filtered (1€ by default; the filter kind and
+// its parameters come from [filter]). Filters per eye in degrees.
 #pragma once
 
-#include <array>
-
-#include "config.h"
 #include "stage_graph.h"
-#include "stages/one_euro.h"
+#include "stages/gaze_filter.h"
 
 namespace fovea {
 
 class FilterNode final : public Stage {
 public:
-    FilterNode(const FilterConfig& cfg, const Screen& screen);
-    std::string_view name() const override { return "filter.one_euro"; }
+    explicit FilterNode(const DaemonConfig& cfg);
+    std::string_view name() const override { return "filter"; }
     std::span<const fovea_stream_id> inputs() const override { return kIn; }
     std::span<const fovea_stream_id> outputs() const override { return kOut; }
     void process(fovea_stream_id, const void* record, Emitter& out) override;
-    void reset() override;
+    void reset() override { f_.reset(); }
     void configure(const DaemonConfig& cfg) override;
 
 private:
-    void set(const FilterConfig& cfg, const Screen& screen);
     static constexpr fovea_stream_id kIn[] = {FOVEA_STREAM_GAZE};
     static constexpr fovea_stream_id kOut[] = {FOVEA_STREAM_GAZE_FILTERED};
-    Screen screen_;
-    std::array<OneEuro, 4> f_; // left x, left y, right x, right y (pixels)
+    GazeFilter f_;
 };
 
 } // namespace fovea

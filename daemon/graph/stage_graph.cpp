@@ -61,6 +61,7 @@ void StageGraph::recompute() {
         if (act[i])
             for (auto in : slots_[i]->stage->inputs()) needed[in] = true;
     }
+    for (size_t i = 0; i < FOVEA_STREAM_COUNT; ++i) needed_[i].store(needed[i], std::memory_order_relaxed);
     for (size_t i = 0; i < slots_.size(); ++i) {
         bool was = slots_[i]->active.load();
         if (act[i] && !was) slots_[i]->reset_pending.store(true, std::memory_order_release);

@@ -28,6 +28,9 @@ class Emitter {
 public:
     virtual ~Emitter() = default;
     virtual void emit(fovea_stream_id stream, void* record) = 0;
+    // Whether anyone needs this output now: a node with several outputs
+    // computes only the wanted ones.
+    virtual bool wanted(fovea_stream_id stream) const = 0;
 };
 
 class Stage {
@@ -66,6 +69,9 @@ public:
 
 private:
     void emit(fovea_stream_id stream, void* record) override;
+    bool wanted(fovea_stream_id stream) const override {
+        return needed_[stream].load(std::memory_order_relaxed);
+    }
     void recompute(); // with mu_ held
 
     struct Slot {
@@ -77,6 +83,7 @@ private:
     Segment& seg_;
     std::vector<std::unique_ptr<Slot>> slots_; // stable addresses
     std::array<std::atomic<int>, FOVEA_STREAM_COUNT> demand_{};
+    std::array<std::atomic<bool>, FOVEA_STREAM_COUNT> needed_{}; // demanded, or read by an active stage
     mutable std::mutex mu_;
     int depth_ = 0; // emit recursion guard
 };

@@ -191,7 +191,7 @@ bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, f
         out.method = FOVEA_VERGENCE_RAY_MIDPOINT;
     } else {
         h = filtered(o, d, t);
-        out.method = FOVEA_VERGENCE_RAY_MIDPOINT; // protocol v1 has no separate code for the filtered variant
+        out.method = FOVEA_VERGENCE_FILTERED;
     }
     if (!h.point.finite() || !std::isfinite(h.depth) || !std::isfinite(h.miss) || !std::isfinite(h.vergence_deg)) {
         reset();

@@ -19,13 +19,13 @@ namespace {
 uint64_t filter_processed(DaemonProcess& d) {
     auto st = d.status(); // a named copy: ranging over a temporary's member dangles
     for (auto& s : st["stages"])
-        if (s["name"] == "filter.one_euro") return s["processed"].get<uint64_t>();
+        if (s["name"] == "filter") return s["processed"].get<uint64_t>();
     return UINT64_MAX;
 }
 bool filter_active(DaemonProcess& d) {
     auto st = d.status();
     for (auto& s : st["stages"])
-        if (s["name"] == "filter.one_euro") return s["active"].get<bool>();
+        if (s["name"] == "filter") return s["active"].get<bool>();
     return false;
 }
 } // namespace

@@ -118,7 +118,7 @@ TEST(FilterNode, PublishesFilteredGazeAndSurvivesBadSamples) {
     Segment seg(rt.path);
     StageGraph g(seg);
     DaemonConfig cfg;
-    g.add(std::make_unique<FilterNode>(cfg.filter, cfg.screen));
+    g.add(std::make_unique<FilterNode>(cfg));
     g.set_demand(FOVEA_STREAM_GAZE_FILTERED, +1);
     auto& fd = seg.stream(FOVEA_STREAM_GAZE_FILTERED);
     fovea_gaze_sample out;

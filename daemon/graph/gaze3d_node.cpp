@@ -1,0 +1,39 @@
+#include "gaze3d_node.h"
+
+#include "fovea_ring.h"
+#include "segment.h"
+#include "stage_params.h"
+
+namespace fovea {
+
+namespace {
+constexpr int64_t kPoseMaxAgeNs = 200'000'000; // an older pose is stale (head tracker lost)
+}
+
+Gaze3DNode::Gaze3DNode(const DaemonConfig& cfg, const Segment& seg) : seg_(seg), v_(vergence_params(cfg)) {}
+
+void Gaze3DNode::configure(const DaemonConfig& cfg) { v_ = Vergence3D(vergence_params(cfg)); }
+
+bool Gaze3DNode::latest_pose(fovea_head_pose& p) const {
+    auto& seg = const_cast<Segment&>(seg_);
+    const fovea_stream_desc& d = seg.stream(FOVEA_STREAM_HEAD_POSE);
+    uint64_t end = fovea_ring_write_seq(&d);
+    return end > 0 && fovea_ring_read(seg.base(), &d, end - 1, &p) == FOVEA_RING_OK;
+}
+
+void Gaze3DNode::process(fovea_stream_id, const void* record, Emitter& out) {
+    const auto& g = *static_cast<const fovea_gaze_sample*>(record);
+    fovea_head_pose pose;
+    const bool have_pose = latest_pose(pose) && g.h.t_host_ns - pose.h.t_host_ns < kPoseMaxAgeNs;
+    fovea_gaze3d r{};
+    if (!v_.push(g, have_pose ? &pose : nullptr, r)) return;
+    r.h.type = FOVEA_REC_GAZE_3D;
+    r.h.size = sizeof r;
+    r.h.device_id = g.h.device_id;
+    r.h.t_host_ns = g.h.t_host_ns;
+    r.h.t_device_ns = g.h.t_device_ns;
+    r.source_seq = g.h.seq;
+    out.emit(FOVEA_STREAM_GAZE_3D, &r);
+}
+
+} // namespace fovea

@@ -1,0 +1,74 @@
+// Translating the daemon configuration into the stages' parameter structs.
+#pragma once
+
+#include "config.h"
+#include "stages/event_detector.h"
+#include "stages/gaze_filter.h"
+#include "stages/metrics.h"
+#include "stages/vergence.h"
+
+namespace fovea {
+
+inline ViewGeometry view_geometry(const Screen& s) {
+    ViewGeometry g;
+    g.width_px = s.width_px;
+    g.height_px = s.height_px;
+    g.width_m = s.width_m;
+    g.height_m = s.height_m;
+    g.distance_m = s.distance_m;
+    return g;
+}
+
+inline GazeFilterParams filter_params(const DaemonConfig& c) {
+    GazeFilterParams p;
+    const FilterConfig& f = c.filter;
+    p.kind = f.kind == "moving_average" ? FilterKind::MovingAverage
+             : f.kind == "kalman"       ? FilterKind::Kalman
+             : f.kind == "stampe"       ? FilterKind::Stampe
+             : f.kind == "none"         ? FilterKind::None
+                                        : FilterKind::OneEuro;
+    p.one_euro = {f.mincutoff_hz, f.beta_per_deg, f.dcutoff_hz, c.eye_rate_hz};
+    p.moving_average_n = size_t(f.moving_average_n);
+    p.kalman.q = f.kalman_q;
+    p.kalman.r = f.kalman_r;
+    p.kalman.rate_hz = c.eye_rate_hz;
+    p.geometry = view_geometry(c.screen);
+    return p;
+}
+
+inline VergenceParams vergence_params(const DaemonConfig& c) {
+    VergenceParams p;
+    const VergenceConfig& v = c.vergence;
+    p.method = v.method == "ray_midpoint"       ? VergenceMethod::RayMidpoint
+               : v.method == "screen_disparity" ? VergenceMethod::ScreenDisparity
+                                                : VergenceMethod::Filtered;
+    p.geometry = view_geometry(c.screen);
+    p.ipd_m = v.ipd_m;
+    p.direction_filter.rate_hz = p.vergence_filter.rate_hz = c.eye_rate_hz;
+    for (int i = 0; i < 3; ++i) {
+        p.tracker_offset_m[i] = v.tracker_offset_m[i];
+        p.eyes_in_sensor_m[i] = v.eyes_in_sensor_m[i];
+    }
+    return p;
+}
+
+inline EventDetectorParams event_params(const DaemonConfig& c) {
+    EventDetectorParams p;
+    p.geometry = view_geometry(c.screen);
+    p.eye = c.events.eye == "left"    ? EventDetectorParams::Eye::Left
+            : c.events.eye == "right" ? EventDetectorParams::Eye::Right
+                                      : EventDetectorParams::Eye::Average;
+    p.rate_hz = c.eye_rate_hz;
+    p.delay_ms = c.events.delay_ms;
+    return p;
+}
+
+inline MetricsParams metrics_params(const DaemonConfig& c) {
+    MetricsParams p;
+    p.window_s = c.events.metrics_window_s;
+    p.update_hz = c.events.metrics_update_hz;
+    p.input_rate_hz = c.eye_rate_hz;
+    return p;
+}
+
+} // namespace fovea
