@@ -7,6 +7,7 @@ target_link_libraries(fovea_stages PUBLIC fovea::protocol)
 
 # The daemon as a library (tests drive it in-process too) plus its main.
 add_library(fovead_core STATIC
+  calibration.cpp
   config.cpp
   control_server.cpp
   daemon.cpp

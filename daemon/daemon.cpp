@@ -54,6 +54,7 @@ Daemon::Daemon(DaemonOptions opt)
     : opt_(std::move(opt)), cfg_(load(opt_.config_path)), lock_(opt_.runtime_dir),
       seg_(opt_.runtime_dir), graph_(seg_), status_pub_(seg_) {
     devices_ = make_devices(cfg_); // validates every device before anything starts
+    calib_.set_screen(cfg_.screen);
     // The graph, in topological order. Every node reads raw gaze; each runs
     // only while one of its outputs is needed.
     graph_.add(std::make_unique<FilterNode>(cfg_));
@@ -75,6 +76,7 @@ Daemon::Daemon(DaemonOptions opt)
             for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
                 if (s.subscribed & (1u << i)) graph_.set_demand(fovea_stream_id(i), -1);
             s.subscribed = 0;
+            calib_.drop_session(s.fd);
         });
 }
 
@@ -92,8 +94,9 @@ std::vector<std::unique_ptr<DeviceRunner>> Daemon::make_devices(DaemonConfig& cf
     for (BuiltDevice& d : build_devices(cfg)) {
         Capabilities caps = d.adaptor->capabilities();
         if ((caps.flags & FOVEA_CAP_GAZE) && caps.nominal_rate_hz > 0) cfg.eye_rate_hz = caps.nominal_rate_hz;
+        const bool eye = !(caps.flags & FOVEA_CAP_HEAD_POSE);
         out.push_back(std::make_unique<DeviceRunner>(d.entry->name, d.entry->driver, d.id, std::move(d.adaptor),
-                                                     seg_, graph_, status_pub_));
+                                                     seg_, graph_, status_pub_, eye ? &calib_map_ : nullptr));
     }
     return out;
 }
@@ -175,6 +178,7 @@ std::string Daemon::reload() {
     }
     stop_devices();
     graph_.configure(cfg_);
+    calib_.set_screen(cfg_.screen);
     devices_ = std::move(fresh);
     if (udp_changed) {
         udp_.reset();
@@ -193,12 +197,13 @@ nlohmann::json Daemon::handle(const nlohmann::json& req, ControlSession& s) {
     if (cmd == "streams") return {{"ok", true}, {"streams", streams_json()}};
     if (cmd == "subscribe") return change_subscription(req, s, true);
     if (cmd == "unsubscribe") return change_subscription(req, s, false);
+    if (cmd == "calibrate" || cmd == "validate") return calib_.handle(s.fd, req);
     if (cmd == "reload") {
         std::string err = reload();
         return err.empty() ? nlohmann::json{{"ok", true}} : error("reload failed: " + err);
     }
     return error(fmt::format("unknown cmd \"{}\" (known: ping, status, devices, streams, subscribe, "
-                             "unsubscribe, reload)", cmd));
+                             "unsubscribe, calibrate, validate, reload)", cmd));
 }
 
 nlohmann::json Daemon::change_subscription(const nlohmann::json& req, ControlSession& s, bool on) {

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibration.h"
 #include "config.h"
 #include "control_server.h"
 #include "device_runner.h"
@@ -53,6 +54,8 @@ private:
     Segment seg_;
     StageGraph graph_;
     StatusPublisher status_pub_;
+    CalibrationMap calib_map_;
+    CalibrationService calib_{seg_, calib_map_};
     std::vector<std::unique_ptr<DeviceRunner>> devices_;
     std::unique_ptr<UdpPublisher> udp_;
     EventLoop loop_;

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "calibration.h"
 #include "clock.h"
 #include "graph/stage_graph.h"
 #include "log.h"
@@ -19,9 +20,9 @@ void StatusPublisher::publish(fovea_device_status& st) {
 
 DeviceRunner::DeviceRunner(std::string name, std::string driver, uint16_t id,
                            std::unique_ptr<Adaptor> a, Segment& seg, StageGraph& graph,
-                           StatusPublisher& status)
+                           StatusPublisher& status, const CalibrationMap* calib)
     : name_(std::move(name)), driver_(std::move(driver)), id_(id), adaptor_(std::move(a)),
-      caps_(adaptor_->capabilities()), seg_(seg), graph_(graph), status_pub_(status) {}
+      caps_(adaptor_->capabilities()), seg_(seg), graph_(graph), status_pub_(status), calib_(calib) {}
 
 DeviceRunner::~DeviceRunner() { stop(); }
 
@@ -75,6 +76,7 @@ void DeviceRunner::gaze(fovea_gaze_sample& s) {
     s.h.type = FOVEA_REC_GAZE;
     s.h.size = sizeof s;
     s.h.device_id = id_;
+    if (calib_) calib_->apply(s); // the first stage: raw measure -> screen, when calibrated by Fovea
     seg_.publish(FOVEA_STREAM_GAZE, &s);
     graph_.feed(FOVEA_STREAM_GAZE, &s);
     samples_.fetch_add(1, std::memory_order_relaxed);

@@ -17,6 +17,7 @@
 
 namespace fovea {
 
+class CalibrationMap;
 class Segment;
 class StageGraph;
 
@@ -34,8 +35,9 @@ private:
 
 class DeviceRunner final : private SampleSink {
 public:
+    // calib: Fovea's calibration map for an eye device (nullptr: none).
     DeviceRunner(std::string name, std::string driver, uint16_t id, std::unique_ptr<Adaptor> a,
-                 Segment& seg, StageGraph& graph, StatusPublisher& status);
+                 Segment& seg, StageGraph& graph, StatusPublisher& status, const CalibrationMap* calib);
     ~DeviceRunner() override;
 
     void start();
@@ -59,6 +61,7 @@ private:
     Segment& seg_;
     StageGraph& graph_;
     StatusPublisher& status_pub_;
+    const CalibrationMap* calib_;
     std::thread thread_;
     std::atomic<bool> stop_{false};
 

@@ -30,6 +30,7 @@ struct SyntheticOptions {
     double rate_hz = 250;
     double noise_deg = 0.0;
     bool binocular = true;
+    bool raw_only = false; // output = "raw": pupil-CR only, no screen gaze
 };
 
 sim::Target parse_target(const toml::table& t, const std::string& file, std::string_view ctx) {
@@ -75,7 +76,7 @@ SyntheticOptions parse(const DeviceConfig& cfg) {
     const std::string& f = cfg.source;
     reject_unknown_keys(t, f,
                         {"name", "driver", "mode", "rate_hz", "seed", "noise_deg", "binocular",
-                         "ipd_m", "vergence_depth_m", "x", "y", "script", "script_file", "loop", "blink_rate_hz",
+                         "output", "ipd_m", "vergence_depth_m", "x", "y", "script", "script_file", "loop", "blink_rate_hz",
                          "fixation_mean_ms", "saccade_max_deg", "pso", "pupil_mm"},
                         "a synthetic [[device]]");
     SyntheticOptions o;
@@ -89,6 +90,10 @@ SyntheticOptions parse(const DeviceConfig& cfg) {
     p.seed = uint64_t(get_or<int64_t>(t, f, "seed", 1, 0, INT64_MAX));
     o.noise_deg = get_or<double>(t, f, "noise_deg", 0.0, 0.0, 10.0);
     o.binocular = get_or<bool>(t, f, "binocular", true);
+    std::string output = get_or<std::string>(t, f, "output", "gaze");
+    if (output != "gaze" && output != "raw")
+        config_fail(f, t.get("output"), "output", "expected \"gaze\" (screen gaze and raw) or \"raw\" (raw only)");
+    o.raw_only = output == "raw";
     p.ipd_m = get_or<double>(t, f, "ipd_m", 0.063, 0.0, 0.1);
     p.vergence_depth_m = get_or<double>(t, f, "vergence_depth_m", 0.0, 0.0, 100.0);
     p.constant.x_norm = get_or<double>(t, f, "x", 0.5, -1.0, 2.0);
@@ -124,7 +129,7 @@ public:
 
     Capabilities capabilities() const override {
         Capabilities c;
-        c.flags = FOVEA_CAP_GAZE | FOVEA_CAP_PUPIL | FOVEA_CAP_DEVICE_TIME |
+        c.flags = FOVEA_CAP_GAZE | FOVEA_CAP_PUPIL | FOVEA_CAP_DEVICE_TIME | FOVEA_CAP_RAW_MEASURE |
                   (o_.binocular ? FOVEA_CAP_BINOCULAR : 0);
         c.nominal_rate_hz = o_.rate_hz;
         c.model = "synthetic observer model";
@@ -150,7 +155,7 @@ public:
                 due = start + int64_t(k) * period;
             }
             const sim::Truth& tr = obs.at(int64_t(k) * period);
-            fovea_gaze_sample s = sample(tr, k);
+            fovea_gaze_sample s = sample(tr, k, obs.params().raw);
             s.h.t_host_ns = now_ns(); // "read" the sample as it leaves the device
             sink.gaze(s);
             ++k;
@@ -158,7 +163,9 @@ public:
     }
 
 private:
-    fovea_gaze_sample sample(const sim::Truth& tr, uint64_t k) {
+    // One sample as the device reports it: the truth plus noise in degrees,
+    // and the device's raw measure (pupil-CR) of that same noisy eye angle.
+    fovea_gaze_sample sample(const sim::Truth& tr, uint64_t k, const sim::RawMeasureModel& raw) {
         fovea_gaze_sample s{};
         s.h.type = FOVEA_REC_GAZE;
         s.h.size = sizeof s;
@@ -166,30 +173,29 @@ private:
         s.h.t_device_ns = tr.t_ns;
         s.source_seq = k;
         const Screen& sc = cfg_.screen;
-        double noise_px = o_.noise_deg * sc.px_per_deg();
         for (int e = 0; e < 2; ++e) {
             fovea_eye& out = s.eye[e];
             const sim::EyeTruth& in = tr.eye[e];
-            out.pos_mm[0] = out.pos_mm[1] = out.pos_mm[2] = NAN;
-            out.distance_mm = NAN;
-            out.raw[0] = out.raw[1] = NAN;
-            if ((!o_.binocular && e == FOVEA_EYE_LEFT)) {
-                out.x_norm = out.y_norm = out.x_px = out.y_px = out.pupil_mm = NAN;
-                out.valid = 0;
-                continue;
-            }
+            out = fovea_eye{NAN, NAN, NAN, NAN, NAN, {NAN, NAN, NAN}, NAN, {NAN, NAN}, 0};
+            if (!o_.binocular && e == FOVEA_EYE_LEFT) continue;
             if (!in.open) {
-                out.x_norm = out.y_norm = out.x_px = out.y_px = out.pupil_mm = NAN;
                 out.valid = FOVEA_EYE_BLINK;
                 continue;
             }
-            double x = in.x_px + noise_px * gauss(), y = in.y_px + noise_px * gauss();
+            const double xd = in.x_deg + o_.noise_deg * gauss(), yd = in.y_deg + o_.noise_deg * gauss();
+            double rx, ry;
+            raw.raw(e, xd, yd, rx, ry);
+            out.raw[0] = float(rx);
+            out.raw[1] = float(ry);
+            out.pupil_mm = float(in.pupil_mm);
+            out.valid = FOVEA_EYE_RAW | FOVEA_EYE_PUPIL;
+            if (o_.raw_only) continue; // an uncalibrated device: Fovea's calibration maps raw[]
+            const double x = sc.deg_to_px_x(xd), y = sc.deg_to_px_y(yd);
             out.x_px = float(x);
             out.y_px = float(y);
             out.x_norm = float(x / sc.width_px);
             out.y_norm = float(y / sc.height_px);
-            out.pupil_mm = float(in.pupil_mm);
-            out.valid = FOVEA_EYE_GAZE | FOVEA_EYE_PUPIL;
+            out.valid |= FOVEA_EYE_GAZE;
         }
         return s;
     }

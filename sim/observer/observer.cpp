@@ -91,6 +91,7 @@ void Observer::next_target(int64_t t) {
             return;
         }
         script_i_ = (script_i_ + 1) % p_.script.size();
+        target_onset_ = t;
         const Target& g = p_.script[script_i_];
         double d = g.depth_m > 0 ? g.depth_m : (p_.vergence_depth_m > 0 ? p_.vergence_depth_m : s.distance_m);
         begin_saccade(t, s.px_to_deg_x(g.x_norm * s.width_px), s.px_to_deg_y(g.y_norm * s.height_px), d);
@@ -171,8 +172,9 @@ const Truth& Observer::at(int64_t t) {
                 pv_x_ = v * std::cos(th);
                 pv_y_ = v * std::sin(th);
             }
-            if (p_.mode == ObserverParams::Mode::Scripted && !p_.script.empty())
-                seg_end_ = end + static_cast<int64_t>(p_.script[script_i_].dwell_ms * kMs);
+            if (p_.mode == ObserverParams::Mode::Scripted && !p_.script.empty()) // shown on a schedule:
+                seg_end_ = std::max(end + int64_t(kMs),          // the saccade is part of the dwell
+                                    target_onset_ + static_cast<int64_t>(p_.script[script_i_].dwell_ms * kMs));
         } else { // blink over: resume fixating where the eye was
             begin_fixation(end);
         }

@@ -17,7 +17,9 @@ namespace fovea::sim {
 enum class Label : uint8_t { Fixation = 1, Saccade = 2, Pso = 3, Pursuit = 4, Blink = 5 };
 
 // A scripted target: screen position in normalized units, depth (m from the
-// eyes; 0 = on the screen plane) and how long the observer dwells on it.
+// eyes; 0 = on the screen plane) and how long it is shown, onset to onset:
+// targets appear on a fixed schedule and the saccade to each is part of its
+// dwell, as when a stimulus program shows them.
 struct Target {
     double x_norm = 0.5, y_norm = 0.5;
     double depth_m = 0;
@@ -114,6 +116,7 @@ private:
     double pso_dir_x_ = 0, pso_dir_y_ = 0;
     int64_t next_blink_ = 0;
     size_t script_i_ = 0;
+    int64_t target_onset_ = 0; // when the current scripted target appeared
     double pupil_phase_ = 0;
     int reading_word_ = 0;
     bool pursuit_ = false;

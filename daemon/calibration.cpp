@@ -1,0 +1,196 @@
+#include "calibration.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "fovea_ring.h"
+#include "graph/stage_params.h"
+#include "segment.h"
+
+namespace fovea {
+
+void CalibrationMap::set(const PolyMap& left, const PolyMap& right, const Screen& screen) {
+    seq_.fetch_add(1, std::memory_order_acq_rel); // odd: being written
+    std::atomic_thread_fence(std::memory_order_release);
+    maps_.eye[0] = left;
+    maps_.eye[1] = right;
+    maps_.screen = screen;
+    seq_.fetch_add(1, std::memory_order_release);
+    active_.store(left.valid || right.valid, std::memory_order_release);
+}
+
+void CalibrationMap::clear() { active_.store(false, std::memory_order_release); }
+
+bool CalibrationMap::read(Maps& out) const {
+    for (int tries = 0; tries < 100; ++tries) {
+        uint64_t a = seq_.load(std::memory_order_acquire);
+        if (a & 1) continue;
+        out = maps_;
+        std::atomic_thread_fence(std::memory_order_acquire);
+        if (seq_.load(std::memory_order_relaxed) == a) return true;
+    }
+    return false; // a writer kept us out: publish this sample unmapped
+}
+
+void CalibrationMap::apply(fovea_gaze_sample& s) const {
+    if (!active()) return;
+    Maps m;
+    if (!read(m)) return;
+    for (int e = 0; e < 2; ++e) {
+        fovea_eye& eye = s.eye[e];
+        if (!m.eye[e].valid || !(eye.valid & FOVEA_EYE_RAW)) continue;
+        double x, y;
+        if (m.eye[e].map(eye.raw[0], eye.raw[1], x, y)) {
+            eye.x_px = float(x);
+            eye.y_px = float(y);
+            eye.x_norm = float(x / m.screen.width_px);
+            eye.y_norm = float(y / m.screen.height_px);
+            eye.valid |= FOVEA_EYE_GAZE;
+        } else {
+            eye.valid &= ~FOVEA_EYE_GAZE; // raw outside the fitted range
+        }
+    }
+}
+
+namespace {
+
+using nlohmann::json;
+
+json error(std::string m) { return {{"ok", false}, {"error", std::move(m)}}; }
+
+double number(const json& req, const char* key) {
+    if (!req.contains(key) || !req[key].is_number()) throw std::invalid_argument(fmt::format("\"{}\" must be a number", key));
+    double v = req[key].get<double>();
+    if (!std::isfinite(v)) throw std::invalid_argument(fmt::format("\"{}\" must be finite", key));
+    return v;
+}
+
+constexpr size_t kMinSamples = 10;
+const char* kEye[2] = {"left", "right"};
+
+} // namespace
+
+std::vector<fovea_gaze_sample> CalibrationService::window(int64_t from, int64_t to, bool device_clock) const {
+    const fovea_stream_desc& d = seg_.stream(FOVEA_STREAM_GAZE);
+    uint64_t end = fovea_ring_write_seq(&d);
+    uint64_t begin = end > d.slot_count ? end - d.slot_count : 0;
+    std::vector<fovea_gaze_sample> out;
+    for (uint64_t q = end; q-- > begin;) { // newest first: stop once before the window
+        fovea_gaze_sample g;
+        if (fovea_ring_read(seg_.base(), &d, q, &g) != FOVEA_RING_OK) break;
+        int64_t t = device_clock ? g.h.t_device_ns : g.h.t_host_ns;
+        if (t == FOVEA_TIME_NONE) break;
+        if (t < from) break;
+        if (t <= to) out.push_back(g);
+    }
+    return out;
+}
+
+json CalibrationService::add(Session& s, const json& req, bool calibration) {
+    const double x = number(req, "x"), y = number(req, "y");
+    const int64_t from = int64_t(number(req, "from_ns")), to = int64_t(number(req, "to_ns"));
+    const bool device_clock = req.value("clock", "host") == "device";
+    if (to <= from) return error("\"to_ns\" must be after \"from_ns\"");
+    auto samples = window(from, to, device_clock);
+    if (samples.empty())
+        return error(fmt::format("no samples between {} and {} ns ({} clock): the window is in the future, or older "
+                                 "than the gaze ring holds", from, to, device_clock ? "device" : "host"));
+    const double tx = x * screen_.width_px, ty = y * screen_.height_px;
+    json counts = json::object();
+    for (int e = 0; e < 2; ++e) {
+        TargetSampler ts(0); // the window already excludes the settling time
+        ts.begin(tx, ty, from);
+        const uint32_t need = calibration ? FOVEA_EYE_RAW : FOVEA_EYE_GAZE;
+        for (auto it = samples.rbegin(); it != samples.rend(); ++it) {
+            const fovea_eye& eye = it->eye[e];
+            if (!(eye.valid & need)) continue;
+            int64_t t = device_clock ? it->h.t_device_ns : it->h.t_host_ns;
+            if (calibration) ts.push(t, eye.raw[0], eye.raw[1]);
+            else ts.push(t, eye.x_px, eye.y_px);
+        }
+        counts[kEye[e]] = ts.count();
+        if (ts.count() < kMinSamples) continue; // this eye sits the target out
+        if (calibration) s.cal[e].push_back(ts.calibration_target());
+        else s.val[e].push_back(ts.validation_target());
+    }
+    (calibration ? s.cal_targets : s.val_targets).push_back({x, y});
+    return {{"ok", true}, {"target", (calibration ? s.cal_targets : s.val_targets).size() - 1}, {"samples", counts}};
+}
+
+json CalibrationService::compute_calibration(Session& s, bool apply) {
+    CalibrationParams p;
+    p.geometry = view_geometry(screen_);
+    json eyes = json::object();
+    PolyMap maps[2];
+    bool any = false;
+    for (int e = 0; e < 2; ++e) {
+        if (s.cal[e].empty()) continue;
+        CalibrationResult r = fit_calibration(s.cal[e], p);
+        json j = {{"ok", r.ok}, {"targets", s.cal[e].size()}};
+        if (!r.ok) j["error"] = r.error;
+        else {
+            j["condition"] = r.condition;
+            j["residual_mean_deg"] = r.residual_mean_deg;
+            j["residual_max_deg"] = r.residual_max_deg;
+            j["residual_deg"] = r.residual_deg;
+            j["dropped"] = r.dropped;
+            maps[e] = r.map;
+            any = true;
+        }
+        eyes[kEye[e]] = j;
+    }
+    if (!any) return error("no eye could be calibrated: " + eyes.dump());
+    if (apply) map_.set(maps[0], maps[1], screen_);
+    return {{"ok", true}, {"eyes", eyes}, {"applied", apply}};
+}
+
+json CalibrationService::compute_validation(Session& s) {
+    json eyes = json::object();
+    for (int e = 0; e < 2; ++e) {
+        if (s.val[e].empty()) continue;
+        ValidationReport r = validate(s.val[e], view_geometry(screen_));
+        json j = {{"ok", r.ok}};
+        if (!r.ok) j["error"] = r.error;
+        else {
+            json per = json::array();
+            for (auto& t : r.targets)
+                per.push_back({{"accuracy_deg", t.accuracy_deg}, {"rms_s2s_deg", t.rms_s2s_deg}, {"sd_deg", t.sd_deg},
+                               {"samples", t.samples}});
+            j["accuracy_mean_deg"] = r.accuracy_mean_deg;
+            j["accuracy_max_deg"] = r.accuracy_max_deg;
+            j["rms_s2s_mean_deg"] = r.rms_s2s_mean_deg;
+            j["sd_mean_deg"] = r.sd_mean_deg;
+            j["grade"] = r.grade;
+            j["targets"] = per;
+        }
+        eyes[kEye[e]] = j;
+    }
+    if (eyes.empty()) return error("no validation targets with gaze samples");
+    return {{"ok", true}, {"eyes", eyes}, {"calibrated_by_fovea", map_.active()}};
+}
+
+json CalibrationService::handle(int fd, const json& req) {
+    const bool calibration = req["cmd"] == "calibrate";
+    const std::string action = req.value("action", "");
+    Session& s = sessions_[fd];
+    try {
+        if (action == "add") return add(s, req, calibration);
+        if (action == "compute")
+            return calibration ? compute_calibration(s, req.value("apply", false)) : compute_validation(s);
+        if (action == "reset") {
+            s = Session{};
+            return {{"ok", true}};
+        }
+        if (calibration && action == "clear") {
+            map_.clear();
+            return {{"ok", true}, {"active", false}};
+        }
+        if (calibration && action == "status") return {{"ok", true}, {"active", map_.active()}};
+    } catch (const std::exception& e) {
+        return error(e.what());
+    }
+    return error(fmt::format("\"action\" must be add, compute, reset{}", calibration ? ", clear or status" : ""));
+}
+
+} // namespace fovea
