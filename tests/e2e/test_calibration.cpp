@@ -23,7 +23,10 @@ std::string grid_config() {
     std::string script;
     for (int i = 0; i < 9; ++i)
         script += fmt::format("{}{{x = {}, y = {}, dwell_ms = {}}}", i ? ", " : "", kGrid[i % 3], kGrid[i / 3], kDwellMs);
-    return fmt::format(R"([[device]]
+    return fmt::format(R"([udp]
+port = 0 # tests run in parallel: never the fixed port
+
+[[device]]
 name = "raw-tracker"
 driver = "synthetic"
 mode = "scripted"
