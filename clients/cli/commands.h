@@ -13,6 +13,8 @@ int cmd_devices(const Args& a);
 int cmd_streams(const Args& a);
 int cmd_tail(const Args& a);
 int cmd_bench(const Args& a);
+int cmd_calibrate(const Args& a);
+int cmd_validate(const Args& a);
 int cmd_bench_reader(const Args& a); // internal: one reader process of `bench latency`
 
 // Directory of the running executable (to find fovea-bench-*).

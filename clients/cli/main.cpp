@@ -18,6 +18,8 @@ const Command kCommands[] = {
     {"devices", fovea::cli::cmd_devices, "devices with capabilities and state"},
     {"streams", fovea::cli::cmd_streams, "streams with publish counts and demand"},
     {"tail", fovea::cli::cmd_tail, "tail STREAM [--json] [--count N] [--seconds S]: live records"},
+    {"calibrate", fovea::cli::cmd_calibrate, "calibrate [--points 5|9|13] [--dwell-ms N] [--settle-ms N] [--no-apply] | --clear"},
+    {"validate", fovea::cli::cmd_validate, "validate [--points 5|9|13] [--dwell-ms N] [--settle-ms N]: accuracy and precision"},
     {"bench", fovea::cli::cmd_bench, "bench NAME [--json] ...: runs fovea-bench-NAME (latency, ...)"},
 };
 

@@ -45,7 +45,7 @@ public:
     std::string runtime_dir() const { return value("--runtime-dir").value_or(""); }
 
 private:
-    static bool is_flag(const std::string& s) { return s == "--json" || s == "--spin" || s == "--raw"; }
+    static bool is_flag(const std::string& s) { return s == "--json" || s == "--clear" || s == "--no-apply"; }
     const Args& a_;
 };
 

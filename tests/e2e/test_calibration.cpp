@@ -4,6 +4,8 @@
 // on the next pass over the grid reports the accuracy of the recovered gaze.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include <fmt/format.h>
@@ -119,4 +121,31 @@ TEST(Calibration, BadRequestsAreRefusedWithReasons) {
     err({{"cmd", "calibrate"}, {"action", "compute"}}, "no eye could be calibrated");
     err({{"cmd", "validate"}, {"action", "compute"}}, "no validation targets");
     EXPECT_EQ(ctl.request({{"cmd", "ping"}})["ok"], true);
+}
+
+TEST(Calibration, CliValidationMeasuresAKnownOffset) {
+    // The observer stares at the centre: the centre target is hit exactly and
+    // each corner target at (0.2, 0.2)... is off by atan(0.1827 m / 0.65 m).
+    DaemonProcess d("[udp]\nport = 0\n[[device]]\ndriver = \"synthetic\"\nmode = \"constant\"\nx = 0.5\ny = 0.5\n");
+    std::string cmd = bin("fovea") + " validate --json --points 5 --dwell-ms 250 --settle-ms 50 --runtime-dir " + d.runtime();
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string last;
+    char buf[8192];
+    int targets = 0;
+    while (fgets(buf, sizeof buf, p)) {
+        last = buf;
+        targets += last.find("\"target\"") != std::string::npos;
+    }
+    ASSERT_EQ(pclose(p), 0);
+    EXPECT_EQ(targets, 5);
+    auto r = nlohmann::json::parse(last);
+    ASSERT_EQ(r["ok"], true) << last;
+    const double corner = std::atan(std::hypot(0.3 * 0.53, 0.3 * 0.30) / 0.65) * 180 / M_PI;
+    for (const char* eye : {"left", "right"}) {
+        const auto& t = r["eyes"][eye]["targets"];
+        ASSERT_EQ(t.size(), 5u);
+        EXPECT_NEAR(t[0]["accuracy_deg"].get<double>(), 0, 0.05);
+        for (int i = 1; i < 5; ++i) EXPECT_NEAR(t[i]["accuracy_deg"].get<double>(), corner, 0.05);
+        EXPECT_NEAR(r["eyes"][eye]["accuracy_max_deg"].get<double>(), corner, 0.05);
+    }
 }
