@@ -1,0 +1,58 @@
+# fovea-view: the reference OpenGL renderer (gaze-contingent depth of field
+# and terrain LOD). Headless through EGL surfaceless, windowed through GLFW.
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glfw3 3.3 REQUIRED)
+find_package(glm REQUIRED)
+find_package(PNG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
+
+# Everything but main() lives in a static library so tests link the same code.
+add_library(fovea_render STATIC
+  src/accum_reference.cpp
+  src/camera.cpp
+  src/dem.cpp
+  src/dof.cpp
+  src/dof_math.cpp
+  src/eye_behaviour.cpp
+  src/frame_renderer.cpp
+  src/gaze_daemon.cpp
+  src/gaze_source.cpp
+  src/gl_context.cpp
+  src/gl_util.cpp
+  src/image.cpp
+  src/lod.cpp
+  src/mesh.cpp
+  src/metrics_flip.cpp
+  src/metrics_ssim.cpp
+  src/observer_view.cpp
+  src/overlay.cpp
+  src/png_io.cpp
+  src/poisson_disk.cpp
+  src/readback.cpp
+  src/scene_room.cpp
+  src/scene_terrain.cpp
+  src/terrain_mesh.cpp
+  src/viewer.cpp
+  src/bench_dof.cpp
+  src/bench_lod.cpp
+  src/scenes.cpp)
+target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(fovea_render PUBLIC
+  OpenGL::OpenGL OpenGL::EGL glfw glm::glm PNG::PNG PkgConfig::GEOGRAPHICLIB
+  nlohmann_json::nlohmann_json fovea::protocol)
+# GLM's headers trip -Wextra in places; treat them as system headers.
+target_compile_definitions(fovea_render PUBLIC GLM_FORCE_CTOR_INIT)
+if(TARGET fovea::client)
+  target_link_libraries(fovea_render PUBLIC fovea::client)
+  target_compile_definitions(fovea_render PRIVATE FOVEA_VIEW_HAVE_LIBFOVEA=1)
+else()
+  message(STATUS "fovea-view: libfovea (fovea::client) not found; --gaze daemon disabled")
+endif()
+
+add_executable(fovea-view src/main.cpp src/options.cpp)
+target_link_libraries(fovea-view PRIVATE fovea_render CLI11::CLI11)
+install(TARGETS fovea-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,135 @@
+// GLSL of the depth-of-field passes (seed 000 Fig. 6). All radii in pixels.
+#pragma once
+
+namespace fovea::render::shaders {
+
+// CoC (Eq. 1): near and far radii stored separately, plus linear depth.
+inline const char* const kCoc = R"(#version 330 core
+in vec2 uv;
+uniform sampler2D u_depth;
+uniform float u_near, u_far;   // clip planes
+uniform float u_focus;         // d0, metres
+uniform float u_scale;         // CoC diameter px = u_scale*|1 - d0/dp|
+uniform float u_max_radius;
+out vec4 frag;
+void main() {
+    float z = texture(u_depth, uv).r * 2.0 - 1.0;
+    float dp = 2.0 * u_near * u_far / (u_far + u_near - z * (u_far - u_near));
+    dp = max(dp, 1e-4);                        // guard dp -> 0
+    float r = min(0.5 * u_scale * abs(1.0 - u_focus / dp), u_max_radius);
+    frag = vec4(dp < u_focus ? r : 0.0, dp > u_focus ? r : 0.0, dp, 1.0);
+}
+)";
+
+// Tile max: per tile, max near radius and max total radius.
+inline const char* const kTileMax = R"(#version 330 core
+uniform sampler2D u_coc;
+uniform int u_tile;
+out vec4 frag;
+void main() {
+    ivec2 size = textureSize(u_coc, 0);
+    ivec2 base = ivec2(gl_FragCoord.xy) * u_tile;
+    float mn = 0.0, mt = 0.0;
+    for (int y = 0; y < u_tile; ++y)
+        for (int x = 0; x < u_tile; ++x) {
+            vec2 c = texelFetch(u_coc, min(base + ivec2(x, y), size - 1), 0).rg;
+            mn = max(mn, c.r);
+            mt = max(mt, max(c.r, c.g));
+        }
+    frag = vec4(mn, mt, 0.0, 1.0);
+}
+)";
+
+// Near CoC downsample by u_factor per axis, keeping the max (Hammon 28-1).
+inline const char* const kNearDown = R"(#version 330 core
+uniform sampler2D u_coc;
+uniform int u_factor;
+out vec4 frag;
+void main() {
+    ivec2 size = textureSize(u_coc, 0);
+    ivec2 base = ivec2(gl_FragCoord.xy) * u_factor;
+    float m = 0.0;
+    for (int y = 0; y < u_factor; ++y)
+        for (int x = 0; x < u_factor; ++x)
+            m = max(m, texelFetch(u_coc, min(base + ivec2(x, y), size - 1), 0).r);
+    frag = vec4(m, 0.0, 0.0, 1.0);
+}
+)";
+
+// Separable Gaussian of the low-resolution near CoC.
+inline const char* const kBlur1d = R"(#version 330 core
+in vec2 uv;
+uniform sampler2D u_src;
+uniform vec2 u_dir;       // texel step
+uniform int u_radius;
+uniform float u_sigma;
+out vec4 frag;
+void main() {
+    float s = 0.0, w = 0.0;
+    for (int i = -u_radius; i <= u_radius; ++i) {
+        float k = exp(-float(i * i) / (2.0 * u_sigma * u_sigma));
+        s += k * texture(u_src, uv + u_dir * float(i)).r;
+        w += k;
+    }
+    frag = vec4(s / w, 0.0, 0.0, 1.0);
+}
+)";
+
+// Final composite: radius = max(extrapolated near (Eq. 2), far), then a
+// Poisson-disk gather. A sample in front of the centre counts only if its own
+// blur reaches the centre (no sharp foreground leaking onto a blurred
+// background); samples at or behind the centre count fully.
+inline const char* const kComposite = R"(#version 330 core
+uniform sampler2D u_colour;
+uniform sampler2D u_coc;
+uniform sampler2D u_near_blurred;
+uniform int u_use_near;      // 0: near field skipped or plain gather without Eq. 2
+uniform int u_tap_count;
+uniform vec2 u_taps[71];
+uniform float u_max_radius;
+out vec4 frag;
+void main() {
+    ivec2 size = textureSize(u_colour, 0);
+    vec2 px = gl_FragCoord.xy;
+    vec2 uv = px / vec2(size);
+    vec4 cc = texelFetch(u_coc, ivec2(px), 0);
+    float near_o = cc.r;
+    float near = near_o;
+    if (u_use_near == 1) {
+        float near_b = texture(u_near_blurred, uv).r;
+        near = min(2.0 * max(near_o, near_b) - near_o, u_max_radius);
+    }
+    float r = max(near, cc.g);
+    vec3 centre = texelFetch(u_colour, ivec2(px), 0).rgb;
+    if (r < 0.5) { frag = vec4(centre, 1.0); return; }
+    float zc = cc.b;
+    vec3 sum = vec3(0.0);
+    float wsum = 0.0;
+    for (int i = 0; i < u_tap_count; ++i) {
+        vec2 off = u_taps[i] * r;
+        vec2 suv = (px + off) / vec2(size);
+        vec3 c = texture(u_colour, suv).rgb;
+        vec4 sc = texture(u_coc, suv);
+        float rs = max(sc.r, sc.g);
+        float w = sc.b < zc * 0.98 ? clamp(rs - length(off) + 1.0, 0.0, 1.0) : 1.0;
+        sum += c * w;
+        wsum += w;
+    }
+    frag = vec4(wsum > 0.0 ? sum / wsum : centre, 1.0);
+}
+)";
+
+// Copy (tiles that need no blur).
+inline const char* const kCopy = R"(#version 330 core
+uniform sampler2D u_colour;
+out vec4 frag;
+void main() { frag = vec4(texelFetch(u_colour, ivec2(gl_FragCoord.xy), 0).rgb, 1.0); }
+)";
+
+// Vertex shader for tile quads given directly in NDC.
+inline const char* const kTileVs = R"(#version 330 core
+layout(location = 0) in vec2 a_ndc;
+void main() { gl_Position = vec4(a_ndc, 0.0, 1.0); }
+)";
+
+} // namespace fovea::render::shaders

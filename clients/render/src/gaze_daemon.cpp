@@ -1,0 +1,97 @@
+#include "gaze_daemon.h"
+
+#include <stdexcept>
+
+#ifdef FOVEA_VIEW_HAVE_LIBFOVEA
+#include <fovea/fovea.h>
+
+#include <string>
+
+namespace fovea::render {
+
+namespace {
+
+// Mean of the valid eyes of a sample; false when neither eye has gaze.
+bool cyclopean(const fovea_gaze_sample& s, glm::vec2& out) {
+    glm::vec2 sum(0);
+    int n = 0;
+    for (const auto& e : s.eye)
+        if (e.valid & FOVEA_EYE_GAZE) {
+            sum += glm::vec2(e.x_norm, e.y_norm);
+            ++n;
+        }
+    if (n) out = sum / static_cast<float>(n);
+    return n > 0;
+}
+
+class DaemonGaze final : public GazeSource {
+public:
+    DaemonGaze() {
+        check(fovea_open(&client_, nullptr), "fovea_open");
+        check(fovea_subscribe(client_, FOVEA_STREAM_GAZE_FILTERED), "fovea_subscribe(gaze.filtered)");
+        fovea_subscribe(client_, FOVEA_STREAM_EVENTS);  // optional: older daemons may lack them
+        fovea_subscribe(client_, FOVEA_STREAM_METRICS);
+        check(fovea_reader_open(client_, FOVEA_STREAM_GAZE, &raw_), "fovea_reader_open(gaze)");
+        check(fovea_reader_open(client_, FOVEA_STREAM_GAZE_FILTERED, &filt_), "fovea_reader_open(gaze.filtered)");
+        if (fovea_reader_open(client_, FOVEA_STREAM_EVENTS, &events_) != FOVEA_OK) events_ = nullptr;
+        if (fovea_reader_open(client_, FOVEA_STREAM_METRICS, &metrics_) != FOVEA_OK) metrics_ = nullptr;
+    }
+    ~DaemonGaze() override {
+        for (fovea_reader* r : {raw_, filt_, events_, metrics_})
+            if (r) fovea_reader_close(r);
+        if (client_) fovea_close(client_);
+    }
+    DaemonGaze(const DaemonGaze&) = delete;
+    DaemonGaze& operator=(const DaemonGaze&) = delete;
+
+    GazeState poll(double) override {
+        fovea_gaze_sample s{};
+        if (fovea_latest(filt_, &s, sizeof s) == FOVEA_OK && cyclopean(s, state_.filtered)) state_.valid = true;
+        if (fovea_latest(raw_, &s, sizeof s) == FOVEA_OK) cyclopean(s, state_.raw);
+        if (events_) {
+            fovea_event ev[32];
+            size_t n = 0;
+            uint64_t lost = 0;
+            while (fovea_read_new(events_, ev, sizeof ev[0], 32, &n, &lost) == FOVEA_OK && n > 0) {
+                state_.events_known = true;
+                for (size_t i = 0; i < n; ++i)
+                    if (ev[i].event_type == FOVEA_EVENT_SACCADE)
+                        state_.in_saccade = ev[i].phase == FOVEA_PHASE_ONSET;
+                if (n < 32) break;
+            }
+        }
+        fovea_metrics m{};
+        if (metrics_ && fovea_latest(metrics_, &m, sizeof m) == FOVEA_OK && (m.valid & FOVEA_MET_CONCENTRATION))
+            state_.concentration = m.concentration;
+        return state_;
+    }
+    std::string describe() const override { return "daemon"; }
+
+private:
+    static void check(int rc, const char* what) {
+        if (rc != FOVEA_OK)
+            throw std::runtime_error(std::string(what) + " failed: " + fovea_result_name(rc) + ": " +
+                                     fovea_last_error());
+    }
+    fovea_client* client_ = nullptr;
+    fovea_reader *raw_ = nullptr, *filt_ = nullptr, *events_ = nullptr, *metrics_ = nullptr;
+    GazeState state_;
+};
+
+} // namespace
+
+std::unique_ptr<GazeSource> make_daemon_gaze_source() { return std::make_unique<DaemonGaze>(); }
+
+} // namespace fovea::render
+
+#else
+
+namespace fovea::render {
+
+std::unique_ptr<GazeSource> make_daemon_gaze_source() {
+    throw std::runtime_error("--gaze daemon: fovea-view was built without libfovea (fovea::client)");
+}
+
+} // namespace fovea::render
+
+#endif

@@ -1,0 +1,69 @@
+#include "options.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <map>
+
+namespace fovea::render {
+
+bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
+    CLI::App app{"fovea-view: gaze-contingent depth of field and terrain LOD (Fovea reference renderer)"};
+    std::string size, dof_method = "seed", lod_mode = "gaze";
+    app.add_option("--scene", o.scene, "room | terrain")->check(CLI::IsMember({"room", "terrain"}));
+    app.add_flag("--headless", o.headless, "EGL surfaceless, no window or display");
+    app.add_option("--size", size, "WxH in pixels");
+    app.add_option("--frames", o.frames, "frames to render (0: until closed; headless default 1)")->check(CLI::Range(0, 1000000));
+    app.add_option("--fps", o.fps, "virtual frame rate of headless and scripted runs")->check(CLI::Range(1.0, 1000.0));
+    app.add_option("--out", o.out, "write the last frame as PNG");
+    app.add_option("--observer-out", o.observer_out, "write the observer view of the last frame as PNG");
+    app.add_flag("--observer", o.observer, "open a second window with the observer view");
+    app.add_option("--gaze", o.gaze, "daemon | script:FILE | fixed:X,Y (normalized, origin top-left)");
+    app.add_option("--record", o.record, "write the gaze used to FILE (script format)");
+    app.add_flag("!--no-markers", o.markers, "hide the gaze markers on the subject view");
+    app.add_flag("!--no-dof", o.dof, "pinhole image, no depth of field");
+    app.add_option("--dof-method", dof_method, "seed | gather")->check(CLI::IsMember({"seed", "gather"}));
+    app.add_option("--downsample", o.dof_settings.downsample, "near CoC downsample per axis")->check(CLI::Range(1, 16));
+    app.add_option("--taps", o.dof_settings.taps, "Poisson taps: 8 16 22 32 43 49 71")
+        ->check(CLI::IsMember({8, 16, 22, 32, 43, 49, 71}));
+    app.add_flag("--tile-skip", o.dof_settings.tile_skip, "skip blur in tiles under 0.5 px and unneeded near passes");
+    app.add_option("--aperture", o.lens.aperture_m, "aperture diameter a, metres")->check(CLI::Range(0.0, 1.0));
+    app.add_option("--focal", o.lens.focal_m, "focal length f, metres")->check(CLI::Range(0.001, 1.0));
+    app.add_option("--focus-tau", o.focus_tau_s, "focus adaptation time constant, s")->check(CLI::Range(0.0, 10.0));
+    app.add_option("--focus-disk", o.focus_disk_deg, "focus estimate disk radius, degrees")->check(CLI::Range(0.05, 10.0));
+    app.add_option("--dem", o.dem, "DEM tile (fovea-dem format); default: synthetic Mars");
+    app.add_option("--lod", lod_mode, "full | distance | gaze")->check(CLI::IsMember({"full", "distance", "gaze"}));
+    app.add_option("--lod-tolerance", o.lod.tolerance_px, "foveal screen-space error, px")->check(CLI::Range(0.05, 100.0));
+    app.add_option("--gaze-levels", o.lod.acuity.max_gaze_levels, "max levels the gaze term may remove")->check(CLI::Range(0, 5));
+    app.add_flag("--wireframe", o.wireframe, "terrain wireframe over the shading");
+    app.add_option("--bench", o.bench, "dof | lod")->check(CLI::IsMember({"dof", "lod"}));
+    app.add_flag("--json", o.json, "bench output as JSON");
+    app.add_option("--bench-images", o.bench_images, "folder for the bench's PNG images");
+    app.add_option("--repeats", o.bench_repeats, "timed repeats per bench measurement")->check(CLI::Range(1, 100));
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        exit_code = app.exit(e);
+        return false;
+    }
+    if (!size.empty()) {
+        int w = 0, h = 0;
+        char x = 0, extra = 0;
+        if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
+            h < 16 || w > 8192 || h > 8192) {
+            std::fprintf(stderr, "--size must be WxH with 16..8192 each (got '%s')\n", size.c_str());
+            exit_code = 2;
+            return false;
+        }
+        o.width = w;
+        o.height = h;
+        o.size_given = true;
+    }
+    o.dof_settings.seed_pipeline = dof_method == "seed";
+    o.lod.mode = lod_mode == "full" ? LodMode::Full : lod_mode == "distance" ? LodMode::Distance : LodMode::Gaze;
+    if (o.headless && o.frames == 0) o.frames = 1;
+    if (!o.bench.empty()) o.headless = true;
+    return true;
+}
+
+} // namespace fovea::render

@@ -1,0 +1,42 @@
+// Command-line options of fovea-view (parsed in options.cpp with CLI11).
+#pragma once
+
+#include "dof.h"
+#include "dof_math.h"
+#include "lod.h"
+
+#include <string>
+
+namespace fovea::render {
+
+struct Options {
+    std::string scene = "room";      // room | terrain
+    bool headless = false;
+    int width = 1280, height = 720;
+    bool size_given = false;
+    int frames = 0;                  // 0: until the window closes (headless: 1)
+    double fps = 60.0;               // virtual clock of headless / scripted runs
+    std::string out;                 // PNG of the last frame
+    std::string observer_out;        // PNG of the observer view of the last frame
+    bool observer = false;           // second window with the observer view
+    std::string gaze = "fixed:0.5,0.45";
+    std::string record;              // write the gaze used, in script format
+    bool markers = true;             // green/red gaze markers on the subject view
+    bool dof = true;
+    DofSettings dof_settings;
+    Lens lens{-1.0, 0.05, 1.0 / 40.0}; // aperture < 0: the scene's default (scene_lens)
+    double focus_tau_s = 0.2;
+    double focus_disk_deg = 1.0;
+    std::string dem;                 // DEM file; empty: synthetic Mars tile
+    LodParams lod;
+    bool wireframe = false;
+    std::string bench;               // dof | lod
+    bool json = false;
+    std::string bench_images;        // folder for the bench's PNGs
+    int bench_repeats = 5;
+};
+
+// Throws CLI::ParseError subclasses; returns false when --help was printed.
+bool parse_options(int argc, char** argv, Options& o, int& exit_code);
+
+} // namespace fovea::render

@@ -1,0 +1,46 @@
+// `terrain`: a geodetic DEM tile (synthetic Mars by default) placed in local
+// east-north-up through GeographicLib, drawn as sub-blocks with per-block
+// level of detail and per-vertex geomorphing (see lod.h). Frustum-culled.
+#pragma once
+
+#include "gl_util.h"
+#include "lod.h"
+#include "scene.h"
+#include "terrain_mesh.h"
+
+#include <vector>
+
+namespace fovea::render {
+
+class TerrainScene final : public Scene {
+public:
+    TerrainScene(const Dem& dem, const LodParams& lod);
+    std::string name() const override { return "terrain"; }
+    Camera camera_at(double t_s, float aspect) const override;
+    void prepare(const GazeView& view) override;
+    void draw(const glm::mat4& view, const glm::mat4& proj, const glm::vec3& eye) override;
+    glm::vec3 clear_colour() const override { return {0.78f, 0.62f, 0.45f}; }
+
+    void set_lod(const LodParams& p) { lod_ = p; }
+    void set_wireframe(bool on) { wireframe_ = on; }
+    const LodSelection& selection() const { return sel_; }
+    const TerrainMesh& mesh() const { return mesh_; }
+    // Ground height (level 0) below world x/z, for camera paths.
+    float ground_height(float x, float z) const;
+
+private:
+    TerrainMesh mesh_;
+    LodParams lod_;
+    LodSelection sel_;
+    bool wireframe_ = false;
+    struct LevelGpu {
+        VertexArray vao;
+        Buffer vbo, ebo;
+        std::vector<size_t> block_offset; // byte offset of each block's indices
+        int block_indices = 0;
+    };
+    std::vector<LevelGpu> gpu_;
+    Program prog_;
+};
+
+} // namespace fovea::render
