@@ -178,19 +178,19 @@ Dem synthetic_mars_tile(int size) {
     std::vector<Crater> craters;
     for (int i = 0; i < 24; ++i)
         craters.push_back({hash2(i, 1, 7) * size * spacing_m, hash2(i, 2, 7) * size * spacing_m,
-                           40 + 260 * std::pow(hash2(i, 3, 7), 2.0)});
+                           30 + 300 * std::pow(hash2(i, 3, 7), 2.0)});
     for (int r = 0; r < size; ++r)
         for (int c = 0; c < size; ++c) {
             const double x = c * spacing_m, y = r * spacing_m;
-            double h = 0, amp = 60, wl = 1600;
+            double h = 0, amp = 220, wl = 2400;
             for (int o = 0; o < 7; ++o) { // fBm: broad plains to small bumps
                 h += amp * (value_noise(x / wl, y / wl, 11u + o) - 0.5);
-                amp *= 0.48;
+                amp *= 0.45;
                 wl *= 0.5;
             }
             for (const auto& k : craters) { // bowl with a raised rim
                 const double q = std::hypot(x - k.x, y - k.y) / k.r;
-                if (q < 1.0) h += k.r * 0.18 * (q * q - 1.0);
+                if (q < 1.0) h += k.r * 0.25 * (q * q - 1.0);
                 else if (q < 1.6) h += k.r * 0.06 * std::pow(std::cos((q - 1.0) / 0.6 * 1.5707963), 2.0);
             }
             d.height_m[static_cast<size_t>(r) * size + c] = static_cast<float>(h - 3000.0); // below datum, like Ares Vallis

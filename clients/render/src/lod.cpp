@@ -40,21 +40,30 @@ double AcuityModel::gain(double e) const {
     return std::min(g, std::ldexp(1.0, max_gaze_levels));
 }
 
-LodRanges make_ranges(const std::vector<float>& eps, double k_px, double tol) {
-    LodRanges r;
-    r.R.resize(eps.size());
-    r.R[0] = 0;
-    for (size_t L = 1; L < eps.size(); ++L)
-        r.R[L] = std::max(eps[L] * k_px / tol, r.R[L - 1] * 1.01 + 1e-3); // strictly increasing
+Ranges make_ranges(const std::vector<float>& eps, double k_px, double tol) {
+    Ranges r{};
+    const size_t n = std::min(eps.size(), static_cast<size_t>(kMaxLevels));
+    for (size_t L = 1; L < n; ++L) // strictly increasing, so lambda is well defined
+        r[L] = static_cast<float>(std::max(eps[L] * k_px / tol, r[L - 1] * 1.01 + 1e-3));
     return r;
 }
 
-double LodRanges::lambda(double d) const {
-    const size_t n = R.size();
-    if (n < 2) return 0;
-    for (size_t L = 0; L + 1 < n; ++L)
-        if (d < R[L + 1]) return static_cast<double>(L) + (d - R[L]) / (R[L + 1] - R[L]);
-    return static_cast<double>(n - 1);
+double lod_lambda(const Ranges& R, int levels, double d) {
+    for (int L = 0; L + 1 < levels; ++L)
+        if (d < R[L + 1]) return L + (d - R[L]) / (R[L + 1] - R[L]);
+    return std::max(0, levels - 1);
+}
+
+Ranges vertex_ranges(const LodSelection& s, const TerrainMesh& m, glm::vec2 ij) {
+    const int i = static_cast<int>(ij.x), j = static_cast<int>(ij.y), B = m.block, nb = m.blocks_per_side;
+    Ranges r{};
+    for (int by = std::max(0, (j - 1) / B); by <= std::min(j / B, nb - 1); ++by)
+        for (int bx = std::max(0, (i - 1) / B); bx <= std::min(i / B, nb - 1); ++bx)
+            if (i >= bx * B && i <= (bx + 1) * B && j >= by * B && j <= (by + 1) * B) {
+                const Ranges& b = s.blocks[m.block_index(bx, by)].R;
+                for (int L = 0; L < kMaxLevels; ++L) r[L] = std::max(r[L], b[L]);
+            }
+    return r;
 }
 
 LodSelection select_lod(const TerrainMesh& m, const GazeView& view, const LodParams& p) {
@@ -63,8 +72,14 @@ LodSelection select_lod(const TerrainMesh& m, const GazeView& view, const LodPar
     s.acuity = p.acuity;
     s.eye = view.camera.position;
     s.gaze_dir = glm::normalize(view.gaze_dir);
-    s.k_px = view.height / (2.0 * std::tan(view.camera.fovy_rad / 2));
-    s.ranges = make_ranges(m.level_error_m, s.k_px, p.tolerance_px);
+    // Pixels per radian at distance 1, made conservative for off-axis points:
+    // a displacement seen at angle theta from the axis projects 1/cos^2(theta)
+    // larger, so use the image corner's theta.
+    const double ty = std::tan(view.camera.fovy_rad / 2);
+    const double corner = std::atan(ty * std::sqrt(1.0 + view.camera.aspect * view.camera.aspect));
+    s.k_px = view.height / (2.0 * ty) / (std::cos(corner) * std::cos(corner));
+    s.levels = std::min(m.levels, kMaxLevels);
+    s.spacing_m = glm::length(m.p(0, 1, 0) - m.p(0, 0, 0));
     const int nb = m.blocks_per_side;
     s.blocks.resize(static_cast<size_t>(nb) * nb);
     const glm::mat4 clip = view.camera.projection() * view.camera.view();
@@ -73,6 +88,7 @@ LodSelection select_lod(const TerrainMesh& m, const GazeView& view, const LodPar
         const auto& [lo, hi] = m.block_bounds[i];
         BlockLod& b = s.blocks[i];
         b.visible = box_visible(clip, lo, hi);
+        b.R = make_ranges(m.block_error_m[i], s.k_px, p.tolerance_px);
         if (p.mode == LodMode::Full) {
             b.level = 0;
             continue;
@@ -84,7 +100,7 @@ LodSelection select_lod(const TerrainMesh& m, const GazeView& view, const LodPar
         const double rad = glm::length(hi - lo) * 0.5, dc = glm::length(c - s.eye);
         double e = 0;
         if (dc > rad) e = std::max(0.0, ecc_deg(c - s.eye, s.gaze_dir) - std::asin(rad / dc) * kDeg);
-        b.level = std::clamp(static_cast<int>(std::floor(s.ranges.lambda(d * gain_for(s, e)))), 0, lmax);
+        b.level = std::clamp(static_cast<int>(std::floor(lod_lambda(b.R, s.levels, d * gain_for(s, e)))), 0, lmax);
     }
     // At most one level between 8-neighbours (refine, never coarsen).
     for (bool changed = true; changed;) {
@@ -150,7 +166,11 @@ float vertex_morph(const LodSelection& s, const TerrainMesh& m, int bi, glm::vec
     else if (no) f = b.edge_force[3];
     if (f >= 0) return static_cast<float>(f);
     const glm::vec3 d = pos - s.eye;
-    const double lam = s.ranges.lambda(glm::length(d) * gain_for(s, ecc_deg(d, s.gaze_dir)));
+    // The vertex's morph also shapes the triangles around it: use the distance
+    // of the nearest point they can hold (one level-L quad diagonal closer).
+    const double reach = s.spacing_m * std::sqrt(2.0) * (1 << s.blocks[bi].level);
+    const double dist = std::max(glm::length(d) - reach, 0.0);
+    const double lam = lod_lambda(vertex_ranges(s, m, ij), s.levels, dist * gain_for(s, ecc_deg(d, s.gaze_dir)));
     return static_cast<float>(std::clamp(lam - b.level, 0.0, 1.0));
 }
 

@@ -10,11 +10,15 @@
 // w0 = 1/48 deg, Guenter et al. 2012), g = w(e)/w(e_fovea), capped at
 // 2^max_gaze_levels: peripheral vision is motion sensitive, so gaze may only
 // remove the finest levels (seed 001), never the coarse shape.
-// Continuous level lambda(d_eff) is piecewise linear between the R_L; a
-// block renders at floor(min lambda over its bounds) and each vertex morphs
-// towards the next level by clamp(lambda - L, 0, 1). Neighbouring blocks
-// differ by at most one level; shared edges are forced to the coarser
-// block's surface (k = 1 on the finer side, k = 0 on the coarser side).
+// eps_L is measured per block (max deviation of level L from level 0 over
+// the block's level-0 nodes), so smooth plains coarsen early and crater rims
+// stay fine. Continuous level lambda(d_eff) is piecewise linear between the
+// R_L; a block renders at floor(min lambda over its bounds) and each vertex
+// morphs towards the next level by clamp(lambda - L, 0, 1). A vertex shared
+// by several blocks uses the elementwise max of their R (so all of them
+// compute the same morph, and never a coarser one than their own bound).
+// Neighbouring blocks differ by at most one level; shared edges are forced to
+// the coarser block's surface (k = 1 on the finer side, 0 on the coarser).
 #pragma once
 
 #include "scene.h"
@@ -41,32 +45,36 @@ struct LodParams {
     AcuityModel acuity;
 };
 
-struct LodRanges {
-    std::vector<double> R; // R[0] = 0, strictly increasing
-    double lambda(double d_eff) const;
-};
+constexpr int kMaxLevels = 8;
+using Ranges = std::array<float, kMaxLevels>; // R[0] = 0, strictly increasing up to `levels`
 
-LodRanges make_ranges(const std::vector<float>& level_error_m, double k_px, double tolerance_px);
+Ranges make_ranges(const std::vector<float>& level_error_m, double k_px, double tolerance_px);
+double lod_lambda(const Ranges& R, int levels, double d_eff);
 
 struct BlockLod {
     int level = 0;
     bool visible = true;
+    Ranges R{};                                      // this block's own ranges
     std::array<int, 4> edge_force{-1, -1, -1, -1};   // W, E, S, N: -1 none, 0 or 1 = forced k
     std::array<int, 4> corner_force{-1, -1, -1, -1}; // SW, SE, NW, NE
 };
 
 struct LodSelection {
     LodMode mode = LodMode::Gaze;
-    LodRanges ranges;
+    int levels = 0;
     std::vector<BlockLod> blocks;
     glm::vec3 eye{0}, gaze_dir{0, 0, -1};
     AcuityModel acuity;
     long triangles = 0;   // of visible blocks
     int visible_blocks = 0;
     double k_px = 0;
+    double spacing_m = 0; // level-0 grid spacing
 };
 
 LodSelection select_lod(const TerrainMesh& mesh, const GazeView& view, const LodParams& p);
+
+// Ranges a vertex at level-0 grid indices ij uses (max over the blocks sharing it).
+Ranges vertex_ranges(const LodSelection& s, const TerrainMesh& m, glm::vec2 ij);
 
 // Morph factor of a level-`level` vertex at world position `pos` with grid
 // indices ij in block `b` (the shader computes the same).

@@ -35,6 +35,7 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     app.add_option("--lod", lod_mode, "full | distance | gaze")->check(CLI::IsMember({"full", "distance", "gaze"}));
     app.add_option("--lod-tolerance", o.lod.tolerance_px, "foveal screen-space error, px")->check(CLI::Range(0.05, 100.0));
     app.add_option("--gaze-levels", o.lod.acuity.max_gaze_levels, "max levels the gaze term may remove")->check(CLI::Range(0, 5));
+    app.add_option("--fovea-deg", o.lod.acuity.fovea_deg, "LOD acuity model: foveal radius, degrees")->check(CLI::Range(0.0, 30.0));
     app.add_flag("--wireframe", o.wireframe, "terrain wireframe over the shading");
     app.add_option("--bench", o.bench, "dof | lod")->check(CLI::IsMember({"dof", "lod"}));
     app.add_flag("--json", o.json, "bench output as JSON");

@@ -134,6 +134,7 @@ RoomScene::RoomScene()
 Camera RoomScene::camera_at(double /*t_s*/, float aspect) const {
     Camera c;
     c.position = {0.0f, 1.5f, 0.8f};
+    c.pitch_rad = -0.10f;
     c.near_m = 0.1f;
     c.far_m = 30.0f;
     c.aspect = aspect;

@@ -20,16 +20,22 @@ uniform mat4 u_view, u_proj;
 uniform vec3 u_lod_eye, u_gaze;
 uniform int u_mode;            // 0 full, 1 distance, 2 gaze
 uniform int u_level, u_levels;
-uniform float u_R[8];
+uniform float u_R[8];           // this block's ranges (interior vertices)
+uniform float u_R_edge[32];     // W, E, S, N: max with the edge neighbour
+uniform float u_R_corner[32];   // SW, SE, NW, NE: max over the blocks at the corner
 uniform vec4 u_block;          // i0, j0, i1, j1 in level-0 grid units
 uniform ivec4 u_edge;          // W, E, S, N: -1 none, else forced k
 uniform ivec4 u_corner;        // SW, SE, NW, NE
+uniform float u_reach;         // level-L quad diagonal, m
 uniform float u_fovea, u_mar_slope, u_mar0, u_gain_max;
 out vec3 v_world;
 out vec3 v_normal;
-float lambda(float d) {
+float R(int set, int L) {
+    return set < 0 ? u_R[L] : set < 4 ? u_R_edge[set * 8 + L] : u_R_corner[(set - 4) * 8 + L];
+}
+float lambda(float d, int set) {
     for (int L = 0; L + 1 < u_levels; ++L)
-        if (d < u_R[L + 1]) return float(L) + (d - u_R[L]) / (u_R[L + 1] - u_R[L]);
+        if (d < R(set, L + 1)) return float(L) + (d - R(set, L)) / (R(set, L + 1) - R(set, L));
     return float(u_levels - 1);
 }
 float gain(float e) {
@@ -40,17 +46,18 @@ void main() {
     float k = 0.0;
     if (u_mode != 0) {
         bool w = a_ij.x == u_block.x, e = a_ij.x == u_block.z, s = a_ij.y == u_block.y, n = a_ij.y == u_block.w;
-        int f = -1;
-        if ((w || e) && (s || n)) f = u_corner[(n ? 2 : 0) + (e ? 1 : 0)];
-        else if (w) f = u_edge.x;
-        else if (e) f = u_edge.y;
-        else if (s) f = u_edge.z;
-        else if (n) f = u_edge.w;
+        int f = -1, set = -1;
+        if ((w || e) && (s || n)) { set = 4 + (n ? 2 : 0) + (e ? 1 : 0); f = u_corner[set - 4]; }
+        else if (w) { set = 0; f = u_edge.x; }
+        else if (e) { set = 1; f = u_edge.y; }
+        else if (s) { set = 2; f = u_edge.z; }
+        else if (n) { set = 3; f = u_edge.w; }
         if (f >= 0) k = float(f);
         else {
             vec3 d = a_pos - u_lod_eye;
             float ecc = degrees(acos(clamp(dot(normalize(d), u_gaze), -1.0, 1.0)));
-            k = clamp(lambda(length(d) * gain(ecc)) - float(u_level), 0.0, 1.0);
+            float dist = max(length(d) - u_reach, 0.0); // see vertex_morph()
+            k = clamp(lambda(dist * gain(ecc), set) - float(u_level), 0.0, 1.0);
         }
     }
     vec3 p = k >= 1.0 ? a_morph : a_pos + (a_morph - a_pos) * k;
@@ -76,11 +83,11 @@ void main() {
     if (u_wire == 1) { frag = vec4(0.1, 0.1, 0.1, 1.0); return; }
     vec3 n = normalize(v_normal);
     vec2 q = v_world.xz;
-    float tex = 0.55 * noise(q * 0.35) + 0.3 * noise(q * 1.7) + 0.15 * noise(q * 7.0);
+    float tex = 0.6 * noise(q * 0.02) + 0.3 * noise(q * 0.11) + 0.1 * noise(q * 0.6);
     vec3 rust = mix(vec3(0.55, 0.30, 0.16), vec3(0.78, 0.50, 0.30), tex);
     rust = mix(rust, vec3(0.35, 0.27, 0.22), smoothstep(0.75, 0.55, n.y)); // darker rock on slopes
-    vec3 sun = normalize(vec3(0.5, 0.55, 0.3));
-    float lit = 0.28 + 0.85 * max(dot(n, sun), 0.0);
+    vec3 sun = normalize(vec3(0.7, 0.35, 0.25));
+    float lit = 0.22 + 1.0 * max(dot(n, sun), 0.0);
     float dist = length(v_world - u_eye);
     float haze = 1.0 - exp(-dist / 2500.0);
     frag = vec4(mix(rust * lit, u_sky, haze), 1.0);
@@ -148,7 +155,7 @@ Camera TerrainScene::camera_at(double t, float aspect) const {
     const float cx = (lo.x + hi.x) / 2, span = std::abs(hi.x - lo.x);
     const float z = lo.z + (hi.z - lo.z) * (0.08f + 0.02f * static_cast<float>(t)); // north at 1/50 tile per s
     const float x = cx + 0.12f * span * std::sin(static_cast<float>(t) * 0.35f);
-    c.position = {x, ground_height(x, z) + 40.0f, z};
+    c.position = {x, std::max(ground_height(x, z), ground_height(x, z - 150.0f)) + 40.0f, z};
     c.yaw_rad = -0.25f * std::cos(static_cast<float>(t) * 0.35f);
     c.pitch_rad = -0.16f;
     return c;
@@ -168,9 +175,6 @@ void TerrainScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm:
     glUniform3fv(uniform(prog_, "u_sky"), 1, glm::value_ptr(sky));
     glUniform1i(uniform(prog_, "u_mode"), static_cast<int>(sel_.mode));
     glUniform1i(uniform(prog_, "u_levels"), mesh_.levels);
-    float R[8] = {};
-    for (size_t i = 0; i < sel_.ranges.R.size() && i < 8; ++i) R[i] = static_cast<float>(sel_.ranges.R[i]);
-    glUniform1fv(uniform(prog_, "u_R"), 8, R);
     glUniform1f(uniform(prog_, "u_fovea"), static_cast<float>(sel_.acuity.fovea_deg));
     glUniform1f(uniform(prog_, "u_mar_slope"), static_cast<float>(sel_.acuity.mar_slope));
     glUniform1f(uniform(prog_, "u_mar0"), static_cast<float>(sel_.acuity.mar0_deg));
@@ -178,6 +182,7 @@ void TerrainScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm:
     const GLint u_level = uniform(prog_, "u_level"), u_block = uniform(prog_, "u_block");
     const GLint u_edge = uniform(prog_, "u_edge"), u_corner = uniform(prog_, "u_corner");
     const GLint u_wire = uniform(prog_, "u_wire");
+    const GLint u_R = uniform(prog_, "u_R"), u_R_edge = uniform(prog_, "u_R_edge"), u_R_corner = uniform(prog_, "u_R_corner");
     const int nb = mesh_.blocks_per_side;
     for (int pass = 0; pass < (wireframe_ ? 2 : 1); ++pass) {
         glUniform1i(u_wire, pass);
@@ -189,11 +194,27 @@ void TerrainScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm:
         for (int L = 0; L < mesh_.levels; ++L) {
             glBindVertexArray(gpu_[L].vao.id());
             glUniform1i(u_level, L);
+            glUniform1f(uniform(prog_, "u_reach"), static_cast<float>(sel_.spacing_m * std::sqrt(2.0) * (1 << L)));
             for (int bi = 0; bi < nb * nb; ++bi) {
                 const BlockLod& b = sel_.blocks[bi];
                 if (!b.visible || b.level != L) continue;
                 const float i0 = static_cast<float>((bi % nb) * mesh_.block), j0 = static_cast<float>((bi / nb) * mesh_.block);
                 glUniform4f(u_block, i0, j0, i0 + mesh_.block, j0 + mesh_.block);
+                // Ranges of shared vertices: same values as vertex_ranges() on the CPU.
+                const float B = static_cast<float>(mesh_.block);
+                const glm::vec2 edge_pt[4] = {{i0, j0 + 1}, {i0 + B, j0 + 1}, {i0 + 1, j0}, {i0 + 1, j0 + B}};
+                const glm::vec2 corner_pt[4] = {{i0, j0}, {i0 + B, j0}, {i0, j0 + B}, {i0 + B, j0 + B}};
+                float re[32], rc[32];
+                for (int k = 0; k < 4; ++k) {
+                    const Ranges a = vertex_ranges(sel_, mesh_, edge_pt[k]), c = vertex_ranges(sel_, mesh_, corner_pt[k]);
+                    for (int L = 0; L < 8; ++L) {
+                        re[k * 8 + L] = a[L];
+                        rc[k * 8 + L] = c[L];
+                    }
+                }
+                glUniform1fv(u_R, 8, b.R.data());
+                glUniform1fv(u_R_edge, 32, re);
+                glUniform1fv(u_R_corner, 32, rc);
                 glUniform4i(u_edge, b.edge_force[0], b.edge_force[1], b.edge_force[2], b.edge_force[3]);
                 glUniform4i(u_corner, b.corner_force[0], b.corner_force[1], b.corner_force[2], b.corner_force[3]);
                 glDrawElements(GL_TRIANGLES, gpu_[L].block_indices, GL_UNSIGNED_INT,

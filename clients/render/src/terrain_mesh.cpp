@@ -102,14 +102,23 @@ TerrainMesh build_terrain_mesh(const Dem& dem, int block) {
             }
     }
     // Geometric error of each level against level 0 at every level-0 node.
+    // A node on a block edge counts for every block that contains it.
     m.level_error_m.assign(static_cast<size_t>(m.levels), 0.0f);
+    m.block_error_m.assign(static_cast<size_t>(m.blocks_per_side) * m.blocks_per_side,
+                           std::vector<float>(static_cast<size_t>(m.levels), 0.0f));
     for (int L = 1; L < m.levels; ++L) {
-        float e = 0;
         const double s = 1.0 / (1 << L);
         for (int j = 0; j <= m.n0; ++j)
-            for (int i = 0; i <= m.n0; ++i)
-                e = std::max(e, glm::length(m.surface(L, i * s, j * s) - m.p(0, i, j)));
-        m.level_error_m[L] = e;
+            for (int i = 0; i <= m.n0; ++i) {
+                const float e = glm::length(m.surface(L, i * s, j * s) - m.p(0, i, j));
+                m.level_error_m[L] = std::max(m.level_error_m[L], e);
+                for (int by = std::max(0, (j - 1) / block); by <= std::min(j / block, m.blocks_per_side - 1); ++by)
+                    for (int bx = std::max(0, (i - 1) / block); bx <= std::min(i / block, m.blocks_per_side - 1); ++bx)
+                        if (i >= bx * block && i <= (bx + 1) * block && j >= by * block && j <= (by + 1) * block) {
+                            float& be = m.block_error_m[m.block_index(bx, by)][L];
+                            be = std::max(be, e);
+                        }
+            }
     }
     // Block bounds over every level (morphing stays inside them).
     m.block_bounds.resize(static_cast<size_t>(m.blocks_per_side) * m.blocks_per_side);

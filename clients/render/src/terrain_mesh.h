@@ -29,6 +29,7 @@ struct TerrainMesh {
     std::vector<std::vector<glm::vec3>> pos;            // per level, (n_L+1)^2, row-major in j
     std::vector<std::vector<TerrainVertex>> vertices;   // per level
     std::vector<float> level_error_m;                   // max deviation from level 0, per level
+    std::vector<std::vector<float>> block_error_m;      // same per block: [block][level]
     std::vector<std::array<glm::vec3, 2>> block_bounds; // AABB over all levels, per block
 
     int n(int level) const { return n0 >> level; }
@@ -44,6 +45,6 @@ struct TerrainMesh {
 // DEM -> local east-north-up on the DEM's ellipsoid (GeographicLib
 // LocalCartesian centred on the tile), then GL world (x east, y up, z south).
 // (rows-1) and (cols-1) must be equal multiples of `block`; throws otherwise.
-TerrainMesh build_terrain_mesh(const Dem& dem, int block = 32);
+TerrainMesh build_terrain_mesh(const Dem& dem, int block = 16);
 
 } // namespace fovea::render
