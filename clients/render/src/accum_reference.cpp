@@ -5,7 +5,9 @@
 #include "poisson_disk.h"
 #include "readback.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace fovea::render {
 
@@ -82,6 +84,9 @@ AccumResult accumulate_reference(Scene& scene, const Camera& cam, const Lens& le
         if (res.converged || done >= opt.max_samples) break;
     }
     gl_check("accumulate_reference");
+    // Quantise like the 8-bit output the methods are read back from, so the
+    // comparison measures the blur, not the framebuffer format.
+    for (auto& v : previous.rgb) v = std::round(std::clamp(v, 0.0f, 1.0f) * 255.0f) / 255.0f;
     res.image = std::move(previous);
     res.samples = done;
     res.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -42,6 +42,7 @@ struct BenchFrame {
     const char* scene;
     double t_s;
     glm::vec2 gaze;
+    double aperture_m; // < 0: the scene's default
     const char* what;
 };
 
@@ -49,11 +50,16 @@ struct BenchFrame {
 // near pole and box occlude in-focus surfaces), and two terrain frames
 // that are mostly in focus.
 const BenchFrame kFrames[] = {
-    {"room_far", "room", 0.0, {0.50f, 0.36f}, "focus on the back-wall painting; near pole and box blurred in front"},
-    {"room_near", "room", 0.0, {0.378f, 0.50f}, "focus on the near pole; everything behind blurred"},
-    {"room_mid", "room", 0.0, {0.70f, 0.60f}, "focus on the table objects"},
-    {"terrain_far", "terrain", 4.0, {0.50f, 0.35f}, "focus far ahead; only the foreground blurs (mostly in focus)"},
-    {"terrain_near", "terrain", 4.0, {0.45f, 0.85f}, "focus on the foreground; the distance blurs"},
+    {"room_far", "room", 0.0, {0.50f, 0.36f}, -1, "focus on the back-wall painting; near pole and boxes blurred in front"},
+    {"room_edge", "room", 0.0, {0.15f, 0.30f}, -1,
+     "focus on the back wall beside the near pole: the fovea holds the pole's silhouette (depth discontinuity)"},
+    {"room_near", "room", 0.0, {0.235f, 0.50f}, -1, "focus on the near pole; everything behind blurred"},
+    {"room_mid", "room", 0.0, {0.70f, 0.60f}, -1, "focus on the table objects"},
+    {"terrain_near", "terrain", 4.0, {0.45f, 0.85f}, -1, "focus on the foreground; the distance blurs"},
+    {"room_far_f6", "room", 0.0, {0.50f, 0.36f}, 0.008,
+     "mostly in focus: 8 mm aperture (f/6), only the near pole and boxes blur"},
+    {"terrain_far_small", "terrain", 4.0, {0.50f, 0.35f}, 0.2,
+     "mostly in focus: focus far ahead, 0.2 m aperture, only the foreground blurs"},
 };
 
 struct Method {
@@ -80,8 +86,8 @@ std::vector<Method> methods() {
     return {{"pinhole", false, {}},
             {"seed_k8_16tap", true, seed(8, false)},
             {"seed_k4_16tap", true, seed(4, false)},
-            {"seed_k8_16tap_tiles", true, seed(8, true)},
-            {"seed_k4_16tap_tiles", true, seed(4, true)},
+            {"seed_k8_16tap_skip", true, seed(8, true)},
+            {"seed_k4_16tap_skip", true, seed(4, true)},
             {"gather_16tap", true, gather(16)},
             {"gather_49tap", true, gather(49)},
             {"gather_71tap", true, gather(71)}};
@@ -115,7 +121,8 @@ int run_bench_dof(const Options& opt) {
         so.scene = bf.scene;
         auto& scene = scenes[so.scene == "terrain" ? 1 : 0];
         if (!scene) scene = make_scene(so);
-        const Lens lens = scene_lens(so);
+        Lens lens = scene_lens(so);
+        if (bf.aperture_m >= 0) lens.aperture_m = bf.aperture_m;
         Camera cam = scene->camera_at(bf.t_s, static_cast<float>(w) / h);
         GazeView gv{cam, cam.ray_through(bf.gaze.x, bf.gaze.y), w, h};
         scene->prepare(gv);
@@ -197,7 +204,7 @@ int run_bench_dof(const Options& opt) {
         double base = 0, tiles = 0, fb = 0, ft = 0;
         for (const auto& m : f["methods"]) {
             if (m["name"] == "seed_k8_16tap") { base = m["ms_median"]; fb = m["flip"]; }
-            if (m["name"] == "seed_k8_16tap_tiles") { tiles = m["ms_median"]; ft = m["flip"]; }
+            if (m["name"] == "seed_k8_16tap_skip") { tiles = m["ms_median"]; ft = m["flip"]; }
         }
         sum["tile_skip_k8"][f["name"].get<std::string>()] = {{"speedup", tiles > 0 ? base / tiles : 0.0},
                                                             {"flip_delta", ft - fb}};

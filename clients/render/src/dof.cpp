@@ -181,6 +181,7 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
     glUniform1i(uniform(comp, "u_coc"), 1);
     glUniform1i(uniform(comp, "u_near_blurred"), 2);
     glUniform1i(uniform(comp, "u_use_near"), need_near ? 1 : 0);
+    glUniform1i(uniform(comp, "u_early_out"), s.tile_skip ? 1 : 0);
     glUniform1f(uniform(comp, "u_max_radius"), max_radius);
     set_taps(comp, s.taps);
     if (s.tile_skip) {

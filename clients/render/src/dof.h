@@ -22,7 +22,7 @@ struct DofSettings {
     bool seed_pipeline = true; // false: plain gather, per-pixel CoC, no Eq. 2
     int downsample = 8;        // near CoC reduction per axis (seed: 8, Hammon: 4)
     int taps = 16;             // Poisson taps of the gather (<= 71)
-    bool tile_skip = false;    // tile classification + near-field skip
+    bool tile_skip = false;    // tile classification + near-field skip + per-pixel early out
     int tile = 16;             // tile size in pixels
 };
 

@@ -87,6 +87,7 @@ uniform int u_use_near;      // 0: near field skipped or plain gather without Eq
 uniform int u_tap_count;
 uniform vec2 u_taps[71];
 uniform float u_max_radius;
+uniform int u_early_out;     // 1: in-focus pixels skip the gather (part of tile skipping)
 out vec4 frag;
 void main() {
     ivec2 size = textureSize(u_colour, 0);
@@ -101,7 +102,10 @@ void main() {
     }
     float r = max(near, cc.g);
     vec3 centre = texelFetch(u_colour, ivec2(px), 0).rgb;
-    if (r < 0.5) { frag = vec4(centre, 1.0); return; }
+    if (r < 0.5) { // in focus (Bukowski et al.): the same result either way
+        if (u_early_out == 1) { frag = vec4(centre, 1.0); return; }
+        r = 0.0;
+    }
     float zc = cc.b;
     vec3 sum = vec3(0.0);
     float wsum = 0.0;

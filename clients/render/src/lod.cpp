@@ -144,7 +144,7 @@ LodSelection select_lod(const TerrainMesh& m, const GazeView& view, const LodPar
                               force({level_at(bx + 1, by), level_at(bx, by + 1), level_at(bx + 1, by + 1)})};
             if (b.visible) {
                 const long q = m.block >> b.level;
-                s.triangles += 2 * q * q;
+                s.triangles += 2 * q * q + 8 * q; // surface + skirt (scene_terrain.h)
                 ++s.visible_blocks;
             }
         }

@@ -65,7 +65,7 @@ struct LodSelection {
     std::vector<BlockLod> blocks;
     glm::vec3 eye{0}, gaze_dir{0, 0, -1};
     AcuityModel acuity;
-    long triangles = 0;   // of visible blocks
+    long triangles = 0;   // of visible blocks, skirts included
     int visible_blocks = 0;
     double k_px = 0;
     double spacing_m = 0; // level-0 grid spacing

@@ -16,6 +16,8 @@ layout(location = 1) in vec3 a_morph;
 layout(location = 2) in vec3 a_normal;
 layout(location = 3) in vec3 a_morph_normal;
 layout(location = 4) in vec2 a_ij;
+layout(location = 5) in float a_skirt;
+uniform float u_skirt_depth;
 uniform mat4 u_view, u_proj;
 uniform vec3 u_lod_eye, u_gaze;
 uniform int u_mode;            // 0 full, 1 distance, 2 gaze
@@ -61,6 +63,7 @@ void main() {
         }
     }
     vec3 p = k >= 1.0 ? a_morph : a_pos + (a_morph - a_pos) * k;
+    p.y -= a_skirt * u_skirt_depth;
     v_world = p;
     v_normal = normalize(mix(a_normal, a_morph_normal, k));
     gl_Position = u_proj * u_view * vec4(p, 1.0);
@@ -107,29 +110,49 @@ TerrainScene::TerrainScene(const Dem& dem, const LodParams& lod)
         g.ebo = make_buffer();
         glBindVertexArray(g.vao.id());
         glBindBuffer(GL_ARRAY_BUFFER, g.vbo.id());
-        const auto& v = mesh_.vertices[L];
-        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(TerrainVertex)), v.data(), GL_STATIC_DRAW);
-        const auto stride = static_cast<GLsizei>(sizeof(TerrainVertex));
-        const size_t offs[5] = {offsetof(TerrainVertex, pos), offsetof(TerrainVertex, morph),
+        // Every vertex twice: surface (skirt 0) and skirt copy (skirt 1) at +count.
+        struct GpuVertex {
+            TerrainVertex v;
+            float skirt;
+        };
+        const auto& src = mesh_.vertices[L];
+        std::vector<GpuVertex> v;
+        v.reserve(src.size() * 2);
+        for (float sk : {0.0f, 1.0f})
+            for (const auto& t : src) v.push_back({t, sk});
+        const auto skirt_base = static_cast<uint32_t>(src.size());
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(GpuVertex)), v.data(), GL_STATIC_DRAW);
+        const auto stride = static_cast<GLsizei>(sizeof(GpuVertex));
+        const size_t offs[6] = {offsetof(TerrainVertex, pos), offsetof(TerrainVertex, morph),
                                 offsetof(TerrainVertex, normal), offsetof(TerrainVertex, morph_normal),
-                                offsetof(TerrainVertex, ij)};
-        for (GLuint a = 0; a < 5; ++a) {
+                                offsetof(TerrainVertex, ij), offsetof(GpuVertex, skirt)};
+        for (GLuint a = 0; a < 6; ++a) {
             glEnableVertexAttribArray(a);
-            glVertexAttribPointer(a, a == 4 ? 2 : 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offs[a]));
+            glVertexAttribPointer(a, a == 4 ? 2 : a == 5 ? 1 : 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offs[a]));
         }
         // Index lists per block, triangulated with the (i,j)-(i+1,j+1) diagonal like TerrainMesh::surface.
         const int q = mesh_.block >> L, nl = mesh_.n(L);
         std::vector<uint32_t> idx;
         idx.reserve(static_cast<size_t>(nb) * nb * q * q * 6);
-        g.block_indices = q * q * 6;
+        g.block_indices = q * q * 6 + 4 * q * 6;
+        auto id = [&](int a, int b) { return static_cast<uint32_t>(b * (nl + 1) + a); };
         for (int by = 0; by < nb; ++by)
             for (int bx = 0; bx < nb; ++bx) {
                 g.block_offset.push_back(idx.size() * sizeof(uint32_t));
                 for (int j = by * q; j < (by + 1) * q; ++j)
-                    for (int i = bx * q; i < (bx + 1) * q; ++i) {
-                        auto id = [&](int a, int b) { return static_cast<uint32_t>(b * (nl + 1) + a); };
+                    for (int i = bx * q; i < (bx + 1) * q; ++i)
                         idx.insert(idx.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-                    }
+                // Skirt: one quad below every edge segment of the block.
+                auto skirt = [&](uint32_t a, uint32_t b) {
+                    idx.insert(idx.end(), {a, b, b + skirt_base, a, b + skirt_base, a + skirt_base});
+                };
+                const int i0 = bx * q, i1 = (bx + 1) * q, j0 = by * q, j1 = (by + 1) * q;
+                for (int t = 0; t < q; ++t) {
+                    skirt(id(i0 + t, j0), id(i0 + t + 1, j0));
+                    skirt(id(i0 + t, j1), id(i0 + t + 1, j1));
+                    skirt(id(i0, j0 + t), id(i0, j0 + t + 1));
+                    skirt(id(i1, j0 + t), id(i1, j0 + t + 1));
+                }
             }
         glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo.id());
         glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(uint32_t)), idx.data(), GL_STATIC_DRAW);
@@ -143,6 +166,11 @@ float TerrainScene::ground_height(float x, float z) const {
     const glm::vec3 lo = mesh_.p(0, 0, 0), hi = mesh_.p(0, mesh_.n0, mesh_.n0);
     const double u = (x - lo.x) / (hi.x - lo.x) * mesh_.n0, v = (z - lo.z) / (hi.z - lo.z) * mesh_.n0;
     return mesh_.surface(0, u, v).y;
+}
+
+long TerrainScene::triangles_per_block(int level) const {
+    const long q = mesh_.block >> level;
+    return 2 * q * q + 8 * q;
 }
 
 Camera TerrainScene::camera_at(double t, float aspect) const {
@@ -194,6 +222,7 @@ void TerrainScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm:
         for (int L = 0; L < mesh_.levels; ++L) {
             glBindVertexArray(gpu_[L].vao.id());
             glUniform1i(u_level, L);
+            glUniform1f(uniform(prog_, "u_skirt_depth"), static_cast<float>(0.5 * sel_.spacing_m * (1 << L)));
             glUniform1f(uniform(prog_, "u_reach"), static_cast<float>(sel_.spacing_m * std::sqrt(2.0) * (1 << L)));
             for (int bi = 0; bi < nb * nb; ++bi) {
                 const BlockLod& b = sel_.blocks[bi];

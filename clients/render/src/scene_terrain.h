@@ -1,6 +1,10 @@
 // `terrain`: a geodetic DEM tile (synthetic Mars by default) placed in local
 // east-north-up through GeographicLib, drawn as sub-blocks with per-block
 // level of detail and per-vertex geomorphing (see lod.h). Frustum-culled.
+// Shared edges are geometrically watertight (forced morph), but a finer
+// block's edge vertices lie on the coarser block's edge: T-junctions, which
+// rasterise with occasional one-pixel dropouts. Each block therefore carries
+// a short skirt (edge vertices dropped by half a grid spacing) that fills them.
 #pragma once
 
 #include "gl_util.h"
@@ -27,6 +31,8 @@ public:
     const TerrainMesh& mesh() const { return mesh_; }
     // Ground height (level 0) below world x/z, for camera paths.
     float ground_height(float x, float z) const;
+    // Triangles per drawn block at `level`, skirt included.
+    long triangles_per_block(int level) const;
 
 private:
     TerrainMesh mesh_;
@@ -36,7 +42,7 @@ private:
     struct LevelGpu {
         VertexArray vao;
         Buffer vbo, ebo;
-        std::vector<size_t> block_offset; // byte offset of each block's indices
+        std::vector<size_t> block_offset; // byte offset of each block's indices (surface, then skirt)
         int block_indices = 0;
     };
     std::vector<LevelGpu> gpu_;
