@@ -11,3 +11,11 @@ fovea_gtest(render_lod_test SOURCES lod_test.cpp LIBS fovea_render)
 fovea_gtest(render_gl_test SOURCES gl_render_test.cpp gl_dof_test.cpp gl_terrain_test.cpp LIBS fovea_render)
 # The golden test runs the real binary, so make sure it is built first.
 add_dependencies(render_gl_test fovea-view)
+
+# Needs the daemon and libfovea (built in the same tree). tests/support is
+# configured after this folder, so use its header directly.
+if(TARGET fovead AND TARGET fovea::client)
+  fovea_gtest(render_daemon_test SOURCES daemon_gaze_test.cpp LIBS fovea_render nlohmann_json::nlohmann_json)
+  target_include_directories(render_daemon_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  add_dependencies(render_daemon_test fovead fovea-view)
+endif()

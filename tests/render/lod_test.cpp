@@ -110,3 +110,16 @@ TEST(Lod, FrustumCullsBlocksBehindTheCamera) {
     EXPECT_GT(s.visible_blocks, 0);
     EXPECT_LT(s.visible_blocks, static_cast<int>(s.blocks.size()));
 }
+
+TEST(Lod, StrictModeKeepsEveryNodeWithinTolerance) {
+    Fixture f;
+    for (int pose = 0; pose < 3; ++pose) {
+        const GazeView v = f.view(-300.0f + 300.0f * pose, 700.0f, 0.3f * pose, {0.5f, 0.5f});
+        LodParams p;
+        p.mode = LodMode::Distance;
+        p.strict = true;
+        const LodError e = evaluate_lod_error(select_lod(f.mesh, v, p), f.mesh, v, 5.0);
+        EXPECT_LE(e.max_fovea_px, p.tolerance_px) << pose;
+        EXPECT_LE(e.max_periphery_px, p.tolerance_px) << pose;
+    }
+}

@@ -69,8 +69,10 @@ struct Method {
 };
 
 std::vector<Method> methods() {
-    auto seed = [](int k, bool tiles) {
+    auto seed = [](int k, bool tiles, bool prefilter = false, bool adaptive = false) {
         DofSettings s;
+        s.prefilter = prefilter;
+        s.adaptive_taps = adaptive;
         s.seed_pipeline = true;
         s.downsample = k;
         s.taps = 16;
@@ -88,6 +90,10 @@ std::vector<Method> methods() {
             {"seed_k4_16tap", true, seed(4, false)},
             {"seed_k8_16tap_skip", true, seed(8, true)},
             {"seed_k4_16tap_skip", true, seed(4, true)},
+            {"seed_k4_16tap_mip", true, seed(4, false, true)},
+            {"seed_k4_16tap_mip_skip", true, seed(4, true, true)},
+            {"seed_k4_adaptive", true, seed(4, false, false, true)},
+            {"seed_k4_adaptive_skip", true, seed(4, true, false, true)},
             {"gather_16tap", true, gather(16)},
             {"gather_49tap", true, gather(49)},
             {"gather_71tap", true, gather(71)}};
@@ -113,7 +119,8 @@ int run_bench_dof(const Options& opt) {
     out["size"] = {w, h};
     out["repeats"] = opt.bench_repeats;
     out["fovea_deg"] = 5.0;
-    out["timing"] = "median wall ms of the DoF passes with glFinish (scene render excluded, same for all)";
+    out["timing"] = "median wall ms of the DoF passes with glFinish (scene render excluded, same for all); "
+                    "methods interleaved round by round";
     FrameRenderer fr(w, h);
     std::unique_ptr<Scene> scenes[2];
     for (const BenchFrame& bf : kFrames) {
@@ -132,6 +139,7 @@ int run_bench_dof(const Options& opt) {
         const Disk fovea{bf.gaze.x * w, bf.gaze.y * h, 5.0 * ppd};
         AccumOptions ao;
         ao.ppd = ppd;
+        ao.max_samples = 1024; // large near-focus blurs converge slowly
         AccumResult ref = accumulate_reference(*scene, cam, lens, focus, w, h, ao);
         fr.draw_scene(*scene, cam); // the reference reused GL state; redraw the pinhole frame
         nlohmann::json jf;
@@ -146,20 +154,27 @@ int run_bench_dof(const Options& opt) {
                            {"threshold_flip", ao.threshold_flip}, {"last_doubling_flip", ref.last_delta_flip},
                            {"ms_total", ref.ms}, {"ms_per_sample", ref.ms / std::max(1, ref.samples)}};
         if (!opt.bench_images.empty()) write_png(opt.bench_images + "/" + bf.name + "_reference.png", ref.image);
-        for (const Method& m : methods()) {
-            std::vector<double> times;
-            DofStats st;
-            for (int r = 0; r <= opt.bench_repeats; ++r) { // first run warms up
+        // Timing rounds interleave the methods, so a host stall hits them all
+        // alike instead of one method's block of repeats.
+        const auto ms = methods();
+        std::vector<std::vector<double>> times(ms.size());
+        auto run_method = [&](const Method& m) {
+            return m.dof ? fr.apply_dof(cam, lens, focus, m.s) : (fr.copy_scene_to_output(), DofStats{});
+        };
+        for (int r = 0; r <= opt.bench_repeats; ++r) // round 0 warms up
+            for (size_t k = 0; k < ms.size(); ++k) {
                 glFinish();
                 const auto t0 = std::chrono::steady_clock::now();
-                if (m.dof) st = fr.apply_dof(cam, lens, focus, m.s);
-                else fr.copy_scene_to_output();
+                run_method(ms[k]);
                 glFinish();
-                if (r > 0) times.push_back(ms_since(t0));
+                if (r > 0) times[k].push_back(ms_since(t0));
             }
+        for (size_t k = 0; k < ms.size(); ++k) {
+            const Method& m = ms[k];
+            const DofStats st = run_method(m);
             const Image img = read_framebuffer(fr.output());
             const ErrorReport err = compare_images(ref.image, img, ppd, fovea);
-            const Spread sp = spread(times);
+            const Spread sp = spread(times[k]);
             nlohmann::json jm = error_json(err);
             jm["name"] = m.name;
             jm["ms_median"] = sp.median;
@@ -196,7 +211,7 @@ int run_bench_dof(const Options& opt) {
                                            {"fovea_flip", mean_of(m.name, "fovea_flip")},
                                            {"one_minus_ssim", mean_of(m.name, "one_minus_ssim")},
                                            {"fovea_one_minus_ssim", mean_of(m.name, "fovea_one_minus_ssim")}};
-    for (const char* seed : {"seed_k8_16tap", "seed_k4_16tap"})
+    for (const char* seed : {"seed_k8_16tap", "seed_k4_16tap", "seed_k4_16tap_mip", "seed_k4_adaptive", "seed_k4_adaptive_skip"})
         sum["seed_vs_gather49"][seed] = {{"cost_ratio", mean_of(seed, "ms_median") / mean_of("gather_49tap", "ms_median")},
                                          {"flip_ratio", mean_of(seed, "flip") / mean_of("gather_49tap", "flip")},
                                          {"fovea_flip_ratio", mean_of(seed, "fovea_flip") / mean_of("gather_49tap", "fovea_flip")}};

@@ -171,6 +171,10 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
     st.near_pass = need_near;
 
     // 4. Composite with the Poisson gather.
+    if (s.prefilter) {
+        colour.bind(0);
+        glGenerateMipmap(GL_TEXTURE_2D);
+    }
     out.bind();
     const Program& comp = s.tile_skip ? comp_tile_prog_ : comp_prog_;
     glUseProgram(comp.id());
@@ -182,8 +186,15 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
     glUniform1i(uniform(comp, "u_near_blurred"), 2);
     glUniform1i(uniform(comp, "u_use_near"), need_near ? 1 : 0);
     glUniform1i(uniform(comp, "u_early_out"), s.tile_skip ? 1 : 0);
+    glUniform1i(uniform(comp, "u_prefilter"), s.prefilter ? 1 : 0);
     glUniform1f(uniform(comp, "u_max_radius"), max_radius);
-    set_taps(comp, s.taps);
+    if (s.adaptive_taps) { // upload the 71-tap set; u_tap_count is the minimum
+        set_taps(comp, 71);
+        glUniform1i(uniform(comp, "u_tap_count"), s.taps);
+    } else {
+        set_taps(comp, s.taps);
+    }
+    glUniform1i(uniform(comp, "u_adaptive"), s.adaptive_taps ? 1 : 0);
     if (s.tile_skip) {
         draw_quads(blur_quads_);
         glUseProgram(copy_prog_.id());

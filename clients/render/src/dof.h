@@ -24,6 +24,8 @@ struct DofSettings {
     int taps = 16;             // Poisson taps of the gather (<= 71)
     bool tile_skip = false;    // tile classification + near-field skip + per-pixel early out
     int tile = 16;             // tile size in pixels
+    bool prefilter = false;    // taps read the colour mip level matching their spacing
+    bool adaptive_taps = false; // taps grow with the radius: `taps` at least, up to 71
 };
 
 // What the last apply() did, for the bench and tests.

@@ -88,6 +88,8 @@ uniform int u_tap_count;
 uniform vec2 u_taps[71];
 uniform float u_max_radius;
 uniform int u_early_out;     // 1: in-focus pixels skip the gather (part of tile skipping)
+uniform int u_prefilter;     // 1: each tap reads a mip level as wide as the tap spacing
+uniform int u_adaptive;      // 1: taps grow with the radius (prefixes of the 71-tap set)
 out vec4 frag;
 void main() {
     ivec2 size = textureSize(u_colour, 0);
@@ -107,12 +109,19 @@ void main() {
         r = 0.0;
     }
     float zc = cc.b;
+    // Tap spacing of N taps over a disk of radius r is r*sqrt(pi/N); reading
+    // the mip level of that footprint turns N point taps into a smooth box.
+    // Adaptive: keep the tap spacing near 1.5 px, from u_tap_count up to 71
+    // (the best-candidate taps are progressive: every prefix covers the disk).
+    int n = u_tap_count;
+    if (u_adaptive == 1) n = clamp(int(ceil(3.14159265 * r * r / 2.25)), u_tap_count, 71);
+    float lod = u_prefilter == 1 ? max(0.0, log2(r * sqrt(3.14159265 / float(n)))) : 0.0;
     vec3 sum = vec3(0.0);
     float wsum = 0.0;
-    for (int i = 0; i < u_tap_count; ++i) {
+    for (int i = 0; i < n; ++i) {
         vec2 off = u_taps[i] * r;
         vec2 suv = (px + off) / vec2(size);
-        vec3 c = texture(u_colour, suv).rgb;
+        vec3 c = textureLod(u_colour, suv, lod).rgb;
         vec4 sc = texture(u_coc, suv);
         float rs = max(sc.r, sc.g);
         float w = sc.b < zc * 0.98 ? clamp(rs - length(off) + 1.0, 0.0, 1.0) : 1.0;

@@ -18,7 +18,7 @@ void main() { frag = vec4(texelFetch(u_src, ivec2(gl_FragCoord.xy), 0).rgb, 1.0)
 } // namespace
 
 FrameRenderer::FrameRenderer(int w, int h)
-    : w_(w), h_(h), colour_(w, h, GL_RGBA16F), depth_(w, h, GL_DEPTH_COMPONENT32F, GL_NEAREST),
+    : w_(w), h_(h), colour_(w, h, GL_RGBA16F, GL_LINEAR, true), depth_(w, h, GL_DEPTH_COMPONENT32F, GL_NEAREST),
       scene_fb_(&colour_, nullptr, &depth_), out_(w, h, GL_RGBA8), out_fb_(&out_, nullptr, nullptr),
       dof_(w, h), copy_(make_program(kFullscreenVs, kCopyFs, "frame.copy")) {}
 

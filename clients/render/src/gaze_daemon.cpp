@@ -27,6 +27,18 @@ bool cyclopean(const fovea_gaze_sample& s, glm::vec2& out) {
 class DaemonGaze final : public GazeSource {
 public:
     DaemonGaze() {
+        try {
+            open();
+        } catch (...) {
+            close();
+            throw;
+        }
+    }
+    ~DaemonGaze() override { close(); }
+    DaemonGaze(const DaemonGaze&) = delete;
+    DaemonGaze& operator=(const DaemonGaze&) = delete;
+
+    void open() {
         check(fovea_open(&client_, nullptr), "fovea_open");
         check(fovea_subscribe(client_, FOVEA_STREAM_GAZE_FILTERED), "fovea_subscribe(gaze.filtered)");
         fovea_subscribe(client_, FOVEA_STREAM_EVENTS);  // optional: older daemons may lack them
@@ -36,13 +48,13 @@ public:
         if (fovea_reader_open(client_, FOVEA_STREAM_EVENTS, &events_) != FOVEA_OK) events_ = nullptr;
         if (fovea_reader_open(client_, FOVEA_STREAM_METRICS, &metrics_) != FOVEA_OK) metrics_ = nullptr;
     }
-    ~DaemonGaze() override {
+    void close() {
         for (fovea_reader* r : {raw_, filt_, events_, metrics_})
             if (r) fovea_reader_close(r);
+        raw_ = filt_ = events_ = metrics_ = nullptr;
         if (client_) fovea_close(client_);
+        client_ = nullptr;
     }
-    DaemonGaze(const DaemonGaze&) = delete;
-    DaemonGaze& operator=(const DaemonGaze&) = delete;
 
     GazeState poll(double) override {
         fovea_gaze_sample s{};
@@ -52,7 +64,7 @@ public:
             fovea_event ev[32];
             size_t n = 0;
             uint64_t lost = 0;
-            while (fovea_read_new(events_, ev, sizeof ev[0], 32, &n, &lost) == FOVEA_OK && n > 0) {
+            while (fovea_read_new(events_, ev, sizeof ev, &n, &lost) == FOVEA_OK && n > 0) {
                 state_.events_known = true;
                 for (size_t i = 0; i < n; ++i)
                     if (ev[i].event_type == FOVEA_EVENT_SACCADE)

@@ -1,5 +1,6 @@
 #include "gl_util.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <vector>
 
@@ -87,7 +88,7 @@ Program make_program(const char* vs, const char* fs, const std::string& name) {
 
 GLint uniform(const Program& p, const char* name) { return glGetUniformLocation(p.id(), name); }
 
-Texture2D::Texture2D(int w, int h, GLenum internal, GLenum filter) : w_(w), h_(h) {
+Texture2D::Texture2D(int w, int h, GLenum internal, GLenum filter, bool mipmapped) : w_(w), h_(h) {
     GLuint id = 0;
     glGenTextures(1, &id);
     tex_ = GlHandle<delete_texture>(id);
@@ -97,9 +98,15 @@ Texture2D::Texture2D(int w, int h, GLenum internal, GLenum filter) : w_(w), h_(h
                        : (internal == GL_R32F || internal == GL_R16F || internal == GL_R8) ? GL_RED
                        : (internal == GL_RG16F || internal == GL_RG32F)                    ? GL_RG
                                                                                            : GL_RGBA;
-    glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internal), w, h, 0, fmt,
-                 depth ? GL_FLOAT : GL_UNSIGNED_BYTE, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, static_cast<GLint>(filter));
+    int levels = 1;
+    if (mipmapped)
+        while ((std::max(w, h) >> levels) > 0) ++levels;
+    for (int l = 0; l < levels; ++l)
+        glTexImage2D(GL_TEXTURE_2D, l, static_cast<GLint>(internal), std::max(1, w >> l), std::max(1, h >> l), 0, fmt,
+                     depth ? GL_FLOAT : GL_UNSIGNED_BYTE, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levels - 1);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER,
+                    static_cast<GLint>(mipmapped ? GL_LINEAR_MIPMAP_LINEAR : filter));
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, static_cast<GLint>(filter));
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);

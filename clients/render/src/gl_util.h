@@ -60,7 +60,8 @@ class Texture2D {
 public:
     Texture2D() = default;
     // internal: e.g. GL_RGBA16F, GL_R32F, GL_DEPTH_COMPONENT32F. Linear filtering, clamp.
-    Texture2D(int w, int h, GLenum internal, GLenum filter = GL_LINEAR);
+    // mipmapped: allocate the full mip chain (trilinear minification).
+    Texture2D(int w, int h, GLenum internal, GLenum filter = GL_LINEAR, bool mipmapped = false);
     GLuint id() const { return tex_.id(); }
     int width() const { return w_; }
     int height() const { return h_; }

@@ -84,11 +84,12 @@ LodSelection select_lod(const TerrainMesh& m, const GazeView& view, const LodPar
     s.blocks.resize(static_cast<size_t>(nb) * nb);
     const glm::mat4 clip = view.camera.projection() * view.camera.view();
     const int lmax = m.levels - 1;
+    std::vector<double> d_eff(static_cast<size_t>(nb) * nb, 0.0);
+    for (int i = 0; i < nb * nb; ++i) s.blocks[i].R = make_ranges(m.block_error_m[i], s.k_px, p.tolerance_px);
     for (int i = 0; i < nb * nb; ++i) {
         const auto& [lo, hi] = m.block_bounds[i];
         BlockLod& b = s.blocks[i];
         b.visible = box_visible(clip, lo, hi);
-        b.R = make_ranges(m.block_error_m[i], s.k_px, p.tolerance_px);
         if (p.mode == LodMode::Full) {
             b.level = 0;
             continue;
@@ -100,11 +101,35 @@ LodSelection select_lod(const TerrainMesh& m, const GazeView& view, const LodPar
         const double rad = glm::length(hi - lo) * 0.5, dc = glm::length(c - s.eye);
         double e = 0;
         if (dc > rad) e = std::max(0.0, ecc_deg(c - s.eye, s.gaze_dir) - std::asin(rad / dc) * kDeg);
-        b.level = std::clamp(static_cast<int>(std::floor(lod_lambda(b.R, s.levels, d * gain_for(s, e)))), 0, lmax);
+        d_eff[i] = d * gain_for(s, e);
+        b.level = std::clamp(static_cast<int>(std::floor(lod_lambda(b.R, s.levels, d_eff[i]))), 0, lmax);
     }
-    // At most one level between 8-neighbours (refine, never coarsen).
-    for (bool changed = true; changed;) {
+    // At most one level between 8-neighbours (refine, never coarsen). Strict:
+    // a block coarser than a neighbour must also be fine enough for that
+    // neighbour's roughness, since the neighbour's edge is forced onto this
+    // block's surface and that shapes the neighbour's triangles along the edge
+    // (without it those strips can exceed the tolerance a little).
+    for (bool changed = true; changed && p.mode != LodMode::Full;) {
         changed = false;
+        for (int by = 0; by < nb; ++by)
+            for (int bx = 0; bx < nb; ++bx) {
+                const int bi = m.block_index(bx, by);
+                BlockLod& b = s.blocks[bi];
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int x = bx + dx, y = by + dy;
+                        if (x < 0 || y < 0 || x >= nb || y >= nb) continue;
+                        const BlockLod& a = s.blocks[m.block_index(x, y)];
+                        if (!p.strict || a.level >= b.level) continue;
+                        Ranges r = b.R;
+                        for (int L = 0; L < kMaxLevels; ++L) r[L] = std::max(r[L], a.R[L]);
+                        const int lim = std::clamp(static_cast<int>(std::floor(lod_lambda(r, s.levels, d_eff[bi]))), 0, lmax);
+                        if (lim < b.level) {
+                            b.level = lim;
+                            changed = true;
+                        }
+                    }
+            }
         for (int by = 0; by < nb; ++by)
             for (int bx = 0; bx < nb; ++bx) {
                 int& L = s.blocks[m.block_index(bx, by)].level;

@@ -42,6 +42,7 @@ struct AcuityModel {
 struct LodParams {
     LodMode mode = LodMode::Gaze;
     double tolerance_px = 1.0;
+    bool strict = false; // also bound the error of strips forced onto a coarser neighbour
     AcuityModel acuity;
 };
 

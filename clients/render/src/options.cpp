@@ -26,6 +26,7 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     app.add_option("--downsample", o.dof_settings.downsample, "near CoC downsample per axis")->check(CLI::Range(1, 16));
     app.add_option("--taps", o.dof_settings.taps, "Poisson taps: 8 16 22 32 43 49 71")
         ->check(CLI::IsMember({8, 16, 22, 32, 43, 49, 71}));
+    app.add_flag("--adaptive-taps", o.dof_settings.adaptive_taps, "taps grow with the blur radius, up to 71");
     app.add_flag("--tile-skip", o.dof_settings.tile_skip, "skip blur in tiles under 0.5 px and unneeded near passes");
     app.add_option("--aperture", o.lens.aperture_m, "aperture diameter a, metres")->check(CLI::Range(0.0, 1.0));
     app.add_option("--focal", o.lens.focal_m, "focal length f, metres")->check(CLI::Range(0.001, 1.0));
@@ -36,6 +37,7 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     app.add_option("--lod-tolerance", o.lod.tolerance_px, "foveal screen-space error, px")->check(CLI::Range(0.05, 100.0));
     app.add_option("--gaze-levels", o.lod.acuity.max_gaze_levels, "max levels the gaze term may remove")->check(CLI::Range(0, 5));
     app.add_option("--fovea-deg", o.lod.acuity.fovea_deg, "LOD acuity model: foveal radius, degrees")->check(CLI::Range(0.0, 30.0));
+    app.add_flag("--lod-strict", o.lod.strict, "bound the error next to coarser neighbours too (more triangles)");
     app.add_flag("--wireframe", o.wireframe, "terrain wireframe over the shading");
     app.add_option("--bench", o.bench, "dof | lod")->check(CLI::IsMember({"dof", "lod"}));
     app.add_flag("--json", o.json, "bench output as JSON");

@@ -1,5 +1,6 @@
 // Deterministic Poisson-disk tap sets in the unit disk (Mitchell's
 // best-candidate algorithm, fixed seed): same taps on every run and GPU.
+// The algorithm is progressive: every prefix of a set is itself well spread.
 #pragma once
 
 #include <glm/glm.hpp>

@@ -75,6 +75,7 @@ in vec3 v_world;
 in vec3 v_normal;
 uniform vec3 u_eye, u_sky;
 uniform int u_wire;
+uniform int u_level_f;
 out vec4 frag;
 float hash(vec2 p) { return fract(sin(dot(p, vec2(127.1, 311.7))) * 43758.5453); }
 float noise(vec2 p) {
@@ -83,7 +84,12 @@ float noise(vec2 p) {
     return mix(mix(hash(i), hash(i + vec2(1, 0)), f.x), mix(hash(i + vec2(0, 1)), hash(i + vec2(1, 1)), f.x), f.y);
 }
 void main() {
-    if (u_wire == 1) { frag = vec4(0.1, 0.1, 0.1, 1.0); return; }
+    if (u_wire == 1) { // wire colour = level: 0 black, 1 blue, 2 green, 3 yellow, 4 red, 5 white
+        vec3 c[6] = vec3[6](vec3(0.05), vec3(0.1, 0.3, 1.0), vec3(0.1, 0.8, 0.2), vec3(1.0, 0.9, 0.1),
+                            vec3(1.0, 0.2, 0.1), vec3(1.0));
+        frag = vec4(c[clamp(u_level_f, 0, 5)], 1.0);
+        return;
+    }
     vec3 n = normalize(v_normal);
     vec2 q = v_world.xz;
     float tex = 0.6 * noise(q * 0.02) + 0.3 * noise(q * 0.11) + 0.1 * noise(q * 0.6);
@@ -222,6 +228,7 @@ void TerrainScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm:
         for (int L = 0; L < mesh_.levels; ++L) {
             glBindVertexArray(gpu_[L].vao.id());
             glUniform1i(u_level, L);
+            glUniform1i(uniform(prog_, "u_level_f"), L);
             glUniform1f(uniform(prog_, "u_skirt_depth"), static_cast<float>(0.5 * sel_.spacing_m * (1 << L)));
             glUniform1f(uniform(prog_, "u_reach"), static_cast<float>(sel_.spacing_m * std::sqrt(2.0) * (1 << L)));
             for (int bi = 0; bi < nb * nb; ++bi) {

@@ -92,7 +92,7 @@ int run_viewer(const Options& o) {
         }
         of = {g.filtered, g.raw, g.valid, g.in_saccade,
               g.concentration >= 0 ? g.concentration : eyes.concentration(), focus_m, t};
-        if (record)
+        if (record && g.valid)
             record << t << ' ' << g.filtered.x << ' ' << g.filtered.y << ' ' << g.raw.x << ' ' << g.raw.y
                    << (g.events_known ? (g.in_saccade ? " S" : " F") : "") << '\n';
         if (ctx->windowed()) {
