@@ -1,9 +1,11 @@
 // FLIP and SSIM against known properties.
 #include "metrics.h"
+#include "png_io.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 using namespace fovea::render;
 
@@ -82,4 +84,13 @@ TEST(Metrics, FoveaDiskSelectsOnlyTheDifferingRegion) {
 TEST(Metrics, SizeMismatchIsAnError) {
     EXPECT_THROW(flip_map(Image(4, 4), Image(5, 4), 20), std::invalid_argument);
     EXPECT_THROW(ssim_map(Image(4, 4), Image(4, 5)), std::invalid_argument);
+}
+
+TEST(Metrics, FlipMatchesNvidiaReferenceImplementation) {
+    // Golden vector: NVIDIA's flip-evaluator 1.7 (PyPI), evaluate(ref, test, "LDR",
+    // {"ppd": p}) on the two golden PNGs below gave these means (2026-12-15).
+    const std::string dir = std::string(FOVEA_SOURCE_DIR) + "/tests/render/golden/";
+    const Image ref = read_png(dir + "room_320x180.png"), test = read_png(dir + "room_pinhole_320x180.png");
+    EXPECT_NEAR(masked_mean(flip_map(ref, test, 6.8), ref.width, ref.height, Disk{}), 0.0575663261115551, 2e-5);
+    EXPECT_NEAR(masked_mean(flip_map(ref, test, 67.02), ref.width, ref.height, Disk{}), 0.03264782950282097, 2e-5);
 }

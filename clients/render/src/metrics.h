@@ -6,7 +6,8 @@
 // FLIP: LDR-FLIP (Andersson et al. 2020, NVIDIA) re-implemented from the
 //   paper's description: YCxCz opponent space, CSF pre-filter, Hunt-adjusted
 //   HyAB colour difference, edge/point feature difference, combined as
-//   dE_c^(1-dE_f). Range [0,1]; identical images give 0 everywhere.
+//   dE_c^(1-dE_f). Range [0,1]; identical images give 0 everywhere. Matches
+//   NVIDIA's flip-evaluator 1.7 to ~1e-5 in the mean (tests/render/metrics_test.cpp).
 //   `ppd` = pixels per degree of the viewing geometry.
 #pragma once
 
