@@ -12,6 +12,7 @@ debs=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
   libglfw3-dev libegl-dev libgl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libpng-dev
+  xvfb xauth
   python3 python3-venv
 )
 

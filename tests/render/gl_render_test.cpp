@@ -20,8 +20,8 @@ struct RunResult {
     std::string output;
 };
 
-RunResult run(const std::string& args) {
-    const std::string cmd = std::string(FOVEA_BIN_DIR) + "/fovea-view " + args + " 2>&1";
+RunResult run_raw(const std::string& command) {
+    const std::string cmd = command + " 2>&1";
     RunResult r;
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return r;
@@ -31,6 +31,8 @@ RunResult run(const std::string& args) {
     r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
 }
+
+RunResult run(const std::string& args) { return run_raw(std::string(FOVEA_BIN_DIR) + "/fovea-view " + args); }
 
 std::string tmp_png(const std::string& name) {
     return (std::filesystem::temp_directory_path() / ("fovea_view_test_" + std::to_string(getpid()) + "_" + name)).string();
@@ -86,4 +88,23 @@ TEST(Cli, BadArgumentsFailClearly) {
     r = run("--headless --scene terrain --dem /nonexistent.dem");
     EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.output.find("cannot open DEM"), std::string::npos) << r.output;
+}
+
+TEST(Window, GlfwWindowGivesTheSameImageAsHeadless) {
+    // The interactive path (GLFW window plus the observer window) under Xvfb
+    // (installed by scripts/bootstrap.sh): the frame it shows must be the
+    // headless frame, byte for byte on the same Mesa build.
+    ASSERT_EQ(std::system("command -v xvfb-run > /dev/null"), 0) << "xvfb-run missing: run scripts/bootstrap.sh";
+    const std::string win = tmp_png("window.png"), head = tmp_png("headless.png");
+    const std::string args = " --scene room --size 320x180 --frames 5 --gaze fixed:0.5,0.36 --out ";
+    const RunResult w = run_raw("xvfb-run -a -s '-screen 0 640x480x24' " + std::string(FOVEA_BIN_DIR) + "/fovea-view" +
+                                args + win + " --observer");
+    ASSERT_EQ(w.rc, 0) << w.output;
+    const RunResult h = run("--headless" + args + head);
+    ASSERT_EQ(h.rc, 0) << h.output;
+    const Image a = read_png(win), b = read_png(head);
+    ASSERT_TRUE(a.same_size(b));
+    EXPECT_LT(compare_images(b, a, 6.8, Disk{}).frame.flip, 1e-3);
+    std::filesystem::remove(win);
+    std::filesystem::remove(head);
 }
