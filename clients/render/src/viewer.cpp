@@ -69,8 +69,12 @@ int run_viewer(const Options& o) {
     ObserverFrame of;
     for (int frame = 0; o.frames == 0 || frame < o.frames; ++frame) {
         if (ctx->windowed() && ctx->should_close()) break;
-        const double t = o.headless ? frame / o.fps
-                                    : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        // Scripted and fixed gaze in a headless run follow a virtual clock
+        // (reproducible images); a window or live daemon gaze follow real time.
+        const bool virtual_clock = o.headless && o.gaze != "daemon";
+        const double t = virtual_clock
+                             ? frame / o.fps
+                             : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const GazeState g = gaze->poll(t);
         const Camera cam = scene->camera_at(t, static_cast<float>(w) / h);
         GazeView gv{cam, cam.ray_through(g.filtered.x, g.filtered.y), w, h};
