@@ -87,10 +87,11 @@ TEST(Metrics, SizeMismatchIsAnError) {
 }
 
 TEST(Metrics, FlipMatchesNvidiaReferenceImplementation) {
-    // Golden vector: NVIDIA's flip-evaluator 1.7 (PyPI), evaluate(ref, test, "LDR",
-    // {"ppd": p}) on the two golden PNGs below gave these means (2026-12-15).
+    // Golden vector: NVIDIA's flip-evaluator 1.7 (PyPI), evaluate(a, b, "LDR",
+    // {"ppd": p}) on these two fixed PNGs (a room frame with DoF and without;
+    // never regenerated) gave these means (2026-12-15).
     const std::string dir = std::string(FOVEA_SOURCE_DIR) + "/tests/render/golden/";
-    const Image ref = read_png(dir + "room_320x180.png"), test = read_png(dir + "room_pinhole_320x180.png");
+    const Image ref = read_png(dir + "flip_vector_a.png"), test = read_png(dir + "flip_vector_b.png");
     EXPECT_NEAR(masked_mean(flip_map(ref, test, 6.8), ref.width, ref.height, Disk{}), 0.0575663261115551, 2e-5);
     EXPECT_NEAR(masked_mean(flip_map(ref, test, 67.02), ref.width, ref.height, Disk{}), 0.03264782950282097, 2e-5);
 }

@@ -94,6 +94,11 @@ std::vector<Method> methods() {
             {"seed_k4_16tap_mip_skip", true, seed(4, true, true)},
             {"seed_k4_adaptive", true, seed(4, false, false, true)},
             {"seed_k4_adaptive_skip", true, seed(4, true, false, true)},
+            {"seed_k4_adaptive2px_skip", true, [&] {
+                 DofSettings s = seed(4, true, false, true);
+                 s.tap_spacing_px = 2.0f;
+                 return s;
+             }()},
             {"gather_16tap", true, gather(16)},
             {"gather_49tap", true, gather(49)},
             {"gather_71tap", true, gather(71)}};
@@ -211,7 +216,8 @@ int run_bench_dof(const Options& opt) {
                                            {"fovea_flip", mean_of(m.name, "fovea_flip")},
                                            {"one_minus_ssim", mean_of(m.name, "one_minus_ssim")},
                                            {"fovea_one_minus_ssim", mean_of(m.name, "fovea_one_minus_ssim")}};
-    for (const char* seed : {"seed_k8_16tap", "seed_k4_16tap", "seed_k4_16tap_mip", "seed_k4_adaptive", "seed_k4_adaptive_skip"})
+    for (const char* seed : {"seed_k8_16tap", "seed_k4_16tap", "seed_k4_16tap_mip", "seed_k4_adaptive", "seed_k4_adaptive_skip",
+                             "seed_k4_adaptive2px_skip"})
         sum["seed_vs_gather49"][seed] = {{"cost_ratio", mean_of(seed, "ms_median") / mean_of("gather_49tap", "ms_median")},
                                          {"flip_ratio", mean_of(seed, "flip") / mean_of("gather_49tap", "flip")},
                                          {"fovea_flip_ratio", mean_of(seed, "fovea_flip") / mean_of("gather_49tap", "fovea_flip")}};

@@ -195,6 +195,7 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
         set_taps(comp, s.taps);
     }
     glUniform1i(uniform(comp, "u_adaptive"), s.adaptive_taps ? 1 : 0);
+    glUniform1f(uniform(comp, "u_tap_spacing"), s.tap_spacing_px);
     if (s.tile_skip) {
         draw_quads(blur_quads_);
         glUseProgram(copy_prog_.id());

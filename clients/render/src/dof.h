@@ -20,12 +20,13 @@ namespace fovea::render {
 
 struct DofSettings {
     bool seed_pipeline = true; // false: plain gather, per-pixel CoC, no Eq. 2
-    int downsample = 8;        // near CoC reduction per axis (seed: 8, Hammon: 4)
+    int downsample = 4;        // near CoC reduction per axis (Hammon: 4, measured better; seed: 8)
     int taps = 16;             // Poisson taps of the gather (<= 71)
     bool tile_skip = false;    // tile classification + near-field skip + per-pixel early out
     int tile = 16;             // tile size in pixels
     bool prefilter = false;    // taps read the colour mip level matching their spacing
     bool adaptive_taps = false; // taps grow with the radius: `taps` at least, up to 71
+    float tap_spacing_px = 1.5f; // adaptive: target distance between taps
 };
 
 // What the last apply() did, for the bench and tests.

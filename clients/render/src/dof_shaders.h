@@ -90,6 +90,7 @@ uniform float u_max_radius;
 uniform int u_early_out;     // 1: in-focus pixels skip the gather (part of tile skipping)
 uniform int u_prefilter;     // 1: each tap reads a mip level as wide as the tap spacing
 uniform int u_adaptive;      // 1: taps grow with the radius (prefixes of the 71-tap set)
+uniform float u_tap_spacing; // adaptive: target distance between taps, px
 out vec4 frag;
 void main() {
     ivec2 size = textureSize(u_colour, 0);
@@ -111,10 +112,10 @@ void main() {
     float zc = cc.b;
     // Tap spacing of N taps over a disk of radius r is r*sqrt(pi/N); reading
     // the mip level of that footprint turns N point taps into a smooth box.
-    // Adaptive: keep the tap spacing near 1.5 px, from u_tap_count up to 71
+    // Adaptive: keep the tap spacing near u_tap_spacing, from u_tap_count up to 71
     // (the best-candidate taps are progressive: every prefix covers the disk).
     int n = u_tap_count;
-    if (u_adaptive == 1) n = clamp(int(ceil(3.14159265 * r * r / 2.25)), u_tap_count, 71);
+    if (u_adaptive == 1) n = clamp(int(ceil(3.14159265 * r * r / (u_tap_spacing * u_tap_spacing))), u_tap_count, 71);
     float lod = u_prefilter == 1 ? max(0.0, log2(r * sqrt(3.14159265 / float(n)))) : 0.0;
     vec3 sum = vec3(0.0);
     float wsum = 0.0;

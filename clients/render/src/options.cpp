@@ -27,6 +27,7 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     app.add_option("--taps", o.dof_settings.taps, "Poisson taps: 8 16 22 32 43 49 71")
         ->check(CLI::IsMember({8, 16, 22, 32, 43, 49, 71}));
     app.add_flag("--adaptive-taps", o.dof_settings.adaptive_taps, "taps grow with the blur radius, up to 71");
+    app.add_option("--tap-spacing", o.dof_settings.tap_spacing_px, "adaptive taps: target spacing, px")->check(CLI::Range(0.5, 8.0));
     app.add_flag("--tile-skip", o.dof_settings.tile_skip, "skip blur in tiles under 0.5 px and unneeded near passes");
     app.add_option("--aperture", o.lens.aperture_m, "aperture diameter a, metres")->check(CLI::Range(0.0, 1.0));
     app.add_option("--focal", o.lens.focal_m, "focal length f, metres")->check(CLI::Range(0.001, 1.0));
