@@ -8,6 +8,7 @@
 #include <GLFW/glfw3.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace fovea::render {
@@ -33,14 +34,15 @@ namespace {
 class EglContext final : public GlContext {
 public:
     EglContext() {
-        auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
-            eglGetProcAddress("eglGetPlatformDisplayEXT"));
-        if (get_platform_display)
-            dpy_ = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-        if (dpy_ == EGL_NO_DISPLAY) dpy_ = eglGetDisplay(EGL_DEFAULT_DISPLAY);
-        if (dpy_ == EGL_NO_DISPLAY) egl_fail("eglGetPlatformDisplayEXT(surfaceless)");
-        EGLint maj = 0, min = 0;
-        if (!eglInitialize(dpy_, &maj, &min)) egl_fail("eglInitialize");
+        // Mesa: the surfaceless platform. GPU drivers without it (NVIDIA):
+        // the device platform. FOVEA_EGL_PLATFORM=device tries that first.
+        const char* pref = std::getenv("FOVEA_EGL_PLATFORM");
+        const bool device_first = pref && std::string(pref) == "device";
+        for (int attempt = 0; attempt < 2 && !initialised_; ++attempt)
+            if ((attempt == 0) != device_first) try_display(surfaceless_display());
+            else try_display(device_display());
+        if (!initialised_) try_display(eglGetDisplay(EGL_DEFAULT_DISPLAY));
+        if (!initialised_) egl_fail("eglInitialize (surfaceless, device and default displays)");
         const EGLint cfg_attr[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
                                    EGL_OPENGL_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8,
                                    EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8, EGL_NONE};
@@ -66,8 +68,28 @@ public:
     bool windowed() const override { return false; }
 
 private:
+    static EGLDisplay surfaceless_display() {
+        auto get = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+        return get ? get(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr) : EGL_NO_DISPLAY;
+    }
+    static EGLDisplay device_display() {
+        auto query = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+        auto get = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+        EGLDeviceEXT devices[8];
+        EGLint n = 0;
+        if (!query || !get || !query(8, devices, &n) || n < 1) return EGL_NO_DISPLAY;
+        return get(EGL_PLATFORM_DEVICE_EXT, devices[0], nullptr);
+    }
+    void try_display(EGLDisplay d) {
+        EGLint maj = 0, min = 0;
+        if (d == EGL_NO_DISPLAY || !eglInitialize(d, &maj, &min)) return;
+        dpy_ = d;
+        initialised_ = true;
+    }
+
     EGLDisplay dpy_ = EGL_NO_DISPLAY;
     EGLContext ctx_ = EGL_NO_CONTEXT;
+    bool initialised_ = false;
 };
 
 class GlfwContext final : public GlContext {
