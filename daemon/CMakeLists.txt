@@ -11,8 +11,11 @@ add_library(fovead_core STATIC
   control_server.cpp
   daemon.cpp
   device_runner.cpp
+  device_set.cpp
   event_loop.cpp
+  graph/events_node.cpp
   graph/filter_node.cpp
+  graph/gaze3d_node.cpp
   graph/stage_graph.cpp
   runtime_dir.cpp
   segment.cpp

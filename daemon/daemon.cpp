@@ -10,8 +10,11 @@
 #include <cstring>
 
 #include "clock.h"
+#include "device_set.h"
 #include "fovea_names.h"
+#include "graph/events_node.h"
 #include "graph/filter_node.h"
+#include "graph/gaze3d_node.h"
 #include "log.h"
 
 #ifndef FOVEA_VERSION
@@ -50,8 +53,12 @@ DaemonConfig Daemon::load(const std::string& path) {
 Daemon::Daemon(DaemonOptions opt)
     : opt_(std::move(opt)), cfg_(load(opt_.config_path)), lock_(opt_.runtime_dir),
       seg_(opt_.runtime_dir), graph_(seg_), status_pub_(seg_) {
-    graph_.add(std::make_unique<FilterNode>(cfg_.filter, cfg_.screen));
     devices_ = make_devices(cfg_); // validates every device before anything starts
+    // The graph, in topological order. Every node reads raw gaze; each runs
+    // only while one of its outputs is needed.
+    graph_.add(std::make_unique<FilterNode>(cfg_));
+    graph_.add(std::make_unique<Gaze3DNode>(cfg_, seg_));
+    graph_.add(std::make_unique<EventsNode>(cfg_));
     if (cfg_.udp.enabled) udp_ = std::make_unique<UdpPublisher>(cfg_.udp, seg_, graph_);
 
     sigset_t set;
@@ -80,30 +87,13 @@ Daemon::~Daemon() {
     close(signal_fd_);
 }
 
-std::vector<std::unique_ptr<DeviceRunner>> Daemon::make_devices(const DaemonConfig& cfg) {
+std::vector<std::unique_ptr<DeviceRunner>> Daemon::make_devices(DaemonConfig& cfg) {
     std::vector<std::unique_ptr<DeviceRunner>> out;
-    const DeviceEntry* eye = nullptr;
-    const DeviceEntry* head = nullptr;
-    uint16_t id = 1;
-    for (const DeviceEntry& d : cfg.devices) {
-        DeviceConfig dc;
-        dc.name = d.name;
-        dc.driver = d.driver;
-        dc.device_id = id;
-        dc.table = d.table;
-        dc.source = cfg.source;
-        dc.screen = cfg.screen;
-        auto adaptor = find_driver(d.driver)->create(dc);
-        Capabilities caps = adaptor->capabilities();
-        const DeviceEntry*& slot = (caps.flags & FOVEA_CAP_HEAD_POSE) ? head : eye;
-        if (slot)
-            config_fail(cfg.source, d.table, "device",
-                        fmt::format("\"{}\" and \"{}\" are both {} sources; protocol v1 streams one of each "
-                                    "per daemon (run a second fovead with its own --runtime-dir)",
-                                    slot->name, d.name, (caps.flags & FOVEA_CAP_HEAD_POSE) ? "head" : "eye"));
-        slot = &d;
-        out.push_back(std::make_unique<DeviceRunner>(d.name, d.driver, id++, std::move(adaptor), seg_,
-                                                     graph_, status_pub_));
+    for (BuiltDevice& d : build_devices(cfg)) {
+        Capabilities caps = d.adaptor->capabilities();
+        if ((caps.flags & FOVEA_CAP_GAZE) && caps.nominal_rate_hz > 0) cfg.eye_rate_hz = caps.nominal_rate_hz;
+        out.push_back(std::make_unique<DeviceRunner>(d.entry->name, d.entry->driver, d.id, std::move(d.adaptor),
+                                                     seg_, graph_, status_pub_));
     }
     return out;
 }
@@ -119,6 +109,7 @@ void Daemon::stop_devices() {
 int Daemon::run() {
     start_devices();
     if (udp_) udp_->start();
+    seg_.mark_running(); // the control socket already listens (constructor)
     log_info("running: runtime {} shm {} control {}{}", opt_.runtime_dir, seg_.name(), control_->path(),
              udp_ ? fmt::format(" udp {}:{}", cfg_.udp.bind, udp_->port()) : std::string());
     sd_notify_ready();

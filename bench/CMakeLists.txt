@@ -1,0 +1,10 @@
+# Measurement programs: each is fovea-bench-NAME, run by `fovea bench NAME`.
+# They print JSON; none of them is a test.
+add_subdirectory(common)
+add_subdirectory(latency)
+# Science benches (filter, vergence, events, stability) live in science.cmake;
+# any further bench family can add its own .cmake file here.
+file(GLOB _fovea_bench_parts ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(_part ${_fovea_bench_parts})
+  include(${_part})
+endforeach()
