@@ -56,7 +56,7 @@ public:
         client_ = nullptr;
     }
 
-    GazeState poll(double) override {
+    GazeState poll(double t) override {
         fovea_gaze_sample s{};
         if (fovea_latest(filt_, &s, sizeof s) == FOVEA_OK && cyclopean(s, state_.filtered)) state_.valid = true;
         if (fovea_latest(raw_, &s, sizeof s) == FOVEA_OK) cyclopean(s, state_.raw);
@@ -66,12 +66,20 @@ public:
             uint64_t lost = 0;
             while (fovea_read_new(events_, ev, sizeof ev, &n, &lost) == FOVEA_OK && n > 0) {
                 state_.events_known = true;
-                for (size_t i = 0; i < n; ++i)
-                    if (ev[i].event_type == FOVEA_EVENT_SACCADE)
+                for (size_t i = 0; i < n; ++i) {
+                    if (ev[i].event_type == FOVEA_EVENT_SACCADE) {
                         state_.in_saccade = ev[i].phase == FOVEA_PHASE_ONSET;
+                        if (state_.in_saccade) saccade_since_ = t;
+                    } else if (ev[i].event_type == FOVEA_EVENT_FIXATION && ev[i].phase == FOVEA_PHASE_ONSET) {
+                        state_.in_saccade = false;
+                    }
+                }
                 if (n < 32) break;
             }
         }
+        // A lost saccade offset must not freeze focus for good: saccades last
+        // well under kMaxSaccadeS.
+        if (state_.in_saccade && t - saccade_since_ > kMaxSaccadeS) state_.in_saccade = false;
         fovea_metrics m{};
         if (metrics_ && fovea_latest(metrics_, &m, sizeof m) == FOVEA_OK && (m.valid & FOVEA_MET_CONCENTRATION))
             state_.concentration = m.concentration;
@@ -88,6 +96,8 @@ private:
     fovea_client* client_ = nullptr;
     fovea_reader *raw_ = nullptr, *filt_ = nullptr, *events_ = nullptr, *metrics_ = nullptr;
     GazeState state_;
+    double saccade_since_ = 0;
+    static constexpr double kMaxSaccadeS = 0.3;
 };
 
 } // namespace
