@@ -1,0 +1,110 @@
+// End to end: the real fovea-view binary renders both scenes headless and
+// the images match the golden images within a FLIP/SSIM tolerance.
+#include "metrics.h"
+#include "png_io.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+using namespace fovea::render;
+
+namespace {
+
+struct RunResult {
+    int rc = -1;
+    std::string output;
+};
+
+RunResult run_raw(const std::string& command) {
+    const std::string cmd = command + " 2>&1";
+    RunResult r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    std::array<char, 512> buf{};
+    while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+    const int status = pclose(p);
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+RunResult run(const std::string& args) { return run_raw(std::string(FOVEA_BIN_DIR) + "/fovea-view " + args); }
+
+std::string tmp_png(const std::string& name) {
+    return (std::filesystem::temp_directory_path() / ("fovea_view_test_" + std::to_string(getpid()) + "_" + name)).string();
+}
+
+// Tolerances allow for other Mesa/LLVM builds; llvmpipe here is bit-exact.
+void expect_matches_golden(const std::string& args, const std::string& golden) {
+    const std::string out = tmp_png(golden);
+    const RunResult r = run(args + " --out " + out);
+    ASSERT_EQ(r.rc, 0) << r.output;
+    EXPECT_NE(r.output.find("GL errors: none"), std::string::npos) << r.output;
+    const Image got = read_png(out), want = read_png(std::string(FOVEA_SOURCE_DIR) + "/tests/render/golden/" + golden);
+    ASSERT_TRUE(got.same_size(want));
+    const ErrorReport e = compare_images(want, got, 13.6, Disk{});
+    EXPECT_LT(e.frame.flip, 0.01) << golden;
+    EXPECT_LT(e.frame.one_minus_ssim, 0.01) << golden;
+    std::filesystem::remove(out);
+}
+
+} // namespace
+
+TEST(Golden, RoomHeadless) {
+    expect_matches_golden("--headless --scene room --size 320x180 --gaze fixed:0.5,0.36", "room_320x180.png");
+}
+
+TEST(Golden, TerrainHeadless) {
+    expect_matches_golden("--headless --scene terrain --size 320x180 --gaze fixed:0.5,0.6 --frames 3", "terrain_320x180.png");
+}
+
+TEST(Golden, ObserverViewHeadless) {
+    const std::string gaze = tmp_png("gaze.txt"), out = tmp_png("observer.png"), subj = tmp_png("subj.png");
+    FILE* f = std::fopen(gaze.c_str(), "w");
+    ASSERT_TRUE(f);
+    std::fputs("0 0.3 0.4 F\n0.3 0.3 0.4 S\n0.35 0.7 0.6 F\n1.0 0.7 0.6\n", f);
+    std::fclose(f);
+    const RunResult r = run("--headless --scene room --size 320x180 --frames 40 --gaze script:" + gaze +
+                            " --observer-out " + out + " --out " + subj);
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const Image obs = read_png(out), sub = read_png(subj);
+    // The observer view differs from the subject view (overlays, dimmed frame).
+    EXPECT_GT(compare_images(sub, obs, 13.6, Disk{}).frame.flip, 0.01);
+    std::filesystem::remove(gaze);
+    std::filesystem::remove(out);
+    std::filesystem::remove(subj);
+}
+
+TEST(Cli, BadArgumentsFailClearly) {
+    RunResult r = run("--headless --gaze fixed:nope");
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(r.output.find("fixed:X,Y"), std::string::npos) << r.output;
+    r = run("--headless --size 10x");
+    EXPECT_NE(r.rc, 0);
+    r = run("--headless --scene terrain --dem /nonexistent.dem");
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(r.output.find("cannot open DEM"), std::string::npos) << r.output;
+}
+
+TEST(Window, GlfwWindowGivesTheSameImageAsHeadless) {
+    // The interactive path (GLFW window plus the observer window) under Xvfb
+    // (installed by scripts/bootstrap.sh): the frame it shows must be the
+    // headless frame, byte for byte on the same Mesa build.
+    ASSERT_EQ(std::system("command -v xvfb-run > /dev/null"), 0) << "xvfb-run missing: run scripts/bootstrap.sh";
+    const std::string win = tmp_png("window.png"), head = tmp_png("headless.png");
+    const std::string args = " --scene room --size 320x180 --frames 5 --gaze fixed:0.5,0.36 --out ";
+    const RunResult w = run_raw("xvfb-run -a -s '-screen 0 640x480x24' " + std::string(FOVEA_BIN_DIR) + "/fovea-view" +
+                                args + win + " --observer");
+    ASSERT_EQ(w.rc, 0) << w.output;
+    const RunResult h = run("--headless" + args + head);
+    ASSERT_EQ(h.rc, 0) << h.output;
+    const Image a = read_png(win), b = read_png(head);
+    ASSERT_TRUE(a.same_size(b));
+    EXPECT_LT(compare_images(b, a, 6.8, Disk{}).frame.flip, 1e-3);
+    std::filesystem::remove(win);
+    std::filesystem::remove(head);
+}
