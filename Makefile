@@ -4,7 +4,7 @@ BUILD_TYPE ?= RelWithDebInfo
 DURATION ?= 0
 CMAKE_FLAGS ?=
 
-.PHONY: all bootstrap build demo test bench clean
+.PHONY: all bootstrap build demo view test bench clean
 
 all: build
 
@@ -22,12 +22,23 @@ build: bootstrap $(BUILD_DIR)/build.ninja
 demo: build
 	@scripts/demo.sh $(DURATION)
 
+# The reference renderer live against the synthetic tracker (SCENE=room|terrain).
+view: build
+	@scripts/view.sh
+
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j2 --timeout 300
 	FOVEA_BUILD_DIR=$(abspath $(BUILD_DIR)) $(BUILD_DIR)/venv/bin/python -m pytest -q tests/python
 
+# Every benchmark, JSON on stdout (minutes; numbers go to docs/).
 bench: build
 	$(BUILD_DIR)/bin/fovea bench latency --json
+	$(BUILD_DIR)/bin/fovea bench filter --json
+	$(BUILD_DIR)/bin/fovea bench vergence --json
+	$(BUILD_DIR)/bin/fovea bench events --json --data ../shared/data/andersson2017
+	$(BUILD_DIR)/bin/fovea bench stability --json
+	$(BUILD_DIR)/bin/fovea-view --headless --bench dof --json
+	$(BUILD_DIR)/bin/fovea-view --headless --bench lod --json
 
 clean:
 	rm -rf $(BUILD_DIR)
