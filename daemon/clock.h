@@ -5,13 +5,11 @@
 
 #include <cstdint>
 
+#include "fovea_os.h"
+
 namespace fovea {
 
-inline int64_t mono_ns() {
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+inline int64_t mono_ns() { return fovea_mono_ns(); }
 
 // CLOCK_REALTIME - CLOCK_MONOTONIC, read as a tight pair.
 inline int64_t realtime_offset_ns() {

@@ -14,14 +14,15 @@
 #include <fmt/format.h>
 
 #include "fovea_names.h"
+#include "fovea_os.h"
 
 namespace fovea {
 
 std::string resolve_runtime_dir(const std::string& flag) {
     if (!flag.empty()) return flag;
-    if (const char* e = getenv("FOVEA_RUNTIME_DIR"); e && *e) return e;
-    if (const char* x = getenv("XDG_RUNTIME_DIR"); x && *x) return std::string(x) + "/fovea";
-    return "/run/fovea";
+    char dir[PATH_MAX];
+    fovea_default_runtime_dir(dir, sizeof dir);
+    return dir;
 }
 
 std::string prepare_runtime_dir(const std::string& dir) {

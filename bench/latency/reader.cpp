@@ -6,17 +6,13 @@
 #include <vector>
 
 #include "fovea/fovea.hpp"
+#include "fovea_os.h"
 #include "latency.h"
 #include "stats.h"
 
 namespace fovea::bench {
 
 namespace {
-int64_t now_ns() {
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 constexpr size_t kWarmup = 200; // first records include page faults and wake-up of caches
 } // namespace
 
@@ -25,7 +21,7 @@ int run_reader(const ReaderOptions& o) {
     const double seconds = o.seconds;
     std::vector<double> lat;
     lat.reserve(size_t(seconds * 20000) + 1024);
-    const int64_t end = now_ns() + int64_t(seconds * 1e9);
+    const int64_t end = fovea_mono_ns() + int64_t(seconds * 1e9);
     size_t seen = 0;
     try {
         if (mode == "udp") {
@@ -33,10 +29,10 @@ int run_reader(const ReaderOptions& o) {
             opt.port = uint16_t(o.port);
             opt.stream_mask = 1u << FOVEA_STREAM_GAZE;
             UdpSubscriber u(opt);
-            while (now_ns() < end) {
+            while (fovea_mono_ns() < end) {
                 auto b = u.recv(std::chrono::milliseconds(100));
                 if (!b) continue;
-                int64_t t = now_ns();
+                int64_t t = fovea_mono_ns();
                 for (const auto& rec : b->as<fovea_gaze_sample>())
                     if (++seen > kWarmup) lat.push_back(double(t - rec.h.t_host_ns) * 1e-3);
             }
@@ -45,10 +41,10 @@ int run_reader(const ReaderOptions& o) {
             auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
             const bool spin = mode == "shm_spin";
             fovea_gaze_sample buf[64];
-            while (now_ns() < end) {
+            while (fovea_mono_ns() < end) {
                 bool got = spin ? r.wait_spin(std::chrono::milliseconds(100)) : r.wait(std::chrono::milliseconds(100));
                 if (!got) continue;
-                int64_t t = now_ns();
+                int64_t t = fovea_mono_ns();
                 for (const auto& rec : r.read_new(buf))
                     if (++seen > kWarmup) lat.push_back(double(t - rec.h.t_host_ns) * 1e-3);
             }

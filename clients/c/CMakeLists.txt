@@ -20,7 +20,7 @@ install(TARGETS fovea_client fovea_protocol EXPORT FoveaTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES include/fovea/fovea.h ${PROJECT_SOURCE_DIR}/protocol/fovea_ring.h
-              ${PROJECT_SOURCE_DIR}/protocol/fovea_names.h
+              ${PROJECT_SOURCE_DIR}/protocol/fovea_names.h ${PROJECT_SOURCE_DIR}/protocol/fovea_os.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fovea)
 install(EXPORT FoveaTargets NAMESPACE fovea:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fovea)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/FoveaConfig.cmake.in

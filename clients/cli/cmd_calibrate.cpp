@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fovea/fovea.hpp"
+#include "fovea_os.h"
 #include "options.h"
 
 namespace fovea::cli {
@@ -21,12 +22,6 @@ namespace fovea::cli {
 namespace {
 
 using nlohmann::json;
-
-int64_t mono_ns() {
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 // Target layouts in normalised screen units, 20 % margins.
 std::vector<std::pair<double, double>> layout(int points) {
@@ -61,7 +56,7 @@ int run(const Args& a, bool calibration) {
         auto targets = layout(points);
         for (size_t i = 0; i < targets.size(); ++i) {
             auto [x, y] = targets[i];
-            const int64_t shown = mono_ns();
+            const int64_t shown = fovea_mono_ns();
             if (json_out) std::printf("%s\n", json({{"target", i}, {"x", x}, {"y", y}, {"t_ns", shown}}).dump().c_str());
             else std::printf("target %zu/%zu at (%.2f, %.2f): look at it\n", i + 1, targets.size(), x, y);
             std::fflush(stdout);

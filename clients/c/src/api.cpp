@@ -7,15 +7,16 @@
 #include "client.h"
 #include "error.h"
 #include "fovea_names.h"
+#include "fovea_os.h"
 
 using namespace fovea::client;
 
 namespace {
 
 std::string default_runtime_dir() {
-    if (const char* e = getenv("FOVEA_RUNTIME_DIR"); e && *e) return e;
-    if (const char* x = getenv("XDG_RUNTIME_DIR"); x && *x) return std::string(x) + "/fovea";
-    return "/run/fovea";
+    char dir[4096];
+    fovea_default_runtime_dir(dir, sizeof dir);
+    return dir;
 }
 
 int ok_or_daemon_error(const std::string& reply) {

@@ -16,14 +16,11 @@
 
 #include "error.h"
 #include "fovea_names.h"
+#include "fovea_os.h"
 
 namespace fovea::client {
 
-int64_t mono_ns() {
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
+int64_t mono_ns() { return fovea_mono_ns(); }
 
 int attach(fovea_client* c) {
     int fd = shm_open(c->shm_name.c_str(), O_RDONLY | O_CLOEXEC, 0);

@@ -1,14 +1,11 @@
 // Stream readers over the shared-memory rings: latest, read-new with loss
 // count, and futex or spin waits. Never writes to the segment.
-#include <linux/futex.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <cstring>
 #include <new>
 
 #include "client.h"
 #include "error.h"
+#include "fovea_os.h"
 #include "fovea_ring.h"
 
 using namespace fovea::client;
@@ -111,12 +108,9 @@ int fovea_wait(fovea_reader* r, int timeout_ms) {
         if (now >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", d.name, timeout_ms);
         // Sleep at most 200 ms at a time so a daemon that died without waking
         // us (SIGKILL) is noticed and followed.
-        int64_t slice = std::min<int64_t>(deadline - now, 200'000'000);
-        timespec ts{time_t(slice / 1'000'000'000), long(slice % 1'000'000'000)};
-        syscall(SYS_futex, &d.notify, FUTEX_WAIT, seen, &ts, nullptr, 0);
+        fovea_futex_wait(&d.notify, seen, std::min<int64_t>(deadline - now, 200'000'000));
         if (fovea_ring_write_seq(&d) > r->cursor) {
-            // Pass the wake-up on (fan-out 2): the writer wakes only two readers.
-            syscall(SYS_futex, &d.notify, FUTEX_WAKE, 2, nullptr, nullptr, 0);
+            fovea_futex_wake(&d.notify, 2); // pass the wake-up on: the writer wakes only two readers
             return FOVEA_OK;
         }
     }

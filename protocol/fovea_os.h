@@ -1,0 +1,58 @@
+/*
+ * The few operating-system pieces every Fovea implementation (daemon, C
+ * client, adaptors, tools) needs, in one place: the monotonic clock all
+ * timestamps use, the default runtime folder, and futex wait/wake on the
+ * ring's 32-bit notify words (docs/protocol.md §4.5). Linux, libc only.
+ */
+#ifndef FOVEA_OS_H
+#define FOVEA_OS_H
+
+#include <linux/futex.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/syscall.h>
+#include <time.h>
+#include <unistd.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* CLOCK_MONOTONIC in ns: the clock of every t_host_ns. */
+static inline int64_t fovea_mono_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+/* $FOVEA_RUNTIME_DIR, else $XDG_RUNTIME_DIR/fovea, else /run/fovea. */
+static inline void fovea_default_runtime_dir(char *out, size_t cap)
+{
+    const char *e = getenv("FOVEA_RUNTIME_DIR");
+    const char *x = getenv("XDG_RUNTIME_DIR");
+    if (e && *e) snprintf(out, cap, "%s", e);
+    else if (x && *x) snprintf(out, cap, "%s/fovea", x);
+    else snprintf(out, cap, "/run/fovea");
+}
+
+/* Sleeps while *word == expected, at most timeout_ns (< 0: no limit). A
+ * shared futex: it works on the read-only mapping readers have. */
+static inline void fovea_futex_wait(const uint32_t *word, uint32_t expected, int64_t timeout_ns)
+{
+    struct timespec ts = {(time_t)(timeout_ns / 1000000000), (long)(timeout_ns % 1000000000)};
+    syscall(SYS_futex, word, FUTEX_WAIT, expected, timeout_ns < 0 ? NULL : &ts, NULL, 0);
+}
+
+/* Wakes up to n waiters of word. */
+static inline void fovea_futex_wake(const uint32_t *word, int n)
+{
+    syscall(SYS_futex, word, FUTEX_WAKE, n, NULL, NULL, 0);
+}
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FOVEA_OS_H */
