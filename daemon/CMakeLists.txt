@@ -7,13 +7,16 @@ target_link_libraries(fovea_stages PUBLIC fovea::protocol)
 
 # The daemon as a library (tests drive it in-process too) plus its main.
 add_library(fovead_core STATIC
+  calibration.cpp
   config.cpp
   control_server.cpp
   daemon.cpp
   device_runner.cpp
   device_set.cpp
   event_loop.cpp
+  graph/events_node.cpp
   graph/filter_node.cpp
+  graph/gaze3d_node.cpp
   graph/stage_graph.cpp
   runtime_dir.cpp
   segment.cpp

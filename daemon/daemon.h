@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibration.h"
 #include "config.h"
 #include "control_server.h"
 #include "device_runner.h"
@@ -34,7 +35,8 @@ public:
 
 private:
     static DaemonConfig load(const std::string& path);
-    std::vector<std::unique_ptr<DeviceRunner>> make_devices(const DaemonConfig& cfg);
+    // Builds the runners and records the eye device's nominal rate in cfg.
+    std::vector<std::unique_ptr<DeviceRunner>> make_devices(DaemonConfig& cfg);
     void start_devices();
     void stop_devices();
     std::string reload(); // "" on success, else the error
@@ -52,6 +54,8 @@ private:
     Segment seg_;
     StageGraph graph_;
     StatusPublisher status_pub_;
+    CalibrationMap calib_map_;
+    CalibrationService calib_{seg_, calib_map_};
     std::vector<std::unique_ptr<DeviceRunner>> devices_;
     std::unique_ptr<UdpPublisher> udp_;
     EventLoop loop_;
