@@ -5,11 +5,9 @@
 
 #include <cstdint>
 
-#include "fovea_os.h"
+#include "mono_clock.h"
 
 namespace fovea {
-
-inline int64_t mono_ns() { return fovea_mono_ns(); }
 
 // CLOCK_REALTIME - CLOCK_MONOTONIC, read as a tight pair.
 inline int64_t realtime_offset_ns() {

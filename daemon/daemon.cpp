@@ -198,12 +198,38 @@ nlohmann::json Daemon::handle(const nlohmann::json& req, ControlSession& s) {
     if (cmd == "subscribe") return change_subscription(req, s, true);
     if (cmd == "unsubscribe") return change_subscription(req, s, false);
     if (cmd == "calibrate" || cmd == "validate") return calib_.handle(s.fd, req);
+    if (cmd == "device") return device_command(req);
     if (cmd == "reload") {
         std::string err = reload();
         return err.empty() ? nlohmann::json{{"ok", true}} : error("reload failed: " + err);
     }
     return error(fmt::format("unknown cmd \"{}\" (known: ping, status, devices, streams, subscribe, "
-                             "unsubscribe, calibrate, validate, reload)", cmd));
+                             "unsubscribe, calibrate, validate, device, reload)", cmd));
+}
+
+// {"cmd":"device","name":N,"send":"ET_CAL 9"} queues a line for a device with
+// its own command channel (SMI: its calibration and validation dialogue);
+// {"cmd":"device","name":N,"receive":true} returns the messages it sent back.
+nlohmann::json Daemon::device_command(const nlohmann::json& req) {
+    const std::string name = req.value("name", "");
+    DeviceRunner* dev = nullptr;
+    for (auto& d : devices_)
+        if (d->name() == name) dev = d.get();
+    if (!dev) return error(fmt::format("no device named \"{}\"", name));
+    ControlPassthrough* p = dev->passthrough();
+    if (!p) return error(fmt::format("device \"{}\" has no command channel", name));
+    if (req.contains("send")) {
+        if (!req["send"].is_string()) return error("\"send\" must be a string");
+        std::string line = req["send"];
+        if (line.empty() || line.size() > 1024 || line.find_first_of("\r\n") != std::string::npos)
+            return error("\"send\" must be one line of 1 to 1024 characters");
+        p->send_command(line);
+        return {{"ok", true}};
+    }
+    nlohmann::json msgs = nlohmann::json::array();
+    std::string m;
+    while (msgs.size() < 256 && p->poll_message(m)) msgs.push_back(m);
+    return {{"ok", true}, {"messages", msgs}};
 }
 
 nlohmann::json Daemon::change_subscription(const nlohmann::json& req, ControlSession& s, bool on) {

@@ -43,6 +43,7 @@ private:
     void on_signal();
     void tick();
     nlohmann::json handle(const nlohmann::json& req, ControlSession& s);
+    nlohmann::json device_command(const nlohmann::json& req);
     nlohmann::json change_subscription(const nlohmann::json& req, ControlSession& s, bool on);
     nlohmann::json status_json() const;
     nlohmann::json streams_json() const;

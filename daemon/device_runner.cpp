@@ -50,6 +50,10 @@ void DeviceRunner::loop() {
         try {
             status(FOVEA_DEV_OPENING, 0, "opening");
             adaptor_->open();
+            {   // Some devices tell what they are only once open (Flock model, HID rate).
+                std::lock_guard lk(info_mu_);
+                caps_ = adaptor_->capabilities();
+            }
             adaptor_->run(*this, stop_);
             adaptor_->close();
         } catch (const DeviceError& e) {

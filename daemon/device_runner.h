@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "adaptor.h"
+#include "adaptor_util.h"
 #include "histogram.h"
 
 namespace fovea {
@@ -44,7 +45,9 @@ public:
     void stop(); // joins; idempotent
     void tick(int64_t now_ns); // main thread, ~1 Hz: measured rate
     nlohmann::json describe() const;
-    const Capabilities& capabilities() const { return caps_; }
+    const Capabilities& capabilities() const { return caps_; } // before start() only
+    // The device's own command channel (SMI calibration), or nullptr.
+    ControlPassthrough* passthrough() { return dynamic_cast<ControlPassthrough*>(adaptor_.get()); }
     const std::string& name() const { return name_; }
 
 private:

@@ -6,13 +6,11 @@
 #include <cerrno>
 #include <cstdint>
 
+#include "fovea_os.h"
+
 namespace fovea {
 
-inline int64_t mono_ns() {
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
+inline int64_t mono_ns() { return fovea_mono_ns(); }
 
 inline void sleep_until_ns(int64_t t) {
     timespec ts{time_t(t / 1000000000), long(t % 1000000000)};

@@ -1,24 +1,16 @@
 #include "synthetic.h"
 
-#include <time.h>
-
 #include <cmath>
 #include <fstream>
 #include <random>
 #include <sstream>
 
 #include "config_error.h"
-#include "fovea_os.h"
+#include "mono_clock.h"
 #include "observer.h"
 
 namespace fovea {
 namespace {
-
-void sleep_until(int64_t t) {
-    timespec ts{time_t(t / 1000000000), long(t % 1000000000)};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
-}
 
 struct SyntheticOptions {
     sim::ObserverParams observer;
@@ -137,13 +129,13 @@ public:
     void run(SampleSink& sink, const std::atomic<bool>& stop) override {
         sim::Observer obs(o_.observer); // restart = fresh, reproducible path
         const int64_t period = int64_t(std::llround(1e9 / o_.rate_hz));
-        int64_t start = fovea_mono_ns();
+        int64_t start = mono_ns();
         uint64_t k = 0;
         sink.status(FOVEA_DEV_STREAMING, 0, "streaming");
         while (!stop.load(std::memory_order_relaxed)) {
             int64_t due = start + int64_t(k) * period;
-            sleep_until(due);
-            int64_t now = fovea_mono_ns();
+            sleep_until_ns(due);
+            int64_t now = mono_ns();
             if (now - due > 100'000'000) { // host stalled >100 ms: resync, as a device buffer would overflow
                 uint64_t skip = uint64_t((now - start) / period);
                 k = std::max(k, skip);
@@ -151,7 +143,7 @@ public:
             }
             const sim::Truth& tr = obs.at(int64_t(k) * period);
             fovea_gaze_sample s = sample(tr, k, obs.params().raw);
-            s.h.t_host_ns = fovea_mono_ns(); // "read" the sample as it leaves the device
+            s.h.t_host_ns = mono_ns(); // "read" the sample as it leaves the device
             sink.gaze(s);
             ++k;
         }

@@ -178,3 +178,34 @@ TEST(DaemonDevices, DeviceLogReplaysThroughFoveadToTheChk) {
     EXPECT_LE(off, want.size() / 2) << "the client attached late";
     for (size_t i = 0; i < g.size(); ++i) ASSERT_EQ(sim::gaze_json(g[i]), want[off + i]) << "sample " << i;
 }
+
+TEST(DaemonDevices, SmiCalibrationPassesThroughTheControlSocket) {
+    // The SMI calibrates itself: fovead forwards its dialogue both ways.
+    uint16_t cmd = sim::free_udp_port(), data = sim::free_udp_port();
+    sim::SmiEmuOptions o;
+    o.command_port = cmd;
+    o.data_port = data;
+    o.rate_hz = 250;
+    sim::SmiEmulator e(o);
+    e.start();
+    Background b([&](std::atomic<bool>& s) { e.run(s); });
+    DaemonProcess d(fmt::format("[udp]\nport = 0\n\n[[device]]\nname = \"smi\"\ndriver = \"smi\"\ncommand_port = {}\n"
+                                "data_port = {}\nformat = \"%ET %TU %SX %SY %PD\"\n",
+                                cmd, data));
+    ASSERT_TRUE(eventually([&] { return device_state(d, "smi") == "streaming"; }, std::chrono::seconds(5)));
+    EXPECT_EQ(d.request({{"cmd", "device"}, {"name", "smi"}, {"send", "ET_CAL 9"}})["ok"], true);
+    std::vector<std::string> got;
+    ASSERT_TRUE(eventually([&] {
+        auto reply = d.request({{"cmd", "device"}, {"name", "smi"}, {"receive", true}}); // named: see DaemonProcess
+        for (auto& m : reply["messages"]) got.push_back(m);
+        size_t points = 0;
+        for (auto& m : got) points += m.rfind("ET_PNT", 0) == 0;
+        return points >= 9;
+    }, std::chrono::seconds(5)));
+    EXPECT_EQ(got.front().rfind("ET_CAL 9", 0), 0u) << got.front();
+    // Refusals name what was wrong.
+    auto r = d.request({{"cmd", "device"}, {"name", "nope"}, {"send", "ET_CAL 9"}});
+    EXPECT_NE(r["error"].get<std::string>().find("no device named"), std::string::npos);
+    r = d.request({{"cmd", "device"}, {"name", "smi"}, {"send", "ET_CAL 9\nET_STP"}});
+    EXPECT_NE(r["error"].get<std::string>().find("one line"), std::string::npos);
+}
