@@ -12,6 +12,7 @@ struct LatencyOptions {
     int readers = 0;      // 0 = the sweep 1, 8, 32
     bool pin = true;      // pin the spinning-reader phase
     bool json = false;    // one line instead of indented
+    bool keep_awake = false; // SCHED_IDLE spinners keep the vCPUs out of idle (see docs/benchmarks.md)
 };
 
 struct ReaderOptions {

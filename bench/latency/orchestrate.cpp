@@ -2,12 +2,15 @@
 // rate in a private runtime folder, runs reader processes phase by phase, and
 // prints one JSON object with shm_wait, shm_spin, udp, lsl and the writer-cost
 // sweep over reader counts.
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <sys/utsname.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -90,6 +93,39 @@ std::string python_for_lsl() {
     return access(venv.c_str(), X_OK) == 0 ? venv : "python3";
 }
 
+// One SCHED_IDLE busy thread per CPU: it runs only when nothing else can,
+// so it never delays the daemon or a reader, but it keeps each vCPU from
+// halting (on a VM an idle vCPU's wake-up costs a hypervisor exit). This
+// models a lab machine set up for latency (idle=poll, no deep C-states).
+class KeepAwake {
+public:
+    // cpus empty = every CPU.
+    explicit KeepAwake(bool on, std::vector<int> cpus = {}) {
+        if (!on) return;
+        if (cpus.empty())
+            for (int c = 0; c < int(std::thread::hardware_concurrency()); ++c) cpus.push_back(c);
+        for (int c : cpus)
+            threads_.emplace_back([this, c] {
+                sched_param sp{};
+                pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp);
+                cpu_set_t set;
+                CPU_ZERO(&set);
+                CPU_SET(c, &set);
+                pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+                while (!stop_.load(std::memory_order_relaxed)) {
+                }
+            });
+    }
+    ~KeepAwake() {
+        stop_ = true;
+        for (auto& t : threads_) t.join();
+    }
+
+private:
+    std::atomic<bool> stop_{false};
+    std::vector<std::thread> threads_;
+};
+
 } // namespace
 
 int run_latency(const LatencyOptions& o) {
@@ -128,6 +164,8 @@ int run_latency(const LatencyOptions& o) {
     json out;
     for (const char* mode : {"shm_wait", "shm_spin", "udp"}) {
         const bool spin = pin && std::string(mode) == "shm_spin";
+        // A spinning reader keeps its own core awake; the daemon's core needs the spinner.
+        KeepAwake awake(o.keep_awake, spin ? daemon_cpus : Cpus{});
         if (spin) set_process_affinity(d.pid, daemon_cpus);
         std::string text = run_capture(reader(mode), spin ? spin_cpus : Cpus{});
         if (spin) set_process_affinity(d.pid, all_cpus);
@@ -139,6 +177,7 @@ int run_latency(const LatencyOptions& o) {
     std::string py = python_for_lsl();
     std::string script = std::string(FOVEA_SOURCE_DIR) + "/bench/lsl_latency.py";
     if (run_status({py, "-c", "import pylsl"}) == 0 && access(script.c_str(), R_OK) == 0) {
+        KeepAwake awake(o.keep_awake); // the same host conditions as the shm and UDP phases
         json l = json::parse(run_capture({py, script, "--seconds", secs, "--rate", fmt::format("{}", rate)}),
                              nullptr, false); // not pinned: it runs its own outlet and inlet processes
         out["lsl"] = l.is_discarded() ? json{{"error", "lsl bench failed"}} : l;
@@ -181,6 +220,7 @@ int run_latency(const LatencyOptions& o) {
     std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
     out["meta"] = {{"rate_hz", rate}, {"seconds_per_phase", seconds}, {"date", date},
                    {"spin_phase_pinned", pin},
+                   {"keep_awake", o.keep_awake},
                    {"machine", fmt::format("{} {} {} cpus", u.machine, u.release, std::thread::hardware_concurrency())}};
     std::printf("%s\n", out.dump(o.json ? -1 : 2).c_str());
     return 0;

@@ -14,7 +14,8 @@ struct fovea_reader {
     fovea_client* c;
     uint32_t stream;
     uint64_t generation;
-    uint64_t cursor; // next seq to deliver
+    uint64_t cursor;        // next seq to deliver
+    bool pass_wake = false; // woken by a publish: wake two more readers once the record is taken
 };
 
 namespace {
@@ -38,6 +39,14 @@ void follow(fovea_reader* r) {
     }
 }
 
+// Protocol §4.5: a woken reader wakes two more. Done after this reader has
+// copied its record, so the syscall is not on its own path to the data.
+void pass_wake_on(fovea_reader* r) {
+    if (!r->pass_wake) return;
+    r->pass_wake = false;
+    fovea_futex_wake(&desc(r).notify, 2);
+}
+
 } // namespace
 
 extern "C" {
@@ -52,7 +61,10 @@ int fovea_reader_open(fovea_client* c, uint32_t stream, fovea_reader** out) {
     return FOVEA_OK;
 }
 
-void fovea_reader_close(fovea_reader* r) { delete r; }
+void fovea_reader_close(fovea_reader* r) {
+    if (r) pass_wake_on(r);
+    delete r;
+}
 
 size_t fovea_reader_record_size(const fovea_reader* r) { return r ? desc(r).record_size : 0; }
 
@@ -66,6 +78,7 @@ int fovea_latest(fovea_reader* r, void* record, size_t cap) {
         if (end == 0) return fail(FOVEA_ERR_NO_DATA, "stream {} has no record yet", d.name);
         if (fovea_ring_read(r->c->base, &d, end - 1, record) == FOVEA_RING_OK) {
             r->cursor = end;
+            pass_wake_on(r);
             return FOVEA_OK;
         }
     }
@@ -93,12 +106,14 @@ int fovea_read_new(fovea_reader* r, void* records, size_t cap, size_t* n, uint64
         ++r->cursor;
     }
     if (lost) *lost += lost_here;
+    pass_wake_on(r);
     return FOVEA_OK;
 }
 
 int fovea_wait(fovea_reader* r, int timeout_ms) {
     if (!r) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
     const int64_t deadline = timeout_ms < 0 ? INT64_MAX : mono_ns() + int64_t(timeout_ms) * 1'000'000;
+    pass_wake_on(r); // never sleep on a wake-up still owed to others
     for (;;) {
         follow(r);
         const fovea_stream_desc& d = desc(r);
@@ -110,7 +125,7 @@ int fovea_wait(fovea_reader* r, int timeout_ms) {
         // us (SIGKILL) is noticed and followed.
         fovea_futex_wait(&d.notify, seen, std::min<int64_t>(deadline - now, 200'000'000));
         if (fovea_ring_write_seq(&d) > r->cursor) {
-            fovea_futex_wake(&d.notify, 2); // pass the wake-up on: the writer wakes only two readers
+            r->pass_wake = true; // passed on once the caller has taken the record (or waits again)
             return FOVEA_OK;
         }
     }
