@@ -120,7 +120,7 @@ json CalibrationService::add(Session& s, const json& req, bool calibration) {
 
 json CalibrationService::compute_calibration(Session& s, bool apply) {
     CalibrationParams p;
-    p.geometry = view_geometry(screen_);
+    p.geometry = screen_;
     json eyes = json::object();
     PolyMap maps[2];
     bool any = false;
@@ -149,7 +149,7 @@ json CalibrationService::compute_validation(Session& s) {
     json eyes = json::object();
     for (int e = 0; e < 2; ++e) {
         if (s.val[e].empty()) continue;
-        ValidationReport r = validate(s.val[e], view_geometry(screen_));
+        ValidationReport r = validate(s.val[e], screen_);
         json j = {{"ok", r.ok}};
         if (!r.ok) j["error"] = r.error;
         else {

@@ -177,7 +177,7 @@ private:
             out.pupil_mm = float(in.pupil_mm);
             out.valid = FOVEA_EYE_RAW | FOVEA_EYE_PUPIL;
             if (o_.raw_only) continue; // an uncalibrated device: Fovea's calibration maps raw[]
-            const double x = sc.deg_to_px_x(xd), y = sc.deg_to_px_y(yd);
+            const double x = sc.x_px(xd), y = sc.y_px(yd);
             out.x_px = float(x);
             out.y_px = float(y);
             out.x_norm = float(x / sc.width_px);

@@ -9,16 +9,6 @@
 
 namespace fovea {
 
-inline ViewGeometry view_geometry(const Screen& s) {
-    ViewGeometry g;
-    g.width_px = s.width_px;
-    g.height_px = s.height_px;
-    g.width_m = s.width_m;
-    g.height_m = s.height_m;
-    g.distance_m = s.distance_m;
-    return g;
-}
-
 inline GazeFilterParams filter_params(const DaemonConfig& c) {
     GazeFilterParams p;
     const FilterConfig& f = c.filter;
@@ -32,7 +22,7 @@ inline GazeFilterParams filter_params(const DaemonConfig& c) {
     p.kalman.q = f.kalman_q;
     p.kalman.r = f.kalman_r;
     p.kalman.rate_hz = c.eye_rate_hz;
-    p.geometry = view_geometry(c.screen);
+    p.geometry = c.screen;
     return p;
 }
 
@@ -42,7 +32,7 @@ inline VergenceParams vergence_params(const DaemonConfig& c) {
     p.method = v.method == "ray_midpoint"       ? VergenceMethod::RayMidpoint
                : v.method == "screen_disparity" ? VergenceMethod::ScreenDisparity
                                                 : VergenceMethod::Filtered;
-    p.geometry = view_geometry(c.screen);
+    p.geometry = c.screen;
     p.ipd_m = v.ipd_m;
     p.direction_filter.rate_hz = p.vergence_filter.rate_hz = c.eye_rate_hz;
     for (int i = 0; i < 3; ++i) {
@@ -54,7 +44,7 @@ inline VergenceParams vergence_params(const DaemonConfig& c) {
 
 inline EventDetectorParams event_params(const DaemonConfig& c) {
     EventDetectorParams p;
-    p.geometry = view_geometry(c.screen);
+    p.geometry = c.screen;
     p.eye = c.events.eye == "left"    ? EventDetectorParams::Eye::Left
             : c.events.eye == "right" ? EventDetectorParams::Eye::Right
                                       : EventDetectorParams::Eye::Average;

@@ -1,6 +1,6 @@
-// Viewing geometry for the stages: converts screen pixels to degrees of visual
-// angle. Kept here (not adaptors/common/screen.h) so the stages depend on
-// nothing but the protocol header and the standard library.
+// Viewing geometry: converts screen pixels to degrees of visual angle. The one
+// definition in the tree (adaptors/common/screen.h names it Screen); kept
+// here so the stages depend on nothing but the protocol and the standard library.
 #pragma once
 
 #include <cmath>

@@ -30,8 +30,8 @@ ObserverParams::Mode parse_mode(const char* s, bool* ok) {
 Observer::Observer(const ObserverParams& p) : p_(p), rng_(p.seed), pupil_rng_(p.seed ^ 0x9e3779b97f4a7c15ull) {
     const Screen& s = p_.screen;
     auto to_deg = [&](const Target& t, double& x, double& y) {
-        x = s.px_to_deg_x(t.x_norm * s.width_px);
-        y = s.px_to_deg_y(t.y_norm * s.height_px);
+        x = s.x_deg(t.x_norm * s.width_px);
+        y = s.y_deg(t.y_norm * s.height_px);
     };
     depth_ = p_.vergence_depth_m > 0 ? p_.vergence_depth_m : s.distance_m;
     if (p_.mode == ObserverParams::Mode::Constant) {
@@ -94,12 +94,12 @@ void Observer::next_target(int64_t t) {
         target_onset_ = t;
         const Target& g = p_.script[script_i_];
         double d = g.depth_m > 0 ? g.depth_m : (p_.vergence_depth_m > 0 ? p_.vergence_depth_m : s.distance_m);
-        begin_saccade(t, s.px_to_deg_x(g.x_norm * s.width_px), s.px_to_deg_y(g.y_norm * s.height_px), d);
+        begin_saccade(t, s.x_deg(g.x_norm * s.width_px), s.y_deg(g.y_norm * s.height_px), d);
         return;
     }
     if (p_.scene == ObserverParams::Scene::Reading) {
         // Words ~2 deg apart along a line; a return sweep to the next line.
-        double half_w = s.px_to_deg_x(s.width_px * 0.9), half_h = s.px_to_deg_y(s.height_px * 0.9);
+        double half_w = s.x_deg(s.width_px * 0.9), half_h = s.y_deg(s.height_px * 0.9);
         double nx = fx_ + 1.5 + uniform(), ny = fy_ + 0.1 * gauss();
         if (++reading_word_ >= 10 || nx > half_w) {
             reading_word_ = 0;
@@ -111,7 +111,7 @@ void Observer::next_target(int64_t t) {
         return;
     }
     // Random: amplitude uniform in [min,max], direction uniform, kept on screen.
-    double half_w = s.px_to_deg_x(s.width_px * 0.95), half_h = s.px_to_deg_y(s.height_px * 0.95);
+    double half_w = s.x_deg(s.width_px * 0.95), half_h = s.y_deg(s.height_px * 0.95);
     for (int tries = 0; tries < 16; ++tries) {
         double a = p_.saccade_min_deg + uniform() * (p_.saccade_max_deg - p_.saccade_min_deg);
         double th = uniform() * 2 * kPi;
@@ -129,22 +129,22 @@ void Observer::fill_eyes(double cx, double cy, double depth) {
     // Cyclopean point on a plane at `depth` (m) along the view axis; each eye
     // at x = -+ipd/2 looks at it; where its line of sight crosses the screen
     // plane is its gaze point (screen disparity).
-    double px = std::tan(cx * Screen::kRad) * depth, py = std::tan(cy * Screen::kRad) * depth;
+    double px = std::tan(cx * kDeg) * depth, py = std::tan(cy * kDeg) * depth;
     double scale = s.distance_m / depth;
     for (int e = 0; e < 2; ++e) {
         double ex = (e == 0 ? -0.5 : 0.5) * p_.ipd_m;
         double sx = ex + (px - ex) * scale; // m on the screen, from the centre
         double sy = py * scale;
         EyeTruth& o = truth_.eye[e];
-        o.x_px = s.width_px / 2 + sx * s.px_per_m_x();
-        o.y_px = s.height_px / 2 + sy * s.px_per_m_y();
-        o.x_deg = s.px_to_deg_x(o.x_px);
-        o.y_deg = s.px_to_deg_y(o.y_px);
+        o.x_px = s.width_px / 2 + sx * (s.width_px / s.width_m);
+        o.y_px = s.height_px / 2 + sy * (s.height_px / s.height_m);
+        o.x_deg = s.x_deg(o.x_px);
+        o.y_deg = s.y_deg(o.y_px);
         p_.raw.raw(e, o.x_deg, o.y_deg, o.raw_x, o.raw_y);
     }
     truth_.depth_m = depth;
-    truth_.target_x_norm = (s.width_px / 2 + px * scale * s.px_per_m_x()) / s.width_px;
-    truth_.target_y_norm = (s.height_px / 2 + py * scale * s.px_per_m_y()) / s.height_px;
+    truth_.target_x_norm = (s.width_px / 2 + px * scale * (s.width_px / s.width_m)) / s.width_px;
+    truth_.target_y_norm = (s.height_px / 2 + py * scale * (s.height_px / s.height_m)) / s.height_px;
 }
 
 const Truth& Observer::at(int64_t t) {
@@ -199,7 +199,7 @@ const Truth& Observer::at(int64_t t) {
     } else {
         if (pursuit_ && phase_ == Phase::Fixation) { // the target moves; the eye follows it
             const Screen& sc = p_.screen;
-            const double lim_x = sc.px_to_deg_x(sc.width_px * 0.95), lim_y = sc.px_to_deg_y(sc.height_px * 0.95);
+            const double lim_x = sc.x_deg(sc.width_px * 0.95), lim_y = sc.y_deg(sc.height_px * 0.95);
             if (std::fabs(fx_ + pv_x_ * dt) > lim_x || std::fabs(fy_ + pv_y_ * dt) > lim_y) pursuit_ = false;
             else {
                 fx_ += pv_x_ * dt;

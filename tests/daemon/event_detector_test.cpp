@@ -45,7 +45,7 @@ ObsRun run_observer(double seconds, double noise_deg, uint64_t seed, double purs
     dp.blink_pre_ms = dp.blink_post_ms = 4;
     fovea::EventDetector det(dp);
     std::mt19937_64 rng(seed);
-    std::normal_distribution<double> n(0, noise_deg * p.screen.px_per_deg());
+    std::normal_distribution<double> n(0, noise_deg / p.screen.deg_per_px());
     ObsRun r;
     const int N = int(seconds * 500);
     uint8_t prev = 0;
