@@ -209,3 +209,69 @@ TEST(DaemonDevices, SmiCalibrationPassesThroughTheControlSocket) {
     r = d.request({{"cmd", "device"}, {"name", "smi"}, {"send", "ET_CAL 9\nET_STP"}});
     EXPECT_NE(r["error"].get<std::string>().find("one line"), std::string::npos);
 }
+
+TEST(DaemonDevices, WorldGazeCombinesTheIscanRaysWithTheFlockPose) {
+    // gaze.3d reads the head stream as a side input: with a Flock streaming,
+    // the vergence point is also placed in the world through the head pose.
+    std::string il = unique_path("w-iscan"), fl = unique_path("w-fob");
+    sim::IscanEmuOptions io;
+    io.serial.link = il;
+    io.serial.rate_hz = 240;
+    sim::IscanEmulator ie(io);
+    ie.start();
+    sim::FobEmuOptions fo;
+    fo.serial.link = fl;
+    fo.serial.baud = 115200;
+    fo.serial.rate_hz = 100;
+    sim::FobEmulator fe(fo);
+    fe.start();
+    Background bi([&](std::atomic<bool>& s) { ie.run(s); });
+    Background bf([&](std::atomic<bool>& s) { fe.run(s); });
+    DaemonProcess d(fmt::format(R"([udp]
+port = 0
+
+[[device]]
+name = "eyes"
+driver = "iscan"
+path = "{}"
+rate_hz = 240
+timeout_ms = 300
+pupil_scale = 0.1
+words = ["por_h", "por_v", "pupil_d", "por_h2", "por_v2", "pupil_d2"]
+
+[[device]]
+name = "head"
+driver = "fob"
+path = "{}"
+baud = 115200
+boot_ms = 0
+rts_ms = 0
+timeout_ms = 300
+)",
+                                il, fl));
+    ASSERT_TRUE(eventually([&] { return device_state(d, "head") == "streaming" && device_state(d, "eyes") == "streaming"; },
+                           std::chrono::seconds(5)));
+    fovea::Client c(d.runtime());
+    c.subscribe(FOVEA_STREAM_GAZE_3D);
+    auto r = c.reader<fovea_gaze3d>(FOVEA_STREAM_GAZE_3D);
+    auto hr = c.reader<fovea_head_pose>(FOVEA_STREAM_HEAD_POSE);
+    std::vector<fovea_gaze3d> g3;
+    ASSERT_TRUE(eventually([&] { return drain(r, g3).size() > 200; }, std::chrono::seconds(5)));
+    auto pose = hr.latest();
+    ASSERT_TRUE(pose.has_value());
+    size_t world = 0;
+    for (auto& x : g3) {
+        for (float v : x.point) ASSERT_TRUE(std::isfinite(v));
+        if (!(x.h.flags & FOVEA_G3D_WORLD)) continue;
+        ++world;
+        for (float v : x.point_world) ASSERT_TRUE(std::isfinite(v));
+    }
+    EXPECT_GT(world, g3.size() * 9 / 10) << "the head pose was not applied";
+    // The world point is the head-frame point moved by the head pose: it is
+    // as far from the head position as the point is from the eyes.
+    const auto& last = g3.back();
+    const double d_head = std::hypot(last.point[0], last.point[1], last.point[2]);
+    const double d_world = std::hypot(last.point_world[0] - pose->position_m[0], last.point_world[1] - pose->position_m[1],
+                                      last.point_world[2] - pose->position_m[2]);
+    EXPECT_NEAR(d_world, d_head, 0.05 + 0.1 * d_head);
+}
