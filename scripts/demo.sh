@@ -6,11 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 duration=${1:-0}
 bin=build/bin
-runtime=$(mktemp -d /tmp/fovea-demo-XXXXXX)
-cfg=$runtime/demo.toml
-cat > "$cfg" <<'TOML'
-# Demo: a random scanpath (fixations, saccades, blinks) with 0.3 deg noise.
-[udp]
+. scripts/lib/daemon.sh
+# A random scanpath (fixations, saccades, blinks) with 0.3 deg noise.
+start_daemon '[udp]
 port = 0
 
 [[device]]
@@ -18,22 +16,7 @@ name = "synthetic"
 driver = "synthetic"
 mode = "random"
 rate_hz = 60
-noise_deg = 0.3
-TOML
-
-"$bin/fovead" --config "$cfg" --runtime-dir "$runtime" --quiet &
-daemon=$!
-cleanup() {
-  kill "$daemon" 2>/dev/null || true
-  wait "$daemon" 2>/dev/null || true
-  rm -rf "$runtime"
-}
-trap cleanup EXIT INT TERM
-
-for _ in $(seq 100); do
-  "$bin/fovea" status --runtime-dir "$runtime" >/dev/null 2>&1 && break
-  sleep 0.05
-done
+noise_deg = 0.3'
 "$bin/fovea" status --runtime-dir "$runtime"
 echo
 echo "Live raw and filtered gaze (pixels of a 1920x1080 screen). Ctrl-C stops."

@@ -6,9 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scene=${SCENE:-room}
 bin=build/bin
-runtime=$(mktemp -d /tmp/fovea-view-XXXXXX)
-cat > "$runtime/view.toml" <<'TOML'
-[udp]
+. scripts/lib/daemon.sh
+start_daemon '[udp]
 port = 0
 
 [[device]]
@@ -16,17 +15,12 @@ name = "synthetic"
 driver = "synthetic"
 mode = "random"
 rate_hz = 250
-noise_deg = 0.3
-TOML
-"$bin/fovead" --config "$runtime/view.toml" --runtime-dir "$runtime" --quiet &
-daemon=$!
-trap 'kill $daemon 2>/dev/null || true; wait $daemon 2>/dev/null || true; rm -rf "$runtime"' EXIT INT TERM
-for _ in $(seq 100); do "$bin/fovea" status --runtime-dir "$runtime" >/dev/null 2>&1 && break; sleep 0.05; done
+noise_deg = 0.3'
 export FOVEA_RUNTIME_DIR=$runtime
 if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
-  exec_args=(--scene "$scene" --gaze daemon --observer)
-  [ -n "${FRAMES:-}" ] && exec_args+=(--frames "$FRAMES")
-  "$bin/fovea-view" "${exec_args[@]}"
+  view_args=(--scene "$scene" --gaze daemon --observer)
+  [ -n "${FRAMES:-}" ] && view_args+=(--frames "$FRAMES")
+  "$bin/fovea-view" "${view_args[@]}"
 else
   out=build/view-$scene.png
   "$bin/fovea-view" --headless --scene "$scene" --gaze daemon --frames "${FRAMES:-90}" --fps 30 \

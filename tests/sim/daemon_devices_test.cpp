@@ -36,27 +36,9 @@ std::vector<R> drain(fovea::Reader<R>& r, std::vector<R>& acc) {
     return acc;
 }
 
-} // namespace
-
-TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
-    std::string il = unique_path("d-iscan"), fl = unique_path("d-fob");
-    sim::IscanEmuOptions io;
-    io.serial.link = il;
-    io.serial.rate_hz = 240;
-    io.serial.truth_path = il + ".truth";
-    sim::IscanEmulator ie(io);
-    ie.start();
-    sim::FobEmuOptions fo;
-    fo.serial.link = fl;
-    fo.serial.baud = 115200;
-    fo.serial.rate_hz = 100;
-    fo.serial.faults.disconnect_at_s = 1.0;
-    fo.serial.faults.reconnect_ms = 600;
-    sim::FobEmulator fe(fo);
-    fe.start();
-    Background bi([&](std::atomic<bool>& s) { ie.run(s); });
-    Background bf([&](std::atomic<bool>& s) { fe.run(s); });
-    DaemonProcess d(fmt::format(R"([udp]
+// fovead owning an ISCAN (binocular POR + pupil words) and a Flock on two ptys.
+std::string iscan_and_flock(const std::string& iscan_link, const std::string& fob_link) {
+    return fmt::format(R"([udp]
 port = 0
 
 [[device]]
@@ -77,7 +59,30 @@ boot_ms = 0
 rts_ms = 0
 timeout_ms = 300
 )",
-                                il, fl));
+                       iscan_link, fob_link);
+}
+
+} // namespace
+
+TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
+    std::string il = unique_path("d-iscan"), fl = unique_path("d-fob");
+    sim::IscanEmuOptions io;
+    io.serial.link = il;
+    io.serial.rate_hz = 240;
+    io.serial.truth_path = il + ".truth";
+    sim::IscanEmulator ie(io);
+    ie.start();
+    sim::FobEmuOptions fo;
+    fo.serial.link = fl;
+    fo.serial.baud = 115200;
+    fo.serial.rate_hz = 100;
+    fo.serial.faults.disconnect_at_s = 1.0;
+    fo.serial.faults.reconnect_ms = 600;
+    sim::FobEmulator fe(fo);
+    fe.start();
+    Background bi([&](std::atomic<bool>& s) { ie.run(s); });
+    Background bf([&](std::atomic<bool>& s) { fe.run(s); });
+    DaemonProcess d(iscan_and_flock(il, fl));
     fovea::Client c(d.runtime());
     auto gr = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
     auto hr = c.reader<fovea_head_pose>(FOVEA_STREAM_HEAD_POSE);
@@ -227,28 +232,7 @@ TEST(DaemonDevices, WorldGazeCombinesTheIscanRaysWithTheFlockPose) {
     fe.start();
     Background bi([&](std::atomic<bool>& s) { ie.run(s); });
     Background bf([&](std::atomic<bool>& s) { fe.run(s); });
-    DaemonProcess d(fmt::format(R"([udp]
-port = 0
-
-[[device]]
-name = "eyes"
-driver = "iscan"
-path = "{}"
-rate_hz = 240
-timeout_ms = 300
-pupil_scale = 0.1
-words = ["por_h", "por_v", "pupil_d", "por_h2", "por_v2", "pupil_d2"]
-
-[[device]]
-name = "head"
-driver = "fob"
-path = "{}"
-baud = 115200
-boot_ms = 0
-rts_ms = 0
-timeout_ms = 300
-)",
-                                il, fl));
+    DaemonProcess d(iscan_and_flock(il, fl));
     ASSERT_TRUE(eventually([&] { return device_state(d, "head") == "streaming" && device_state(d, "eyes") == "streaming"; },
                            std::chrono::seconds(5)));
     fovea::Client c(d.runtime());
