@@ -266,9 +266,8 @@ nlohmann::json Daemon::change_subscription(const nlohmann::json& req, ControlSes
 
 nlohmann::json Daemon::streams_json() const {
     nlohmann::json out = nlohmann::json::array();
-    auto& seg = const_cast<Segment&>(seg_);
     for (const auto& sp : stream_specs()) {
-        const fovea_stream_desc& d = seg.stream(sp.id);
+        const fovea_stream_desc& d = seg_.stream(sp.id);
         out.push_back({{"id", sp.id},
                        {"name", sp.name},
                        {"record_type", d.record_type},
@@ -288,8 +287,7 @@ nlohmann::json Daemon::devices_json() const {
 }
 
 nlohmann::json Daemon::status_json() const {
-    auto& seg = const_cast<Segment&>(seg_);
-    const fovea_shm_header& h = seg.header();
+    const fovea_shm_header& h = seg_.header();
     return {{"ok", true},
             {"daemon",
              {{"version", FOVEA_VERSION},

@@ -32,8 +32,11 @@ public:
     Segment& operator=(const Segment&) = delete;
 
     fovea_shm_header& header() { return *hdr_; }
+    const fovea_shm_header& header() const { return *hdr_; }
     fovea_stream_desc& stream(fovea_stream_id id) { return hdr_->streams[id]; }
+    const fovea_stream_desc& stream(fovea_stream_id id) const { return hdr_->streams[id]; }
     uint8_t* base() { return base_; }
+    const uint8_t* base() const { return base_; }
     const std::string& name() const { return name_; }
 
     // Single writer per stream: stamps seq, writes the slot, wakes waiters.

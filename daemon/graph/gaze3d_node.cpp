@@ -15,10 +15,9 @@ Gaze3DNode::Gaze3DNode(const DaemonConfig& cfg, const Segment& seg) : seg_(seg),
 void Gaze3DNode::configure(const DaemonConfig& cfg) { v_ = Vergence3D(vergence_params(cfg)); }
 
 bool Gaze3DNode::latest_pose(fovea_head_pose& p) const {
-    auto& seg = const_cast<Segment&>(seg_);
-    const fovea_stream_desc& d = seg.stream(FOVEA_STREAM_HEAD_POSE);
+    const fovea_stream_desc& d = seg_.stream(FOVEA_STREAM_HEAD_POSE);
     uint64_t end = fovea_ring_write_seq(&d);
-    return end > 0 && fovea_ring_read(seg.base(), &d, end - 1, &p) == FOVEA_RING_OK;
+    return end > 0 && fovea_ring_read(seg_.base(), &d, end - 1, &p) == FOVEA_RING_OK;
 }
 
 void Gaze3DNode::process(fovea_stream_id, const void* record, Emitter& out) {

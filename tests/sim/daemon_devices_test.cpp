@@ -62,6 +62,25 @@ timeout_ms = 300
                        iscan_link, fob_link);
 }
 
+// An SMI emulator on two free UDP ports and a fovead that owns it (name "smi").
+struct SmiRig {
+    uint16_t cmd = sim::free_udp_port(), data = sim::free_udp_port();
+    sim::SmiEmulator emu{options(cmd, data)};
+    bool started = (emu.start(), true); // binds the emulator's sockets before its thread runs
+    Background player{[this](std::atomic<bool>& s) { emu.run(s); }};
+    DaemonProcess daemon{fmt::format("[udp]\nport = 0\n\n[[device]]\nname = \"smi\"\ndriver = \"smi\"\n"
+                                     "command_port = {}\ndata_port = {}\nformat = \"%ET %TU %SX %SY %PD\"\n",
+                                     cmd, data)};
+
+    static sim::SmiEmuOptions options(uint16_t cmd, uint16_t data) {
+        sim::SmiEmuOptions o;
+        o.command_port = cmd;
+        o.data_port = data;
+        o.rate_hz = 250;
+        return o;
+    }
+};
+
 } // namespace
 
 TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
@@ -126,17 +145,8 @@ TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
 }
 
 TEST(DaemonDevices, SmiThroughFoveadKeepsDeviceTime) {
-    uint16_t cmd = sim::free_udp_port(), data = sim::free_udp_port();
-    sim::SmiEmuOptions o;
-    o.command_port = cmd;
-    o.data_port = data;
-    o.rate_hz = 250;
-    sim::SmiEmulator e(o);
-    e.start();
-    Background b([&](std::atomic<bool>& s) { e.run(s); });
-    DaemonProcess d(fmt::format("[udp]\nport = 0\n\n[[device]]\nname = \"smi\"\ndriver = \"smi\"\ncommand_port = {}\n"
-                                "data_port = {}\nformat = \"%ET %TU %SX %SY %PD\"\n",
-                                cmd, data));
+    SmiRig rig;
+    DaemonProcess& d = rig.daemon;
     fovea::Client c(d.runtime());
     auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
     std::vector<fovea_gaze_sample> g;
@@ -186,17 +196,8 @@ TEST(DaemonDevices, DeviceLogReplaysThroughFoveadToTheChk) {
 
 TEST(DaemonDevices, SmiCalibrationPassesThroughTheControlSocket) {
     // The SMI calibrates itself: fovead forwards its dialogue both ways.
-    uint16_t cmd = sim::free_udp_port(), data = sim::free_udp_port();
-    sim::SmiEmuOptions o;
-    o.command_port = cmd;
-    o.data_port = data;
-    o.rate_hz = 250;
-    sim::SmiEmulator e(o);
-    e.start();
-    Background b([&](std::atomic<bool>& s) { e.run(s); });
-    DaemonProcess d(fmt::format("[udp]\nport = 0\n\n[[device]]\nname = \"smi\"\ndriver = \"smi\"\ncommand_port = {}\n"
-                                "data_port = {}\nformat = \"%ET %TU %SX %SY %PD\"\n",
-                                cmd, data));
+    SmiRig rig;
+    DaemonProcess& d = rig.daemon;
     ASSERT_TRUE(eventually([&] { return device_state(d, "smi") == "streaming"; }, std::chrono::seconds(5)));
     EXPECT_EQ(d.request({{"cmd", "device"}, {"name", "smi"}, {"send", "ET_CAL 9"}})["ok"], true);
     std::vector<std::string> got;
