@@ -201,9 +201,7 @@ void UdpPublisher::reply(const sockaddr_in& to, uint16_t kind, uint64_t nonce, u
         fovea_dgram_header h;
         fovea_ack_body b;
     } m{};
-    m.h.magic = FOVEA_DGRAM_MAGIC;
-    m.h.version = FOVEA_PROTOCOL_VERSION;
-    m.h.kind = kind;
+    m.h = fovea_dgram_header_make(kind);
     m.h.generation = seg_.header().generation;
     m.b.client_nonce = nonce;
     m.b.lease_ms = lease;
@@ -260,10 +258,7 @@ void UdpPublisher::flush(Subscriber& sub, uint32_t stream) {
     PerStream& ps = sub.s[stream];
     if (ps.count == 0) return;
     const fovea_stream_desc& d = seg_.stream(fovea_stream_id(stream));
-    fovea_dgram_header h{};
-    h.magic = FOVEA_DGRAM_MAGIC;
-    h.version = FOVEA_PROTOCOL_VERSION;
-    h.kind = FOVEA_DGRAM_DATA;
+    fovea_dgram_header h = fovea_dgram_header_make(FOVEA_DGRAM_DATA);
     h.stream_id = stream;
     h.record_size = uint16_t(d.record_size);
     h.count = ps.count;

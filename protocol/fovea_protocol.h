@@ -17,6 +17,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -384,6 +385,18 @@ static inline uint32_t fovea_record_size(uint32_t type)
     case FOVEA_REC_DEVICE_STATUS: return sizeof(fovea_device_status);
     default: return 0;
     }
+}
+
+/* A datagram header of the given kind, with magic and version set and every
+ * other field zero. */
+static inline fovea_dgram_header fovea_dgram_header_make(uint16_t kind)
+{
+    fovea_dgram_header h;
+    memset(&h, 0, sizeof h);
+    h.magic = FOVEA_DGRAM_MAGIC;
+    h.version = FOVEA_PROTOCOL_VERSION;
+    h.kind = kind;
+    return h;
 }
 
 /* Record type carried by each fixed stream of protocol v1; 0 if unknown. */

@@ -34,9 +34,7 @@ int send_subscribe(fovea_udp* u) {
         fovea_dgram_header h;
         fovea_subscribe_body b;
     } m{};
-    m.h.magic = FOVEA_DGRAM_MAGIC;
-    m.h.version = FOVEA_PROTOCOL_VERSION;
-    m.h.kind = FOVEA_DGRAM_SUBSCRIBE;
+    m.h = fovea_dgram_header_make(FOVEA_DGRAM_SUBSCRIBE);
     m.b.stream_mask = u->opt.stream_mask;
     m.b.max_rate_hz = u->opt.max_rate_hz;
     m.b.batch = u->opt.batch;
@@ -121,10 +119,7 @@ int fovea_udp_open(fovea_udp** out, const fovea_udp_options* opt) {
 void fovea_udp_close(fovea_udp* u) {
     if (!u) return;
     if (u->fd >= 0) {
-        fovea_dgram_header h{};
-        h.magic = FOVEA_DGRAM_MAGIC;
-        h.version = FOVEA_PROTOCOL_VERSION;
-        h.kind = FOVEA_DGRAM_UNSUBSCRIBE;
+        fovea_dgram_header h = fovea_dgram_header_make(FOVEA_DGRAM_UNSUBSCRIBE);
         send(u->fd, &h, sizeof h, MSG_DONTWAIT);
         close(u->fd);
     }
