@@ -179,7 +179,6 @@ void UdpPublisher::set_subscriber(Subscriber* sub, uint32_t new_mask) {
             --watchers_[i];
             graph_.set_demand(fovea_stream_id(i), -1);
         }
-        // Subscriber's batch limit never exceeds what fits in one datagram.
     }
     sub->mask = new_mask;
     if (new_mask == 0) {
