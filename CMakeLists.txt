@@ -15,6 +15,13 @@ option(FOVEA_WERROR "Treat warnings as errors (on in the test build)" ON)
 option(FOVEA_BUILD_TESTS "Build the test suite" ON)
 option(FOVEA_BUILD_RENDERER "Build the OpenGL reference renderer" ON)
 
+# ccache (from the bootstrap) makes rebuilds in fresh clones and worktrees cheap.
+find_program(FOVEA_CCACHE ccache)
+if(FOVEA_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${FOVEA_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FOVEA_CCACHE})
+endif()
+
 add_compile_options(-Wall -Wextra)
 if(FOVEA_WERROR)
   add_compile_options(-Werror)
