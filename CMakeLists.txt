@@ -40,10 +40,11 @@ set(FOVEA_VENV_PYTHON ${PROJECT_BINARY_DIR}/venv/bin/python)
 get_filename_component(FOVEA_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 
 # Order matters only where one folder uses another's targets: protocol first,
-# then the client library, the adaptors, the daemon, and everything above.
+# then the foundation, the client library, the adaptors, the daemon, and everything above.
 add_subdirectory(protocol)
+add_subdirectory(foundation)
 add_subdirectory(adaptors/common)
-add_subdirectory(sim/observer)
+add_subdirectory(adaptors/synthetic/observer)
 add_subdirectory(clients/c)
 add_subdirectory(clients/cpp)
 add_subdirectory(adaptors)

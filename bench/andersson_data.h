@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry.h"
+#include "foundation/geometry.h"
 
 namespace fovea::bench {
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "event_detector.h"
-#include "geometry.h"
+#include "foundation/geometry.h"
 
 namespace fovea::bench {
 

@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
                             g.eye[e].valid = FOVEA_EYE_GAZE;
                         }
                         in.push_back(g);
-                        truth.push_back(target.norm());
+                        truth.push_back(glm::length(target));
                         scored.push_back(test && i >= settle);
                     }
                 }

@@ -3,7 +3,7 @@ file(GLOB FOVEA_STAGE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stag
 add_library(fovea_stages STATIC ${FOVEA_STAGE_SOURCES})
 add_library(fovea::stages ALIAS fovea_stages)
 target_include_directories(fovea_stages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fovea_stages PUBLIC fovea::protocol)
+target_link_libraries(fovea_stages PUBLIC fovea::protocol fovea::foundation)
 
 # The daemon as a library (tests drive it in-process too) plus its main.
 add_library(fovead_core STATIC

@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fovea_protocol.h"
-#include "screen.h"
+#include "foundation/geometry.h"
 #include "stages/calibration.h"
 
 namespace fovea {

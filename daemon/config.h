@@ -12,7 +12,7 @@
 
 #include "config_error.h"
 #include "fovea_protocol.h"
-#include "screen.h"
+#include "foundation/geometry.h"
 #include "stages/one_euro.h"
 
 namespace fovea {

@@ -9,7 +9,7 @@
 
 #include <cstring>
 
-#include "clock.h"
+#include "foundation/clock.h"
 #include "device_set.h"
 #include "fovea_names.h"
 #include "graph/events_node.h"

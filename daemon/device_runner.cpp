@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "calibration.h"
-#include "clock.h"
+#include "foundation/clock.h"
 #include "graph/stage_graph.h"
 #include "log.h"
 #include "segment.h"

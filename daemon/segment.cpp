@@ -12,10 +12,10 @@
 
 #include <fmt/format.h>
 
-#include "clock.h"
+#include "foundation/clock.h"
 #include "fovea_names.h"
 #include "fovea_ring.h"
-#include "futex.h"
+#include "foundation/futex.h"
 
 namespace fovea {
 

@@ -13,7 +13,7 @@
 
 #include <fmt/format.h>
 
-#include "clock.h"
+#include "foundation/clock.h"
 #include "fovea_ring.h"
 #include "graph/stage_graph.h"
 #include "log.h"

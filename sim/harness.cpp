@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "config_error.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea::sim {
 

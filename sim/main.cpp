@@ -21,7 +21,7 @@
 #include "hid_emulator.h"
 #include "iscan/codec.h"
 #include "iscan_emulator.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 #include "replay.h"
 #include "smi_emulator.h"
 

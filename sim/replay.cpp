@@ -11,7 +11,7 @@
 
 #include <fmt/format.h>
 
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea::sim {
 

@@ -1,10 +1,9 @@
 # The adaptor interface and the helpers every driver shares.
 add_library(fovea_adaptor_api INTERFACE)
 add_library(fovea::adaptor_api ALIAS fovea_adaptor_api)
-# daemon/stages for geometry.h only: the one definition of the screen geometry.
-target_include_directories(fovea_adaptor_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/daemon/stages)
+target_include_directories(fovea_adaptor_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fovea_adaptor_api INTERFACE
-  fovea::protocol tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
+  fovea::protocol fovea::foundation tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
 
 # Transports shared by the device drivers and fovea-sim: termios serial,
 # UDP, the raw device log and the recording wrappers.

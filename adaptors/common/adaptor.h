@@ -17,7 +17,7 @@
 #include <toml++/toml.h>
 
 #include "fovea_protocol.h"
-#include "screen.h"
+#include "foundation/geometry.h"
 
 namespace fovea {
 

@@ -15,7 +15,7 @@
 #include "adaptor.h"
 #include "config_error.h"
 #include "device_log.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 #include "serial_port.h"
 #include "usb_watch.h"
 

@@ -8,7 +8,7 @@
 
 #include "byte_stream.h"
 #include "device_log.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea {
 

@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "adaptor.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea {
 

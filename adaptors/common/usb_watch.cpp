@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea {
 

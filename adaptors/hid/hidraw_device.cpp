@@ -12,7 +12,7 @@
 
 #include "adaptor.h"
 #include "hid_device.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea::hid {
 namespace {

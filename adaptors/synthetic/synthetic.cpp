@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "config_error.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 #include "observer.h"
 
 namespace fovea {

@@ -8,7 +8,7 @@
 #include "fob/codec.h"
 #include "hid/codec.h"
 #include "iscan/codec.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 #include "mouse/codec.h"
 #include "smi/codec.h"
 #include "stats.h"

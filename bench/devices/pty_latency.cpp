@@ -23,7 +23,7 @@
 #include "fovea/fovea.hpp"
 #include "harness.h"
 #include "iscan/codec.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 #include "pty.h"
 #include "serial_port.h"
 #include "stats.h"

@@ -31,7 +31,7 @@
 #include <cstdint>
 
 #include "fovea_protocol.h"
-#include "geometry.h"
+#include "foundation/geometry.h"
 
 namespace fovea {
 

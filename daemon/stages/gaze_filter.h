@@ -16,7 +16,7 @@
 
 #include "filters.h"
 #include "fovea_protocol.h"
-#include "geometry.h"
+#include "foundation/geometry.h"
 #include "one_euro.h"
 
 namespace fovea {

@@ -34,27 +34,27 @@ RayHit<T> ray_midpoint(V3<T> o1, V3<T> d1, V3<T> o2, V3<T> d2, const DepthLimits
     const V3<T> oc = (o1 + o2) * T(0.5);
     const V3<T> dc = normalized(d1 + d2, &okc);
     const T om = T(lim.max_origin_m);
-    const bool origins_ok = o1.finite() && o2.finite() && std::fabs(o1.x) <= om && std::fabs(o1.y) <= om &&
+    const bool origins_ok = finite(o1) && finite(o2) && std::fabs(o1.x) <= om && std::fabs(o1.y) <= om &&
                             std::fabs(o1.z) <= om && std::fabs(o2.x) <= om && std::fabs(o2.y) <= om && std::fabs(o2.z) <= om;
     if (!ok1 || !ok2 || !okc || !origins_ok) return cyclopean_fallback<T>(origins_ok ? oc : V3<T>{}, dc, T(0), T(0), lim);
     const V3<T> w0 = o1 - o2;
-    const T b = d1.dot(d2), d = d1.dot(w0), e = d2.dot(w0);
+    const T b = glm::dot(d1, d2), d = glm::dot(d1, w0), e = glm::dot(d2, w0);
     const T den = T(1) - b * b; // |d1 x d2|^2 for unit rays
     const T verg = std::acos(std::clamp(b, T(-1), T(1))) / T(kDeg);
     if (!(den > T(lim.parallel_eps))) { // parallel: distance between the lines is the miss
-        const V3<T> perp = w0 - d1 * w0.dot(d1);
-        return cyclopean_fallback<T>(oc, dc, perp.norm(), verg, lim);
+        const V3<T> perp = w0 - d1 * glm::dot(w0, d1);
+        return cyclopean_fallback<T>(oc, dc, glm::length(perp), verg, lim);
     }
     const T s = (b * e - d) / den, t = (e - b * d) / den;
     const V3<T> p1 = o1 + d1 * s, p2 = o2 + d2 * t;
-    const T miss = (p1 - p2).norm();
+    const T miss = glm::length(p1 - p2);
     if (!(s > 0 && t > 0)) return cyclopean_fallback<T>(oc, dc, miss, verg, lim); // diverging
     RayHit<T> h;
     h.point = (p1 + p2) * T(0.5);
     h.miss = miss;
-    h.depth = (h.point - oc).norm();
+    h.depth = glm::length(h.point - oc);
     h.vergence_deg = verg;
-    if (!h.point.finite() || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(oc, dc, miss, verg, lim);
+    if (!finite(h.point) || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(oc, dc, miss, verg, lim);
     if (h.depth < T(lim.min_depth_m)) { // crossing behind the nose bridge: clamp, flag
         h.depth = T(lim.min_depth_m);
         h.point = oc + dc * h.depth;
@@ -77,11 +77,11 @@ RayHit<T> screen_disparity(T xl, T yl, T xr, T yr, T b, T f, const DepthLimits& 
     const T s = b / den;
     RayHit<T> h;
     h.point = {s * xc, s * yc, -s * f};
-    h.depth = h.point.norm();
+    h.depth = glm::length(h.point);
     h.vergence_deg = verg;
     // Eccentric gaze (huge y, or x far off screen) can put the point beyond
     // the clamp even when the disparity is fine: flag and clamp that too.
-    if (!h.point.finite() || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(V3<T>{}, dc, T(0), verg, lim);
+    if (!finite(h.point) || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(V3<T>{}, dc, T(0), verg, lim);
     if (h.depth < T(lim.min_depth_m)) {
         h.depth = T(lim.min_depth_m);
         h.point = dc * h.depth;
@@ -97,9 +97,9 @@ template RayHit<double> screen_disparity(double, double, double, double, double,
 
 Vergence3D::Vergence3D(const VergenceParams& p)
     : p_(p), yaw_(p.direction_filter), pitch_(p.direction_filter), verg_(p.vergence_filter) {
-    tracker_q_ = Quat<double>{p.tracker_rotation[0], p.tracker_rotation[1], p.tracker_rotation[2], p.tracker_rotation[3]}.normalized();
-    sensor_q_ = Quat<double>{p.eyes_in_sensor_rotation[0], p.eyes_in_sensor_rotation[1], p.eyes_in_sensor_rotation[2],
-                             p.eyes_in_sensor_rotation[3]}.normalized();
+    tracker_q_ = normalized(Quat<double>{p.tracker_rotation[0], p.tracker_rotation[1], p.tracker_rotation[2], p.tracker_rotation[3]});
+    sensor_q_ = normalized(Quat<double>{p.eyes_in_sensor_rotation[0], p.eyes_in_sensor_rotation[1], p.eyes_in_sensor_rotation[2],
+                             p.eyes_in_sensor_rotation[3]});
 }
 
 void Vergence3D::reset() {
@@ -132,13 +132,13 @@ bool Vergence3D::to_world(const fovea_head_pose& pose, const V3<double>& p, V3<d
         return false;
     bool ok;
     const Quat<double> q =
-        Quat<double>{pose.orientation[0], pose.orientation[1], pose.orientation[2], pose.orientation[3]}.normalized(&ok);
+        normalized(Quat<double>{pose.orientation[0], pose.orientation[1], pose.orientation[2], pose.orientation[3]}, &ok);
     const V3<double> t{pose.position_m[0], pose.position_m[1], pose.position_m[2]};
-    if (!ok || !t.finite()) return false;
+    if (!ok || !finite(t)) return false;
     const V3<double> in_sensor =
-        sensor_q_.rotate(p) + V3<double>{p_.eyes_in_sensor_m[0], p_.eyes_in_sensor_m[1], p_.eyes_in_sensor_m[2]};
-    w = q.rotate(in_sensor) + t;
-    return w.finite() && std::fabs(w.x) < 1e6 && std::fabs(w.y) < 1e6 && std::fabs(w.z) < 1e6;
+        rotate(sensor_q_, p) + V3<double>{p_.eyes_in_sensor_m[0], p_.eyes_in_sensor_m[1], p_.eyes_in_sensor_m[2]};
+    w = rotate(q, in_sensor) + t;
+    return finite(w) && std::fabs(w.x) < 1e6 && std::fabs(w.y) < 1e6 && std::fabs(w.z) < 1e6;
 }
 
 bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, fovea_gaze3d& out) {
@@ -151,7 +151,7 @@ bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, f
     const double t = double(g.h.t_device_ns != FOVEA_TIME_NONE ? g.h.t_device_ns : g.h.t_host_ns) * 1e-9;
 
     bool valid[2];
-    V3<double> o[2], d[2];
+    V3<double> o[2]{}, d[2]{};
     for (int e = 0; e < 2; ++e) {
         const fovea_eye& ey = g.eye[e];
         valid[e] = (ey.valid & FOVEA_EYE_GAZE) && std::isfinite(ey.x_px) && std::isfinite(ey.y_px) &&
@@ -159,9 +159,9 @@ bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, f
         o[e] = {(e == 0 ? -0.5 : 0.5) * p_.ipd_m, 0, 0};
         if (p_.use_eye_positions && (ey.valid & FOVEA_EYE_POSITION)) {
             const V3<double> pt{ey.pos_mm[0] * 1e-3, ey.pos_mm[1] * 1e-3, ey.pos_mm[2] * 1e-3};
-            const V3<double> ph = tracker_q_.rotate(pt) +
+            const V3<double> ph = rotate(tracker_q_, pt) +
                                   V3<double>{p_.tracker_offset_m[0], p_.tracker_offset_m[1], p_.tracker_offset_m[2]};
-            if (ph.finite() && ph.norm() < 1.0) o[e] = ph; // an eye a metre from the head is a bad record
+            if (finite(ph) && glm::length(ph) < 1.0) o[e] = ph; // an eye a metre from the head is a bad record
         }
         bool ok = false;
         if (valid[e]) d[e] = normalized(screen_point(ey.x_px, ey.y_px) - o[e], &ok);
@@ -177,7 +177,7 @@ bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, f
         const int e = valid[0] ? 0 : 1;
         const double s = -p_.geometry.distance_m / std::min(d[e].z, -1e-6);
         h.point = o[e] + d[e] * std::min(s, p_.limits.max_depth_m);
-        h.depth = h.point.norm();
+        h.depth = glm::length(h.point);
         h.flagged = true;
         flags |= FOVEA_G3D_MONOCULAR;
         reset();
@@ -193,7 +193,7 @@ bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, f
         h = filtered(o, d, t);
         out.method = FOVEA_VERGENCE_FILTERED;
     }
-    if (!h.point.finite() || !std::isfinite(h.depth) || !std::isfinite(h.miss) || !std::isfinite(h.vergence_deg)) {
+    if (!finite(h.point) || !std::isfinite(h.depth) || !std::isfinite(h.miss) || !std::isfinite(h.vergence_deg)) {
         reset();
         return false; // cannot happen by construction; never publish non-finite
     }

@@ -27,9 +27,9 @@
 #include <cstdint>
 
 #include "fovea_protocol.h"
-#include "geometry.h"
+#include "foundation/geometry.h"
 #include "one_euro.h"
-#include "vec3.h"
+#include "foundation/vec.h"
 
 namespace fovea {
 
@@ -89,7 +89,7 @@ private:
     bool to_world(const fovea_head_pose& pose, const V3<double>& p, V3<double>& w) const;
 
     VergenceParams p_;
-    Quat<double> tracker_q_, sensor_q_;
+    Quat<double> tracker_q_ = identity<double>(), sensor_q_ = identity<double>();
     OneEuro yaw_, pitch_, verg_;
 };
 

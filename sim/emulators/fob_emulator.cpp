@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea::sim {
 

@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "adaptor.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea::sim {
 

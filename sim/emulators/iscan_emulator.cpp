@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "iscan/codec.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea::sim {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea::sim {
 

@@ -18,7 +18,7 @@
 
 #include "config_error.h"
 #include "harness.h"
-#include "mono_clock.h"
+#include "foundation/clock.h"
 
 namespace fovea::test {
 

@@ -1,6 +1,6 @@
 // Viewing geometry: converts screen pixels to degrees of visual angle. The one
-// definition in the tree (adaptors/common/screen.h names it Screen); kept
-// here so the stages depend on nothing but the protocol and the standard library.
+// definition in the tree, shared by adaptors, stages, emulators and the daemon;
+// the configuration calls it the screen.
 #pragma once
 
 #include <cmath>
@@ -24,5 +24,7 @@ struct ViewGeometry {
     // Degrees per pixel at the centre (REMoDNaV's px2deg).
     double deg_per_px() const { return std::atan2(0.5 * width_m, distance_m) / kDeg / (0.5 * width_px); }
 };
+
+using Screen = ViewGeometry;
 
 } // namespace fovea

@@ -1,13 +1,25 @@
-// CLOCK_MONOTONIC helpers: every timestamp in Fovea is int64 ns on it.
+// CLOCK_MONOTONIC helpers: every timestamp in Fovea is int64 ns on it. The
+// clock itself is protocol/fovea_os.h's (the C client uses it too).
 #pragma once
 
 #include <time.h>
 
+#include <cerrno>
 #include <cstdint>
 
-#include "mono_clock.h"
+#include "fovea_os.h"
 
 namespace fovea {
+
+inline int64_t mono_ns() { return fovea_mono_ns(); }
+
+inline void sleep_until_ns(int64_t t) {
+    timespec ts{time_t(t / 1000000000), long(t % 1000000000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+}
+
+inline void sleep_for_ns(int64_t d) { sleep_until_ns(mono_ns() + d); }
 
 // CLOCK_REALTIME - CLOCK_MONOTONIC, read as a tight pair.
 inline int64_t realtime_offset_ns() {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "raw_measure.h"
-#include "screen.h"
+#include "foundation/geometry.h"
 
 namespace fovea::sim {
 

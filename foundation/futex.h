@@ -1,4 +1,5 @@
-// Process-shared futex wake/wait on a 32-bit word in the shm segment.
+// Process-shared futex wake/wait on a 32-bit word in the shm segment (the
+// syscalls are protocol/fovea_os.h's, shared with the C client).
 #pragma once
 
 #include <climits>
