@@ -1,4 +1,6 @@
-# One folder per device driver; registry.cpp is the driver table.
+# One folder per device driver (fovea_add_driver), one line each in
+# drivers.def; registry.cpp turns that list into the driver table.
+include(${PROJECT_SOURCE_DIR}/cmake/FoveaDriver.cmake)
 add_subdirectory(synthetic)
 add_subdirectory(iscan)
 add_subdirectory(fob)
@@ -7,7 +9,8 @@ add_subdirectory(hid)
 add_subdirectory(mouse)
 add_subdirectory(decode)
 
+get_property(_drivers GLOBAL PROPERTY FOVEA_DRIVER_TARGETS)
 add_library(fovea_adaptors STATIC registry.cpp)
 add_library(fovea::adaptors ALIAS fovea_adaptors)
-target_link_libraries(fovea_adaptors PUBLIC fovea::adaptor_api
-  PRIVATE fovea_adaptor_synthetic fovea_adaptor_iscan fovea_adaptor_fob fovea_adaptor_smi fovea_adaptor_hid fovea_adaptor_mouse)
+target_include_directories(fovea_adaptors PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fovea_adaptors PUBLIC fovea::adaptor_api PRIVATE ${_drivers})

@@ -1,24 +1,19 @@
-// The driver table: every device kind fovead can own. One line per driver.
+// The driver table, built from drivers.def: every factory is declared here, so
+// a new driver needs its folder and its one line there, nothing else.
 #include <algorithm>
 
 #include "adaptor.h"
-#include "fob/fob.h"
-#include "hid/hid.h"
-#include "iscan/iscan.h"
-#include "mouse/mouse.h"
-#include "smi/smi.h"
-#include "synthetic/synthetic.h"
 
 namespace fovea {
 
+#define FOVEA_DRIVER(name, description) std::unique_ptr<Adaptor> make_##name(const DeviceConfig& cfg);
+#include "drivers.def"
+#undef FOVEA_DRIVER
+
 static const Driver kDrivers[] = {
-    {"synthetic", "artificial gaze path: constant, random scanpath, scripted, binocular",
-     &make_synthetic},
-    {"iscan", "ISCAN eye tracker, binary serial output (44 44 + configured words)", &make_iscan},
-    {"smi", "SMI iView X Remote Command Language over UDP", &make_smi},
-    {"fob", "Ascension Flock of Birds head tracker, RS-232 host protocol", &make_fob},
-    {"hid", "USB HID eye tracker (usage page 0x12, HUTRR74) through hidraw", &make_hid},
-    {"mouse", "mouse pointer as gaze, from evdev (seed 000's mouse-simulated tracker)", &make_mouse},
+#define FOVEA_DRIVER(name, description) {#name, description, &make_##name},
+#include "drivers.def"
+#undef FOVEA_DRIVER
 };
 
 std::span<const Driver> drivers() { return kDrivers; }

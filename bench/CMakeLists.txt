@@ -3,6 +3,7 @@
 add_subdirectory(common)
 add_subdirectory(latency)
 add_subdirectory(devices)
+add_subdirectory(throughput)
 # Science benches (filter, vergence, events, stability) live in science.cmake;
 # any further bench family can add its own .cmake file here.
 file(GLOB _fovea_bench_parts ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)

@@ -201,22 +201,22 @@ inline Report run(uint64_t n, uint64_t seed) {
             if (adv.pick(6) == 0) { o1 = {0, 0, 0}; o2 = o1; }   // zero IPD
             const auto hd = ray_midpoint(o1, d1, o2, d2, lim);
             auto str = [](const V3<double>& v) { return std::to_string(v.x) + "," + std::to_string(v.y) + "," + std::to_string(v.z); };
-            if (!(finite(hd.point) && fin(hd.depth) && hd.depth <= lim.max_depth_m + 1e-9 && fin(hd.miss)))
+            if (!(all_finite(hd.point) && fin(hd.depth) && hd.depth <= lim.max_depth_m + 1e-9 && fin(hd.miss)))
                 r.fail("ray_midpoint<double>: bad output o1=" + str(o1) + " d1=" + str(d1) + " o2=" + str(o2) + " d2=" + str(d2) +
                        " depth=" + std::to_string(hd.depth) + " miss=" + std::to_string(hd.miss));
             auto f = [](const V3<double>& v) { return V3<float>{float(v.x), float(v.y), float(v.z)}; };
             const auto hf = ray_midpoint(f(o1), f(d1), f(o2), f(d2), lim);
-            if (!(finite(hf.point) && std::isfinite(hf.depth) && hf.depth <= float(lim.max_depth_m) + 1e-3f))
+            if (!(all_finite(hf.point) && std::isfinite(hf.depth) && hf.depth <= float(lim.max_depth_m) + 1e-3f))
                 r.fail("ray_midpoint<float>: bad output o1=" + str(o1) + " d1=" + str(d1) + " o2=" + str(o2) + " d2=" + str(d2) +
                        " depth=" + std::to_string(hf.depth));
             // I3: where both are unflagged, well-conditioned (vergence > 1 deg)
             // and the inputs are float-representable, depths agree to 1e-3.
-            if (!hd.flagged && !hf.flagged && hd.vergence_deg > 1.0 && finite(o1) && finite(d1) &&
+            if (!hd.flagged && !hf.flagged && hd.vergence_deg > 1.0 && all_finite(o1) && all_finite(d1) &&
                 std::fabs(d1.x) < 1e3 && std::fabs(o1.x) < 1e3 && std::fabs(hf.depth - hd.depth) > 1e-3 * hd.depth + 1e-5)
                 r.fail("ray_midpoint: float and double disagree");
             const double sx[5] = {adv.value(0.3), adv.value(0.2), adv.value(0.3), adv.value(0.2), adv.pick(5) ? 0.063 : adv.value(0.1)};
             const auto sd = screen_disparity(sx[0], sx[1], sx[2], sx[3], sx[4], 0.65, lim);
-            if (!(finite(sd.point) && fin(sd.depth) && sd.depth <= lim.max_depth_m + 1e-9))
+            if (!(all_finite(sd.point) && fin(sd.depth) && sd.depth <= lim.max_depth_m + 1e-9))
                 r.fail("screen_disparity: bad output for " + std::to_string(sx[0]) + "," + std::to_string(sx[1]) + "," +
                        std::to_string(sx[2]) + "," + std::to_string(sx[3]) + " b=" + std::to_string(sx[4]) +
                        " depth " + std::to_string(sd.depth));
@@ -263,8 +263,10 @@ void quaternion_drift(uint64_t steps, double& norm_err, double& angle_err_deg) {
     norm_err = std::fabs(double(glm::length(q)) - 1.0);
     const double expect = std::fmod(theta * double(steps), 4 * kPi); // q has period 4*pi in angle
     const Quat<double> qe = axis_angle(V3<double>{0.3, 0.9, 0.1}, expect);
-    const double dot = std::fabs(double(q.w) * qe.w + double(q.x) * qe.x + double(q.y) * qe.y + double(q.z) * qe.z);
-    angle_err_deg = 2 * std::acos(std::min(1.0, dot)) / kDeg;
+    // The rotation between them, r = qe* q; its angle from atan2, not acos of a
+    // dot product, which near 1 cannot resolve less than ~1e-6 deg in double.
+    const Quat<double> r = glm::conjugate(qe) * Quat<double>{double(q.w), double(q.x), double(q.y), double(q.z)};
+    angle_err_deg = 2 * std::atan2(glm::length(V3<double>{r.x, r.y, r.z}), std::fabs(r.w)) / kDeg;
 }
 
 } // namespace fovea::stress

@@ -21,7 +21,7 @@ template <class T>
 using Quat = glm::qua<T, glm::defaultp>;
 
 template <class T>
-bool finite(const V3<T>& v) {
+bool all_finite(const V3<T>& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 

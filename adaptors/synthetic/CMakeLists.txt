@@ -1,3 +1,3 @@
-add_library(fovea_adaptor_synthetic STATIC synthetic.cpp)
-target_include_directories(fovea_adaptor_synthetic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(fovea_adaptor_synthetic PUBLIC fovea::adaptor_api PRIVATE fovea::observer)
+# The artificial gaze path (seed 000) from the observer model (observer/,
+# added from the top level before the adaptors: the emulators use it too).
+fovea_add_driver(synthetic ADAPTOR synthetic.cpp LIBS fovea::observer)

@@ -34,7 +34,7 @@ TEST(RayMidpoint, ParallelDivergingAndZeroIpdAreFlaggedAndBounded) {
     const V3<double> fwd{0, 0, -1};
     auto check = [](const fovea::RayHit<double>& h) {
         EXPECT_TRUE(h.flagged);
-        EXPECT_TRUE(finite(h.point));
+        EXPECT_TRUE(fovea::all_finite(h.point));
         EXPECT_LE(h.depth, kLim.max_depth_m + 1e-12);
         EXPECT_TRUE(std::isfinite(h.miss));
     };
@@ -73,7 +73,7 @@ TEST(ScreenDisparity, SeedEquationOneIsExactForEyesOnTheBaseline) {
                    fovea::screen_disparity(0.0, 0.0, 0.0, 0.0, 0.0, f, kLim),
                    fovea::screen_disparity(double(NAN), 0.0, 0.0, 0.0, b, f, kLim)}) {
         EXPECT_TRUE(h.flagged);
-        EXPECT_TRUE(finite(h.point));
+        EXPECT_TRUE(fovea::all_finite(h.point));
         EXPECT_LE(h.depth, kLim.max_depth_m + 1e-12);
     }
 }
@@ -122,7 +122,7 @@ TEST(Vergence3D, WorldPointFollowsHeadPoseAndSensorOffset) {
     pose.position_m[0] = 1.0f;
     pose.position_m[1] = 1.5f;
     pose.position_m[2] = 2.0f;
-    const auto q = fovea::axis_angle({0, 1, 0}, fovea::kPi / 2); // 90 deg yaw left
+    const auto q = fovea::axis_angle(V3<double>{0, 1, 0}, fovea::kPi / 2); // 90 deg yaw left
     pose.orientation[0] = float(q.w);
     pose.orientation[1] = float(q.x);
     pose.orientation[2] = float(q.y);
@@ -132,7 +132,7 @@ TEST(Vergence3D, WorldPointFollowsHeadPoseAndSensorOffset) {
     ASSERT_TRUE(out.h.flags & FOVEA_G3D_WORLD);
     EXPECT_NEAR(out.point[2], -0.8, 2e-4); // float px quantisation
     const V3<double> in_sensor{target.x, target.y - 0.10, target.z};
-    const V3<double> w = rotate(q, in_sensor) + V3<double>{1.0, 1.5, 2.0};
+    const V3<double> w = fovea::rotate(q, in_sensor) + V3<double>{1.0, 1.5, 2.0};
     EXPECT_NEAR(out.point_world[0], w.x, 1e-3);
     EXPECT_NEAR(out.point_world[1], w.y, 1e-3);
     EXPECT_NEAR(out.point_world[2], w.z, 1e-3);

@@ -1,0 +1,81 @@
+// Publish cost on one stream while N readers futex-wait on it, readers
+// passing the wake on as libfovea's do (docs/protocol.md §4.5): the writer
+// wakes at most kWakeFanout, so its cost must not grow with N.
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include "fovea_ring.h"
+#include "foundation/clock.h"
+#include "foundation/futex.h"
+#include "segment.h"
+#include "stats.h"
+#include "throughput.h"
+
+namespace fovea::bench {
+
+namespace {
+
+// One protocol-level reader: libfovea's fovea_wait + fovea_latest loop.
+void reader_loop(const Segment& seg, const std::atomic<bool>& stop, std::atomic<uint64_t>& got) {
+    const fovea_stream_desc& d = seg.stream(FOVEA_STREAM_GAZE);
+    uint64_t cursor = fovea_ring_write_seq(&d);
+    fovea_gaze_sample s;
+    while (!stop.load(std::memory_order_relaxed)) {
+        const uint32_t seen = __atomic_load_n(&d.notify, __ATOMIC_ACQUIRE);
+        uint64_t end = fovea_ring_write_seq(&d);
+        if (end <= cursor) {
+            fovea_futex_wait(&d.notify, seen, 200'000'000);
+            end = fovea_ring_write_seq(&d);
+            if (end <= cursor) continue;
+            if (fovea_ring_read(seg.base(), &d, end - 1, &s) == FOVEA_RING_OK) got.fetch_add(1, std::memory_order_relaxed);
+            cursor = end;
+            futex_wake(const_cast<uint32_t*>(&d.notify), kWakeFanout); // pass the wake on
+            continue;
+        }
+        if (fovea_ring_read(seg.base(), &d, end - 1, &s) == FOVEA_RING_OK) got.fetch_add(1, std::memory_order_relaxed);
+        cursor = end;
+    }
+}
+
+} // namespace
+
+nlohmann::json writer_cost(const WriterCostOptions& o) {
+    nlohmann::json out = nlohmann::json::array();
+    for (int n : o.readers) {
+        TempRuntime rt;
+        Segment seg(rt.path());
+        std::atomic<bool> stop{false};
+        std::atomic<uint64_t> got{0};
+        std::vector<std::thread> readers;
+        for (int i = 0; i < n; ++i) readers.emplace_back([&] { reader_loop(seg, stop, got); });
+        sleep_for_ns(200'000'000); // every reader asleep on the futex
+
+        const int64_t period = int64_t(1e9 / o.rate_hz);
+        const uint64_t count = uint64_t(o.seconds * o.rate_hz);
+        std::vector<double> cost_us;
+        cost_us.reserve(count);
+        fovea_gaze_sample s{};
+        s.h.type = FOVEA_REC_GAZE;
+        s.h.size = sizeof s;
+        int64_t next = mono_ns();
+        for (uint64_t i = 0; i < count; ++i) {
+            next += period;
+            sleep_until_ns(next);
+            s.h.t_host_ns = mono_ns();
+            const int64_t t0 = mono_ns();
+            seg.publish(FOVEA_STREAM_GAZE, &s);
+            cost_us.push_back(double(mono_ns() - t0) * 1e-3);
+        }
+        stop = true;
+        futex_wake_all(&seg.stream(FOVEA_STREAM_GAZE).notify);
+        for (auto& t : readers) t.join();
+        nlohmann::json row = summary_us(cost_us);
+        row["readers"] = n;
+        row["reads_per_reader_per_publish"] = std::round(double(got.load()) / double(n) / double(count) * 1000) / 1000;
+        out.push_back(row);
+    }
+    return out;
+}
+
+} // namespace fovea::bench
