@@ -58,6 +58,8 @@ endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+# Units, sysusers/tmpfiles/udev, the default configuration, man pages, Python client.
+include(packaging/cmake/FoveaService.cmake)
 if(FOVEA_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

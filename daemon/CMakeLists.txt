@@ -9,6 +9,7 @@ target_link_libraries(fovea_stages PUBLIC fovea::protocol)
 add_library(fovead_core STATIC
   calibration.cpp
   config.cpp
+  config_check.cpp
   control_server.cpp
   daemon.cpp
   device_runner.cpp
@@ -20,6 +21,7 @@ add_library(fovead_core STATIC
   graph/stage_graph.cpp
   runtime_dir.cpp
   segment.cpp
+  systemd_notify.cpp
   udp_publisher.cpp)
 target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fovead_core PRIVATE FOVEA_VERSION="${PROJECT_VERSION}")
@@ -28,4 +30,4 @@ target_link_libraries(fovead_core PUBLIC fovea::stages fovea::adaptors fovea::ad
 
 add_executable(fovead main.cpp)
 target_link_libraries(fovead PRIVATE fovead_core CLI11::CLI11)
-install(TARGETS fovead RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS fovead RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT daemon)

@@ -115,13 +115,19 @@ void parse_devices(const toml::table& root, const std::string& f, DaemonConfig& 
 } // namespace
 
 DaemonConfig parse_config(std::string_view text, const std::string& source) {
-    DaemonConfig cfg;
-    cfg.source = source;
+    std::shared_ptr<toml::table> root;
     try {
-        cfg.root = std::make_shared<toml::table>(toml::parse(text, source));
+        root = std::make_shared<toml::table>(toml::parse(text, source));
     } catch (const toml::parse_error& e) {
         throw ConfigError(fmt::format("{}: {}", where(source, e.source()), e.description()));
     }
+    return parse_config_table(std::move(root), source);
+}
+
+DaemonConfig parse_config_table(std::shared_ptr<toml::table> parsed, const std::string& source) {
+    DaemonConfig cfg;
+    cfg.source = source;
+    cfg.root = std::move(parsed);
     const toml::table& root = *cfg.root;
     reject_unknown_keys(root, source, {"screen", "udp", "filter", "vergence", "events", "device"}, "the top level");
     if (auto* s = subtable(root, source, "screen")) parse_screen(*s, source, cfg.screen);

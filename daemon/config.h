@@ -72,5 +72,8 @@ struct DaemonConfig {
 DaemonConfig load_config(const std::string& path);
 // Parses TOML text (source names it in errors). Throws ConfigError.
 DaemonConfig parse_config(std::string_view text, const std::string& source);
+// Validates an already parsed document (it becomes DaemonConfig::root and
+// gains the default device when it has none). Throws ConfigError.
+DaemonConfig parse_config_table(std::shared_ptr<toml::table> root, const std::string& source);
 
 } // namespace fovea

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "log.h"
+#include "systemd_notify.h"
 
 namespace fovea {
 
@@ -37,6 +38,12 @@ ControlServer::ControlServer(EventLoop& loop, std::string path, Handler h, Close
     if (path_.size() >= sizeof addr.sun_path)
         throw std::runtime_error(fmt::format("control socket path too long: {}", path_));
     std::memcpy(addr.sun_path, path_.c_str(), path_.size() + 1);
+    listen_fd_ = take_activated_socket(path_); // fovead.socket bound it before we started
+    if (listen_fd_ >= 0) {
+        activated_ = true;
+        loop_.add(listen_fd_, EPOLLIN, [this](uint32_t) { accept_one(); });
+        return;
+    }
     listen_fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
     if (listen_fd_ < 0) throw std::runtime_error(fmt::format("socket(AF_UNIX): {}", std::strerror(errno)));
     unlink(path_.c_str()); // the lock file guarantees no live daemon owns it
@@ -53,7 +60,7 @@ ControlServer::~ControlServer() {
     while (!sessions_.empty()) drop(sessions_.begin()->first);
     loop_.remove(listen_fd_);
     close(listen_fd_);
-    unlink(path_.c_str());
+    if (!activated_) unlink(path_.c_str()); // an activated socket belongs to its .socket unit
 }
 
 void ControlServer::accept_one() {

@@ -43,6 +43,7 @@ private:
     EventLoop& loop_;
     std::string path_;
     int listen_fd_ = -1;
+    bool activated_ = false; // listen_fd_ came from systemd (socket activation)
     Handler handler_;
     CloseHandler on_close_;
     std::unordered_map<int, std::unique_ptr<ControlSession>> sessions_;

@@ -25,23 +25,6 @@ namespace fovea {
 
 namespace {
 
-// systemd Type=notify readiness, without linking libsystemd.
-void sd_notify_ready() {
-    const char* path = getenv("NOTIFY_SOCKET");
-    if (!path || !*path) return;
-    sockaddr_un a{};
-    a.sun_family = AF_UNIX;
-    size_t n = std::min(strlen(path), sizeof a.sun_path - 1);
-    std::memcpy(a.sun_path, path, n);
-    if (a.sun_path[0] == '@') a.sun_path[0] = 0; // abstract namespace
-    int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    if (fd < 0) return;
-    const char msg[] = "READY=1";
-    sendto(fd, msg, sizeof msg - 1, 0, reinterpret_cast<sockaddr*>(&a),
-           socklen_t(offsetof(sockaddr_un, sun_path) + n));
-    close(fd);
-}
-
 nlohmann::json error(std::string m) { return {{"ok", false}, {"error", std::move(m)}}; }
 
 } // namespace
@@ -115,11 +98,12 @@ int Daemon::run() {
     seg_.mark_running(); // the control socket already listens (constructor)
     log_info("running: runtime {} shm {} control {}{}", opt_.runtime_dir, seg_.name(), control_->path(),
              udp_ ? fmt::format(" udp {}:{}", cfg_.udp.bind, udp_->port()) : std::string());
-    sd_notify_ready();
+    notify_.ready("running");
     while (running_) {
         loop_.run_once(100);
         tick();
     }
+    notify_.stopping();
     log_info("stopping");
     return 0;
 }
@@ -127,6 +111,7 @@ int Daemon::run() {
 void Daemon::tick() {
     int64_t now = mono_ns();
     seg_.heartbeat(now);
+    notify_.watchdog_tick(now);
     if (now - last_tick_ >= 1'000'000'000) {
         last_tick_ = now;
         for (auto& d : devices_) d->tick(now);
@@ -137,7 +122,9 @@ void Daemon::on_signal() {
     signalfd_siginfo si;
     while (read(signal_fd_, &si, sizeof si) == ssize_t(sizeof si)) {
         if (si.ssi_signo == SIGHUP) {
+            notify_.reloading(true);
             std::string err = reload();
+            notify_.reloading(false);
             if (err.empty()) log_info("configuration reloaded from {}", cfg_.source);
             else log_error("reload failed, keeping the running configuration: {}", err);
         } else {

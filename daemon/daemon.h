@@ -16,6 +16,7 @@
 #include "graph/stage_graph.h"
 #include "runtime_dir.h"
 #include "segment.h"
+#include "systemd_notify.h"
 #include "udp_publisher.h"
 
 namespace fovea {
@@ -62,6 +63,7 @@ private:
     EventLoop loop_;
     std::unique_ptr<ControlServer> control_;
     int signal_fd_ = -1;
+    SystemdNotifier notify_; // readiness and the watchdog (no-op outside systemd)
     bool running_ = true;
     int64_t last_tick_ = 0;
 };

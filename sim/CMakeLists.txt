@@ -13,7 +13,7 @@ target_link_libraries(fovea_sim_lib PUBLIC fovea::observer fovea::transport fove
 
 add_executable(fovea-sim main.cpp)
 target_link_libraries(fovea-sim PRIVATE fovea_sim_lib fovea::decode CLI11::CLI11)
-install(TARGETS fovea-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS fovea-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT daemon)
 
 # `fovea decode` and `fovea probe` run these (the CLI itself links only the
 # client library; like `fovea bench NAME` -> fovea-bench-NAME).
@@ -21,4 +21,4 @@ add_executable(fovea-decode decode_main.cpp)
 target_link_libraries(fovea-decode PRIVATE fovea::decode)
 add_executable(fovea-probe probe_main.cpp)
 target_link_libraries(fovea-probe PRIVATE fovea_sim_lib)
-install(TARGETS fovea-decode fovea-probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS fovea-decode fovea-probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT daemon)

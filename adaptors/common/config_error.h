@@ -12,9 +12,16 @@
 namespace fovea {
 
 // A configuration error; what() reads "FILE:LINE:COL: key 'K': problem".
+// at is where in the file the fault lies (empty when unknown): `fovead
+// --check-config` removes the node there and parses again to list every error.
 class ConfigError : public std::runtime_error {
 public:
-    using std::runtime_error::runtime_error;
+    explicit ConfigError(const std::string& what, toml::source_position at = {})
+        : std::runtime_error(what), at_(at) {}
+    const toml::source_position& at() const { return at_; }
+
+private:
+    toml::source_position at_;
 };
 
 inline std::string where(const std::string& file, const toml::source_region& r) {
@@ -25,7 +32,8 @@ inline std::string where(const std::string& file, const toml::source_region& r) 
 [[noreturn]] inline void config_fail(const std::string& file, const toml::node* n,
                                      std::string_view key, std::string_view problem) {
     throw ConfigError(fmt::format("{}: key '{}': {}", n ? where(file, n->source()) : file, key,
-                                  problem));
+                                  problem),
+                      n ? n->source().begin : toml::source_position{});
 }
 
 // Reads an optional value of type T at key, with bounds for numbers. Integers
@@ -72,7 +80,8 @@ inline void reject_unknown_keys(const toml::table& t, const std::string& file,
         for (auto a : allowed) ok = ok || a == k.str();
         if (!ok)
             throw ConfigError(fmt::format("{}: key '{}': unknown key in {}",
-                                          where(file, k.source()), k.str(), context));
+                                          where(file, k.source()), k.str(), context),
+                              k.source().begin);
     }
 }
 

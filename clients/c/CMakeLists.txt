@@ -17,12 +17,12 @@ target_link_libraries(fovea_client PUBLIC fovea::protocol PRIVATE fmt::fmt Threa
 
 include(CMakePackageConfigHelpers)
 install(TARGETS fovea_client fovea_protocol EXPORT FoveaTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib NAMELINK_COMPONENT dev
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES include/fovea/fovea.h ${PROJECT_SOURCE_DIR}/protocol/fovea_ring.h
               ${PROJECT_SOURCE_DIR}/protocol/fovea_names.h ${PROJECT_SOURCE_DIR}/protocol/fovea_os.h
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fovea)
-install(EXPORT FoveaTargets NAMESPACE fovea:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fovea)
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fovea COMPONENT dev)
+install(EXPORT FoveaTargets NAMESPACE fovea:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fovea COMPONENT dev)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/FoveaConfig.cmake.in
   "@PACKAGE_INIT@\ninclude(\"\${CMAKE_CURRENT_LIST_DIR}/FoveaTargets.cmake\")\n")
 configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/FoveaConfig.cmake.in
@@ -30,8 +30,8 @@ configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/FoveaConfig.cmake.in
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/FoveaConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/FoveaConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/FoveaConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fovea)
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fovea COMPONENT dev)
 # Relocatable: the prefix is found relative to the .pc file itself.
 file(RELATIVE_PATH FOVEA_PC_RELATIVE_PREFIX "${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig" "${CMAKE_INSTALL_PREFIX}")
 configure_file(fovea.pc.in ${CMAKE_CURRENT_BINARY_DIR}/fovea.pc @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fovea.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fovea.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT dev)

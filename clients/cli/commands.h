@@ -13,6 +13,7 @@ int cmd_devices(const Args& a);
 int cmd_streams(const Args& a);
 int cmd_tail(const Args& a);
 int cmd_bench(const Args& a);
+int cmd_doctor(const Args& a); // what stands between this user and a working setup
 int cmd_calibrate(const Args& a);
 int cmd_validate(const Args& a);
 int cmd_decode(const Args& a); // runs fovea-decode

@@ -55,4 +55,4 @@ endif()
 
 add_executable(fovea-view src/main.cpp src/options.cpp)
 target_link_libraries(fovea-view PRIVATE fovea_render CLI11::CLI11)
-install(TARGETS fovea-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS fovea-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT renderer)
