@@ -1,0 +1,10 @@
+# The service side: install layout, units, sysusers/tmpfiles/udev, --check-config.
+# (The daemon run as the service user is tests/python/test_service.py.)
+add_test(NAME service.install_tree
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_tree.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(service.install_tree PROPERTIES TIMEOUT 300)
+add_test(NAME service.check_config
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_config.sh $<TARGET_FILE:fovead> ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME service.packages
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packages.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(service.packages PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)

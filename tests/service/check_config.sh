@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# fovead --check-config lists every error at once with file:line:column and
+# exits 2; a valid file exits 0. Under journald (JOURNAL_STREAM naming
+# stderr) messages carry syslog priorities.
+set -euo pipefail
+fovead=$1 here=$2
+tmp=$(mktemp -d /tmp/fovea-check-XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+f=$here/data/many_errors.toml
+rc=0
+"$fovead" --check-config "$f" 2> "$tmp/err" || rc=$?
+[ $rc -eq 2 ] || fail "exit status $rc, want 2"
+expect=(
+  "$f:5:1: key 'colour': unknown key in [screen]"
+  "$f:3:12: key 'width_px': -5 is out of range"
+  "$f:4:13: key 'height_px': expected a number"
+  "$f:11:8: key 'kind': \"sharp\" is not one of"
+  "$f:15:10: key 'driver': unknown driver \"nosuch\""
+  "$f:21:1: key 'rate': unknown key in an iscan [[device]]"
+  "$f:18:1: key 'path': iscan needs the serial device path"
+  "$f:8:8: key 'bind': udp bind address \"10.99.99.99\" is not an address of this machine"
+)
+for e in "${expect[@]}"; do grep -qF "error: $e" "$tmp/err" || fail "missing: $e"$'\n'"$(cat "$tmp/err")"; done
+n=$(grep -c '^error: ' "$tmp/err")
+[ "$n" -eq ${#expect[@]} ] || fail "$n errors listed, want ${#expect[@]}:"$'\n'"$(cat "$tmp/err")"
+grep -q "8 errors; fovead would refuse to start" "$tmp/err" || fail "summary line"
+echo "check-config lists all ${#expect[@]} errors: ok"
+
+# A bind address that is not IPv4 at all, and a runtime folder too long for a socket path.
+printf '[udp]\nbind = "localhost:80"\n' > "$tmp/bind.toml"
+rc=0; "$fovead" --check-config "$tmp/bind.toml" -r "/tmp/$(printf 'x%.0s' {1..120})" 2> "$tmp/err2" || rc=$?
+[ $rc -eq 2 ] || fail "bad bind: exit $rc"
+grep -q "key 'bind': udp bind address \"localhost:80\" is not an IPv4 address" "$tmp/err2" || fail "bind: $(cat "$tmp/err2")"
+grep -q "control socket path .* is longer than 107 bytes" "$tmp/err2" || fail "socket path: $(cat "$tmp/err2")"
+# A syntax error stops the TOML parser: one error, said to hide the rest.
+printf '[screen\n' > "$tmp/syntax.toml"
+rc=0; "$fovead" --check-config "$tmp/syntax.toml" 2> "$tmp/err3" || rc=$?
+[ $rc -eq 2 ] && grep -q "syntax.toml:1:.*more may follow" <(cat "$tmp/err3" | tr '\n' ' ') || fail "syntax: $(cat "$tmp/err3")"
+printf '[udp]\nport = 0\n' > "$tmp/good.toml"
+"$fovead" --check-config "$tmp/good.toml" | grep -q "good.toml: ok (1 device)" || fail "good file"
+echo "bind, socket path, syntax, valid file: ok"
+
+# journald priorities: stderr is the journal when JOURNAL_STREAM names it.
+run_journal() { # run_journal LOG ARGS...: fovead with stderr = LOG, JOURNAL_STREAM = LOG's dev:inode
+  local log=$1; shift; : > "$log"
+  JOURNAL_STREAM=$(stat -c '%d:%i' "$log") exec "$fovead" "$@" 2>> "$log"
+}
+rc=0; (run_journal "$tmp/j1" --config "$tmp/missing.toml" -r "$tmp/run") || rc=$?
+[ $rc -eq 2 ] || fail "missing config: exit $rc"
+grep -q '^<3>error: configuration error: .*missing.toml: cannot open configuration file' "$tmp/j1" \
+  || fail "error priority: $(cat "$tmp/j1")"
+(run_journal "$tmp/j2" --config "$tmp/good.toml" -r "$tmp/run") & pid=$!
+for _ in $(seq 100); do grep -q running "$tmp/j2" && break; sleep 0.1; done
+kill -TERM $pid; wait $pid
+grep -q '^<6>running: runtime ' "$tmp/j2" || fail "info priority: $(cat "$tmp/j2")"
+# Without the journal: plain lines with the program name.
+rc=0; "$fovead" --config "$tmp/missing.toml" -r "$tmp/run" 2> "$tmp/plain" || rc=$?
+grep -q '^fovead: error: configuration error' "$tmp/plain" || fail "plain: $(cat "$tmp/plain")"
+echo "journald priorities: ok"
