@@ -44,17 +44,26 @@ echo "every file installed: ok (${#want[@]} files)"
 LD_LIBRARY_PATH=$dest/usr/lib "$dest/usr/bin/fovead" --check-config "$dest/etc/fovea/fovead.toml" -r /run/fovea \
   || fail "the default configuration does not pass --check-config"
 
-# systemd-analyze verify: clean, with the man pages of Documentation= found in the tree.
+# systemd-analyze verify: clean, with the man pages of Documentation= found in
+# the tree. It checks ExecStart= against this host's /usr/bin, where fovead is
+# not installed: that one complaint is accepted when the install tree holds
+# the executable it names (--root= would need a whole system in the tree).
 export MANPATH=$dest/usr/share/man
+export XDG_RUNTIME_DIR=$tmp/xdg && mkdir -m 0700 "$XDG_RUNTIME_DIR"
+verify() { # verify [--user] UNITFILE
+  local out rest
+  out=$(systemd-analyze "$@" 2>&1) || true
+  rest=$(printf '%s\n' "$out" | grep -v "^fovead.service: Command /usr/bin/fovead is not executable" | grep -v '^$' || true)
+  [ -z "$rest" ] || fail "systemd-analyze $*: $rest"
+  if [ -n "$out" ]; then [ -x "$dest/usr/bin/fovead" ] || fail "no $dest/usr/bin/fovead"; fi
+}
 for u in fovead.service fovead.socket; do
-  out=$(systemd-analyze verify --root="$dest" "$dest/usr/lib/systemd/system/$u" 2>&1) || fail "verify $u: $out"
-  [ -z "$out" ] || fail "verify $u is not clean: $out"
-  out=$(systemd-analyze --user verify --root="$dest" "$dest/usr/lib/systemd/user/$u" 2>&1) || fail "verify user $u: $out"
-  [ -z "$out" ] || fail "verify user $u is not clean: $out"
+  verify verify "$dest/usr/lib/systemd/system/$u"
+  verify --user verify "$dest/usr/lib/systemd/user/$u"
 done
 echo "systemd-analyze verify: clean"
 
-score=$(systemd-analyze security --offline=yes --root="$dest" "$dest/usr/lib/systemd/system/fovead.service" 2>&1 \
+score=$(systemd-analyze security --offline=yes "$dest/usr/lib/systemd/system/fovead.service" 2>&1 \
         | sed -n 's/.*Overall exposure level for fovead.service: \([0-9.]*\).*/\1/p')
 [ -n "$score" ] || fail "no exposure score"
 awk -v s="$score" 'BEGIN { exit !(s <= 1.5) }' || fail "exposure $score > 1.5"
@@ -74,8 +83,8 @@ systemd-tmpfiles --root="$sysroot" --create "$dest/usr/lib/tmpfiles.d/fovea.conf
 [ "$(stat -c %a "$sysroot/run/fovea")" = 750 ] || fail "tmpfiles: /run/fovea mode"
 echo "sysusers + tmpfiles: ok"
 
-# The udev helper on real report descriptors: the HID emulator's (usage page
-# 0x12, from a recorded HID log) and a mouse's (0x01).
+# The udev helper on report descriptors: an eye tracker's top-level usage page
+# 0x12 in its 1- and 2-byte forms, a mouse's (0x01), none at all.
 helper=$dest/usr/libexec/fovea/fovea-hid-usage-page
 printf '\x05\x12\x09\x01\xa1\x01\xc0' > "$tmp/tracker.bin"
 printf '\x06\x12\x00\x09\x01\xa1\x01\xc0' > "$tmp/tracker16.bin"
