@@ -4,7 +4,10 @@ BUILD_TYPE ?= RelWithDebInfo
 DURATION ?= 0
 CMAKE_FLAGS ?=
 
-.PHONY: all bootstrap build demo view test bench clean
+PREFIX ?= /usr/local
+DESTDIR ?=
+
+.PHONY: all bootstrap build demo view test bench clean install package
 
 all: build
 
@@ -29,6 +32,16 @@ view: build
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j2 --timeout 300 --repeat until-pass:2
 	FOVEA_BUILD_DIR=$(abspath $(BUILD_DIR)) $(BUILD_DIR)/venv/bin/python -m pytest -q tests/python
+
+# Everything, under PREFIX (applied at install time: units and udev rules name
+# PREFIX's paths) and staged under DESTDIR if given. docs/service.md.
+install: build
+	DESTDIR=$(DESTDIR) cmake --install $(BUILD_DIR) --prefix $(PREFIX)
+
+# One .deb per component into $(BUILD_DIR)/packages (fovea, libfovea1,
+# libfovea-dev, python3-fovea, fovea-view), checked by lintian in the tests.
+package: build
+	packaging/make_debs.sh $(BUILD_DIR) .
 
 # Every benchmark, JSON on stdout (minutes; numbers go to docs/).
 bench: build

@@ -13,6 +13,7 @@ debs=(
   libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
   libglfw3-dev libegl-dev libgl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libpng-dev
   xvfb xauth
+  lintian fakeroot file
   python3 python3-venv
 )
 

@@ -29,7 +29,7 @@ install(CODE "
 
 set(_man ${PROJECT_SOURCE_DIR}/packaging/man)
 install(FILES ${_man}/fovead.8 DESTINATION ${CMAKE_INSTALL_MANDIR}/man8 COMPONENT daemon)
-install(FILES ${_man}/fovea.1 ${_man}/fovea-sim.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT daemon)
+install(FILES ${_man}/fovea.1 ${_man}/fovea-sim.1 ${_man}/fovea-decode.1 ${_man}/fovea-probe.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT daemon)
 install(FILES ${PROJECT_SOURCE_DIR}/docs/service.md ${PROJECT_SOURCE_DIR}/docs/configuration.md
               ${PROJECT_SOURCE_DIR}/docs/devices.md
         DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/fovea COMPONENT daemon)

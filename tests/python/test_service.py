@@ -137,12 +137,16 @@ def service(tmp_path_factory):
         move = "" if fd == 3 else f"exec 3<&{fd} {fd}<&-; "
         shell = move + f"umask {umask:04o}; export LISTEN_PID=$$; exec " + " ".join(
             ["setpriv", "--reuid", svc, "--regid", svc, "--init-groups", "--inh-caps=-all", "--"] + argv)
-        proc = subprocess.Popen(["sh", "-c", shell], env=env, stdout=log, stderr=subprocess.STDOUT,
+        proc = subprocess.Popen(["bash", "-c", shell], env=env, stdout=log, stderr=subprocess.STDOUT,
                                 pass_fds=[fd])
         listen.close()
         messages = []
-        while not any(m.startswith("READY=1") for m in messages):
-            messages.append(notify.recv(4096).decode())
+        try:
+            while not any(m.startswith("READY=1") for m in messages):
+                messages.append(notify.recv(4096).decode())
+        except TimeoutError:
+            proc.kill()
+            raise AssertionError(f"no READY=1 (exit {proc.wait()}): {(tmp / 'fovead.log').read_text()}")
         yield {"dest": dest, "run": run, "proc": proc, "svc": svc, "reader": reader, "operator": operator,
                "outsider": outsider, "notify": notify, "early": early, "unit": unit, "tmp": tmp,
                "env": {"PATH": "/usr/bin:/bin", "LD_LIBRARY_PATH": str(dest / "usr/lib")}}

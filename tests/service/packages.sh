@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# make package's .deb files: each one lintian passes without errors (the
+# warnings left are explained in packaging/lintian.md), with the files and
+# dependencies each package should carry. With FOVEA_TEST_DPKG=1 (it changes
+# the machine) also dpkg -i them all: user and groups created, runtime folder,
+# conffile, then purge.
+set -euo pipefail
+build=$1 src=$2
+fail() { echo "FAIL: $*" >&2; exit 1; }
+command -v lintian > /dev/null || { echo "SKIP: lintian not installed (scripts/bootstrap.sh installs it)"; exit 77; }
+"$src/packaging/make_debs.sh" "$build" "$src" > /dev/null
+out=$build/packages
+v=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' "$build/CMakeCache.txt")-1
+arch=$(dpkg --print-architecture)
+for p in fovea libfovea1 libfovea-dev; do [ -f "$out/${p}_${v}_$arch.deb" ] || fail "no $p package"; done
+[ -f "$out/python3-fovea_${v}_all.deb" ] || fail "no python3-fovea package"
+has() { dpkg-deb -c "$1" | grep -E " \./$2( -> .*)?\$" > /dev/null || fail "$(basename "$1") lacks $2"; }
+has "$out/fovea_${v}_$arch.deb" usr/bin/fovead
+has "$out/fovea_${v}_$arch.deb" usr/lib/systemd/system/fovead.socket
+has "$out/fovea_${v}_$arch.deb" usr/lib/sysusers.d/fovea.conf
+has "$out/fovea_${v}_$arch.deb" usr/share/man/man8/fovead.8.gz
+has "$out/fovea_${v}_$arch.deb" etc/fovea/fovead.toml
+has "$out/libfovea1_${v}_$arch.deb" usr/lib/libfovea.so.1
+has "$out/libfovea-dev_${v}_$arch.deb" usr/lib/cmake/Fovea/FoveaConfig.cmake
+has "$out/python3-fovea_${v}_all.deb" usr/lib/python3/dist-packages/fovea/client.py
+dpkg-deb -f "$out/fovea_${v}_$arch.deb" Depends | grep -q "libfovea1 (= $v)" || fail "fovea must depend on its libfovea1"
+dpkg-deb -f "$out/fovea_${v}_$arch.deb" Depends | grep -q "libtomlplusplus3" || fail "shlibdeps did not run"
+dpkg-deb --ctrl-tarfile "$out/fovea_${v}_$arch.deb" | tar -xO ./conffiles | grep -x /etc/fovea/fovead.toml > /dev/null \
+  || fail "fovead.toml is not a conffile"
+lint=$(lintian --tag-display-limit 0 "$out"/*.deb 2>&1 || true)
+printf '%s\n' "$lint"
+! printf '%s\n' "$lint" | grep -q '^E: ' || fail "lintian errors"
+echo "packages built, lintian: no errors"
+
+if [ "${FOVEA_TEST_DPKG:-0}" != 1 ]; then
+  echo "dpkg -i round trip not run (set FOVEA_TEST_DPKG=1: it installs the packages on this machine)"
+  exit 0
+fi
+[ "$(id -u)" -eq 0 ] || fail "FOVEA_TEST_DPKG=1 needs root"
+pkgs=(fovea libfovea1 libfovea-dev python3-fovea)
+[ -f "$out/fovea-view_${v}_$arch.deb" ] && pkgs+=(fovea-view)
+debs=(); for p in "${pkgs[@]}"; do debs+=("$out/${p}_${v}_"*.deb); done
+trap 'dpkg --purge "${pkgs[@]}" > /dev/null 2>&1 || true' EXIT
+apt-get install -y -q "${debs[@]}" > "$out/dpkg.log" 2>&1 || { cat "$out/dpkg.log"; fail "install"; }
+getent passwd fovea > /dev/null || fail "no user fovea after install"
+getent group fovea-operator > /dev/null || fail "no group fovea-operator after install"
+[ "$(stat -c '%U:%G %a' /run/fovea)" = "fovea:fovea 750" ] || fail "/run/fovea: $(stat -c '%U:%G %a' /run/fovea)"
+/usr/bin/fovead --check-config /etc/fovea/fovead.toml > /dev/null || fail "installed config"
+python3 -c 'import fovea' || fail "python3-fovea"
+dpkg --purge "${pkgs[@]}" > /dev/null
+[ ! -e /etc/fovea/fovead.toml ] || fail "purge left the conffile"
+echo "dpkg -i round trip: ok"
