@@ -8,3 +8,5 @@ add_test(NAME service.check_config
 add_test(NAME service.packages
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packages.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(service.packages PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+add_test(NAME service.doctor COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/doctor.sh ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(service.doctor PROPERTIES TIMEOUT 60)
