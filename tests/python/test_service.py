@@ -120,7 +120,10 @@ def service(tmp_path_factory):
         os.chmod(tmp / "notify", 0o777)
         notify.settimeout(20)
         config = tmp / "fovead.toml"
-        shutil.copy(dest / "etc/fovea/fovead.toml", config)
+        # The shipped default, on any free UDP port: 4747 may be taken on a shared machine.
+        shipped = (dest / "etc/fovea/fovead.toml").read_text()
+        assert "\nport = 4747" in shipped
+        config.write_text(shipped.replace("\nport = 4747", "\nport = 0"))
         os.chmod(config, 0o644)
         # ExecStart= with the install tree's paths and the test's folders.
         argv = unit["ExecStart"].split()
