@@ -92,7 +92,15 @@ void check_binds(const DaemonConfig& cfg, ConfigCheck& out) {
         if (!why.empty()) {
             out.errors.push_back(fmt::format("{}: udp bind address \"{}\" {}", where_key(cfg.source, bind_node, "bind"),
                                              cfg.udp.bind, why));
-        } else if (cfg.udp.port != 0) {
+            return;
+        }
+        // fovead.service filters IP traffic to loopback (IPAddressAllow=localhost).
+        if (cfg.udp.bind.rfind("127.", 0) != 0)
+            out.warnings.push_back(fmt::format("{}: udp bind \"{}\" serves other machines, but fovead.service allows "
+                                               "only localhost traffic: add their network with `systemctl edit fovead` "
+                                               "(IPAddressAllow=, docs/service.md)",
+                                               where_key(cfg.source, bind_node, "bind"), cfg.udp.bind));
+        if (cfg.udp.port != 0) {
             why = try_bind(cfg.udp.bind, cfg.udp.port, &err);
             // In use is what a running fovead looks like: warn, since checking
             // a file before `systemctl reload` is the common case.

@@ -37,6 +37,10 @@ grep -q "control socket path .* is longer than 107 bytes" "$tmp/err2" || fail "s
 printf '[screen\n' > "$tmp/syntax.toml"
 rc=0; "$fovead" --check-config "$tmp/syntax.toml" 2> "$tmp/err3" || rc=$?
 [ $rc -eq 2 ] && grep -q "syntax.toml:1:.*more may follow" <(cat "$tmp/err3" | tr '\n' ' ') || fail "syntax: $(cat "$tmp/err3")"
+printf '[udp]\nbind = "0.0.0.0"\nport = 0\n' > "$tmp/wide.toml"
+"$fovead" --check-config "$tmp/wide.toml" 2> "$tmp/err4" > /dev/null || fail "0.0.0.0 is valid: $(cat "$tmp/err4")"
+grep -q "^warning: .*wide.toml:2:8: key 'bind': udp bind \"0.0.0.0\" serves other machines.*IPAddressAllow=" "$tmp/err4" \
+  || fail "no IPAddressAllow warning: $(cat "$tmp/err4")"
 printf '[udp]\nport = 0\n' > "$tmp/good.toml"
 "$fovead" --check-config "$tmp/good.toml" | grep -q "good.toml: ok (1 device)" || fail "good file"
 echo "bind, socket path, syntax, valid file: ok"

@@ -44,6 +44,31 @@ echo "every file installed: ok (${#want[@]} files)"
 LD_LIBRARY_PATH=$dest/usr/lib "$dest/usr/bin/fovead" --check-config "$dest/etc/fovea/fovead.toml" -r /run/fovea \
   || fail "the default configuration does not pass --check-config"
 
+# Each commented [[device]] example in it is valid once uncommented.
+n=0
+while IFS= read -r block; do
+  printf '%b\n' "$block" > "$tmp/example.toml"
+  LD_LIBRARY_PATH=$dest/usr/lib "$dest/usr/bin/fovead" --check-config "$tmp/example.toml" > /dev/null \
+    || fail "commented example is not valid: $(cat "$tmp/example.toml")"
+  n=$((n + 1))
+done < <(awk '/^# \[\[device\]\]/ { if (b) print b; b = "[[device]]"; next }
+              b && /^# [a-z_]+ = / { sub(/^# /, ""); b = b "\\n" $0; next }
+              b { print b; b = "" }
+              END { if (b) print b }' "$dest/etc/fovea/fovead.toml")
+[ $n -ge 3 ] || fail "only $n commented device examples found"
+echo "default configuration and its $n commented device examples: ok"
+
+# The unit keeps the devices reachable: a closed device policy that allows
+# exactly the classes the drivers open.
+unit=$dest/usr/lib/systemd/system/fovead.service
+grep -qx 'DevicePolicy=closed' "$unit" || fail "DevicePolicy"
+for c in 'char-ttyS rw' 'char-ttyUSB rw' 'char-ttyACM rw' 'char-hidraw rw' 'char-usb_device rw' 'char-input r'; do
+  grep -qx "DeviceAllow=$c" "$unit" || fail "no DeviceAllow=$c"
+done
+! grep -q '^PrivateDevices=yes' "$unit" || fail "PrivateDevices=yes hides the devices"
+grep -qx 'CapabilityBoundingSet=' "$unit" || fail "capability bounding set not empty"
+grep -q '^WatchdogSec=' "$unit" && grep -qx 'Type=notify' "$unit" || fail "watchdog"
+
 # systemd-analyze verify: clean, with the man pages of Documentation= found in
 # the tree. It checks ExecStart= against this host's /usr/bin, where fovead is
 # not installed: that one complaint is accepted when the install tree holds

@@ -46,7 +46,11 @@ getent passwd fovea > /dev/null || fail "no user fovea after install"
 getent group fovea-operator > /dev/null || fail "no group fovea-operator after install"
 [ "$(stat -c '%U:%G %a' /run/fovea)" = "fovea:fovea 750" ] || fail "/run/fovea: $(stat -c '%U:%G %a' /run/fovea)"
 /usr/bin/fovead --check-config /etc/fovea/fovead.toml > /dev/null || fail "installed config"
-python3 -c 'import fovea' || fail "python3-fovea"
+/usr/bin/python3 -c 'import fovea' || fail "python3-fovea: Debian's python3 does not find it"
+# postinst enabled the socket and the service (deb-systemd-helper, as dh_installsystemd does).
+[ -L /etc/systemd/system/sockets.target.wants/fovead.socket ] || fail "fovead.socket not enabled"
+[ -L /etc/systemd/system/multi-user.target.wants/fovead.service ] || fail "fovead.service not enabled"
 dpkg --purge "${pkgs[@]}" > /dev/null
 [ ! -e /etc/fovea/fovead.toml ] || fail "purge left the conffile"
+[ ! -e /etc/systemd/system/sockets.target.wants/fovead.socket ] || fail "purge left fovead.socket enabled"
 echo "dpkg -i round trip: ok"
