@@ -2,6 +2,7 @@
 // the service manager: what arrives on $NOTIFY_SOCKET, when the watchdog
 // pings (driven by explicit clock values, not by sleeping), and which passed
 // socket is taken.
+#include <fcntl.h>
 #include <stdlib.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -94,6 +95,7 @@ TEST(SystemdNotify, WithoutAManagerNothingIsSent) {
 
 // Puts a listening socket bound to path at fd 3, as systemd passes it.
 int listen_at_fd3(const std::string& path, int* saved) {
+    *saved = fcntl(3, F_GETFD) >= 0 ? dup(3) : -1; // whatever the test runner had there
     int s = socket(AF_UNIX, SOCK_STREAM, 0);
     sockaddr_un a{};
     a.sun_family = AF_UNIX;
@@ -101,9 +103,10 @@ int listen_at_fd3(const std::string& path, int* saved) {
     unlink(path.c_str());
     EXPECT_EQ(bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
     EXPECT_EQ(listen(s, 4), 0);
-    *saved = dup(3); // whatever the test runner had there (or -1)
-    EXPECT_EQ(dup2(s, 3), 3);
-    close(s);
+    if (s != 3) { // a free fd 3 is where socket() put it already
+        EXPECT_EQ(dup2(s, 3), 3);
+        close(s);
+    }
     setenv("LISTEN_PID", std::to_string(getpid()).c_str(), 1);
     setenv("LISTEN_FDS", "1", 1);
     return 3;
