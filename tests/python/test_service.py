@@ -150,7 +150,8 @@ def service(tmp_path_factory):
         except TimeoutError:
             proc.kill()
             raise AssertionError(f"no READY=1 (exit {proc.wait()}): {(tmp / 'fovead.log').read_text()}")
-        yield {"dest": dest, "run": run, "proc": proc, "svc": svc, "reader": reader, "operator": operator,
+        yield {"dest": dest, "run": run, "proc": proc, "svc": svc, "op_group": oper_group, "reader": reader,
+               "operator": operator,
                "outsider": outsider, "notify": notify, "early": early, "unit": unit, "tmp": tmp,
                "env": {"PATH": "/usr/bin:/bin", "LD_LIBRARY_PATH": str(dest / "usr/lib")}}
         proc.terminate()
@@ -216,10 +217,25 @@ def test_user_outside_the_group_is_refused_by_permissions(service):
     assert r.returncode != 0 and "ermission denied" in r.stderr
 
 
+def hup_and_wait(s):
+    """SIGHUP, then wait for the daemon to log the reload (no sleeping on luck)."""
+    log = s["tmp"] / "fovead.log"
+    before = log.read_text().count("configuration reloaded")
+    subprocess.run(["kill", "-HUP", str(s["proc"].pid)], check=True)
+    deadline = time.monotonic() + 30
+    while log.read_text().count("configuration reloaded") == before:
+        assert time.monotonic() < deadline, f"no reload logged: {log.read_text()}"
+        time.sleep(0.05)
+
+
+def access_table(s) -> str:
+    return f'\n[access]\nreader_groups = ["{s["svc"]}"]\noperator_groups = ["{s["op_group"]}"]\n'
+
+
 def roles_supported(s) -> bool:
     """Does this fovead know the [access] table of issue 8's roles?"""
     cfg = s["tmp"] / "access.toml"
-    cfg.write_text('[access]\nreader_groups = ["fovea"]\noperator_groups = ["fovea-operator"]\n')
+    cfg.write_text("[udp]\nport = 0\n" + access_table(s))
     r = subprocess.run([str(s["dest"] / "usr/bin/fovead"), "--check-config", str(cfg)], capture_output=True,
                        text=True, env=s["env"])
     return r.returncode == 0
@@ -231,20 +247,21 @@ def test_only_operators_calibrate_or_reload(service):
                     "enables this test after merging it)")
     cfg = service["tmp"] / "fovead.toml"
     text = cfg.read_text()
-    op_group = f"fvtop{service['svc'][len('fvtsvc'):]}"
-    cfg.write_text(text + f'\n[access]\nreader_groups = ["{service["svc"]}"]\noperator_groups = ["{op_group}"]\n')
+    cfg.write_text(text + access_table(service))
     try:
-        subprocess.run(["kill", "-HUP", str(service["proc"].pid)], check=True)
-        time.sleep(1)
+        hup_and_wait(service)
         for user, allowed in ((service["reader"], False), (service["operator"], True)):
-            for req in ('{"cmd":"reload"}', '{"cmd":"calibrate","action":"clear"}'):
+            for req in ('{"cmd":"status"}', '{"cmd":"reload"}', '{"cmd":"calibrate","action":"clear"}'):
                 r = as_user(user, ["python3", "-c", f"""
 import socket,sys
 s=socket.socket(socket.AF_UNIX); s.connect({str(service['run'] / 'control')!r})
 s.sendall({req!r}.encode()+b"\\n"); sys.stdout.write(s.makefile().readline())"""], env=service["env"])
                 assert r.returncode == 0, r.stderr
-                refused = "needs the operator role" in r.stdout
-                assert refused != allowed, (user, req, r.stdout)
+                if allowed or req == '{"cmd":"status"}':  # readers keep status
+                    assert r.stdout.startswith('{"ok":true'), (user, req, r.stdout)
+                else:
+                    assert r.stdout.startswith('{"ok":false') and "needs the operator role" in r.stdout, \
+                        (user, req, r.stdout)
     finally:
         cfg.write_text(text)
-        subprocess.run(["kill", "-HUP", str(service["proc"].pid)], check=True)
+        hup_and_wait(service)
