@@ -34,7 +34,7 @@ RayHit<T> ray_midpoint(V3<T> o1, V3<T> d1, V3<T> o2, V3<T> d2, const DepthLimits
     const V3<T> oc = (o1 + o2) * T(0.5);
     const V3<T> dc = normalized(d1 + d2, &okc);
     const T om = T(lim.max_origin_m);
-    const bool origins_ok = finite(o1) && finite(o2) && std::fabs(o1.x) <= om && std::fabs(o1.y) <= om &&
+    const bool origins_ok = all_finite(o1) && all_finite(o2) && std::fabs(o1.x) <= om && std::fabs(o1.y) <= om &&
                             std::fabs(o1.z) <= om && std::fabs(o2.x) <= om && std::fabs(o2.y) <= om && std::fabs(o2.z) <= om;
     if (!ok1 || !ok2 || !okc || !origins_ok) return cyclopean_fallback<T>(origins_ok ? oc : V3<T>{}, dc, T(0), T(0), lim);
     const V3<T> w0 = o1 - o2;
@@ -54,7 +54,7 @@ RayHit<T> ray_midpoint(V3<T> o1, V3<T> d1, V3<T> o2, V3<T> d2, const DepthLimits
     h.miss = miss;
     h.depth = glm::length(h.point - oc);
     h.vergence_deg = verg;
-    if (!finite(h.point) || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(oc, dc, miss, verg, lim);
+    if (!all_finite(h.point) || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(oc, dc, miss, verg, lim);
     if (h.depth < T(lim.min_depth_m)) { // crossing behind the nose bridge: clamp, flag
         h.depth = T(lim.min_depth_m);
         h.point = oc + dc * h.depth;
@@ -81,7 +81,7 @@ RayHit<T> screen_disparity(T xl, T yl, T xr, T yr, T b, T f, const DepthLimits& 
     h.vergence_deg = verg;
     // Eccentric gaze (huge y, or x far off screen) can put the point beyond
     // the clamp even when the disparity is fine: flag and clamp that too.
-    if (!finite(h.point) || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(V3<T>{}, dc, T(0), verg, lim);
+    if (!all_finite(h.point) || !(h.depth <= T(lim.max_depth_m))) return cyclopean_fallback<T>(V3<T>{}, dc, T(0), verg, lim);
     if (h.depth < T(lim.min_depth_m)) {
         h.depth = T(lim.min_depth_m);
         h.point = dc * h.depth;
@@ -134,11 +134,11 @@ bool Vergence3D::to_world(const fovea_head_pose& pose, const V3<double>& p, V3<d
     const Quat<double> q =
         normalized(Quat<double>{pose.orientation[0], pose.orientation[1], pose.orientation[2], pose.orientation[3]}, &ok);
     const V3<double> t{pose.position_m[0], pose.position_m[1], pose.position_m[2]};
-    if (!ok || !finite(t)) return false;
+    if (!ok || !all_finite(t)) return false;
     const V3<double> in_sensor =
         rotate(sensor_q_, p) + V3<double>{p_.eyes_in_sensor_m[0], p_.eyes_in_sensor_m[1], p_.eyes_in_sensor_m[2]};
     w = rotate(q, in_sensor) + t;
-    return finite(w) && std::fabs(w.x) < 1e6 && std::fabs(w.y) < 1e6 && std::fabs(w.z) < 1e6;
+    return all_finite(w) && std::fabs(w.x) < 1e6 && std::fabs(w.y) < 1e6 && std::fabs(w.z) < 1e6;
 }
 
 bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, fovea_gaze3d& out) {
@@ -161,7 +161,7 @@ bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, f
             const V3<double> pt{ey.pos_mm[0] * 1e-3, ey.pos_mm[1] * 1e-3, ey.pos_mm[2] * 1e-3};
             const V3<double> ph = rotate(tracker_q_, pt) +
                                   V3<double>{p_.tracker_offset_m[0], p_.tracker_offset_m[1], p_.tracker_offset_m[2]};
-            if (finite(ph) && glm::length(ph) < 1.0) o[e] = ph; // an eye a metre from the head is a bad record
+            if (all_finite(ph) && glm::length(ph) < 1.0) o[e] = ph; // an eye a metre from the head is a bad record
         }
         bool ok = false;
         if (valid[e]) d[e] = normalized(screen_point(ey.x_px, ey.y_px) - o[e], &ok);
@@ -193,7 +193,7 @@ bool Vergence3D::push(const fovea_gaze_sample& g, const fovea_head_pose* pose, f
         h = filtered(o, d, t);
         out.method = FOVEA_VERGENCE_FILTERED;
     }
-    if (!finite(h.point) || !std::isfinite(h.depth) || !std::isfinite(h.miss) || !std::isfinite(h.vergence_deg)) {
+    if (!all_finite(h.point) || !std::isfinite(h.depth) || !std::isfinite(h.miss) || !std::isfinite(h.vergence_deg)) {
         reset();
         return false; // cannot happen by construction; never publish non-finite
     }
