@@ -78,7 +78,7 @@ std::vector<fovea_gaze_sample> CalibrationService::window(int64_t from, int64_t 
     std::vector<fovea_gaze_sample> out;
     for (uint64_t q = end; q-- > begin;) { // newest first: stop once before the window
         fovea_gaze_sample g;
-        if (fovea_ring_read(seg_.base(), &d, q, &g) != FOVEA_RING_OK) break;
+        if (fovea_ring_read(seg_.base(), &d, q, &g, sizeof g) != FOVEA_RING_OK) break;
         int64_t t = device_clock ? g.h.t_device_ns : g.h.t_host_ns;
         if (t == FOVEA_TIME_NONE) break;
         if (t < from) break;

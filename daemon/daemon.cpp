@@ -52,7 +52,7 @@ DaemonConfig Daemon::load(const std::string& path) {
 
 Daemon::Daemon(DaemonOptions opt)
     : opt_(std::move(opt)), cfg_(load(opt_.config_path)), lock_(opt_.runtime_dir),
-      seg_(opt_.runtime_dir), graph_(seg_), status_pub_(seg_) {
+      seg_(opt_.runtime_dir, classic_streams()), graph_(seg_), status_pub_(seg_) {
     devices_ = make_devices(cfg_); // validates every device before anything starts
     calib_.set_screen(cfg_.screen);
     // The graph, in topological order. Every node reads raw gaze; each runs
@@ -238,9 +238,9 @@ nlohmann::json Daemon::change_subscription(const nlohmann::json& req, ControlSes
     uint32_t bits = 0;
     for (const auto& v : req["streams"]) {
         if (v.is_string()) {
-            const StreamSpec* sp = stream_by_name(v.get<std::string>());
-            if (!sp) return error(fmt::format("unknown stream \"{}\"", v.get<std::string>()));
-            bits |= 1u << sp->id;
+            auto id = seg_.find(v.get<std::string>());
+            if (!id || *id >= FOVEA_STREAM_COUNT) return error(fmt::format("unknown stream \"{}\"", v.get<std::string>()));
+            bits |= 1u << *id;
         } else if (v.is_number_unsigned() && v.get<uint64_t>() < FOVEA_STREAM_COUNT) {
             bits |= 1u << v.get<uint32_t>();
         } else {
@@ -260,21 +260,21 @@ nlohmann::json Daemon::change_subscription(const nlohmann::json& req, ControlSes
     }
     nlohmann::json names = nlohmann::json::array();
     for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
-        if (s.subscribed & (1u << i)) names.push_back(stream_specs()[i].name);
+        if (s.subscribed & (1u << i)) names.push_back(seg_.spec(i).name);
     return {{"ok", true}, {"subscribed", names}};
 }
 
 nlohmann::json Daemon::streams_json() const {
     nlohmann::json out = nlohmann::json::array();
-    for (const auto& sp : stream_specs()) {
-        const fovea_stream_desc& d = seg_.stream(sp.id);
-        out.push_back({{"id", sp.id},
-                       {"name", sp.name},
+    for (StreamId id = 0; id < seg_.stream_count(); ++id) {
+        const fovea_stream_desc& d = seg_.stream(id);
+        out.push_back({{"id", id},
+                       {"name", seg_.spec(id).name},
                        {"record_type", d.record_type},
                        {"record_size", d.record_size},
                        {"slot_count", d.slot_count},
                        {"published", __atomic_load_n(&d.write_seq, __ATOMIC_ACQUIRE)},
-                       {"demand", graph_.demand(sp.id)},
+                       {"demand", id < FOVEA_STREAM_COUNT ? graph_.demand(fovea_stream_id(id)) : 0},
                        {"active", (__atomic_load_n(&d.flags, __ATOMIC_ACQUIRE) & FOVEA_STREAM_ACTIVE) != 0}});
     }
     return out;

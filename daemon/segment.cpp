@@ -8,36 +8,50 @@
 #include <cerrno>
 #include <cstring>
 #include <random>
+#include <set>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "foundation/clock.h"
+#include "foundation/futex.h"
 #include "fovea_names.h"
 #include "fovea_ring.h"
-#include "foundation/futex.h"
 
 namespace fovea {
 
-const std::array<StreamSpec, FOVEA_STREAM_COUNT>& stream_specs() {
+std::vector<StreamSpec> classic_streams() {
     // Ring sizes: >= 2 s of the fastest source (2 kHz gaze) so a reader that
-    // blinks does not lose data; rare streams get small rings.
-    static const std::array<StreamSpec, FOVEA_STREAM_COUNT> specs{{
-        {FOVEA_STREAM_GAZE, FOVEA_REC_GAZE, "gaze", 8192},
-        {FOVEA_STREAM_GAZE_FILTERED, FOVEA_REC_GAZE_FILTERED, "gaze.filtered", 8192},
-        {FOVEA_STREAM_GAZE_3D, FOVEA_REC_GAZE_3D, "gaze.3d", 4096},
-        {FOVEA_STREAM_HEAD_POSE, FOVEA_REC_HEAD_POSE, "head", 4096},
-        {FOVEA_STREAM_EVENTS, FOVEA_REC_EVENT, "events", 1024},
-        {FOVEA_STREAM_METRICS, FOVEA_REC_METRICS, "metrics", 1024},
-        {FOVEA_STREAM_DEVICE_STATUS, FOVEA_REC_DEVICE_STATUS, "status", 256},
-    }};
-    return specs;
+    // blinks does not lose data; rare streams get small rings. Names and ids
+    // are protocol 1.0's.
+    return {
+        {"gaze", FOVEA_REC_GAZE, sizeof(fovea_gaze_sample), 8192},
+        {"gaze.filtered", FOVEA_REC_GAZE_FILTERED, sizeof(fovea_gaze_sample), 8192},
+        {"gaze.3d", FOVEA_REC_GAZE_3D, sizeof(fovea_gaze3d), 4096},
+        {"head", FOVEA_REC_HEAD_POSE, sizeof(fovea_head_pose), 4096},
+        {"events", FOVEA_REC_EVENT, sizeof(fovea_event), 1024},
+        {"metrics", FOVEA_REC_METRICS, sizeof(fovea_metrics), 1024},
+        {"status", FOVEA_REC_DEVICE_STATUS, sizeof(fovea_device_status), 256},
+    };
 }
 
-const StreamSpec* stream_by_name(std::string_view name) {
-    for (const auto& s : stream_specs())
-        if (name == s.name) return &s;
-    return nullptr;
+std::string stream_name_error(std::string_view name) {
+    if (name.empty()) return "a stream name is empty";
+    if (name.size() >= FOVEA_STREAM_NAME_MAX)
+        return fmt::format("stream name \"{}\" is {} bytes, at most {}", name, name.size(), FOVEA_STREAM_NAME_MAX - 1);
+    size_t at = name.find('@');
+    std::string_view kind = name.substr(0, at);
+    auto kind_char = [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '.'; };
+    if (kind.empty()) return fmt::format("stream name \"{}\" has no kind before '@'", name);
+    for (char c : kind)
+        if (!kind_char(c)) return fmt::format("stream name \"{}\": kind may hold only a-z 0-9 _ .", name);
+    if (at != std::string_view::npos) {
+        std::string_view dev = name.substr(at + 1);
+        if (dev.empty()) return fmt::format("stream name \"{}\" has no device after '@'", name);
+        for (char c : dev)
+            if (!kind_char(c) && c != '-') return fmt::format("stream name \"{}\": device may hold only a-z 0-9 _ . -", name);
+    }
+    return {};
 }
 
 namespace {
@@ -46,29 +60,69 @@ uint32_t slot_size_for(uint32_t record_size) {
     return (uint32_t(sizeof(fovea_slot_header)) + record_size + 63u) & ~63u;
 }
 
+size_t align64(size_t n) { return (n + 63) & ~size_t(63); }
+
 uint64_t new_generation() {
     std::random_device rd;
     uint64_t g = (uint64_t(rd()) << 32) ^ rd() ^ uint64_t(mono_ns());
     return g ? g : 1;
 }
 
+// The classic seven must come first, unchanged: 1.0 clients find them there.
+void check_specs(const std::vector<StreamSpec>& specs) {
+    const auto classic = classic_streams();
+    if (specs.size() < classic.size())
+        throw std::runtime_error(fmt::format("segment: {} streams declared, the {} classic ones must come first",
+                                             specs.size(), classic.size()));
+    if (specs.size() > 0xffffu) throw std::runtime_error(fmt::format("segment: {} streams is too many", specs.size()));
+    std::set<std::string_view> names;
+    for (size_t i = 0; i < specs.size(); ++i) {
+        const StreamSpec& s = specs[i];
+        if (i < classic.size() && (s.name != classic[i].name || s.record_type != classic[i].record_type ||
+                                   s.record_size != classic[i].record_size))
+            throw std::runtime_error(fmt::format("segment: stream {} is \"{}\", protocol 1.0 puts \"{}\" there", i,
+                                                 s.name, classic[i].name));
+        if (std::string e = stream_name_error(s.name); !e.empty()) throw std::runtime_error("segment: " + e);
+        if (!names.insert(s.name).second)
+            throw std::runtime_error(fmt::format("segment: stream \"{}\" declared twice", s.name));
+        const uint32_t known = fovea_record_size(s.record_type);
+        if (s.record_size < sizeof(fovea_record_header) || s.record_size > 0xffffu || s.record_size % 8 ||
+            (known && s.record_size < known))
+            throw std::runtime_error(fmt::format("segment: stream \"{}\" has record size {} (type {} needs {}..65535, "
+                                                 "a multiple of 8)", s.name, s.record_size, s.record_type,
+                                                 known ? known : uint32_t(sizeof(fovea_record_header))));
+        if (s.slot_count == 0 || (s.slot_count & (s.slot_count - 1)))
+            throw std::runtime_error(fmt::format("segment: stream \"{}\" slot count {} is not a power of two", s.name,
+                                                 s.slot_count));
+    }
+}
+
 } // namespace
 
-Segment::Segment(const std::string& runtime_dir) {
+Segment::Segment(const std::string& runtime_dir, std::vector<StreamSpec> streams) : specs_(std::move(streams)) {
+    check_specs(specs_);
+    watched_ = std::make_unique<std::atomic<bool>[]>(specs_.size());
+    lay_out(runtime_dir);
+}
+
+// Layout (docs/protocol.md §4.2): header with the classic descriptors inline,
+// the stream table of the others (64-byte aligned), then every ring.
+void Segment::lay_out(const std::string& runtime_dir) {
     char name[FOVEA_SHM_NAME_MAX];
     fovea_shm_name(runtime_dir.c_str(), name);
     name_ = name;
 
-    size_t off = (sizeof(fovea_shm_header) + 63) & ~size_t(63);
+    const uint32_t n_inline = FOVEA_STREAM_COUNT;
+    const uint32_t n_table = uint32_t(specs_.size()) - n_inline;
+    const size_t table_off = align64(sizeof(fovea_shm_header));
+    size_t off = align64(table_off + size_t(n_table) * sizeof(fovea_stream_desc));
     size_t total = off;
-    for (const auto& s : stream_specs())
-        total += size_t(slot_size_for(fovea_record_size(s.type))) * s.slot_count;
+    for (const auto& s : specs_) total += size_t(slot_size_for(s.record_size)) * s.slot_count;
     size_ = total;
 
     shm_unlink(name); // a stale segment from a crashed daemon goes away
     int fd = shm_open(name, O_CREAT | O_EXCL | O_RDWR, 0640);
-    if (fd < 0)
-        throw std::runtime_error(fmt::format("shm_open({}): {}", name, std::strerror(errno)));
+    if (fd < 0) throw std::runtime_error(fmt::format("shm_open({}): {}", name, std::strerror(errno)));
     fchmod(fd, 0640); // owner + group, whatever the umask
     if (ftruncate(fd, off_t(size_)) != 0) {
         int e = errno;
@@ -86,28 +140,43 @@ Segment::Segment(const std::string& runtime_dir) {
     hdr_ = reinterpret_cast<fovea_shm_header*>(base_);
 
     hdr_->version = FOVEA_PROTOCOL_VERSION;
-    hdr_->header_size = sizeof(fovea_shm_header);
+    hdr_->header_size = sizeof(fovea_shm_header); // 1.0 clients demand exactly this
     hdr_->segment_size = size_;
     hdr_->generation = new_generation();
     hdr_->start_ns = mono_ns();
     hdr_->heartbeat_ns = hdr_->start_ns;
     hdr_->realtime_offset_ns = realtime_offset_ns();
     hdr_->state = FOVEA_SHM_STATE_STARTING;
-    hdr_->stream_count = FOVEA_STREAM_COUNT;
+    hdr_->stream_count = n_inline; // what a 1.0 client validates and sees
     hdr_->daemon_pid = uint32_t(getpid());
-    for (const auto& s : stream_specs()) {
-        fovea_stream_desc& d = hdr_->streams[s.id];
-        d.stream_id = s.id;
-        d.record_type = s.type;
-        d.record_size = fovea_record_size(s.type);
-        d.slot_size = slot_size_for(d.record_size);
+    hdr_->minor_version = FOVEA_PROTOCOL_MINOR;
+    hdr_->stream_total = uint32_t(specs_.size());
+    hdr_->stream_table_offset = n_table ? table_off : 0;
+    hdr_->stream_desc_size = sizeof(fovea_stream_desc);
+    descs_.resize(specs_.size());
+    for (uint32_t i = 0; i < specs_.size(); ++i) {
+        const StreamSpec& s = specs_[i];
+        descs_[i] = i < n_inline ? &hdr_->streams[i]
+                                 : reinterpret_cast<fovea_stream_desc*>(base_ + table_off +
+                                                                        size_t(i - n_inline) * sizeof(fovea_stream_desc));
+        fovea_stream_desc& d = *descs_[i];
+        d.stream_id = i;
+        d.record_type = s.record_type;
+        d.record_size = s.record_size;
+        d.slot_size = slot_size_for(s.record_size);
         d.slot_count = s.slot_count;
         d.ring_offset = off;
-        std::snprintf(d.name, sizeof d.name, "%s", s.name);
+        std::snprintf(d.name, sizeof d.name, "%s", s.name.c_str());
         off += size_t(d.slot_size) * d.slot_count;
     }
-    hdr_->streams[FOVEA_STREAM_DEVICE_STATUS].flags = FOVEA_STREAM_ACTIVE; // always produced
+    descs_[FOVEA_STREAM_DEVICE_STATUS]->flags = FOVEA_STREAM_ACTIVE; // always produced
     __atomic_store_n(&hdr_->magic, FOVEA_SHM_MAGIC, __ATOMIC_RELEASE); // last: readers trust it
+}
+
+std::optional<StreamId> Segment::find(std::string_view name) const {
+    for (StreamId i = 0; i < specs_.size(); ++i)
+        if (specs_[i].name == name) return i;
+    return std::nullopt;
 }
 
 void Segment::mark_running() {
@@ -130,25 +199,31 @@ Segment::~Segment() {
     munmap(base_, size_);
 }
 
-uint64_t Segment::publish(fovea_stream_id id, void* record) {
-    fovea_stream_desc& d = hdr_->streams[id];
+uint64_t Segment::publish(StreamId id, void* record) {
+    fovea_stream_desc& d = *descs_[id];
+    auto* h = static_cast<fovea_record_header*>(record);
     uint64_t seq = __atomic_load_n(&d.write_seq, __ATOMIC_RELAXED);
-    static_cast<fovea_record_header*>(record)->seq = seq;
+    h->type = uint16_t(d.record_type); // d mirrors specs_[id], one cache line already in use
+    h->size = uint16_t(d.record_size);
+    h->seq = seq;
     fovea_ring_write(base_, &d, seq, record);
     __atomic_fetch_add(&hdr_->notify_any, 1u, __ATOMIC_RELEASE);
     futex_wake(&d.notify, kWakeFanout);
     futex_wake(&hdr_->notify_any, kWakeFanout);
-    if (watch_mask_.load(std::memory_order_relaxed) & (1u << id)) {
+    if (watched_[id].load(std::memory_order_relaxed)) {
         uint64_t one = 1;
         (void)!write(watch_fd_.load(std::memory_order_relaxed), &one, sizeof one);
     }
     return seq;
 }
 
-void Segment::watch(int event_fd, uint32_t mask) {
-    watch_fd_.store(event_fd, std::memory_order_relaxed);
-    watch_mask_.store(mask, std::memory_order_release);
+void Segment::watch(int event_fd) {
+    if (event_fd < 0)
+        for (StreamId i = 0; i < specs_.size(); ++i) watched_[i].store(false, std::memory_order_relaxed);
+    watch_fd_.store(event_fd, std::memory_order_release);
 }
+
+void Segment::set_watched(StreamId id, bool on) { watched_[id].store(on, std::memory_order_release); }
 
 void Segment::heartbeat(int64_t now) {
     __atomic_store_n(&hdr_->heartbeat_ns, now, __ATOMIC_RELEASE);
@@ -157,9 +232,9 @@ void Segment::heartbeat(int64_t now) {
 void Segment::mark_closed() {
     __atomic_store_n(&hdr_->state, FOVEA_SHM_STATE_CLOSED, __ATOMIC_RELEASE);
     // Wake every waiter so it notices at once.
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) {
-        __atomic_fetch_add(&hdr_->streams[i].notify, 1u, __ATOMIC_RELEASE);
-        futex_wake_all(&hdr_->streams[i].notify);
+    for (fovea_stream_desc* d : descs_) {
+        __atomic_fetch_add(&d->notify, 1u, __ATOMIC_RELEASE);
+        futex_wake_all(&d->notify);
     }
     __atomic_fetch_add(&hdr_->notify_any, 1u, __ATOMIC_RELEASE);
     futex_wake_all(&hdr_->notify_any);

@@ -1,51 +1,69 @@
 // The daemon's shared-memory segment: creation (replacing a stale one and
-// bumping the generation), stream layout, and the single-writer publish path.
+// bumping the generation), the stream table, and the single-writer publish path.
 #pragma once
 
-#include <array>
 #include <atomic>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "fovea_protocol.h"
 
 namespace fovea {
 
+// One stream the daemon declares (docs/protocol.md §2).
 struct StreamSpec {
-    fovea_stream_id id;
-    fovea_record_type type;
-    const char* name;
-    uint32_t slot_count; // power of two
+    std::string name;     // "gaze", "gaze@hmd", "seat.state"
+    uint32_t record_type; // fovea_record_type (a later minor may add types)
+    uint32_t record_size; // bytes of one record
+    uint32_t slot_count;  // power of two
 };
 
-// The fixed stream table of protocol v1.
-const std::array<StreamSpec, FOVEA_STREAM_COUNT>& stream_specs();
-const StreamSpec* stream_by_name(std::string_view name);
+// Index in the segment's stream table; stable for one segment generation.
+using StreamId = uint32_t;
+
+// The seven streams of protocol 1.0, ids 0..6, in id order.
+std::vector<StreamSpec> classic_streams();
+
+// Why name is not a valid stream name ([a-z0-9_.]+ optionally "@" DEVICE,
+// at most 31 bytes), or empty when it is.
+std::string stream_name_error(std::string_view name);
 
 class Segment {
 public:
-    // Creates the segment for runtime_dir, unlinking any previous one (its
-    // readers keep their mapping and notice the new generation).
-    explicit Segment(const std::string& runtime_dir);
+    // Creates the segment for runtime_dir with these streams (classic_streams()
+    // first, then the rest), unlinking any previous one (its readers keep their
+    // mapping and notice the new generation). Throws std::runtime_error naming
+    // what is wrong.
+    Segment(const std::string& runtime_dir, std::vector<StreamSpec> streams);
     ~Segment();
     Segment(const Segment&) = delete;
     Segment& operator=(const Segment&) = delete;
 
+    uint32_t stream_count() const { return uint32_t(specs_.size()); }
+    const StreamSpec& spec(StreamId id) const { return specs_[id]; }
+    std::optional<StreamId> find(std::string_view name) const;
+
     fovea_shm_header& header() { return *hdr_; }
     const fovea_shm_header& header() const { return *hdr_; }
-    fovea_stream_desc& stream(fovea_stream_id id) { return hdr_->streams[id]; }
-    const fovea_stream_desc& stream(fovea_stream_id id) const { return hdr_->streams[id]; }
+    fovea_stream_desc& stream(StreamId id) { return *descs_[id]; }
+    const fovea_stream_desc& stream(StreamId id) const { return *descs_[id]; }
     uint8_t* base() { return base_; }
     const uint8_t* base() const { return base_; }
     const std::string& name() const { return name_; }
 
-    // Single writer per stream: stamps seq, writes the slot, wakes waiters.
-    // Returns the record's seq. Lock-free, allocation-free.
-    uint64_t publish(fovea_stream_id id, void* record);
+    // The one place the daemon stamps a record header: type and size from the
+    // stream's spec, and seq. Producers set device_id, flags and the times.
+    // Single writer per stream; lock-free, allocation-free. Returns the seq.
+    uint64_t publish(StreamId id, void* record);
 
-    // In-process watchers (the UDP publisher): publishing on a stream whose bit
-    // is set in mask also signals event_fd. One write, whatever the reader count.
-    void watch(int event_fd, uint32_t mask);
+    // In-process watcher (the UDP publisher): publishing on a watched stream
+    // also signals event_fd. One write, whatever the reader count.
+    void watch(int event_fd);
+    void set_watched(StreamId id, bool on);
 
     void heartbeat(int64_t now_ns);
     // STARTING -> RUNNING once the control socket listens: clients attach to
@@ -54,11 +72,15 @@ public:
     void mark_closed();
 
 private:
+    void lay_out(const std::string& runtime_dir);
+
+    std::vector<StreamSpec> specs_;
+    std::vector<fovea_stream_desc*> descs_; // by id: inline (classic) or in the stream table
+    std::unique_ptr<std::atomic<bool>[]> watched_;
     std::string name_;
     uint8_t* base_ = nullptr;
     size_t size_ = 0;
     fovea_shm_header* hdr_ = nullptr;
-    std::atomic<uint32_t> watch_mask_{0};
     std::atomic<int> watch_fd_{-1};
 };
 

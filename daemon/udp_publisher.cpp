@@ -25,11 +25,15 @@ namespace {
 bool same_addr(const sockaddr_in& a, const sockaddr_in& b) {
     return a.sin_addr.s_addr == b.sin_addr.s_addr && a.sin_port == b.sin_port;
 }
-constexpr uint32_t kAllStreams = (1u << FOVEA_STREAM_COUNT) - 1;
 } // namespace
 
 UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph)
-    : cfg_(cfg), seg_(seg), graph_(graph), subs_(cfg.max_subscribers) {
+    : cfg_(cfg), seg_(seg), graph_(graph), subs_(cfg.max_subscribers), cursor_(seg.stream_count()),
+      watchers_(seg.stream_count()) {
+    for (auto& sub : subs_) { // every per-stream buffer now: subscribing allocates nothing
+        sub.wants.assign(seg.stream_count(), false);
+        sub.s.resize(seg.stream_count());
+    }
     sock_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
     if (sock_ < 0) throw std::runtime_error(fmt::format("udp socket: {}", std::strerror(errno)));
     sockaddr_in a{};
@@ -55,7 +59,7 @@ UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph
 
 UdpPublisher::~UdpPublisher() {
     stop();
-    seg_.watch(-1, 0);
+    seg_.watch(-1);
     close(sock_);
     close(event_fd_);
     close(stop_fd_);
@@ -69,8 +73,9 @@ void UdpPublisher::stop() {
     (void)!write(stop_fd_, &one, sizeof one);
     thread_.join();
     // Withdraw this publisher's demand so a restarted one starts from zero.
+    const std::vector<bool> none(seg_.stream_count(), false);
     for (auto& s : subs_)
-        if (s.used) set_subscriber(&s, 0);
+        if (s.used) set_subscriber(&s, none);
 }
 
 void UdpPublisher::loop() {
@@ -105,33 +110,88 @@ void UdpPublisher::on_datagram(const uint8_t* p, size_t n, const sockaddr_in& fr
         return; // too short to be ours: no reply (no amplification for garbage)
     }
     std::memcpy(&h, p, sizeof h);
-    if (h.magic != FOVEA_DGRAM_MAGIC || h.version != FOVEA_PROTOCOL_VERSION) {
+    const size_t hsize = fovea_dgram_header_size(&h);
+    if (h.magic != FOVEA_DGRAM_MAGIC || h.version != FOVEA_PROTOCOL_VERSION || hsize < sizeof h || hsize > n ||
+        (h.minor == 0 && h.header_words != 0)) {
         bad_.fetch_add(1);
         return;
     }
+    const uint8_t minor = std::min<uint8_t>(h.minor, FOVEA_PROTOCOL_MINOR); // answer in what both speak
     if (h.kind == FOVEA_DGRAM_SUBSCRIBE) {
         fovea_subscribe_body b;
-        if (n != sizeof h + sizeof b) {
+        const size_t body = n - hsize;
+        // 1.0: exactly the body; 1.1 and later: the body, then the id list.
+        if (minor == 0 ? body != sizeof b : body < sizeof b) {
             bad_.fetch_add(1);
-            reply(from, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+            reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
             return;
         }
-        std::memcpy(&b, p + sizeof h, sizeof b);
-        subscribe(h, b, from);
+        std::memcpy(&b, p + hsize, sizeof b);
+        Request req = parse_streams(h, b, p + hsize + sizeof b, body - sizeof b);
+        req.minor = minor;
+        if (req.status != FOVEA_DGRAM_OK) {
+            if (req.status == FOVEA_DGRAM_EBADREQUEST) bad_.fetch_add(1);
+            reply(from, minor, FOVEA_DGRAM_ERROR, b.client_nonce, 0, req.status);
+            return;
+        }
+        subscribe(req, b, from);
     } else if (h.kind == FOVEA_DGRAM_UNSUBSCRIBE) {
         unsubscribe(from);
     } else {
         bad_.fetch_add(1);
-        reply(from, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+        reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
     }
 }
 
-void UdpPublisher::subscribe(const fovea_dgram_header&, const fovea_subscribe_body& b,
-                             const sockaddr_in& from) {
-    if (b.stream_mask == 0 || (b.stream_mask & ~kAllStreams)) {
-        reply(from, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_EBADSTREAM);
-        return;
+// A 1.0 subscriber names classic streams by mask only (a 1.0 client could not
+// decode any other); a 1.1 one adds an id list that reaches every stream.
+UdpPublisher::Request UdpPublisher::parse_streams(const fovea_dgram_header& h, const fovea_subscribe_body& b,
+                                                  const uint8_t* rest, size_t rest_len) const {
+    Request req;
+    const uint32_t n = seg_.stream_count();
+    req.wants.assign(n, false);
+    const uint32_t mask_streams = h.minor == 0 ? uint32_t(FOVEA_STREAM_COUNT) : std::min<uint32_t>(n, 32);
+    for (uint32_t i = 0; i < 32; ++i) {
+        if (!(b.stream_mask & (1u << i))) continue;
+        if (i >= mask_streams) {
+            req.status = FOVEA_DGRAM_EBADSTREAM;
+            return req;
+        }
+        req.wants[i] = true;
     }
+    if (h.minor > 0) {
+        fovea_subscribe_ext ext;
+        if (rest_len < sizeof ext) {
+            req.status = FOVEA_DGRAM_EBADREQUEST;
+            return req;
+        }
+        std::memcpy(&ext, rest, sizeof ext);
+        if (ext.id_count > (rest_len - sizeof ext) / 4) {
+            req.status = FOVEA_DGRAM_EBADREQUEST;
+            return req;
+        }
+        for (uint32_t k = 0; k < ext.id_count; ++k) {
+            uint32_t id;
+            std::memcpy(&id, rest + sizeof ext + 4 * size_t(k), 4);
+            if (id >= n) {
+                req.status = FOVEA_DGRAM_EBADSTREAM;
+                return req;
+            }
+            req.wants[id] = true;
+        }
+    }
+    bool any = false;
+    for (uint32_t i = 0; i < n; ++i) {
+        if (!req.wants[i]) continue;
+        any = true;
+        // A record must fit a datagram with the longest header this daemon writes.
+        if (seg_.spec(i).record_size > FOVEA_DGRAM_MAX - FOVEA_DGRAM_HEADER_1_1) req.status = FOVEA_DGRAM_EBADSTREAM;
+    }
+    if (!any) req.status = FOVEA_DGRAM_EBADSTREAM;
+    return req;
+}
+
+void UdpPublisher::subscribe(const Request& req, const fovea_subscribe_body& b, const sockaddr_in& from) {
     Subscriber* sub = nullptr;
     for (auto& s : subs_)
         if (s.used && same_addr(s.addr, from)) sub = &s;
@@ -142,65 +202,75 @@ void UdpPublisher::subscribe(const fovea_dgram_header&, const fovea_subscribe_bo
                 break;
             }
         if (!sub) {
-            reply(from, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_ETOOMANY);
+            reply(from, req.minor, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_ETOOMANY);
             return;
         }
-        *sub = Subscriber{};
         sub->used = true;
         sub->addr = from;
         n_subs_.fetch_add(1);
+    }
+    if (sub->minor != req.minor) { // the datagram format changes: every stream starts afresh
+        set_subscriber(sub, std::vector<bool>(seg_.stream_count(), false)); // frees the entry...
+        sub->used = true;                                                      // ...which it keeps
+        n_subs_.fetch_add(1);
+        sub->minor = req.minor;
     }
     uint32_t lease = std::clamp<uint32_t>(b.lease_ms ? b.lease_ms : 5000, 1000, 60000);
     sub->expires_ns = mono_ns() + int64_t(lease) * 1'000'000;
     sub->max_rate_hz = b.max_rate_hz;
     sub->batch = std::max<uint32_t>(1, b.batch);
-    set_subscriber(sub, b.stream_mask);
-    reply(from, FOVEA_DGRAM_ACK, b.client_nonce, lease, FOVEA_DGRAM_OK);
+    set_subscriber(sub, req.wants);
+    reply(from, req.minor, FOVEA_DGRAM_ACK, b.client_nonce, lease, FOVEA_DGRAM_OK);
 }
 
 void UdpPublisher::unsubscribe(const sockaddr_in& from) {
+    const std::vector<bool> none(seg_.stream_count(), false);
     for (auto& s : subs_)
-        if (s.used && same_addr(s.addr, from)) set_subscriber(&s, 0);
+        if (s.used && same_addr(s.addr, from)) set_subscriber(&s, none);
 }
 
-// Applies a new stream mask (0 = remove), keeping demand and watch in step.
-void UdpPublisher::set_subscriber(Subscriber* sub, uint32_t new_mask) {
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) {
-        const uint32_t bit = 1u << i;
-        const bool had = (sub->mask & bit) != 0;
-        const bool has = (new_mask & bit) != 0;
+// The graph keeps demand for the classic streams; a stream beyond them is
+// produced whether or not anyone reads it (until the graph's table grows).
+void UdpPublisher::set_demand(StreamId id, int delta) {
+    if (id < FOVEA_STREAM_COUNT) graph_.set_demand(fovea_stream_id(id), delta);
+}
+
+void UdpPublisher::set_subscriber(Subscriber* sub, const std::vector<bool>& wants) {
+    bool any = false;
+    for (StreamId i = 0; i < seg_.stream_count(); ++i) {
+        const bool had = sub->wants[i], has = wants[i];
+        any |= has;
         if (had == has) continue;
         if (has) {
-            if (watchers_[i]++ == 0) cursor_[i] = fovea_ring_write_seq(&seg_.stream(fovea_stream_id(i)));
-            sub->s[i] = PerStream{};
-            graph_.set_demand(fovea_stream_id(i), +1);
+            if (watchers_[i]++ == 0) {
+                cursor_[i] = fovea_ring_write_seq(&seg_.stream(i));
+                seg_.set_watched(i, true);
+            }
+            sub->s[i].dgram_seq = 0;
+            sub->s[i].last_sent_ns = 0;
+            sub->s[i].count = 0;
+            set_demand(i, +1);
         } else {
             flush(*sub, i);
-            --watchers_[i];
-            graph_.set_demand(fovea_stream_id(i), -1);
+            if (--watchers_[i] == 0) seg_.set_watched(i, false);
+            set_demand(i, -1);
         }
+        sub->wants[i] = has;
     }
-    sub->mask = new_mask;
-    if (new_mask == 0) {
+    if (!any) {
         sub->used = false;
+        sub->minor = 0;
         n_subs_.fetch_sub(1);
     }
-    update_watch();
 }
 
-void UdpPublisher::update_watch() {
-    uint32_t mask = 0;
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
-        if (watchers_[i] > 0) mask |= 1u << i;
-    seg_.watch(event_fd_, mask);
-}
-
-void UdpPublisher::reply(const sockaddr_in& to, uint16_t kind, uint64_t nonce, uint32_t lease, uint32_t status) {
+void UdpPublisher::reply(const sockaddr_in& to, uint8_t minor, uint8_t kind, uint64_t nonce, uint32_t lease,
+                         uint32_t status) {
     struct {
         fovea_dgram_header h;
         fovea_ack_body b;
     } m{};
-    m.h = fovea_dgram_header_make(kind);
+    m.h = minor ? fovea_dgram_header_make_1_1(kind) : fovea_dgram_header_make(kind);
     m.h.generation = seg_.header().generation;
     m.b.client_nonce = nonce;
     m.b.lease_ms = lease;
@@ -209,28 +279,28 @@ void UdpPublisher::reply(const sockaddr_in& to, uint16_t kind, uint64_t nonce, u
 }
 
 void UdpPublisher::drain_streams(int64_t now) {
-    alignas(8) uint8_t rec[256];
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) {
+    alignas(8) uint8_t rec[FOVEA_DGRAM_MAX]; // parse_streams admits only records that fit a datagram
+    for (StreamId i = 0; i < seg_.stream_count(); ++i) {
         if (watchers_[i] == 0) continue;
-        const fovea_stream_desc& d = seg_.stream(fovea_stream_id(i));
+        const fovea_stream_desc& d = seg_.stream(i);
         uint64_t end = fovea_ring_write_seq(&d);
         if (end - cursor_[i] > d.slot_count) { // fell a whole ring behind
             lost_.fetch_add(end - cursor_[i] - d.slot_count);
             cursor_[i] = end - d.slot_count;
         }
         for (; cursor_[i] < end; ++cursor_[i]) {
-            fovea_ring_status st = fovea_ring_read(seg_.base(), &d, cursor_[i], rec);
+            fovea_ring_status st = fovea_ring_read(seg_.base(), &d, cursor_[i], rec, seg_.spec(i).record_size);
             if (st == FOVEA_RING_NOT_YET) break;
             if (st == FOVEA_RING_OVERWRITTEN) {
                 lost_.fetch_add(1);
                 continue;
             }
             for (auto& sub : subs_)
-                if (sub.used && (sub.mask & (1u << i))) offer(sub, i, rec, d.record_size, cursor_[i], now);
+                if (sub.used && sub.wants[i]) offer(sub, i, rec, seg_.spec(i).record_size, cursor_[i], now);
         }
         // Partial batches older than 20 ms go out anyway (bounded latency).
         for (auto& sub : subs_)
-            if (sub.used && (sub.mask & (1u << i)) && sub.s[i].count &&
+            if (sub.used && sub.wants[i] && sub.s[i].count &&
                 now - sub.s[i].last_sent_ns > 20'000'000)
                 flush(sub, i);
     }
@@ -245,9 +315,10 @@ void UdpPublisher::offer(Subscriber& sub, uint32_t stream, const uint8_t* rec, u
         if (ps.last_sent_ns && h->t_host_ns - ps.last_sent_ns < min_gap) return;
         ps.last_sent_ns = h->t_host_ns;
     }
-    uint32_t cap = std::min<uint32_t>(sub.batch, uint32_t(FOVEA_UDP_MAX_RECORDS(size)));
+    const size_t hsize = sub.minor ? FOVEA_DGRAM_HEADER_1_1 : sizeof(fovea_dgram_header);
+    uint32_t cap = std::min<uint32_t>(sub.batch, uint32_t((FOVEA_DGRAM_MAX - hsize) / size));
     if (ps.count == 0) ps.first_seq = seq;
-    std::memcpy(ps.buf + sizeof(fovea_dgram_header) + size_t(ps.count) * size, rec, size);
+    std::memcpy(ps.buf + hsize + size_t(ps.count) * size, rec, size);
     ++ps.count;
     if (!sub.max_rate_hz) ps.last_sent_ns = now;
     if (ps.count >= cap) flush(sub, stream);
@@ -256,16 +327,21 @@ void UdpPublisher::offer(Subscriber& sub, uint32_t stream, const uint8_t* rec, u
 void UdpPublisher::flush(Subscriber& sub, uint32_t stream) {
     PerStream& ps = sub.s[stream];
     if (ps.count == 0) return;
-    const fovea_stream_desc& d = seg_.stream(fovea_stream_id(stream));
-    fovea_dgram_header h = fovea_dgram_header_make(FOVEA_DGRAM_DATA);
+    const StreamSpec& sp = seg_.spec(stream);
+    fovea_dgram_header h = sub.minor ? fovea_dgram_header_make_1_1(FOVEA_DGRAM_DATA)
+                                     : fovea_dgram_header_make(FOVEA_DGRAM_DATA);
     h.stream_id = stream;
-    h.record_size = uint16_t(d.record_size);
+    h.record_size = uint16_t(sp.record_size);
     h.count = ps.count;
     h.generation = seg_.header().generation;
     h.dgram_seq = ps.dgram_seq++;
     h.first_seq = ps.first_seq;
     std::memcpy(ps.buf, &h, sizeof h);
-    size_t len = sizeof h + size_t(ps.count) * d.record_size;
+    if (sub.minor) { // 1.1: the record type, so a receiver can decode any stream id
+        fovea_dgram_ext ext{sp.record_type, 0};
+        std::memcpy(ps.buf + sizeof h, &ext, sizeof ext);
+    }
+    size_t len = fovea_dgram_header_size(&h) + size_t(ps.count) * sp.record_size;
     if (sendto(sock_, ps.buf, len, 0, reinterpret_cast<const sockaddr*>(&sub.addr), sizeof sub.addr) < 0)
         dropped_.fetch_add(1); // full socket buffer: the client sees a dgram_seq gap
     else
@@ -277,7 +353,7 @@ void UdpPublisher::expire(int64_t now) {
     for (auto& s : subs_)
         if (s.used && now > s.expires_ns) {
             log_info("udp subscriber {}:{} expired (no renewal)", inet_ntoa(s.addr.sin_addr), ntohs(s.addr.sin_port));
-            set_subscriber(&s, 0);
+            set_subscriber(&s, std::vector<bool>(seg_.stream_count(), false));
         }
 }
 

@@ -15,10 +15,10 @@
 
 #include "config.h"
 #include "fovea_protocol.h"
+#include "segment.h"
 
 namespace fovea {
 
-class Segment;
 class StageGraph;
 
 class UdpPublisher {
@@ -41,24 +41,34 @@ private:
     struct Subscriber {
         bool used = false;
         sockaddr_in addr{};
-        uint32_t mask = 0;
+        uint8_t minor = 0;          // protocol minor of its SUBSCRIBE: datagrams go out in it
         uint32_t max_rate_hz = 0;
         uint32_t batch = 1;
         int64_t expires_ns = 0;
-        std::array<PerStream, FOVEA_STREAM_COUNT> s{};
+        std::vector<bool> wants;    // by stream id (sized once, at construction)
+        std::vector<PerStream> s;   // by stream id (sized once, at construction)
+    };
+    // A SUBSCRIBE, decoded: which streams, in which minor.
+    struct Request {
+        std::vector<bool> wants;
+        uint8_t minor = 0;
+        uint32_t status = FOVEA_DGRAM_OK;
     };
 
     void loop();
     void on_datagram(const uint8_t* p, size_t n, const sockaddr_in& from);
-    void subscribe(const fovea_dgram_header& h, const fovea_subscribe_body& b, const sockaddr_in& from);
+    Request parse_streams(const fovea_dgram_header& h, const fovea_subscribe_body& b, const uint8_t* rest,
+                          size_t rest_len) const;
+    void subscribe(const Request& req, const fovea_subscribe_body& b, const sockaddr_in& from);
     void unsubscribe(const sockaddr_in& from);
-    void reply(const sockaddr_in& to, uint16_t kind, uint64_t nonce, uint32_t lease, uint32_t status);
+    void reply(const sockaddr_in& to, uint8_t minor, uint8_t kind, uint64_t nonce, uint32_t lease, uint32_t status);
     void drain_streams(int64_t now);
     void offer(Subscriber& sub, uint32_t stream, const uint8_t* rec, uint32_t size, uint64_t seq, int64_t now);
     void flush(Subscriber& sub, uint32_t stream);
     void expire(int64_t now);
-    void set_subscriber(Subscriber* sub, uint32_t new_mask);
-    void update_watch();
+    // Applies a new stream set (empty = remove), keeping demand and watch in step.
+    void set_subscriber(Subscriber* sub, const std::vector<bool>& wants);
+    void set_demand(StreamId id, int delta);
 
     UdpConfig cfg_;
     Segment& seg_;
@@ -67,8 +77,8 @@ private:
     uint16_t port_ = 0;
     std::thread thread_;
     std::vector<Subscriber> subs_;
-    std::array<uint64_t, FOVEA_STREAM_COUNT> cursor_{};   // next seq to send per stream
-    std::array<int, FOVEA_STREAM_COUNT> watchers_{};      // subscribers per stream
+    std::vector<uint64_t> cursor_;   // next seq to send, by stream id
+    std::vector<int> watchers_;      // subscribers, by stream id
     std::atomic<uint64_t> sent_{0}, dropped_{0}, bad_{0}, lost_{0};
     std::atomic<uint32_t> n_subs_{0};
 };

@@ -1,5 +1,5 @@
 /*
- * Fovea wire protocol, version 1.
+ * Fovea wire protocol, version 1.1 (major 1, minor 1).
  *
  * The single source of truth for record types, stream ids, the shared-memory
  * segment layout and the UDP datagram layout. Plain C11, no dependencies, usable
@@ -11,6 +11,13 @@
  * timestamps are FOVEA_TIME_NONE. Sizes and offsets are pinned by static_assert
  * at the bottom, so any change to this file that alters the layout fails to
  * compile instead of silently breaking clients.
+ *
+ * Evolution (docs/protocol.md section 8): the major version changes only for a
+ * break; a minor version adds. A reader of minor m accepts any minor: it skips
+ * streams, record types and datagram kinds it does not know, copies the known
+ * prefix of records longer than it knows, and finds what follows a header at
+ * the header's own size. Fields added in a minor take bytes earlier minors
+ * wrote as zero.
  */
 #ifndef FOVEA_PROTOCOL_H
 #define FOVEA_PROTOCOL_H
@@ -23,7 +30,8 @@
 extern "C" {
 #endif
 
-#define FOVEA_PROTOCOL_VERSION 1u
+#define FOVEA_PROTOCOL_VERSION 1u /* major: a change breaks every client */
+#define FOVEA_PROTOCOL_MINOR 1u   /* minor: 1.1 adds the stream table, 1.1 datagrams */
 
 /* "FOVEASHM" read as a little-endian uint64. */
 #define FOVEA_SHM_MAGIC 0x4D48534145564F46ull
@@ -44,8 +52,9 @@ typedef enum fovea_record_type {
     FOVEA_REC_DEVICE_STATUS = 7  /* fovea_device_status                        */
 } fovea_record_type;
 
-/* Fixed stream ids. A daemon instance has one eye source and one head source
- * (run a second instance with its own runtime folder for a second lab). */
+/* The classic streams of protocol 1.0: they exist in every segment, at these
+ * ids, with these names and record types. Protocol 1.1 adds streams at ids >=
+ * FOVEA_STREAM_COUNT (found by name: "gaze@hmd", "seat.state", ...). */
 typedef enum fovea_stream_id {
     FOVEA_STREAM_GAZE = 0,
     FOVEA_STREAM_GAZE_FILTERED = 1,
@@ -57,7 +66,11 @@ typedef enum fovea_stream_id {
     FOVEA_STREAM_COUNT = 7
 } fovea_stream_id;
 
+/* Descriptors inline in fovea_shm_header (1.0 layout); 1.1 keeps the classic
+ * streams there and puts the others in the stream table. */
 #define FOVEA_MAX_STREAMS 16u
+/* Longest stream name, with its NUL: [a-z0-9_.]+ optionally "@" DEVICE. */
+#define FOVEA_STREAM_NAME_MAX 32u
 
 /* Common header of every record (32 bytes). */
 typedef struct fovea_record_header {
@@ -273,10 +286,17 @@ typedef struct fovea_shm_header {
     int64_t heartbeat_ns;     /* atomic: CLOCK_MONOTONIC, updated every 100 ms */
     int64_t realtime_offset_ns; /* CLOCK_REALTIME - CLOCK_MONOTONIC */
     uint32_t state;           /* atomic: FOVEA_SHM_STATE_* */
-    uint32_t stream_count;    /* used entries of streams[] */
+    uint32_t stream_count;    /* used entries of streams[] (inline) */
     uint32_t notify_any;      /* atomic futex word, incremented per publish on any stream */
     uint32_t daemon_pid;
-    uint64_t reserved[4];
+    /* 1.1 (1.0 wrote zero here). */
+    uint32_t minor_version;   /* FOVEA_PROTOCOL_MINOR of the writer */
+    uint32_t stream_total;    /* every stream; 0 (1.0): = stream_count */
+    uint64_t stream_table_offset; /* descriptors of ids >= stream_count, 64-byte aligned */
+    uint32_t stream_desc_size; /* bytes per stream-table entry, >= sizeof(fovea_stream_desc) */
+    uint32_t reserved32;
+    uint64_t reserved;
+    /* Inline descriptors of ids 0 .. stream_count-1 (1.1: the classic seven). */
     fovea_stream_desc streams[FOVEA_MAX_STREAMS];
 } fovea_shm_header;
 
@@ -301,11 +321,14 @@ typedef enum fovea_dgram_kind {
     FOVEA_DGRAM_ERROR = 5        /* daemon -> client: fovea_ack_body with status != 0 */
 } fovea_dgram_kind;
 
-/* Header of every datagram (40 bytes). */
+/* Header of every datagram (40 bytes). 1.0 had u16 version and u16 kind; 1.1
+ * splits each into two bytes whose high halves 1.0 always wrote as zero. */
 typedef struct fovea_dgram_header {
     uint32_t magic;        /* FOVEA_DGRAM_MAGIC */
-    uint16_t version;      /* FOVEA_PROTOCOL_VERSION */
-    uint16_t kind;         /* fovea_dgram_kind */
+    uint8_t version;       /* FOVEA_PROTOCOL_VERSION (major) */
+    uint8_t minor;         /* 1.0: 0. A 1.1 daemon answers each subscriber in its minor */
+    uint8_t kind;          /* fovea_dgram_kind */
+    uint8_t header_words;  /* header bytes / 8; 0 = 5 (40 bytes, 1.0). The body follows it */
     uint32_t stream_id;    /* DATA: stream of the records */
     uint16_t record_size;  /* DATA: bytes per record */
     uint16_t count;        /* DATA: records following the header */
@@ -314,8 +337,20 @@ typedef struct fovea_dgram_header {
     uint64_t first_seq;    /* DATA: seq of the first record */
 } fovea_dgram_header;
 
+/* 1.1: DATA datagrams of minor >= 1 carry this right after fovea_dgram_header
+ * (header_words >= 6), so a receiver knows the type of any stream id. */
+typedef struct fovea_dgram_ext {
+    uint32_t record_type;  /* DATA: fovea_record_type of stream_id */
+    uint32_t reserved;
+} fovea_dgram_ext;
+
+#define FOVEA_DGRAM_HEADER_1_1 (sizeof(fovea_dgram_header) + sizeof(fovea_dgram_ext))
+
+/* Records per datagram (1.0 header; a 1.1 header is 8 bytes longer). */
 #define FOVEA_UDP_MAX_RECORDS(record_size) \
     ((FOVEA_DGRAM_MAX - sizeof(fovea_dgram_header)) / (record_size))
+#define FOVEA_UDP_MAX_RECORDS_1_1(record_size) \
+    ((FOVEA_DGRAM_MAX - FOVEA_DGRAM_HEADER_1_1) / (record_size))
 
 /* SUBSCRIBE body (24 bytes). A subscription replaces the previous one from the
  * same address and lasts lease_ms; clients renew it at half the lease. */
@@ -326,6 +361,18 @@ typedef struct fovea_subscribe_body {
     uint32_t lease_ms;     /* requested lease; daemon clamps to [1000, 60000] */
     uint64_t client_nonce; /* echoed in the ACK */
 } fovea_subscribe_body;
+
+/* 1.1 SUBSCRIBE (minor >= 1): after fovea_subscribe_body comes this, then
+ * id_count u32 stream ids (any id; stream_mask still names ids < 32). Bytes
+ * after the ids are for later minors and are ignored. */
+typedef struct fovea_subscribe_ext {
+    uint32_t id_count;
+    uint32_t reserved;
+} fovea_subscribe_ext;
+
+#define FOVEA_SUBSCRIBE_MAX_IDS \
+    ((FOVEA_DGRAM_MAX - sizeof(fovea_dgram_header) - sizeof(fovea_subscribe_body) - \
+      sizeof(fovea_subscribe_ext)) / 4)
 
 /* ACK / ERROR body (16 bytes). */
 typedef struct fovea_ack_body {
@@ -366,9 +413,15 @@ FOVEA_STATIC_ASSERT(sizeof(fovea_stream_desc) == 96, "stream desc");
 FOVEA_STATIC_ASSERT(offsetof(fovea_stream_desc, write_seq) == 32, "write_seq");
 FOVEA_STATIC_ASSERT(offsetof(fovea_stream_desc, notify) == 40, "notify");
 FOVEA_STATIC_ASSERT(sizeof(fovea_shm_header) == 104 + 16 * 96, "shm header");
+FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, minor_version) == 72, "minor version");
+FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, stream_table_offset) == 80, "stream table");
+FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, stream_desc_size) == 88, "stream desc size");
 FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, streams) == 104, "streams offset");
 FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, heartbeat_ns) == 40, "heartbeat");
 FOVEA_STATIC_ASSERT(sizeof(fovea_dgram_header) == 40, "dgram header");
+FOVEA_STATIC_ASSERT(offsetof(fovea_dgram_header, kind) == 6, "dgram kind");
+FOVEA_STATIC_ASSERT(sizeof(fovea_dgram_ext) == 8, "dgram ext");
+FOVEA_STATIC_ASSERT(sizeof(fovea_subscribe_ext) == 8, "subscribe ext");
 FOVEA_STATIC_ASSERT(sizeof(fovea_subscribe_body) == 24, "subscribe body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_ack_body) == 16, "ack body");
 
@@ -387,9 +440,9 @@ static inline uint32_t fovea_record_size(uint32_t type)
     }
 }
 
-/* A datagram header of the given kind, with magic and version set and every
- * other field zero. */
-static inline fovea_dgram_header fovea_dgram_header_make(uint16_t kind)
+/* A 1.0 datagram header of the given kind, with magic and version set and
+ * every other field zero (what 1.0 peers expect, byte for byte). */
+static inline fovea_dgram_header fovea_dgram_header_make(uint8_t kind)
 {
     fovea_dgram_header h;
     memset(&h, 0, sizeof h);
@@ -399,7 +452,39 @@ static inline fovea_dgram_header fovea_dgram_header_make(uint16_t kind)
     return h;
 }
 
-/* Record type carried by each fixed stream of protocol v1; 0 if unknown. */
+/* The same in minor 1.1: header_words says where the body starts
+ * (DATA: 6 words, the header and fovea_dgram_ext; others: 5). */
+static inline fovea_dgram_header fovea_dgram_header_make_1_1(uint8_t kind)
+{
+    fovea_dgram_header h = fovea_dgram_header_make(kind);
+    h.minor = 1;
+    h.header_words = kind == FOVEA_DGRAM_DATA ? 6 : 5;
+    return h;
+}
+
+/* Bytes of a datagram header as it says itself (0 words: 1.0, 40 bytes). */
+static inline size_t fovea_dgram_header_size(const fovea_dgram_header *h)
+{
+    return h->header_words ? (size_t)h->header_words * 8u : sizeof(fovea_dgram_header);
+}
+
+/* Every stream of a segment: 1.0 segments have only the inline ones. */
+static inline uint32_t fovea_shm_stream_total(const fovea_shm_header *h)
+{
+    return h->stream_total ? h->stream_total : h->stream_count;
+}
+
+/* Descriptor of stream id < fovea_shm_stream_total(h): inline for ids below
+ * stream_count, else in the stream table. Only for a validated header
+ * (fovea_check_header), whose table lies inside the mapping. */
+static inline const fovea_stream_desc *fovea_shm_stream(const fovea_shm_header *h, uint32_t id)
+{
+    if (id < h->stream_count) return &h->streams[id];
+    return (const fovea_stream_desc *)((const uint8_t *)h + h->stream_table_offset +
+                                       (uint64_t)(id - h->stream_count) * h->stream_desc_size);
+}
+
+/* Record type carried by each classic stream (ids 0..6); 0 otherwise. */
 static inline uint32_t fovea_stream_record_type(uint32_t stream_id)
 {
     switch (stream_id) {

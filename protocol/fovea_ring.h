@@ -1,5 +1,5 @@
 /*
- * Reference implementation of the shared-memory ring of protocol v1: the
+ * Reference implementation of the shared-memory ring of protocol 1: the
  * seqlock write and read of one slot. Plain C with GCC/Clang __atomic
  * builtins (C and C++ alike), no other dependencies. The daemon writes with
  * fovea_ring_write; libfovea and in-process readers read with
@@ -48,25 +48,35 @@ static inline void fovea_ring_write(uint8_t *base, fovea_stream_desc *d, uint64_
     __atomic_fetch_add(&d->notify, 1u, __ATOMIC_RELEASE);
 }
 
-/* Copies record seq into out (d->record_size bytes). Never blocks: retries
- * only while the writer is inside this very slot, which takes nanoseconds. */
-static inline fovea_ring_status fovea_ring_read(const uint8_t *base, const fovea_stream_desc *d,
-                                                uint64_t seq, void *out)
+/* The seqlock read: copies the first size bytes of record seq from its slot
+ * into out. size is the reader's own, validated once against the stream
+ * (at most record_size; a reader that knows a shorter record copies its known
+ * prefix), never re-read from the shared segment. Never blocks: retries only
+ * while the writer is inside this very slot, which takes nanoseconds. */
+static inline fovea_ring_status fovea_ring_read_slot(const fovea_slot_header *slot, uint64_t seq,
+                                                     void *out, size_t size)
 {
-    const fovea_slot_header *slot = fovea_ring_slot((uint8_t *)base, d, seq);
     const uint64_t want = 2 * seq + 2;
     for (int tries = 0; tries < 1000; ++tries) {
         uint64_t l1 = __atomic_load_n(&slot->lock, __ATOMIC_ACQUIRE);
         if (l1 == want - 1) continue; /* being written right now */
         if (l1 < want) return FOVEA_RING_NOT_YET;
         if (l1 > want) return FOVEA_RING_OVERWRITTEN;
-        memcpy(out, slot + 1, d->record_size);
+        memcpy(out, slot + 1, size);
         __atomic_thread_fence(__ATOMIC_ACQUIRE);
         uint64_t l2 = __atomic_load_n(&slot->lock, __ATOMIC_RELAXED);
         if (l2 == l1) return FOVEA_RING_OK;
         return FOVEA_RING_OVERWRITTEN; /* lapped while copying */
     }
     return FOVEA_RING_NOT_YET; /* writer preempted mid-slot; caller retries later */
+}
+
+/* fovea_ring_read_slot at record seq's slot of stream d (for in-process
+ * readers, which trust the descriptor: the daemon wrote it). */
+static inline fovea_ring_status fovea_ring_read(const uint8_t *base, const fovea_stream_desc *d,
+                                                uint64_t seq, void *out, size_t size)
+{
+    return fovea_ring_read_slot(fovea_ring_slot((uint8_t *)base, d, seq), seq, out, size);
 }
 
 #ifdef __cplusplus

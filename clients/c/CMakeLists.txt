@@ -1,12 +1,19 @@
-# libfovea: the stable C ABI (SONAME libfovea.so.1), with pkg-config and
-# CMake package files so a game links it with find_package(Fovea).
+# libfovea: the stable C ABI, with pkg-config and CMake package files so a
+# game links it with find_package(Fovea). The SONAME's number is
+# FOVEA_ABI_VERSION of fovea.h: the one place that states it.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/fovea/fovea.h _fovea_abi_line
+     REGEX "^#define FOVEA_ABI_VERSION [0-9]+$")
+string(REGEX REPLACE "^#define FOVEA_ABI_VERSION ([0-9]+)$" "\\1" FOVEA_ABI_VERSION "${_fovea_abi_line}")
+if(NOT FOVEA_ABI_VERSION MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "clients/c/include/fovea/fovea.h has no '#define FOVEA_ABI_VERSION N' line")
+endif()
 add_library(fovea_client SHARED
   src/api.cpp src/client.cpp src/decode.cpp src/error.cpp src/reader.cpp src/udp.cpp)
 add_library(fovea::client ALIAS fovea_client)
 set_target_properties(fovea_client PROPERTIES
   OUTPUT_NAME fovea
   VERSION ${PROJECT_VERSION}
-  SOVERSION 1
+  SOVERSION ${FOVEA_ABI_VERSION}
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON
   EXPORT_NAME client)

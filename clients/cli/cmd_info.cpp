@@ -82,8 +82,5 @@ int cmd_devices(const Args& a) {
     return query(a, "devices", [](const nlohmann::json& r) { print_devices(r["devices"]); });
 }
 
-int cmd_streams(const Args& a) {
-    return query(a, "streams", [](const nlohmann::json& r) { print_streams(r["streams"]); });
-}
 
 } // namespace fovea::cli

@@ -17,7 +17,7 @@ void Gaze3DNode::configure(const DaemonConfig& cfg) { v_ = Vergence3D(vergence_p
 bool Gaze3DNode::latest_pose(fovea_head_pose& p) const {
     const fovea_stream_desc& d = seg_.stream(FOVEA_STREAM_HEAD_POSE);
     uint64_t end = fovea_ring_write_seq(&d);
-    return end > 0 && fovea_ring_read(seg_.base(), &d, end - 1, &p) == FOVEA_RING_OK;
+    return end > 0 && fovea_ring_read(seg_.base(), &d, end - 1, &p, sizeof p) == FOVEA_RING_OK;
 }
 
 void Gaze3DNode::process(fovea_stream_id, const void* record, Emitter& out) {

@@ -85,8 +85,8 @@ nlohmann::json StageGraph::describe() const {
     for (const auto& p : slots_) {
         const Slot& sl = *p;
         nlohmann::json in = nlohmann::json::array(), outs = nlohmann::json::array();
-        for (auto i : sl.stage->inputs()) in.push_back(stream_specs()[i].name);
-        for (auto o : sl.stage->outputs()) outs.push_back(stream_specs()[o].name);
+        for (auto i : sl.stage->inputs()) in.push_back(seg_.spec(i).name);
+        for (auto o : sl.stage->outputs()) outs.push_back(seg_.spec(o).name);
         out.push_back({{"name", sl.stage->name()},
                        {"inputs", in},
                        {"outputs", outs},

@@ -7,3 +7,12 @@ target_link_libraries(fovea-test-c-reader PRIVATE fovea::client)
 add_test(NAME clients.install_and_consume
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(clients.install_and_consume PROPERTIES TIMEOUT 120)
+
+# The C++ wrapper as C++17 (game engines) and as C++20: one test file, two builds.
+foreach(_std 17 20)
+  fovea_gtest(test_cpp_wrapper_cxx${_std} SOURCES test_cpp_wrapper.cpp LIBS fovea::cpp rt)
+  set_target_properties(test_cpp_wrapper_cxx${_std} PROPERTIES
+    CXX_STANDARD ${_std} CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_include_directories(test_cpp_wrapper_cxx${_std} PRIVATE ${PROJECT_SOURCE_DIR}/tests/protocol)
+  target_compile_definitions(test_cpp_wrapper_cxx${_std} PRIVATE FOVEA_EXPECT_CXX=20${_std}00L)
+endforeach()

@@ -14,6 +14,9 @@ export LD_LIBRARY_PATH="$tmp/prefix/lib"
 libdir=$(ls -d "$tmp"/prefix/lib*/pkgconfig | head -1)
 PKG_CONFIG_PATH=$libdir cc "$src/tests/clients/consumer/main.c" -o "$tmp/pc" $(PKG_CONFIG_PATH=$libdir pkg-config --cflags --libs fovea)
 LD_LIBRARY_PATH=$(dirname "$libdir") "$tmp/pc"
-# The SONAME carries the ABI version.
-objdump -p "$(dirname "$libdir")/libfovea.so" | grep -q 'SONAME *libfovea.so.1'
+# The SONAME carries the ABI version, as fovea.h states it (the one source).
+abi=$(sed -n 's/^#define FOVEA_ABI_VERSION \([0-9]*\)$/\1/p' "$src/clients/c/include/fovea/fovea.h")
+[ -n "$abi" ] || { echo "fovea.h states no FOVEA_ABI_VERSION" >&2; exit 1; }
+objdump -p "$(dirname "$libdir")/libfovea.so" | grep -q "SONAME *libfovea.so.$abi\$" ||
+  { echo "SONAME is not libfovea.so.$abi" >&2; exit 1; }
 echo "consumer builds and runs: ok"

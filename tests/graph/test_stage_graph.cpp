@@ -66,7 +66,7 @@ fovea_gaze_sample gaze_at(double t_s, float x, float y, uint32_t valid = FOVEA_E
 
 TEST(StageGraph, DemandPropagatesUpstreamAndOnlyNeededStagesRun) {
     TempRuntime rt;
-    Segment seg(rt.path);
+    Segment seg(rt.path, classic_streams());
     StageGraph g(seg);
     auto a = std::make_unique<Relay>("a", FOVEA_STREAM_GAZE, FOVEA_STREAM_GAZE_FILTERED, FOVEA_REC_GAZE_FILTERED);
     auto b = std::make_unique<Relay>("b", FOVEA_STREAM_GAZE_FILTERED, FOVEA_STREAM_GAZE_3D, FOVEA_REC_GAZE_3D);
@@ -115,7 +115,7 @@ TEST(StageGraph, DemandPropagatesUpstreamAndOnlyNeededStagesRun) {
 
 TEST(FilterNode, PublishesFilteredGazeAndSurvivesBadSamples) {
     TempRuntime rt;
-    Segment seg(rt.path);
+    Segment seg(rt.path, classic_streams());
     StageGraph g(seg);
     DaemonConfig cfg;
     g.add(std::make_unique<FilterNode>(cfg));
@@ -127,7 +127,7 @@ TEST(FilterNode, PublishesFilteredGazeAndSurvivesBadSamples) {
         fovea_gaze_sample s = gaze_at(t += 0.004, x, y, valid);
         s.h.seq = seg.stream(FOVEA_STREAM_GAZE).write_seq;
         g.feed(FOVEA_STREAM_GAZE, &s);
-        EXPECT_EQ(fovea_ring_read(seg.base(), &fd, fd.write_seq - 1, &out), FOVEA_RING_OK);
+        EXPECT_EQ(fovea_ring_read(seg.base(), &fd, fd.write_seq - 1, &out, sizeof out), FOVEA_RING_OK);
         return out;
     };
     for (int i = 0; i < 50; ++i) push(500, 300);

@@ -12,13 +12,14 @@
 
 namespace fovea::vectors {
 
-enum class Kind { U16, U32, U64, I64, F32, Chars };
+enum class Kind { U8, U16, U32, U64, I64, F32, Chars };
 
 struct Field {
     std::string name;
     size_t offset;
     Kind kind;
-    size_t len = 0; // Chars only
+    size_t len = 0;   // Chars only
+    int since = 0;    // protocol minor that added the field (1.0 wrote zero there)
 };
 
 inline void add_header(std::vector<Field>& f, size_t base) {
@@ -121,8 +122,10 @@ inline std::vector<Field> fields_of(uint32_t type) {
 inline std::vector<Field> dgram_header_fields() {
     std::vector<Field> f;
     FOVEA_F(fovea_dgram_header, magic, U32);
-    FOVEA_F(fovea_dgram_header, version, U16);
-    FOVEA_F(fovea_dgram_header, kind, U16);
+    FOVEA_F(fovea_dgram_header, version, U8);
+    f.push_back({"minor", offsetof(fovea_dgram_header, minor), Kind::U8, 0, 1});
+    FOVEA_F(fovea_dgram_header, kind, U8);
+    f.push_back({"header_words", offsetof(fovea_dgram_header, header_words), Kind::U8, 0, 1});
     FOVEA_F(fovea_dgram_header, stream_id, U32);
     FOVEA_F(fovea_dgram_header, record_size, U16);
     FOVEA_F(fovea_dgram_header, count, U16);
@@ -139,6 +142,19 @@ inline std::vector<Field> subscribe_fields() {
     FOVEA_F(fovea_subscribe_body, batch, U32);
     FOVEA_F(fovea_subscribe_body, lease_ms, U32);
     FOVEA_F(fovea_subscribe_body, client_nonce, U64);
+    return f;
+}
+
+// 1.1 SUBSCRIBE: the body, then the extension (ids follow, listed apart).
+inline std::vector<Field> subscribe_ext_fields() {
+    std::vector<Field> f;
+    f.push_back({"id_count", sizeof(fovea_subscribe_body) + offsetof(fovea_subscribe_ext, id_count), Kind::U32, 0, 1});
+    return f;
+}
+
+inline std::vector<Field> dgram_ext_fields() {
+    std::vector<Field> f;
+    f.push_back({"record_type", offsetof(fovea_dgram_ext, record_type), Kind::U32, 0, 1});
     return f;
 }
 
@@ -164,6 +180,10 @@ inline std::vector<Field> shm_header_fields(uint32_t streams) {
     FOVEA_F(fovea_shm_header, stream_count, U32);
     FOVEA_F(fovea_shm_header, notify_any, U32);
     FOVEA_F(fovea_shm_header, daemon_pid, U32);
+    f.push_back({"minor_version", offsetof(fovea_shm_header, minor_version), Kind::U32, 0, 1});
+    f.push_back({"stream_total", offsetof(fovea_shm_header, stream_total), Kind::U32, 0, 1});
+    f.push_back({"stream_table_offset", offsetof(fovea_shm_header, stream_table_offset), Kind::U64, 0, 1});
+    f.push_back({"stream_desc_size", offsetof(fovea_shm_header, stream_desc_size), Kind::U32, 0, 1});
     for (uint32_t i = 0; i < streams; ++i) {
         std::string p = "streams[" + std::to_string(i) + "].";
         size_t o = offsetof(fovea_shm_header, streams) + i * sizeof(fovea_stream_desc);

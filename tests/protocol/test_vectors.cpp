@@ -28,17 +28,25 @@ json read_json(const fs::path& p) {
     return json::parse(in);
 }
 
-// Compares every field of the JSON object with the bytes at base.
+// Compares every field of the JSON object with the bytes at base. A field
+// the JSON leaves out must be one a later minor added, and zero in these
+// bytes: that is how a 1.0 vector reads under the 1.1 layout.
 void expect_fields(const uint8_t* base, const std::vector<Field>& table, const json& want, const std::string& ctx) {
-    ASSERT_EQ(want.size(), table.size()) << ctx << ": field count";
+    size_t listed = 0;
     for (const Field& f : table) {
-        ASSERT_TRUE(want.contains(f.name)) << ctx << ": missing " << f.name;
         json got = field_json(base, f);
+        if (!want.contains(f.name)) {
+            EXPECT_GT(f.since, 0) << ctx << ": missing " << f.name;
+            EXPECT_TRUE(got == 0 || got == "") << ctx << ": " << f.name << " = " << got << " but the json omits it";
+            continue;
+        }
+        ++listed;
         if (f.kind == Kind::F32 && got.is_number())
             EXPECT_EQ(float(got.get<double>()), float(want[f.name].get<double>())) << ctx << "." << f.name;
         else
             EXPECT_EQ(got, want[f.name]) << ctx << "." << f.name;
     }
+    EXPECT_EQ(listed, want.size()) << ctx << ": the json names fields the layout lacks";
 }
 
 std::vector<fs::path> vectors() {

@@ -14,6 +14,7 @@ namespace fovea::vectors {
 inline nlohmann::json field_json(const uint8_t* p, const Field& f) {
     const uint8_t* q = p + f.offset;
     switch (f.kind) {
+    case Kind::U8: return *q;
     case Kind::U16: { uint16_t v; std::memcpy(&v, q, 2); return v; }
     case Kind::U32: { uint32_t v; std::memcpy(&v, q, 4); return v; }
     case Kind::U64: { uint64_t v; std::memcpy(&v, q, 8); return v; }
@@ -29,9 +30,11 @@ inline nlohmann::json field_json(const uint8_t* p, const Field& f) {
     return nullptr;
 }
 
-inline nlohmann::ordered_json fields_json(const uint8_t* p, const std::vector<Field>& fs) {
+// The fields a writer of protocol 1.minor knows (a 1.0 vector lists only 1.0's).
+inline nlohmann::ordered_json fields_json(const uint8_t* p, const std::vector<Field>& fs, int minor = 0) {
     nlohmann::ordered_json j;
-    for (const Field& f : fs) j[f.name] = field_json(p, f);
+    for (const Field& f : fs)
+        if (f.since <= minor) j[f.name] = field_json(p, f);
     return j;
 }
 

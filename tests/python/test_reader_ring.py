@@ -141,7 +141,7 @@ def test_restart_resets_the_cursor(seg, runtime_dir):
     ("segment_size", 4096, "inconsistent"),
     ("stream_count", 17, "17 streams"),
     ("streams[0].slot_count", 6, "stream 0 descriptor"),
-    ("streams[0].record_size", 100, "stream 0 descriptor"),
+    ("streams[0].record_size", 16, "stream 0 descriptor"),  # not even a record header
     ("streams[0].slot_size", 136, "stream 0 descriptor"),
     ("streams[0].ring_offset", 1 << 40, "stream 0 descriptor"),
     ("streams[0].ring_offset", 1732, "stream 0 descriptor"),
@@ -152,11 +152,23 @@ def test_inconsistent_segments_are_refused(seg, runtime_dir, field, value, messa
         fovea.Client(str(runtime_dir))
 
 
-def test_unknown_record_type_stream_cannot_be_read(seg, runtime_dir):
-    seg(**{"streams[0].record_type": 99, "streams[0].record_size": 0})
-    c = fovea.Client(str(runtime_dir))  # accepted like libfovea does ...
-    with pytest.raises(fovea.ProtocolError, match="record type 99"):
-        c.reader("gaze")  # ... but never read with a zero record size
+def test_a_stream_of_an_unknown_record_type_is_read_as_header_and_bytes(seg, runtime_dir):
+    s = seg(**{"streams[0].record_type": 99})  # a later minor's type, 136-byte records
+    c = fovea.Client(str(runtime_dir))  # accepted, like libfovea: unknown types are skipped, not fatal
+    assert c.streams()[0]["known"] is False and c.streams()[0]["known_size"] == P.GAZE_SAMPLE.size
+    r = c.reader("gaze")
+    s.publish()
+    batch, lost = r.read_new()
+    assert batch.dtype.names == ("h", "data") and batch.dtype.itemsize == P.GAZE_SAMPLE.size
+    assert int(batch["h"]["seq"][0]) == 0 and lost == 0
+    assert batch["data"][0].tobytes() == FakeSegment.record(0, x=0.0)[P.RECORD_HEADER.size:]
+
+
+def test_a_known_type_with_records_shorter_than_it_cannot_be_read(seg, runtime_dir):
+    seg(**{"streams[0].record_size": 100})
+    c = fovea.Client(str(runtime_dir))  # the segment is sound ...
+    with pytest.raises(fovea.ProtocolError, match="shorter than protocol"):
+        c.reader("gaze")  # ... but a 100-byte "gaze" record lacks fields this client would read
 
 
 def test_no_daemon(tmp_path):
@@ -236,7 +248,7 @@ def test_subscriptions_are_redeclared_once_the_new_control_socket_listens(seg, r
     c = fovea.Client(str(runtime_dir))
     c.subscribe(0)
     r = c.reader("gaze")
-    assert peer.lines == ['{"cmd":"subscribe","streams":[0]}']
+    assert peer.lines == ['{"cmd":"subscribe","streams":["gaze"]}']  # by name: ids may change
     s.set_state(P.SHM_STATE_CLOSED)
     peer.close()
     s.close()
@@ -248,4 +260,4 @@ def test_subscriptions_are_redeclared_once_the_new_control_socket_listens(seg, r
     while not peer2.lines and time.monotonic() < deadline:
         r.wait(0.05)  # reader activity drives the retries
     peer2.close()
-    assert peer2.lines == ['{"cmd":"subscribe","streams":[0]}']
+    assert peer2.lines == ['{"cmd":"subscribe","streams":["gaze"]}']

@@ -43,11 +43,11 @@ class Peer:
             if d["header"]["kind"] == P.DGRAM_SUBSCRIBE:
                 kind = P.DGRAM_ERROR if self.refuse else P.DGRAM_ACK
                 body = ACK.pack(d["subscribe"]["client_nonce"], self.lease_ms, self.refuse or 0)
-                self.sock.sendto(HDR.pack(P.DGRAM_MAGIC, 1, kind, 0, 0, 0, self.generation, 0, 0) + body, addr)
+                self.sock.sendto(HDR.pack(P.DGRAM_MAGIC, 1, 0, kind, 0, 0, 0, 0, self.generation, 0, 0) + body, addr)
 
     def data(self, dgram_seq, first_seq, count=1, generation=None, stream=0, record_size=None, extra=b""):
         recs = b"".join(FakeSegment.record(first_seq + i) for i in range(count))
-        hdr = HDR.pack(P.DGRAM_MAGIC, 1, P.DGRAM_DATA, stream, record_size or P.GAZE_SAMPLE.size, count,
+        hdr = HDR.pack(P.DGRAM_MAGIC, 1, 0, P.DGRAM_DATA, 0, stream, record_size or P.GAZE_SAMPLE.size, count,
                        self.generation if generation is None else generation, dgram_seq, first_seq)
         self.sock.sendto(hdr + recs + extra, self.client)
 
@@ -121,7 +121,7 @@ def test_malformed_data_raises_then_reception_goes_on(peer, kw, message):
     p = peer()
     with fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze"]) as u:
         if kw.get("count") == 2:  # header says two records, body has one
-            hdr = HDR.pack(P.DGRAM_MAGIC, 1, P.DGRAM_DATA, 0, P.GAZE_SAMPLE.size, 2, 77, 0, 0)
+            hdr = HDR.pack(P.DGRAM_MAGIC, 1, 0, P.DGRAM_DATA, 0, 0, P.GAZE_SAMPLE.size, 2, 77, 0, 0)
             p.sock.sendto(hdr + FakeSegment.record(0), p.client)
         else:
             p.data(0, 0, **kw)
@@ -147,7 +147,7 @@ def test_nobody_listening():
         fovea.UdpSubscriber("127.0.0.1", port, ["gaze"])
 
 
-@pytest.mark.parametrize("streams", [[], ["nope"], [7], [True], "gaze.3d.x"])
+@pytest.mark.parametrize("streams", [[], ["nope"], [-1], [2**32], [True], "gaze.3d.x"])
 def test_bad_streams(streams):
     with pytest.raises(fovea.ArgumentError):
         fovea.UdpSubscriber("127.0.0.1", 1, streams)

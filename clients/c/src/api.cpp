@@ -8,6 +8,7 @@
 #include "error.h"
 #include "fovea_names.h"
 #include "fovea_os.h"
+#include "fovea_ring.h"
 
 using namespace fovea::client;
 
@@ -26,16 +27,27 @@ int ok_or_daemon_error(const std::string& reply) {
     return fail(FOVEA_ERR_PROTOCOL, "unexpected control answer: {}", reply.substr(0, 200));
 }
 
+std::string stream_name(const fovea_client* c, uint32_t id) {
+    const char* n = c->desc(id).name;
+    return std::string(n, strnlen(n, FOVEA_STREAM_NAME_MAX));
+}
+
+// Declared by name, so that a restarted daemon (whose ids may differ) is told
+// the same streams again.
 int change(fovea_client* c, uint32_t stream, bool on) {
-    if (!c || stream >= FOVEA_STREAM_COUNT) return fail(FOVEA_ERR_ARGUMENT, "bad client or stream {}", stream);
+    if (!c) return fail(FOVEA_ERR_ARGUMENT, "NULL client");
+    check_restart(c, false);
+    if (stream >= c->stream_total())
+        return fail(FOVEA_ERR_ARGUMENT, "no stream {} (the daemon has {})", stream, c->stream_total());
+    const std::string name = stream_name(c, stream);
     std::string reply;
-    int r = control_request(c, fmt::format("{{\"cmd\":\"{}\",\"streams\":[{}]}}",
-                                           on ? "subscribe" : "unsubscribe", stream), reply);
+    int r = control_request(c, fmt::format("{{\"cmd\":\"{}\",\"streams\":[\"{}\"]}}",
+                                           on ? "subscribe" : "unsubscribe", name), reply);
     if (r != FOVEA_OK) return r;
     r = ok_or_daemon_error(reply);
     if (r == FOVEA_OK) {
-        if (on) c->subscribed |= 1u << stream;
-        else c->subscribed &= ~(1u << stream);
+        if (on) c->subscribed.insert(name);
+        else c->subscribed.erase(name);
     }
     return r;
 }
@@ -83,15 +95,47 @@ int fovea_header(fovea_client* c, fovea_shm_header* out) {
     return FOVEA_OK;
 }
 
-int fovea_stream_by_name(fovea_client* c, const char* name, uint32_t* id) {
+int fovea_stream_find(fovea_client* c, const char* name, uint32_t* id) {
     if (!c || !name || !id) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
-    const fovea_shm_header* h = c->hdr();
-    for (uint32_t i = 0; i < h->stream_count; ++i)
-        if (strncmp(h->streams[i].name, name, sizeof h->streams[i].name) == 0) {
-            *id = i;
-            return FOVEA_OK;
-        }
-    return fail(FOVEA_ERR_ARGUMENT, "no stream named \"{}\"", name);
+    check_restart(c, false);
+    uint32_t i = c->find(name);
+    if (i == UINT32_MAX) {
+        std::string known;
+        for (uint32_t k = 0; k < c->stream_total(); ++k) known += (k ? ", " : "") + stream_name(c, k);
+        return fail(FOVEA_ERR_ARGUMENT, "no stream named \"{}\" (the daemon has {})", name, known);
+    }
+    *id = i;
+    return FOVEA_OK;
+}
+
+int fovea_stream_by_name(fovea_client* c, const char* name, uint32_t* id) { return fovea_stream_find(c, name, id); }
+
+uint32_t fovea_stream_count(fovea_client* c) {
+    if (!c) return 0;
+    check_restart(c, false);
+    return c->stream_total();
+}
+
+int fovea_stream_info_get(fovea_client* c, uint32_t id, fovea_stream_info* info) {
+    if (!c || !info) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
+    // This is the struct's first version: every caller's is at least as long.
+    if (info->size < sizeof(fovea_stream_info))
+        return fail(FOVEA_ERR_ARGUMENT, "fovea_stream_info.size {} is too small (set it to sizeof)", info->size);
+    if (id >= c->stream_total()) return fail(FOVEA_ERR_ARGUMENT, "no stream {} (the daemon has {})", id, c->stream_total());
+    const fovea_stream_desc& d = c->desc(id);
+    fovea_stream_info out{};
+    out.size = sizeof out;
+    out.id = id;
+    out.record_type = d.record_type;
+    out.record_size = d.record_size;
+    out.known_size = known_size(d);
+    out.slot_count = d.slot_count;
+    out.active = (__atomic_load_n(&d.flags, __ATOMIC_ACQUIRE) & FOVEA_STREAM_ACTIVE) ? 1 : 0;
+    out.published = fovea_ring_write_seq(&d);
+    std::memcpy(out.name, d.name, sizeof out.name);
+    out.name[sizeof out.name - 1] = 0;
+    std::memcpy(info, &out, sizeof out); // a caller built against a newer, longer struct keeps its tail
+    return FOVEA_OK;
 }
 
 int fovea_subscribe(fovea_client* c, uint32_t stream) { return change(c, stream, true); }

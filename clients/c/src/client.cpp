@@ -48,8 +48,15 @@ int attach(fovea_client* c) {
     c->size = size_t(st.st_size);
     c->ino = st.st_ino;
     c->generation = c->hdr()->generation;
+    ++c->epoch;
     c->last_check_ns = mono_ns();
     return FOVEA_OK;
+}
+
+uint32_t known_size(const fovea_stream_desc& d) {
+    const uint32_t known = fovea_record_size(d.record_type);
+    if (!known) return d.record_size;
+    return d.record_size >= known ? known : 0;
 }
 
 void detach(fovea_client* c) {
@@ -126,14 +133,14 @@ int roundtrip(int fd, const std::string& line, std::string& reply) {
     }
 }
 
-// Redeclares subscriptions on a fresh connection (after a daemon restart).
+// Redeclares subscriptions on a fresh connection (after a daemon restart),
+// by name: a new daemon's ids may differ. Names are [a-z0-9_.@-], no escaping.
 int resubscribe(fovea_client* c) {
-    if (!c->subscribed) return FOVEA_OK;
-    std::string ids;
-    for (uint32_t i = 0; i < FOVEA_MAX_STREAMS; ++i)
-        if (c->subscribed & (1u << i)) ids += (ids.empty() ? "" : ",") + std::to_string(i);
+    if (c->subscribed.empty()) return FOVEA_OK;
+    std::string names;
+    for (const auto& n : c->subscribed) names += (names.empty() ? "\"" : ",\"") + n + "\"";
     std::string reply;
-    return roundtrip(c->ctl_fd, "{\"cmd\":\"subscribe\",\"streams\":[" + ids + "]}", reply);
+    return roundtrip(c->ctl_fd, "{\"cmd\":\"subscribe\",\"streams\":[" + names + "]}", reply);
 }
 
 } // namespace
@@ -142,7 +149,7 @@ void redeclare(fovea_client* c) {
     std::lock_guard lk(c->ctl_mu);
     if (c->ctl_fd >= 0) close(c->ctl_fd);
     c->ctl_fd = -1;
-    if (!c->subscribed) {
+    if (c->subscribed.empty()) {
         c->redeclare_pending = false;
         return;
     }
@@ -180,3 +187,10 @@ int control_request(fovea_client* c, const std::string& line, std::string& reply
 }
 
 } // namespace fovea::client
+
+uint32_t fovea_client::find(const char* name) const {
+    const uint32_t n = stream_total();
+    for (uint32_t i = 0; i < n; ++i)
+        if (strncmp(desc(i).name, name, FOVEA_STREAM_NAME_MAX) == 0) return i;
+    return UINT32_MAX;
+}

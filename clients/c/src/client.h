@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <mutex>
+#include <set>
 #include <string>
 
 #include "fovea/fovea.h"
@@ -16,13 +17,18 @@ struct fovea_client {
     size_t size = 0;
     ino_t ino = 0;
     uint64_t generation = 0;
+    uint64_t epoch = 0;         // +1 per attach: readers rebind their cached ring pointers
     int64_t last_check_ns = 0;
     std::mutex ctl_mu;          // control socket: one request at a time
     int ctl_fd = -1;
-    uint32_t subscribed = 0;    // redeclared after a daemon restart
+    std::set<std::string> subscribed; // stream names, redeclared after a daemon restart
     bool redeclare_pending = false; // restart seen, needs not yet redeclared
 
     const fovea_shm_header* hdr() const { return reinterpret_cast<const fovea_shm_header*>(base); }
+    uint32_t stream_total() const { return fovea_shm_stream_total(hdr()); }
+    const fovea_stream_desc& desc(uint32_t id) const { return *fovea_shm_stream(hdr(), id); }
+    // Id of the stream called name, or UINT32_MAX.
+    uint32_t find(const char* name) const;
 };
 
 namespace fovea::client {
@@ -36,5 +42,8 @@ bool check_restart(fovea_client* c, bool force);
 int control_request(fovea_client* c, const std::string& line, std::string& reply);
 // Reconnects the control socket and redeclares the client's subscriptions.
 void redeclare(fovea_client* c);
+// Bytes a reader copies of stream d's records: all of an unknown type's, the
+// known prefix of a longer known one; 0 if a known type's is too short.
+uint32_t known_size(const fovea_stream_desc& d);
 
 } // namespace fovea::client

@@ -1,10 +1,72 @@
-// Validation of untrusted protocol bytes: datagrams and segment headers.
+// Validation of untrusted protocol bytes: datagrams and segment headers, by
+// the evolution rules of docs/protocol.md §8 (any minor of major 1 is read).
 #include <cstring>
 
 #include "error.h"
 #include "fovea/fovea.h"
 
 using fovea::client::fail;
+
+namespace {
+
+// DATA: the record type is the classic stream's in 1.0, and is carried in
+// fovea_dgram_ext from 1.1 on (any stream id).
+int check_data(const fovea_dgram_header* hdr, const uint8_t* buf, size_t hsize, size_t body_len) {
+    uint32_t type = 0;
+    if (hdr->minor == 0) {
+        type = fovea_stream_record_type(hdr->stream_id);
+        if (!type) return fail(FOVEA_ERR_PROTOCOL, "1.0 data for stream {}, which 1.0 does not have", hdr->stream_id);
+    } else {
+        if (hsize < FOVEA_DGRAM_HEADER_1_1)
+            return fail(FOVEA_ERR_PROTOCOL, "1.{} data datagram with a {}-byte header (needs {})", hdr->minor, hsize,
+                        FOVEA_DGRAM_HEADER_1_1);
+        fovea_dgram_ext ext;
+        std::memcpy(&ext, buf + sizeof *hdr, sizeof ext);
+        type = ext.record_type;
+    }
+    const uint32_t want = fovea_record_size(type);
+    // 1.0 records have exactly their size; a later minor's may be longer.
+    if (hdr->record_size < sizeof(fovea_record_header) || (want && hdr->record_size < want) ||
+        (hdr->minor == 0 && hdr->record_size != want))
+        return fail(FOVEA_ERR_PROTOCOL, "data for stream {} with record size {} (type {} needs {})", hdr->stream_id,
+                    hdr->record_size, type, want ? want : uint32_t(sizeof(fovea_record_header)));
+    if (hdr->count == 0 || size_t(hdr->count) * hdr->record_size != body_len)
+        return fail(FOVEA_ERR_PROTOCOL, "{} body bytes do not hold {} records of {}", body_len, hdr->count,
+                    hdr->record_size);
+    return FOVEA_OK;
+}
+
+// Exact in 1.0; at least as long from 1.1 on (later minors may append).
+int check_body(const fovea_dgram_header* hdr, size_t body_len, size_t want, const char* what) {
+    if (hdr->minor == 0 ? body_len != want : body_len < want)
+        return fail(FOVEA_ERR_PROTOCOL, "{} body of {} bytes (expected {})", what, body_len, want);
+    return FOVEA_OK;
+}
+
+int check_subscribe(const fovea_dgram_header* hdr, const uint8_t* body, size_t body_len) {
+    const size_t base = sizeof(fovea_subscribe_body);
+    if (hdr->minor == 0) return check_body(hdr, body_len, base, "subscribe");
+    if (body_len < base + sizeof(fovea_subscribe_ext))
+        return fail(FOVEA_ERR_PROTOCOL, "1.{} subscribe body of {} bytes (needs {})", hdr->minor, body_len,
+                    base + sizeof(fovea_subscribe_ext));
+    fovea_subscribe_ext ext;
+    std::memcpy(&ext, body + base, sizeof ext);
+    if (ext.id_count > (body_len - base - sizeof ext) / 4)
+        return fail(FOVEA_ERR_PROTOCOL, "subscribe lists {} stream ids in {} bytes", ext.id_count, body_len);
+    return FOVEA_OK;
+}
+
+bool pow2(uint32_t n) { return n && !(n & (n - 1)); }
+
+// One descriptor: its ring must lie inside the mapping; its record must at
+// least hold a record header. An unknown type is fine (readers skip it).
+bool desc_ok(const fovea_stream_desc& d, uint32_t id, size_t size) {
+    return d.stream_id == id && d.record_size >= sizeof(fovea_record_header) && pow2(d.slot_count) &&
+           d.slot_size >= d.record_size + sizeof(fovea_slot_header) && d.slot_size % 8 == 0 && d.ring_offset % 8 == 0 &&
+           d.ring_offset <= size && uint64_t(d.slot_size) * d.slot_count <= size - d.ring_offset;
+}
+
+} // namespace
 
 extern "C" {
 
@@ -17,30 +79,21 @@ int fovea_decode_datagram(const void* buf, size_t len, fovea_dgram_header* hdr, 
     if (hdr->magic != FOVEA_DGRAM_MAGIC) return fail(FOVEA_ERR_PROTOCOL, "bad datagram magic {:#x}", hdr->magic);
     if (hdr->version != FOVEA_PROTOCOL_VERSION)
         return fail(FOVEA_ERR_PROTOCOL, "datagram protocol {}, expected {}", hdr->version, FOVEA_PROTOCOL_VERSION);
-    *body = static_cast<const uint8_t*>(buf) + sizeof *hdr;
-    *body_len = len - sizeof *hdr;
+    // 1.0 wrote these bytes as the zero high halves of u16 version and kind.
+    if (hdr->minor == 0 && hdr->header_words != 0)
+        return fail(FOVEA_ERR_PROTOCOL, "1.0 datagram with header_words {}", hdr->header_words);
+    const size_t hsize = fovea_dgram_header_size(hdr);
+    if (hsize < sizeof *hdr || hsize > len)
+        return fail(FOVEA_ERR_PROTOCOL, "datagram header of {} bytes in a {}-byte datagram", hsize, len);
+    const auto* bytes = static_cast<const uint8_t*>(buf);
+    *body = bytes + hsize;
+    *body_len = len - hsize;
     switch (hdr->kind) {
-    case FOVEA_DGRAM_DATA: {
-        uint32_t want = fovea_record_size(fovea_stream_record_type(hdr->stream_id));
-        if (!want || hdr->record_size != want)
-            return fail(FOVEA_ERR_PROTOCOL, "data for stream {} with record size {} (expected {})", hdr->stream_id,
-                        hdr->record_size, want);
-        if (hdr->count == 0 || size_t(hdr->count) * hdr->record_size != *body_len)
-            return fail(FOVEA_ERR_PROTOCOL, "{} body bytes do not hold {} records of {}", *body_len, hdr->count,
-                        hdr->record_size);
-        return FOVEA_OK;
-    }
-    case FOVEA_DGRAM_SUBSCRIBE:
-        if (*body_len != sizeof(fovea_subscribe_body))
-            return fail(FOVEA_ERR_PROTOCOL, "subscribe body of {} bytes (expected {})", *body_len,
-                        sizeof(fovea_subscribe_body));
-        return FOVEA_OK;
-    case FOVEA_DGRAM_UNSUBSCRIBE: return FOVEA_OK;
+    case FOVEA_DGRAM_DATA: return check_data(hdr, bytes, hsize, *body_len);
+    case FOVEA_DGRAM_SUBSCRIBE: return check_subscribe(hdr, bytes + hsize, *body_len);
+    case FOVEA_DGRAM_UNSUBSCRIBE: return check_body(hdr, *body_len, 0, "unsubscribe");
     case FOVEA_DGRAM_ACK:
-    case FOVEA_DGRAM_ERROR:
-        if (*body_len != sizeof(fovea_ack_body))
-            return fail(FOVEA_ERR_PROTOCOL, "ack body of {} bytes (expected {})", *body_len, sizeof(fovea_ack_body));
-        return FOVEA_OK;
+    case FOVEA_DGRAM_ERROR: return check_body(hdr, *body_len, sizeof(fovea_ack_body), "ack");
     default: return fail(FOVEA_ERR_PROTOCOL, "unknown datagram kind {}", hdr->kind);
     }
 }
@@ -54,16 +107,25 @@ int fovea_check_header(const fovea_shm_header* h, size_t size) {
     if (h->version != FOVEA_PROTOCOL_VERSION)
         return fail(FOVEA_ERR_PROTOCOL, "daemon speaks protocol {}, this library {}", h->version,
                     FOVEA_PROTOCOL_VERSION);
-    if (h->header_size != sizeof(fovea_shm_header) || h->segment_size != size || h->stream_count > FOVEA_MAX_STREAMS)
-        return fail(FOVEA_ERR_PROTOCOL, "shared memory header is inconsistent (size {} vs {})", h->segment_size, size);
-    for (uint32_t i = 0; i < h->stream_count; ++i) {
-        const fovea_stream_desc& d = h->streams[i];
-        bool pow2 = d.slot_count && !(d.slot_count & (d.slot_count - 1));
-        if (d.stream_id != i || d.record_size == 0 || d.record_size != fovea_record_size(d.record_type) || !pow2 ||
-            d.slot_size < d.record_size + sizeof(fovea_slot_header) || d.slot_size % 8 || d.ring_offset % 8 ||
-            d.ring_offset > size || uint64_t(d.slot_size) * d.slot_count > size - d.ring_offset)
+    // Headers may grow: a longer one is read up to what this library knows.
+    if (h->header_size < sizeof(fovea_shm_header) || h->header_size % 8 || h->header_size > size ||
+        h->segment_size != size || h->stream_count > FOVEA_MAX_STREAMS)
+        return fail(FOVEA_ERR_PROTOCOL, "shared memory header is inconsistent (header {} bytes, size {} vs {})",
+                    h->header_size, h->segment_size, size);
+    for (uint32_t i = 0; i < h->stream_count; ++i)
+        if (!desc_ok(h->streams[i], i, size)) return fail(FOVEA_ERR_PROTOCOL, "stream {} descriptor is inconsistent", i);
+    const uint32_t total = fovea_shm_stream_total(h);
+    if (total < h->stream_count) return fail(FOVEA_ERR_PROTOCOL, "stream_total {} < stream_count {}", total, h->stream_count);
+    if (total == h->stream_count) return FOVEA_OK;
+    const uint64_t n = total - h->stream_count;
+    if (h->stream_desc_size < sizeof(fovea_stream_desc) || h->stream_desc_size % 8 ||
+        h->stream_table_offset < h->header_size || h->stream_table_offset % 8 || h->stream_table_offset > size ||
+        n > (size - h->stream_table_offset) / h->stream_desc_size)
+        return fail(FOVEA_ERR_PROTOCOL, "stream table of {} entries of {} bytes at {} does not fit {} bytes", n,
+                    h->stream_desc_size, h->stream_table_offset, size);
+    for (uint32_t i = h->stream_count; i < total; ++i)
+        if (!desc_ok(*fovea_shm_stream(h, i), i, size))
             return fail(FOVEA_ERR_PROTOCOL, "stream {} descriptor is inconsistent", i);
-    }
     return FOVEA_OK;
 }
 

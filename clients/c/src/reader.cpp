@@ -1,7 +1,11 @@
 // Stream readers over the shared-memory rings: latest, read-new with loss
 // count, and futex or spin waits. Never writes to the segment.
+#include <time.h>
+
+#include <algorithm>
 #include <cstring>
 #include <new>
+#include <string>
 
 #include "client.h"
 #include "error.h"
@@ -10,11 +14,22 @@
 
 using namespace fovea::client;
 
+// A reader caches its stream's ring geometry, validated once when it binds
+// (fovea_check_header at attach), so that the per-record path reads only the
+// slot's lock and record from shared memory, never the descriptor's sizes.
 struct fovea_reader {
     fovea_client* c;
-    uint32_t stream;
-    uint64_t generation;
-    uint64_t cursor;        // next seq to deliver
+    std::string name;       // followed across daemon restarts (ids may change)
+    uint32_t stream = 0;
+    uint64_t epoch = 0;     // client attach this binding belongs to
+    uint64_t generation = 0;
+    bool bound = false;     // false: the stream is gone (a restarted daemon lacks it)
+    const uint8_t* slots = nullptr;
+    uint64_t mask = 0;
+    uint32_t slot_size = 0;
+    uint32_t copy_size = 0; // min(record_size, what this library knows)
+    const fovea_stream_desc* d = nullptr; // for write_seq and notify only
+    uint64_t cursor = 0;    // next seq to deliver
     bool pass_wake = false; // woken by a publish: wake two more readers once the record is taken
 };
 
@@ -28,15 +43,54 @@ inline void cpu_relax() {
 #endif
 }
 
-const fovea_stream_desc& desc(const fovea_reader* r) { return r->c->hdr()->streams[r->stream]; }
+// Binds r to stream id of the client's current mapping.
+int bind(fovea_reader* r, uint32_t id) {
+    const fovea_client* c = r->c;
+    r->epoch = c->epoch;
+    r->bound = false;
+    if (id >= c->stream_total()) return fail(FOVEA_ERR_ARGUMENT, "no stream {} (the daemon has {})", id, c->stream_total());
+    const fovea_stream_desc& d = c->desc(id);
+    const uint32_t copy = known_size(d);
+    if (!copy)
+        return fail(FOVEA_ERR_PROTOCOL, "stream {} (\"{:.32s}\") has {}-byte records of type {}, shorter than this "
+                    "library's {}", id, d.name, d.record_size, d.record_type, fovea_record_size(d.record_type));
+    r->stream = id;
+    r->name.assign(d.name, strnlen(d.name, FOVEA_STREAM_NAME_MAX));
+    r->d = &d;
+    r->slots = c->base + d.ring_offset;
+    r->mask = uint64_t(d.slot_count) - 1;
+    r->slot_size = d.slot_size;
+    r->copy_size = copy;
+    r->bound = true;
+    return FOVEA_OK;
+}
 
-// Follows a daemon restart: the new daemon's records start again at seq 0.
-void follow(fovea_reader* r) {
+inline const fovea_slot_header* slot(const fovea_reader* r, uint64_t seq) {
+    return reinterpret_cast<const fovea_slot_header*>(r->slots + (seq & r->mask) * r->slot_size);
+}
+
+// Follows a daemon restart: the new daemon's records start again at seq 0,
+// and the stream is found again by name.
+int follow(fovea_reader* r) {
     check_restart(r->c, false);
-    if (r->generation != r->c->generation) {
-        r->generation = r->c->generation;
-        r->cursor = 0;
+    if (r->epoch != r->c->epoch) {
+        r->pass_wake = false; // the old mapping's waiters are not ours to wake
+        uint32_t id = r->c->find(r->name.c_str());
+        int res = id == UINT32_MAX ? fail(FOVEA_ERR_NO_DATA, "stream \"{}\" is gone (the daemon restarted without it)",
+                                         r->name)
+                                   : bind(r, id);
+        if (r->generation != r->c->generation) {
+            r->generation = r->c->generation;
+            r->cursor = 0;
+        }
+        if (res != FOVEA_OK) return res;
     }
+    if (!r->bound) {
+        uint32_t id = r->c->find(r->name.c_str());
+        if (id == UINT32_MAX) return fail(FOVEA_ERR_NO_DATA, "stream \"{}\" is gone (the daemon restarted without it)", r->name);
+        return bind(r, id);
+    }
+    return FOVEA_OK;
 }
 
 // Protocol §4.5: a woken reader wakes two more. Done after this reader has
@@ -44,7 +98,7 @@ void follow(fovea_reader* r) {
 void pass_wake_on(fovea_reader* r) {
     if (!r->pass_wake) return;
     r->pass_wake = false;
-    fovea_futex_wake(&desc(r).notify, 2);
+    fovea_futex_wake(&r->d->notify, 2);
 }
 
 } // namespace
@@ -53,53 +107,59 @@ extern "C" {
 
 int fovea_reader_open(fovea_client* c, uint32_t stream, fovea_reader** out) {
     if (!c || !out) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
-    if (stream >= c->hdr()->stream_count) return fail(FOVEA_ERR_ARGUMENT, "no stream {}", stream);
-    auto* r = new (std::nothrow) fovea_reader{c, stream, c->generation, 0};
+    *out = nullptr;
+    auto* r = new (std::nothrow) fovea_reader{};
     if (!r) return fail(FOVEA_ERR_SYSTEM, "out of memory");
-    r->cursor = fovea_ring_write_seq(&desc(r));
+    r->c = c;
+    r->generation = c->generation;
+    if (int res = bind(r, stream); res != FOVEA_OK) {
+        delete r;
+        return res;
+    }
+    r->cursor = fovea_ring_write_seq(r->d);
     *out = r;
     return FOVEA_OK;
 }
 
 void fovea_reader_close(fovea_reader* r) {
-    if (r) pass_wake_on(r);
+    if (r && r->bound && r->epoch == r->c->epoch) pass_wake_on(r);
     delete r;
 }
 
-size_t fovea_reader_record_size(const fovea_reader* r) { return r ? desc(r).record_size : 0; }
+size_t fovea_reader_record_size(const fovea_reader* r) { return r ? r->copy_size : 0; }
 
 int fovea_latest(fovea_reader* r, void* record, size_t cap) {
     if (!r || !record) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
-    follow(r);
-    const fovea_stream_desc& d = desc(r);
-    if (cap < d.record_size) return fail(FOVEA_ERR_ARGUMENT, "buffer {} < record size {}", cap, d.record_size);
+    if (int res = follow(r); res != FOVEA_OK) return res;
+    if (cap < r->copy_size) return fail(FOVEA_ERR_ARGUMENT, "buffer {} < record size {}", cap, r->copy_size);
     for (int tries = 0; tries < 16; ++tries) {
-        uint64_t end = fovea_ring_write_seq(&d);
-        if (end == 0) return fail(FOVEA_ERR_NO_DATA, "stream {} has no record yet", d.name);
-        if (fovea_ring_read(r->c->base, &d, end - 1, record) == FOVEA_RING_OK) {
+        uint64_t end = fovea_ring_write_seq(r->d);
+        if (end == 0) return fail(FOVEA_ERR_NO_DATA, "stream {} has no record yet", r->name);
+        if (fovea_ring_read_slot(slot(r, end - 1), end - 1, record, r->copy_size) == FOVEA_RING_OK) {
             r->cursor = end;
             pass_wake_on(r);
             return FOVEA_OK;
         }
     }
-    return fail(FOVEA_ERR_NO_DATA, "stream {}: writer kept overtaking the read", d.name);
+    return fail(FOVEA_ERR_NO_DATA, "stream {}: writer kept overtaking the read", r->name);
 }
 
 int fovea_read_new(fovea_reader* r, void* records, size_t cap, size_t* n, uint64_t* lost) {
     if (!r || (!records && cap) || !n) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
     *n = 0;
-    follow(r);
-    const fovea_stream_desc& d = desc(r);
-    const size_t max = cap / d.record_size;
+    if (int res = follow(r); res != FOVEA_OK) return res;
+    const size_t size = r->copy_size;
+    const size_t max = cap / size;
+    const uint64_t ring = r->mask + 1;
     uint64_t lost_here = 0;
-    uint64_t end = fovea_ring_write_seq(&d);
-    if (end - r->cursor > d.slot_count) { // fell behind by more than a ring
-        lost_here += end - r->cursor - d.slot_count;
-        r->cursor = end - d.slot_count;
+    uint64_t end = fovea_ring_write_seq(r->d);
+    if (end - r->cursor > ring) { // fell behind by more than a ring
+        lost_here += end - r->cursor - ring;
+        r->cursor = end - ring;
     }
     auto* out = static_cast<uint8_t*>(records);
     while (r->cursor < end && *n < max) {
-        fovea_ring_status st = fovea_ring_read(r->c->base, &d, r->cursor, out + *n * d.record_size);
+        fovea_ring_status st = fovea_ring_read_slot(slot(r, r->cursor), r->cursor, out + *n * size, size);
         if (st == FOVEA_RING_NOT_YET) break;
         if (st == FOVEA_RING_OK) ++*n;
         else ++lost_here;
@@ -113,14 +173,20 @@ int fovea_read_new(fovea_reader* r, void* records, size_t cap, size_t* n, uint64
 int fovea_wait(fovea_reader* r, int timeout_ms) {
     if (!r) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
     const int64_t deadline = timeout_ms < 0 ? INT64_MAX : mono_ns() + int64_t(timeout_ms) * 1'000'000;
-    pass_wake_on(r); // never sleep on a wake-up still owed to others
+    if (r->bound && r->epoch == r->c->epoch) pass_wake_on(r); // never sleep on a wake-up owed to others
     for (;;) {
-        follow(r);
-        const fovea_stream_desc& d = desc(r);
+        int res = follow(r);
+        int64_t now = mono_ns();
+        if (res != FOVEA_OK) { // the stream is gone: wait for a daemon that has it again
+            if (now >= deadline) return res;
+            struct timespec ts = {0, 50'000'000};
+            nanosleep(&ts, nullptr);
+            continue;
+        }
+        const fovea_stream_desc& d = *r->d;
         uint32_t seen = __atomic_load_n(&d.notify, __ATOMIC_ACQUIRE);
         if (fovea_ring_write_seq(&d) > r->cursor) return FOVEA_OK;
-        int64_t now = mono_ns();
-        if (now >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", d.name, timeout_ms);
+        if (now >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", r->name, timeout_ms);
         // Sleep at most 200 ms at a time so a daemon that died without waking
         // us (SIGKILL) is noticed and followed.
         fovea_futex_wait(&d.notify, seen, std::min<int64_t>(deadline - now, 200'000'000));
@@ -135,13 +201,16 @@ int fovea_wait_spin(fovea_reader* r, int timeout_ms) {
     if (!r) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
     const int64_t deadline = timeout_ms < 0 ? INT64_MAX : mono_ns() + int64_t(timeout_ms) * 1'000'000;
     for (;;) {
-        follow(r);
-        const fovea_stream_desc* d = &desc(r);
-        for (int i = 0; i < 4096; ++i) {
-            if (fovea_ring_write_seq(d) > r->cursor) return FOVEA_OK;
-            cpu_relax();
+        int res = follow(r);
+        if (res == FOVEA_OK) {
+            const fovea_stream_desc* d = r->d;
+            for (int i = 0; i < 4096; ++i) {
+                if (fovea_ring_write_seq(d) > r->cursor) return FOVEA_OK;
+                cpu_relax();
+            }
         }
-        if (mono_ns() >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", d->name, timeout_ms);
+        if (mono_ns() >= deadline)
+            return res != FOVEA_OK ? res : fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", r->name, timeout_ms);
     }
 }
 

@@ -6,10 +6,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <new>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "client.h"
 #include "error.h"
@@ -18,29 +21,47 @@ using namespace fovea::client;
 
 struct fovea_udp {
     int fd = -1;
-    fovea_udp_options opt{};
+    std::string host;
+    uint16_t port = 0;
+    uint32_t max_rate_hz = 0, batch = 0, lease_req_ms = 5000;
+    std::vector<uint32_t> ids;  // wanted streams
+    bool minor1 = false;        // subscribes in 1.1 (some id is not a classic stream)
     uint64_t nonce = 0;
     uint32_t lease_ms = 5000;
     int64_t next_renew_ns = 0;
     uint64_t generation = 0;
-    uint64_t expect[FOVEA_STREAM_COUNT] = {};
-    bool seen[FOVEA_STREAM_COUNT] = {};
+    std::vector<uint64_t> expect; // by stream id, up to the largest wanted
+    std::vector<bool> seen;
 };
 
 namespace {
 
+// 1.0 form when every id is classic (any daemon answers it), else 1.1 with
+// the id list after the body.
 int send_subscribe(fovea_udp* u) {
-    struct {
-        fovea_dgram_header h;
-        fovea_subscribe_body b;
-    } m{};
-    m.h = fovea_dgram_header_make(FOVEA_DGRAM_SUBSCRIBE);
-    m.b.stream_mask = u->opt.stream_mask;
-    m.b.max_rate_hz = u->opt.max_rate_hz;
-    m.b.batch = u->opt.batch;
-    m.b.lease_ms = u->opt.lease_ms;
-    m.b.client_nonce = u->nonce;
-    if (send(u->fd, &m, sizeof m, 0) != ssize_t(sizeof m))
+    alignas(8) uint8_t m[FOVEA_DGRAM_MAX];
+    fovea_dgram_header h = u->minor1 ? fovea_dgram_header_make_1_1(FOVEA_DGRAM_SUBSCRIBE)
+                                     : fovea_dgram_header_make(FOVEA_DGRAM_SUBSCRIBE);
+    fovea_subscribe_body b{};
+    for (uint32_t id : u->ids)
+        if (id < 32) b.stream_mask |= 1u << id;
+    b.max_rate_hz = u->max_rate_hz;
+    b.batch = u->batch;
+    b.lease_ms = u->lease_req_ms;
+    b.client_nonce = u->nonce;
+    size_t len = 0;
+    std::memcpy(m, &h, sizeof h);
+    len += sizeof h;
+    std::memcpy(m + len, &b, sizeof b);
+    len += sizeof b;
+    if (u->minor1) {
+        fovea_subscribe_ext ext{uint32_t(u->ids.size()), 0};
+        std::memcpy(m + len, &ext, sizeof ext);
+        len += sizeof ext;
+        std::memcpy(m + len, u->ids.data(), u->ids.size() * 4);
+        len += u->ids.size() * 4;
+    }
+    if (send(u->fd, m, len, 0) != ssize_t(len))
         return fail(FOVEA_ERR_SYSTEM, "udp subscribe send: {}", std::strerror(errno));
     // Renew at half the lease we asked for until an ACK tells us the granted one.
     u->next_renew_ns = mono_ns() + int64_t(u->lease_ms) * 500'000;
@@ -56,11 +77,46 @@ int fovea_udp_open(fovea_udp** out, const fovea_udp_options* opt) {
     *out = nullptr;
     if (!opt->stream_mask || (opt->stream_mask >> FOVEA_STREAM_COUNT))
         return fail(FOVEA_ERR_ARGUMENT, "stream_mask {:#x} names no known stream", opt->stream_mask);
+    uint32_t ids[FOVEA_STREAM_COUNT];
+    size_t n = 0;
+    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
+        if (opt->stream_mask & (1u << i)) ids[n++] = i;
+    fovea_udp_config cfg{};
+    cfg.size = sizeof cfg;
+    cfg.host = opt->host;
+    cfg.port = opt->port;
+    cfg.max_rate_hz = opt->max_rate_hz;
+    cfg.batch = opt->batch;
+    cfg.lease_ms = opt->lease_ms;
+    cfg.stream_ids = ids;
+    cfg.stream_id_count = n;
+    return fovea_udp_open_config(out, &cfg);
+}
+
+int fovea_udp_open_config(fovea_udp** out, const fovea_udp_config* given) {
+    if (!out || !given) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
+    *out = nullptr;
+    // This is the struct's first version; a newer caller's longer one is read up to what we know.
+    if (given->size < sizeof(fovea_udp_config))
+        return fail(FOVEA_ERR_ARGUMENT, "fovea_udp_config.size {} is too small (set it to sizeof)", given->size);
+    const fovea_udp_config* opt = given;
+    if (!opt->stream_ids || opt->stream_id_count == 0 || opt->stream_id_count > FOVEA_SUBSCRIBE_MAX_IDS)
+        return fail(FOVEA_ERR_ARGUMENT, "stream_id_count {} must be 1..{}", opt->stream_id_count,
+                    FOVEA_SUBSCRIBE_MAX_IDS);
     auto* u = new (std::nothrow) fovea_udp;
     if (!u) return fail(FOVEA_ERR_SYSTEM, "out of memory");
-    u->opt = *opt;
-    if (!u->opt.lease_ms) u->opt.lease_ms = 5000;
-    u->lease_ms = u->opt.lease_ms;
+    u->ids.assign(opt->stream_ids, opt->stream_ids + opt->stream_id_count);
+    uint32_t top = 0;
+    for (uint32_t id : u->ids) {
+        top = std::max(top, id);
+        u->minor1 |= id >= FOVEA_STREAM_COUNT;
+    }
+    u->expect.assign(size_t(top) + 1, 0);
+    u->seen.assign(size_t(top) + 1, false);
+    u->max_rate_hz = opt->max_rate_hz;
+    u->batch = opt->batch;
+    u->lease_req_ms = opt->lease_ms ? opt->lease_ms : 5000;
+    u->lease_ms = u->lease_req_ms;
     u->nonce = std::random_device{}() | (uint64_t(std::random_device{}()) << 32);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -93,12 +149,14 @@ int fovea_udp_open(fovea_udp** out, const fovea_udp_options* opt) {
             if (poll(&p, 1, left) <= 0) continue;
             alignas(8) uint8_t buf[FOVEA_DGRAM_MAX];
             ssize_t n = recv(u->fd, buf, sizeof buf, 0);
-            if (n < ssize_t(sizeof(fovea_dgram_header) + sizeof(fovea_ack_body))) continue;
             fovea_dgram_header h;
+            const void* body;
+            size_t body_len;
+            if (n < 0 || fovea_decode_datagram(buf, size_t(n), &h, &body, &body_len) != FOVEA_OK) continue;
+            if (h.kind != FOVEA_DGRAM_ACK && h.kind != FOVEA_DGRAM_ERROR) continue;
             fovea_ack_body b;
-            std::memcpy(&h, buf, sizeof h);
-            std::memcpy(&b, buf + sizeof h, sizeof b);
-            if (h.magic != FOVEA_DGRAM_MAGIC || b.client_nonce != u->nonce) continue;
+            std::memcpy(&b, body, sizeof b);
+            if (b.client_nonce != u->nonce) continue;
             if (h.kind == FOVEA_DGRAM_ERROR) {
                 fovea_udp_close(u);
                 return fail(FOVEA_ERR_DAEMON, "daemon refused the subscription (status {})", b.status);
@@ -150,6 +208,12 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
         fovea_dgram_header h;
         const void* payload;
         size_t body;
+        if (size_t(len) >= sizeof h) { // kinds of a later minor are skipped, not errors
+            std::memcpy(&h, buf, sizeof h);
+            if (h.magic == FOVEA_DGRAM_MAGIC && h.version == FOVEA_PROTOCOL_VERSION && h.minor > FOVEA_PROTOCOL_MINOR &&
+                h.kind > FOVEA_DGRAM_ERROR)
+                continue;
+        }
         int r = fovea_decode_datagram(buf, size_t(len), &h, &payload, &body);
         if (r != FOVEA_OK) return r; // the message names what was wrong; the next call goes on
         if (h.kind == FOVEA_DGRAM_ACK) {
@@ -160,16 +224,28 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
             continue;
         }
         if (h.kind != FOVEA_DGRAM_DATA) continue;
-        if (body > cap) return fail(FOVEA_ERR_ARGUMENT, "buffer {} < {} bytes of records", cap, body);
+        if (h.stream_id >= u->seen.size()) continue; // not one we asked for
+        const uint32_t type = h.minor == 0 ? fovea_stream_record_type(h.stream_id)
+                                           : reinterpret_cast<const fovea_dgram_ext*>(buf + sizeof h)->record_type;
+        const uint32_t known = fovea_record_size(type);
+        if (!known) continue; // a record type this library does not know: skipped
+        const size_t need = size_t(h.count) * known;
+        if (need > cap) return fail(FOVEA_ERR_ARGUMENT, "buffer {} < {} bytes of records", cap, need);
         if (h.generation != u->generation) { // daemon restarted: sequences start over
             u->generation = h.generation;
-            for (auto& s : u->seen) s = false;
+            u->seen.assign(u->seen.size(), false);
         }
         if (u->seen[h.stream_id] && h.dgram_seq > u->expect[h.stream_id] && lost)
             *lost += h.dgram_seq - u->expect[h.stream_id];
         u->seen[h.stream_id] = true;
         u->expect[h.stream_id] = h.dgram_seq + 1;
-        std::memcpy(records, payload, body);
+        if (h.record_size == known) {
+            std::memcpy(records, payload, need);
+        } else { // longer records of a later minor: their known prefix
+            for (size_t i = 0; i < h.count; ++i)
+                std::memcpy(static_cast<uint8_t*>(records) + i * known,
+                            static_cast<const uint8_t*>(payload) + i * h.record_size, known);
+        }
         *stream_id = h.stream_id;
         *n = h.count;
         return FOVEA_OK;

@@ -7,7 +7,7 @@ import json
 import os
 import threading
 import time
-from typing import Any, Dict, Optional, Union
+from typing import Any, Dict, List, Optional, Union
 
 from . import protocol as P
 from .control import ControlConnection, parse_answer
@@ -39,7 +39,7 @@ class Client:
         self._last_check_ns = time.monotonic_ns()
         self._ctl: Optional[ControlConnection] = None
         self._ctl_lock = threading.Lock()
-        self._subscribed = 0  # stream bits, redeclared after a daemon restart
+        self._subscribed = set()  # stream names, redeclared (by name) after a daemon restart
         self._redeclare_pending = False
 
     # ------------------------------------------------------------ lifecycle
@@ -71,7 +71,8 @@ class Client:
         return self._seg.live_header()
 
     def stream(self, stream: Stream) -> int:
-        """Stream id by name ("gaze", "gaze.filtered", ...) or checked id."""
+        """Stream id by name ("gaze", "gaze@hmd", ...) or checked id. Ids hold
+        for one daemon generation; names across restarts."""
         seg = self._seg
         if isinstance(stream, bool) or not isinstance(stream, (int, str)):
             raise ArgumentError(f"stream must be a name or an id, not {stream!r}")
@@ -79,11 +80,27 @@ class Client:
             if 0 <= stream < seg.stream_count:
                 return stream
             raise ArgumentError(f"no stream {stream} (the daemon has {seg.stream_count})")
-        for i in range(seg.stream_count):
-            if seg.desc(i)["name"] == stream:
-                return i
+        sid = seg.find(stream)
+        if sid is not None:
+            return sid
         names = ", ".join(seg.desc(i)["name"] for i in range(seg.stream_count))
         raise ArgumentError(f"no stream named {stream!r} (known: {names})")
+
+    def streams(self) -> List[Dict[str, Any]]:
+        """Every stream of the daemon, in id order: id, name, record_type,
+        record_size, known_size (bytes a reader delivers: the known prefix of a
+        longer record; 0 if unreadable), known (type known to this client),
+        slot_count, active, published."""
+        from .segment import known_size
+        self.check_restart()
+        out = []
+        for i in range(self._seg.stream_count):
+            d = self._seg.live_desc(i)
+            out.append({"id": i, "name": d["name"], "record_type": d["record_type"],
+                        "record_size": d["record_size"], "known_size": known_size(d),
+                        "known": P.record_size(d["record_type"]) != 0, "slot_count": d["slot_count"],
+                        "active": bool(d["flags"] & P.STREAM_ACTIVE), "published": d["write_seq"]})
+        return out
 
     def reader(self, stream: Stream) -> "Reader":
         from .reader import Reader
@@ -133,24 +150,24 @@ class Client:
         return self._change(stream, False)
 
     @property
-    def subscribed(self) -> int:
-        return self._subscribed
+    def subscribed(self) -> frozenset:
+        """Names of the streams this client has declared a need for."""
+        return frozenset(self._subscribed)
 
     def _change(self, stream: Stream, on: bool) -> Dict[str, Any]:
-        sid = self.stream(stream)
-        if sid >= P.STREAM_COUNT:
-            raise ArgumentError(f"stream {sid} cannot be subscribed (protocol v1 has {P.STREAM_COUNT})")
+        self.check_restart()
+        name = self._seg.desc(self.stream(stream))["name"]
         cmd = "subscribe" if on else "unsubscribe"
-        ans = parse_answer(self._request(f'{{"cmd":"{cmd}","streams":[{sid}]}}'))
+        ans = parse_answer(self._request(json.dumps({"cmd": cmd, "streams": [name]}, separators=(",", ":"))))
         if on:
-            self._subscribed |= 1 << sid
+            self._subscribed.add(name)
         else:
-            self._subscribed &= ~(1 << sid)
+            self._subscribed.discard(name)
         return ans
 
     def _resubscribe_line(self) -> str:
-        ids = ",".join(str(i) for i in range(P.MAX_STREAMS) if self._subscribed & (1 << i))
-        return f'{{"cmd":"subscribe","streams":[{ids}]}}'
+        # By name: a restarted daemon's ids may differ.
+        return json.dumps({"cmd": "subscribe", "streams": sorted(self._subscribed)}, separators=(",", ":"))
 
     def _connect(self) -> ControlConnection:
         ctl = ControlConnection(control_path(self.runtime_dir))

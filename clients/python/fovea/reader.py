@@ -16,6 +16,7 @@ import numpy as np
 from . import protocol as P
 from .errors import NoDataError, ProtocolError
 from .futex import futex_wait, futex_wake
+from .segment import known_size
 
 WAIT_SLICE_S = 0.2  # longest futex sleep: a daemon killed without waking us is noticed
 WAKE_FANOUT = 2  # a woken reader wakes this many more (the writer wakes only a few)
@@ -26,24 +27,32 @@ class Reader:
 
     def __init__(self, client, stream_id: int):
         self._c = client
-        self.stream_id = stream_id
-        self._bind()
+        self.name = client.segment.desc(stream_id)["name"]
+        self._bind(stream_id)
         self.cursor = self._write_seq()
         self.lost = 0  # records lost over this reader's life (read_new's counts summed)
 
-    def _bind(self) -> None:
+    def _bind(self, stream_id: int) -> None:
+        """Caches the stream's ring geometry, validated at attach: the record
+        path reads only lock words and records from shared memory."""
         seg = self._c.segment
-        d = seg.desc(self.stream_id)
-        if d["record_size"] == 0:
-            raise ProtocolError(f"stream {self.stream_id} ({d['name']!r}) has record type {d['record_type']}, "
-                                f"unknown to protocol v{P.PROTOCOL_VERSION}")
+        d = seg.desc(stream_id)
+        size = known_size(d)
+        if size == 0:
+            raise ProtocolError(f"stream {stream_id} ({d['name']!r}) has {d['record_size']}-byte records of type "
+                                f"{d['record_type']}, shorter than protocol 1.{P.PROTOCOL_MINOR}'s "
+                                f"{P.record_size(d['record_type'])}")
+        self.stream_id = stream_id
         self._seg = seg
         self.generation = seg.generation
-        self.name = d["name"]
         self.record_type = d["record_type"]
-        self.record_size = d["record_size"]
+        # What this reader delivers: a later minor's longer records arrive as
+        # their known prefix (the copy below takes only those bytes).
+        self.record_size = size
+        self.stream_record_size = d["record_size"]
+        self.known = P.record_size(self.record_type) != 0
         self.slot_count = d["slot_count"]
-        self.dtype = P.record_dtype(self.record_type)
+        self.dtype = P.record_dtype(self.record_type, size)
         self._mask = self.slot_count - 1
         self._slot = d["slot_size"]
         self._ring = d["ring_offset"]
@@ -61,11 +70,15 @@ class Reader:
         return self._seg.u64[self._ws]
 
     def _follow(self) -> None:
-        """Follows a daemon restart: the new daemon's records start again at seq 0."""
+        """Follows a daemon restart: the new daemon's records start again at
+        seq 0, and the stream is found again by its name."""
         self._c.check_restart()
         if self._c.segment is not self._seg:
             gen = self.generation
-            self._bind()
+            sid = self._c.segment.find(self.name)
+            if sid is None:
+                raise NoDataError(f"stream {self.name!r} is gone (the daemon restarted without it)")
+            self._bind(sid)
             if self.generation != gen:
                 self.cursor = 0
 
@@ -86,6 +99,8 @@ class Reader:
             if u64[off // 8] == want:
                 self.cursor = end
                 rec = np.frombuffer(raw, self.dtype)[0]
+                if as_dict and not self.known:
+                    raise ProtocolError(f"stream {self.name!r}: record type {self.record_type} has no dict form here")
                 return P.decode(P.record_layout(self.record_type), raw) if as_dict else rec
         raise NoDataError(f"stream {self.name}: writer kept overtaking the read")
 

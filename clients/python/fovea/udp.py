@@ -1,6 +1,9 @@
 """fovea.UdpSubscriber: subscribe to streams over UDP with a lease, renew it
 at half time, validate data datagrams, count losses from dgram_seq gaps
-(like libfovea's fovea_udp)."""
+(like libfovea's fovea_udp). Classic streams are subscribed in protocol 1.0
+(any daemon answers); any other stream id in 1.1. Datagrams of any minor are
+read: records of unknown types are skipped, longer ones arrive as their
+known prefix."""
 
 from __future__ import annotations
 
@@ -9,7 +12,7 @@ import select
 import socket
 import struct
 import time
-from typing import Iterable, Optional, Tuple, Union
+from typing import Iterable, List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -18,38 +21,57 @@ from .errors import ArgumentError, DaemonError, FoveaTimeout, NoDaemonError, Pro
 
 _HDR = struct.Struct(P.DGRAM_HEADER.fmt)
 _SUB = struct.Struct(P.SUBSCRIBE_BODY.fmt)
+_SUB_EXT = struct.Struct(P.SUBSCRIBE_EXT.fmt)
+_EXT = struct.Struct(P.DGRAM_EXT.fmt)
 _ACK = struct.Struct(P.ACK_BODY.fmt)
 _HSZ = _HDR.size
-# Per stream id: (record size, opaque-bytes dtype, record dtype).
-_STREAM_TYPES = {sid: (P.record_size(rt), np.dtype((np.void, P.record_size(rt))), P.record_dtype(rt))
-                 for sid, rt in P.STREAM_RECORD_TYPE.items()}
+# Per record type: (record size, opaque-bytes dtype, record dtype).
+_TYPES = {rt: (lay.size, np.dtype((np.void, lay.size)), lay.dtype) for rt, lay in P.RECORD_LAYOUTS.items()}
 ACK_TRIES = 3
 ACK_WAIT_S = 0.3
 
 
-def stream_mask(streams: Iterable[Union[int, str]]) -> int:
-    """Bit mask of stream ids or protocol v1 names."""
+def stream_ids(streams: Iterable[Union[int, str]]) -> List[int]:
+    """Sorted stream ids of classic names or ids (any id: names of other
+    streams come from the daemon, e.g. Client.stream("gaze@hmd"))."""
     if isinstance(streams, (int, str)):
         streams = [streams]
-    mask = 0
+    ids = set()
     for s in streams:
         if isinstance(s, str):
             if s not in P.STREAM_NAMES:
-                raise ArgumentError(f"unknown stream {s!r} (known: {', '.join(P.STREAM_NAMES)})")
+                raise ArgumentError(f"unknown stream {s!r} (classic: {', '.join(P.STREAM_NAMES)}; "
+                                    f"others by id from Client.stream())")
             s = P.STREAM_NAMES.index(s)
-        if isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < P.STREAM_COUNT:
-            raise ArgumentError(f"bad stream {s!r}: ids are 0..{P.STREAM_COUNT - 1}")
-        mask |= 1 << s
-    if not mask:
+        if isinstance(s, bool) or not isinstance(s, int) or not 0 <= s <= 0xFFFFFFFF:
+            raise ArgumentError(f"bad stream {s!r}: a classic name or an id")
+        ids.add(s)
+    if not ids:
         raise ArgumentError("subscribe to at least one stream")
+    if len(ids) > _MAX_IDS:
+        raise ArgumentError(f"{len(ids)} streams: one subscription names at most {_MAX_IDS}")
+    return sorted(ids)
+
+
+def stream_mask(streams: Iterable[Union[int, str]]) -> int:
+    """Bit mask of the stream ids below 32 (the SUBSCRIBE body's stream_mask)."""
+    mask = 0
+    for s in stream_ids(streams):
+        if s < 32:
+            mask |= 1 << s
     return mask
+
+
+_MAX_IDS = (P.DGRAM_MAX - _HSZ - _SUB.size - _SUB_EXT.size) // 4
 
 
 class UdpSubscriber:
     def __init__(self, host: str = "127.0.0.1", port: int = P.UDP_DEFAULT_PORT,
                  streams: Iterable[Union[int, str]] = ("gaze",), max_rate_hz: int = 0, batch: int = 1,
                  lease_ms: int = 5000):
-        self.mask = stream_mask(streams)
+        self.stream_ids = stream_ids(streams)
+        self.mask = stream_mask(self.stream_ids)
+        self.minor = 0 if max(self.stream_ids) < P.STREAM_COUNT else 1  # 1.0 whenever it suffices
         for name, v in (("max_rate_hz", max_rate_hz), ("batch", batch), ("lease_ms", lease_ms)):
             if not isinstance(v, int) or not 0 <= v <= 0xFFFFFFFF:
                 raise ArgumentError(f"{name} must be an integer in [0, 2^32), not {v!r}")
@@ -60,7 +82,7 @@ class UdpSubscriber:
         self.nonce = secrets.randbits(64)
         self.generation = 0
         self.lost = 0  # datagrams missed (gaps in dgram_seq), over all streams
-        self._expect = [None] * P.STREAM_COUNT
+        self._expect = {}  # stream id -> next dgram_seq
         self._buf = bytearray(P.DGRAM_MAX + 64)
         self._next_renew = 0.0
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -78,8 +100,11 @@ class UdpSubscriber:
             raise
 
     def _send_subscribe(self) -> None:
-        hdr = _HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, P.DGRAM_SUBSCRIBE, 0, 0, 0, 0, 0, 0)
+        words = 5 if self.minor else 0
+        hdr = _HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, self.minor, P.DGRAM_SUBSCRIBE, words, 0, 0, 0, 0, 0, 0)
         body = _SUB.pack(self.mask, self.max_rate_hz, self.batch, self.requested_lease_ms, self.nonce)
+        if self.minor:
+            body += _SUB_EXT.pack(len(self.stream_ids), 0) + struct.pack(f"<{len(self.stream_ids)}I", *self.stream_ids)
         self.sock.send(hdr + body)
         # Renew at half the lease we asked for until an ACK tells the granted one.
         self._next_renew = time.monotonic() + self.lease_ms / 2000
@@ -96,11 +121,14 @@ class UdpSubscriber:
                     n = self.sock.recv_into(self._buf)
                 except ConnectionRefusedError:
                     continue  # ICMP port unreachable: nobody there (yet)
-                if n != _HSZ + _ACK.size:
+                if n < _HSZ + _ACK.size:
                     continue
-                magic, _ver, kind, _sid, _rs, _cnt, gen, _ds, _fs = _HDR.unpack_from(self._buf)
-                nonce, lease, status = _ACK.unpack_from(self._buf, _HSZ)
-                if magic != P.DGRAM_MAGIC or nonce != self.nonce:
+                magic, _ver, _minor, kind, words, _sid, _rs, _cnt, gen, _ds, _fs = _HDR.unpack_from(self._buf)
+                hsize = words * 8 if words else _HSZ
+                if magic != P.DGRAM_MAGIC or n < hsize + _ACK.size:
+                    continue
+                nonce, lease, status = _ACK.unpack_from(self._buf, hsize)
+                if nonce != self.nonce:
                     continue
                 if kind == P.DGRAM_ERROR:
                     raise DaemonError(f"daemon at {self.host}:{self.port} refused the subscription "
@@ -118,7 +146,9 @@ class UdpSubscriber:
     def close(self) -> None:
         if self.sock.fileno() >= 0:
             try:
-                self.sock.send(_HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, P.DGRAM_UNSUBSCRIBE, 0, 0, 0, 0, 0, 0))
+                words = 5 if self.minor else 0
+                self.sock.send(_HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, self.minor, P.DGRAM_UNSUBSCRIBE, words,
+                                         0, 0, 0, 0, 0, 0))
             except OSError:
                 pass
             self.sock.close()
@@ -158,34 +188,52 @@ class UdpSubscriber:
             raise ProtocolError(f"datagram of {n} bytes is shorter than a header")
         if n > P.DGRAM_MAX:
             raise ProtocolError(f"datagram of {n} bytes exceeds {P.DGRAM_MAX}")
-        magic, version, kind, sid, rsize, count, gen, dseq, _first = _HDR.unpack_from(buf)
+        magic, version, minor, kind, words, sid, rsize, count, gen, dseq, _first = _HDR.unpack_from(buf)
         if magic != P.DGRAM_MAGIC:
             raise ProtocolError(f"bad datagram magic {magic:#x}")
         if version != P.PROTOCOL_VERSION:
             raise ProtocolError(f"datagram protocol {version}, expected {P.PROTOCOL_VERSION}")
-        body = n - _HSZ
+        if minor == 0 and words:
+            raise ProtocolError(f"1.0 datagram with header_words {words}")
+        hsize = words * 8 if words else _HSZ
+        if hsize < _HSZ or hsize > n:
+            raise ProtocolError(f"datagram header of {hsize} bytes in a {n}-byte datagram")
+        body = n - hsize
         if kind in (P.DGRAM_ACK, P.DGRAM_ERROR):
-            if body != _ACK.size:
+            if body != _ACK.size if minor == 0 else body < _ACK.size:
                 raise ProtocolError(f"ack body of {body} bytes (expected {_ACK.size})")
-            nonce, lease, status = _ACK.unpack_from(buf, _HSZ)
+            nonce, lease, status = _ACK.unpack_from(buf, hsize)
             if kind == P.DGRAM_ACK and nonce == self.nonce:
                 self.lease_ms = lease
                 self._next_renew = time.monotonic() + lease / 2000
             return sid, None
         if kind != P.DGRAM_DATA:
+            if minor > P.PROTOCOL_MINOR and kind > P.DGRAM_ERROR:
+                return sid, None  # a kind of a later minor: skipped
             raise ProtocolError(f"unexpected datagram kind {kind} from the daemon")
-        want, void, dtype = _STREAM_TYPES.get(sid, (0, None, None))
-        if not want or rsize != want:
-            raise ProtocolError(f"data for stream {sid} with record size {rsize} (expected {want})")
+        if minor == 0:
+            rtype = P.STREAM_RECORD_TYPE.get(sid, 0)
+            if not rtype:
+                raise ProtocolError(f"1.0 data for stream {sid}, which 1.0 does not have")
+        else:
+            if hsize < P.DGRAM_HEADER_1_1:
+                raise ProtocolError(f"1.{minor} data datagram with a {hsize}-byte header")
+            rtype = _EXT.unpack_from(buf, _HSZ)[0]
+        want, void, dtype = _TYPES.get(rtype, (P.RECORD_HEADER.size, None, None))
+        if rsize < want or (minor == 0 and rsize != want):  # 1.0: exact; later minors: may be longer
+            raise ProtocolError(f"data for stream {sid} with record size {rsize} (type {rtype} needs {want})")
         if count == 0 or count * rsize != body:
             raise ProtocolError(f"{body} body bytes do not hold {count} records of {rsize}")
+        if dtype is None:
+            return sid, None  # a record type this client does not know: skipped
         if gen != self.generation:  # daemon restarted: sequences start over
             self.generation = gen
-            self._expect = [None] * P.STREAM_COUNT
-        exp = self._expect[sid]
+            self._expect = {}
+        exp = self._expect.get(sid)
         if exp is not None and dseq > exp:
             self.lost += dseq - exp
         self._expect[sid] = dseq + 1
-        # Copied as opaque bytes (a memcpy), then viewed as records.
-        raw = np.frombuffer(buf, void, count, _HSZ).copy()
+        # The known prefix of each record, copied as opaque bytes (one memcpy
+        # each), then viewed as records.
+        raw = np.ndarray((count,), void, buffer=buf, offset=hsize, strides=(rsize,)).copy()
         return sid, raw.view(dtype)

@@ -38,6 +38,11 @@ extern "C" {
 #define FOVEA_API
 #endif
 
+/* The ABI version: the SONAME is libfovea.so.FOVEA_ABI_VERSION (CMake reads
+ * this line; nothing else states the number). It changes only when a 1.x
+ * program would break; new calls and new struct fields do not change it.
+ * Structs a caller passes in or gets filled start with their own size
+ * (`size`, set to sizeof by the caller), so later fields can be added. */
 #define FOVEA_ABI_VERSION 1
 
 typedef enum fovea_result {
@@ -70,8 +75,30 @@ FOVEA_API void fovea_close(fovea_client *c);
 FOVEA_API uint64_t fovea_generation(const fovea_client *c);
 /* Header copy (streams, heartbeat, clock offset). */
 FOVEA_API int fovea_header(fovea_client *c, fovea_shm_header *out);
-/* Stream id by name ("gaze", "gaze.filtered", ...). */
+/* Stream id by name ("gaze", "gaze.filtered", "gaze@hmd", ...): any stream
+ * of the segment, classic or not. Ids are stable for one daemon generation. */
+FOVEA_API int fovea_stream_find(fovea_client *c, const char *name, uint32_t *stream_id);
+/* The same (the 1.0 name of the call). */
 FOVEA_API int fovea_stream_by_name(fovea_client *c, const char *name, uint32_t *stream_id);
+
+/* One stream as the segment describes it. */
+typedef struct fovea_stream_info {
+    size_t size;           /* caller sets sizeof(fovea_stream_info) */
+    uint32_t id;
+    uint32_t record_type;  /* fovea_record_type; may be one this library does not know */
+    uint32_t record_size;  /* bytes of one record in the segment */
+    uint32_t known_size;   /* bytes a reader copies: record_size, or the known prefix;
+                              0 if a known type's record is shorter than this library's */
+    uint32_t slot_count;
+    uint32_t active;       /* 1 while its producer runs */
+    uint64_t published;    /* records published so far */
+    char name[FOVEA_STREAM_NAME_MAX];
+} fovea_stream_info;
+
+/* Number of streams (ids 0 .. count-1) of the attached segment. */
+FOVEA_API uint32_t fovea_stream_count(fovea_client *c);
+/* Describes stream id (fills at most info->size bytes). */
+FOVEA_API int fovea_stream_info_get(fovea_client *c, uint32_t stream_id, fovea_stream_info *info);
 
 /* Declare / withdraw the need for a derived stream. The daemon computes a
  * derived stream only while someone needs it; the declaration lasts while
@@ -79,11 +106,13 @@ FOVEA_API int fovea_stream_by_name(fovea_client *c, const char *name, uint32_t *
 FOVEA_API int fovea_subscribe(fovea_client *c, uint32_t stream_id);
 FOVEA_API int fovea_unsubscribe(fovea_client *c, uint32_t stream_id);
 
-/* A reader is a cursor on one stream; it starts at the newest record. */
+/* A reader is a cursor on one stream; it starts at the newest record. After
+ * a daemon restart it follows the stream of the same name. */
 FOVEA_API int fovea_reader_open(fovea_client *c, uint32_t stream_id, fovea_reader **out);
 FOVEA_API void fovea_reader_close(fovea_reader *r);
 
-/* Bytes of one record of the reader's stream. */
+/* Bytes of one record as the reader delivers it: the stream's record size,
+ * or the prefix this library knows when a newer daemon's records are longer. */
 FOVEA_API size_t fovea_reader_record_size(const fovea_reader *r);
 
 /* Copy the newest record (cap >= record size) and move the cursor past it. */
@@ -113,7 +142,26 @@ typedef struct fovea_udp_options {
     uint32_t lease_ms;     /* 0 = 5000 */
 } fovea_udp_options;
 
+/* Protocol 1.0's options (classic streams, by mask). */
 FOVEA_API int fovea_udp_open(fovea_udp **out, const fovea_udp_options *opt);
+
+/* Options of fovea_udp_open_config: any stream, by id. Zero-initialise, set
+ * size = sizeof(fovea_udp_config), then what you need. */
+typedef struct fovea_udp_config {
+    size_t size;                /* sizeof(fovea_udp_config) as the caller was compiled */
+    const char *host;           /* daemon address, NULL = 127.0.0.1 */
+    uint16_t port;              /* 0 = FOVEA_UDP_DEFAULT_PORT */
+    uint32_t max_rate_hz;       /* 0 = every record */
+    uint32_t batch;             /* records per datagram, 0 = 1 */
+    uint32_t lease_ms;          /* 0 = 5000 */
+    const uint32_t *stream_ids; /* wanted streams (ids from fovea_stream_find or the daemon's list) */
+    size_t stream_id_count;     /* 1 .. FOVEA_SUBSCRIBE_MAX_IDS */
+} fovea_udp_config;
+
+/* Subscribes in protocol 1.0 when every id is a classic stream (any daemon
+ * answers), else in 1.1. Records of types this library does not know are
+ * skipped; longer records than it knows arrive as their known prefix. */
+FOVEA_API int fovea_udp_open_config(fovea_udp **out, const fovea_udp_config *cfg);
 FOVEA_API void fovea_udp_close(fovea_udp *u);
 
 /* Receive one datagram's records (renewing the lease when due). *stream_id and
@@ -124,14 +172,17 @@ FOVEA_API int fovea_udp_fd(const fovea_udp *u);
 
 /* ------------------------------------------------------------- decoding */
 
-/* Validates one datagram of buf[0..len): magic, version, kind, sizes, and for
- * DATA the record size of the stream and count * record_size == body. On
- * success *hdr is the header and *body, *body_len the bytes after it. */
+/* Validates one datagram of buf[0..len): magic, major version, header size,
+ * kind, body sizes, and for DATA count * record_size == body and a record no
+ * shorter than its type's (when the type is known). On success *hdr is the
+ * header and *body, *body_len the bytes after the header (its own size). */
 FOVEA_API int fovea_decode_datagram(const void *buf, size_t len, fovea_dgram_header *hdr,
                                     const void **body, size_t *body_len);
 
-/* Validates a segment header against the size of its mapping: magic,
- * version, and every stream descriptor (record sizes, rings inside it). */
+/* Validates a segment against the size of its mapping: magic, major version,
+ * header size, the stream table and every stream descriptor (rings inside
+ * it). h points at the start of the whole mapping of mapping_size bytes.
+ * Streams of unknown record types are valid (readers skip them). */
 FOVEA_API int fovea_check_header(const fovea_shm_header *h, size_t mapping_size);
 
 /* ------------------------------------------------------------- control */

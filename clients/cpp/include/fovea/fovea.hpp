@@ -1,19 +1,53 @@
-// Header-only C++20 wrapper over libfovea's C ABI: RAII handles, exceptions
-// carrying the library's message, spans for batches.
+// Header-only C++ wrapper over libfovea's C ABI: RAII handles, exceptions
+// carrying the library's message, spans for batches. C++17 or later (game
+// engines): under C++20 fovea::span is std::span, under C++17 a minimal one.
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#if __cplusplus >= 202002L && __has_include(<span>)
+#include <span>
+#endif
+
 #include "fovea/fovea.h"
 
 namespace fovea {
+
+#if defined(__cpp_lib_span)
+template <typename T>
+using span = std::span<T>;
+#else
+// The part of std::span the wrapper uses.
+template <typename T>
+class span {
+public:
+    constexpr span() = default;
+    constexpr span(T* p, size_t n) : p_(p), n_(n) {}
+    template <size_t N>
+    constexpr span(T (&a)[N]) : p_(a), n_(N) {}
+    template <typename C, typename = decltype(std::declval<C&>().data())>
+    constexpr span(C& c) : p_(c.data()), n_(c.size()) {}
+    constexpr T* data() const { return p_; }
+    constexpr size_t size() const { return n_; }
+    constexpr size_t size_bytes() const { return n_ * sizeof(T); }
+    constexpr bool empty() const { return n_ == 0; }
+    constexpr T& operator[](size_t i) const { return p_[i]; }
+    constexpr T* begin() const { return p_; }
+    constexpr T* end() const { return p_ + n_; }
+    constexpr span first(size_t n) const { return {p_, n}; }
+
+private:
+    T* p_ = nullptr;
+    size_t n_ = 0;
+};
+#endif
 
 class Error : public std::runtime_error {
 public:
@@ -55,7 +89,7 @@ public:
         return rec;
     }
     // Fills buf with new records, oldest first; returns the filled part.
-    std::span<Record> read_new(std::span<Record> buf, uint64_t* lost = nullptr) {
+    span<Record> read_new(span<Record> buf, uint64_t* lost = nullptr) {
         size_t n = 0;
         detail::check(fovea_read_new(r_.get(), buf.data(), buf.size_bytes(), &n, lost));
         return buf.first(n);
@@ -82,10 +116,20 @@ public:
         detail::check(fovea_header(c_.get(), &h));
         return h;
     }
+    // Stream id by name: classic ("gaze") or not ("gaze@hmd").
     uint32_t stream(const std::string& name) {
         uint32_t id;
-        detail::check(fovea_stream_by_name(c_.get(), name.c_str(), &id));
+        detail::check(fovea_stream_find(c_.get(), name.c_str(), &id));
         return id;
+    }
+    // Every stream of the daemon, in id order.
+    std::vector<fovea_stream_info> streams() {
+        std::vector<fovea_stream_info> out(fovea_stream_count(c_.get()));
+        for (uint32_t i = 0; i < out.size(); ++i) {
+            out[i].size = sizeof(fovea_stream_info);
+            detail::check(fovea_stream_info_get(c_.get(), i, &out[i]));
+        }
+        return out;
     }
     void subscribe(uint32_t stream) { detail::check(fovea_subscribe(c_.get(), stream)); }
     void unsubscribe(uint32_t stream) { detail::check(fovea_unsubscribe(c_.get(), stream)); }
@@ -94,6 +138,10 @@ public:
         fovea_reader* r = nullptr;
         detail::check(fovea_reader_open(c_.get(), stream, &r));
         return Reader<Record>(r);
+    }
+    template <typename Record>
+    Reader<Record> reader(const std::string& name) {
+        return reader<Record>(stream(name));
     }
     // One JSON request line -> the JSON answer. Throws on {"ok":false,...}.
     std::string control(const std::string& request) {
@@ -115,12 +163,21 @@ public:
         detail::check(fovea_udp_open(&u, &opt));
         u_.reset(u);
     }
+    // Any streams, by id (cfg.stream_ids is overwritten with ids).
+    UdpSubscriber(fovea_udp_config cfg, const std::vector<uint32_t>& ids) {
+        cfg.size = sizeof cfg;
+        cfg.stream_ids = ids.data();
+        cfg.stream_id_count = ids.size();
+        fovea_udp* u = nullptr;
+        detail::check(fovea_udp_open_config(&u, &cfg));
+        u_.reset(u);
+    }
     struct Batch {
         uint32_t stream = 0;
         size_t count = 0;
         const uint8_t* data = nullptr; // count records of the stream's record size
         template <typename Record>
-        std::span<const Record> as() const {
+        span<const Record> as() const {
             return {reinterpret_cast<const Record*>(data), count};
         }
     };

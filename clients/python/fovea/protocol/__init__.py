@@ -1,4 +1,4 @@
-"""Fovea wire protocol v1: constants, numpy dtypes, struct codec.
+"""Fovea wire protocol 1.1: constants, numpy dtypes, struct codec.
 
 Everything in protocol/fovea_protocol.h has a counterpart here: constants by
 their C name without the FOVEA_ prefix, each struct as a Layout (``GAZE_SAMPLE``,
@@ -7,9 +7,10 @@ decode/encode functions. Layout sizes and offsets are checked at import.
 """
 
 from .constants import *  # noqa: F401,F403
-from .layout import (ACK_BODY, DEVICE_STATUS, DGRAM_HEADER, EVENT, EYE, GAZE3D, GAZE_SAMPLE,  # noqa: F401
-                     HEAD_POSE, METRICS, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER, STREAM_DESC,
-                     SUBSCRIBE_BODY, Field, Layout, ack_body_dtype, device_status_dtype,
+from .layout import (ACK_BODY, DEVICE_STATUS, DGRAM_EXT, DGRAM_HEADER, DGRAM_HEADER_1_1, EVENT, EYE,  # noqa: F401
+                     GAZE3D, GAZE_SAMPLE, HEAD_POSE, METRICS, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
+                     STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, Field, Layout, ack_body_dtype,
+                     dgram_header_size, device_status_dtype,
                      dgram_header_dtype, eye_dtype, event_dtype, gaze3d_dtype, gaze_sample_dtype,
                      head_pose_dtype, metrics_dtype, record_header_dtype, record_size, shm_header_dtype,
                      stream_desc_dtype, stream_record_type, subscribe_body_dtype, udp_max_records)
@@ -18,10 +19,20 @@ from .codec import (decode, decode_datagram, decode_record, decode_shm_header,  
                     encode_stream_desc, record_layout)
 from .flat import from_flat, known_names, to_flat  # noqa: F401
 
+import numpy as _np
 
-def record_dtype(record_type: int):
-    """numpy dtype of record_type."""
-    return record_layout(record_type).dtype
+from ..errors import ProtocolError
+
+
+def record_dtype(record_type: int, size: int = 0):
+    """numpy dtype of record_type; for a type this client does not know, its
+    header then opaque bytes up to size (the stream's record size)."""
+    lay = RECORD_LAYOUTS.get(record_type)
+    if lay is not None:
+        return lay.dtype
+    if size < RECORD_HEADER.size:
+        raise ProtocolError(f"record type {record_type} unknown and its size {size} holds no record header")
+    return _np.dtype([("h", RECORD_HEADER.dtype), ("data", _np.void, size - RECORD_HEADER.size)], align=True)
 
 
 def to_dict(records):

@@ -13,8 +13,8 @@ import struct
 from typing import Any, Dict, Iterator, List
 
 from . import constants as C
-from .layout import (ACK_BODY, DGRAM_HEADER, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
-                     STREAM_DESC, SUBSCRIBE_BODY, Field, Layout)
+from .layout import (ACK_BODY, DGRAM_EXT, DGRAM_HEADER, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
+                     STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, Field, Layout, dgram_header_size)
 
 from ..errors import ProtocolError
 
@@ -97,11 +97,13 @@ def record_layout(record_type: int) -> Layout:
 
 
 def decode_record(data, offset: int = 0) -> Dict[str, Any]:
-    """Decodes one record, choosing its layout by the header's type and checking its size."""
+    """Decodes one record, choosing its layout by the header's type; a record
+    longer than this client knows (a later minor's) decodes its known prefix."""
     h = decode(RECORD_HEADER, data, offset)
     lay = record_layout(h["type"])
-    if h["size"] != lay.size:
-        raise ProtocolError(f"record type {h['type']} says size {h['size']}, protocol v1 has {lay.size}")
+    if h["size"] < lay.size or h["size"] > len(data) - offset:
+        raise ProtocolError(f"record type {h['type']} says size {h['size']} in {len(data) - offset} bytes, "
+                            f"protocol 1.{C.PROTOCOL_MINOR} has {lay.size}")
     return decode(lay, data, offset)
 
 
@@ -126,51 +128,88 @@ def encode_stream_desc(d: Dict[str, Any]) -> bytes:
 
 
 def decode_datagram(data) -> Dict[str, Any]:
-    """Decodes a whole datagram: {"header": {...}} plus "records" (DATA),
-    "subscribe" (SUBSCRIBE) or "ack" (ACK / ERROR). Checks magic, version and
-    that the length matches what the header announces."""
+    """Decodes a whole datagram of any minor of major 1: {"header": {...}} plus
+    "ext" (1.1 DATA), "records" (DATA; None for a record type this client does
+    not know; each the known prefix of a longer record), "subscribe" and
+    "stream_ids" (SUBSCRIBE) or "ack" (ACK / ERROR). Checks magic, major
+    version, the header's own size and that the length matches the header."""
     h = decode(DGRAM_HEADER, data)
     if h["magic"] != C.DGRAM_MAGIC:
         raise ProtocolError(f"datagram magic {h['magic']:#010x} is not FOVD")
     if h["version"] != C.PROTOCOL_VERSION:
         raise ProtocolError(f"datagram protocol version {h['version']}, this client speaks {C.PROTOCOL_VERSION}")
-    n = len(data) - DGRAM_HEADER.size
+    minor = h["minor"]
+    if minor == 0 and h["header_words"]:
+        raise ProtocolError(f"1.0 datagram with header_words {h['header_words']}")
+    hsize = dgram_header_size(h)
+    if hsize < DGRAM_HEADER.size or hsize > len(data):
+        raise ProtocolError(f"datagram header of {hsize} bytes in a {len(data)}-byte datagram")
+    n = len(data) - hsize
     kind = h["kind"]
     out: Dict[str, Any] = {"header": h}
+
+    def body(lay: Layout, what: str) -> Dict[str, Any]:
+        if n != lay.size if minor == 0 else n < lay.size:  # later minors may append
+            raise ProtocolError(f"{what} body is {n} bytes, protocol 1.{minor} has {lay.size}")
+        return decode(lay, data, hsize)
+
     if kind == C.DGRAM_DATA:
-        rtype = C.STREAM_RECORD_TYPE.get(h["stream_id"])
-        if rtype is None:
-            raise ProtocolError(f"datagram for unknown stream {h['stream_id']}")
-        lay = RECORD_LAYOUTS[rtype]
-        if h["record_size"] != lay.size or h["count"] == 0 or n != h["count"] * lay.size:
-            raise ProtocolError(f"datagram of {len(data)} bytes does not hold {h['count']} records of "
-                                f"{h['record_size']} (stream {h['stream_id']} records are {lay.size})")
-        out["records"] = [decode(lay, data, DGRAM_HEADER.size + i * lay.size) for i in range(h["count"])]
+        if minor == 0:
+            rtype = C.STREAM_RECORD_TYPE.get(h["stream_id"])
+            if rtype is None:
+                raise ProtocolError(f"datagram for unknown stream {h['stream_id']} (1.0 has ids 0..6)")
+        else:
+            if hsize < DGRAM_HEADER.size + DGRAM_EXT.size:
+                raise ProtocolError(f"1.{minor} data datagram with a {hsize}-byte header")
+            out["ext"] = decode(DGRAM_EXT, data, DGRAM_HEADER.size)
+            rtype = out["ext"]["record_type"]
+        lay = RECORD_LAYOUTS.get(rtype)
+        rsize = h["record_size"]
+        # 1.0 records have exactly their size; a later minor's may be longer.
+        short = rsize < (lay.size if lay else RECORD_HEADER.size) or (minor == 0 and rsize != lay.size)
+        if short or h["count"] == 0 or n != h["count"] * rsize:
+            raise ProtocolError(f"datagram of {len(data)} bytes does not hold {h['count']} records of {rsize} "
+                                f"(stream {h['stream_id']} records are {lay.size if lay else 'of unknown type ' + str(rtype)})")
+        out["records"] = None if lay is None else [decode(lay, data, hsize + i * rsize) for i in range(h["count"])]
     elif kind == C.DGRAM_SUBSCRIBE:
-        if n != SUBSCRIBE_BODY.size:
-            raise ProtocolError(f"SUBSCRIBE body is {n} bytes, protocol v1 has {SUBSCRIBE_BODY.size}")
-        out["subscribe"] = decode(SUBSCRIBE_BODY, data, DGRAM_HEADER.size)
+        out["subscribe"] = body(SUBSCRIBE_BODY, "SUBSCRIBE")
+        ids: List[int] = []
+        if minor > 0:
+            if n < SUBSCRIBE_BODY.size + SUBSCRIBE_EXT.size:
+                raise ProtocolError(f"1.{minor} SUBSCRIBE body is {n} bytes")
+            cnt = decode(SUBSCRIBE_EXT, data, hsize + SUBSCRIBE_BODY.size)["id_count"]
+            at = hsize + SUBSCRIBE_BODY.size + SUBSCRIBE_EXT.size
+            if cnt > (len(data) - at) // 4:
+                raise ProtocolError(f"SUBSCRIBE lists {cnt} stream ids in {n} bytes")
+            ids = list(struct.unpack_from(f"<{cnt}I", data, at))
+        out["stream_ids"] = ids
     elif kind in (C.DGRAM_ACK, C.DGRAM_ERROR):
-        if n != ACK_BODY.size:
-            raise ProtocolError(f"ACK/ERROR body is {n} bytes, protocol v1 has {ACK_BODY.size}")
-        out["ack"] = decode(ACK_BODY, data, DGRAM_HEADER.size)
+        out["ack"] = body(ACK_BODY, "ACK/ERROR")
     elif kind == C.DGRAM_UNSUBSCRIBE:
-        if n != 0:
-            raise ProtocolError(f"UNSUBSCRIBE carries {n} body bytes, protocol v1 has none")
+        if n != 0 and minor == 0:
+            raise ProtocolError(f"UNSUBSCRIBE carries {n} body bytes, protocol 1.0 has none")
     else:
         raise ProtocolError(f"unknown datagram kind {kind}")
     return out
 
 
 def encode_datagram(d: Dict[str, Any]) -> bytes:
-    """Inverse of decode_datagram."""
+    """Inverse of decode_datagram for datagrams of this client's minors (the
+    header as given; 1.1 DATA takes "ext", 1.1 SUBSCRIBE "stream_ids")."""
     h = d["header"]
     out = [encode(DGRAM_HEADER, h)]
+    if "ext" in d:
+        out.append(encode(DGRAM_EXT, d["ext"]))
     if "records" in d:
-        lay = record_layout(C.STREAM_RECORD_TYPE.get(h["stream_id"], 0))
+        rtype = d["ext"]["record_type"] if "ext" in d else C.STREAM_RECORD_TYPE.get(h["stream_id"], 0)
+        lay = record_layout(rtype)
         out += [encode(lay, r) for r in d["records"]]
     elif "subscribe" in d:
         out.append(encode(SUBSCRIBE_BODY, d["subscribe"]))
+        if h.get("minor", 0) > 0:
+            ids = d.get("stream_ids", [])
+            out.append(encode(SUBSCRIBE_EXT, {"id_count": len(ids), "reserved": 0}))
+            out.append(struct.pack(f"<{len(ids)}I", *ids))
     elif "ack" in d:
         out.append(encode(ACK_BODY, d["ack"]))
     return b"".join(out)

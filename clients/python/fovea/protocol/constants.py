@@ -1,9 +1,10 @@
-"""Constants of Fovea wire protocol v1, mirrored from protocol/fovea_protocol.h.
+"""Constants of Fovea wire protocol 1.1, mirrored from protocol/fovea_protocol.h.
 
 Names drop the C ``FOVEA_`` prefix: ``FOVEA_REC_GAZE`` is ``REC_GAZE``.
 """
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 1  # major: a change breaks every client
+PROTOCOL_MINOR = 1  # minor: this client reads any minor of major 1 (docs/protocol.md section 8)
 
 SHM_MAGIC = 0x4D48534145564F46  # "FOVEASHM" as a little-endian u64
 DGRAM_MAGIC = 0x44564F46  # "FOVD" as a little-endian u32
@@ -19,7 +20,7 @@ REC_EVENT = 5
 REC_METRICS = 6
 REC_DEVICE_STATUS = 7
 
-# Fixed stream ids (fovea_stream_id).
+# The classic stream ids of protocol 1.0 (fovea_stream_id): in every segment.
 STREAM_GAZE = 0
 STREAM_GAZE_FILTERED = 1
 STREAM_GAZE_3D = 2
@@ -27,13 +28,14 @@ STREAM_HEAD_POSE = 3
 STREAM_EVENTS = 4
 STREAM_METRICS = 5
 STREAM_DEVICE_STATUS = 6
-STREAM_COUNT = 7
-MAX_STREAMS = 16
+STREAM_COUNT = 7  # classic streams; others have ids >= 7 and are found by name
+MAX_STREAMS = 16  # inline descriptors of the segment header
+STREAM_NAME_MAX = 32  # with the NUL
 
-# Stream names as the daemon publishes them (daemon/segment.cpp stream_specs).
+# Classic stream names (daemon/segment.cpp classic_streams).
 STREAM_NAMES = ("gaze", "gaze.filtered", "gaze.3d", "head", "events", "metrics", "status")
 
-# Record type carried by each fixed stream (fovea_stream_record_type).
+# Record type carried by each classic stream (fovea_stream_record_type).
 STREAM_RECORD_TYPE = {
     STREAM_GAZE: REC_GAZE,
     STREAM_GAZE_FILTERED: REC_GAZE_FILTERED,

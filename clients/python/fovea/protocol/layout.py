@@ -1,4 +1,4 @@
-"""Record, shared-memory and datagram layouts of protocol v1.
+"""Record, shared-memory and datagram layouts of protocol 1.1.
 
 Each C struct of protocol/fovea_protocol.h is declared once here as a list of
 fields; from it come both a numpy structured dtype (for zero-copy batch views)
@@ -136,20 +136,30 @@ SHM_HEADER = Layout("fovea_shm_header", [
     _f("magic", "u8"), _f("version", "u4"), _f("header_size", "u4"), _f("segment_size", "u8"),
     _f("generation", "u8"), _f("start_ns", "i8"), _f("heartbeat_ns", "i8"),
     _f("realtime_offset_ns", "i8"), _f("state", "u4"), _f("stream_count", "u4"),
-    _f("notify_any", "u4"), _f("daemon_pid", "u4"), _f("reserved", "u8", 4),
+    _f("notify_any", "u4"), _f("daemon_pid", "u4"),
+    # 1.1 (zero in 1.0 segments)
+    _f("minor_version", "u4"), _f("stream_total", "u4"), _f("stream_table_offset", "u8"),
+    _f("stream_desc_size", "u4"), _f("reserved32", "u4"), _f("reserved", "u8"),
     _f("streams", STREAM_DESC, C.MAX_STREAMS),
 ])
 
+# 1.0 had u16 version and u16 kind; 1.1 splits each into two bytes.
 DGRAM_HEADER = Layout("fovea_dgram_header", [
-    _f("magic", "u4"), _f("version", "u2"), _f("kind", "u2"), _f("stream_id", "u4"),
-    _f("record_size", "u2"), _f("count", "u2"), _f("generation", "u8"), _f("dgram_seq", "u8"),
-    _f("first_seq", "u8"),
+    _f("magic", "u4"), _f("version", "u1"), _f("minor", "u1"), _f("kind", "u1"), _f("header_words", "u1"),
+    _f("stream_id", "u4"), _f("record_size", "u2"), _f("count", "u2"), _f("generation", "u8"),
+    _f("dgram_seq", "u8"), _f("first_seq", "u8"),
 ])
+
+# 1.1: after the header of DATA datagrams of minor >= 1.
+DGRAM_EXT = Layout("fovea_dgram_ext", [_f("record_type", "u4"), _f("reserved", "u4")])
 
 SUBSCRIBE_BODY = Layout("fovea_subscribe_body", [
     _f("stream_mask", "u4"), _f("max_rate_hz", "u4"), _f("batch", "u4"), _f("lease_ms", "u4"),
     _f("client_nonce", "u8"),
 ])
+
+# 1.1: after the SUBSCRIBE body of minor >= 1, then id_count u32 stream ids.
+SUBSCRIBE_EXT = Layout("fovea_subscribe_ext", [_f("id_count", "u4"), _f("reserved", "u4")])
 
 ACK_BODY = Layout("fovea_ack_body", [
     _f("client_nonce", "u8"), _f("lease_ms", "u4"), _f("status", "u4"),
@@ -180,6 +190,12 @@ shm_header_dtype = SHM_HEADER.dtype
 dgram_header_dtype = DGRAM_HEADER.dtype
 subscribe_body_dtype = SUBSCRIBE_BODY.dtype
 ack_body_dtype = ACK_BODY.dtype
+DGRAM_HEADER_1_1 = DGRAM_HEADER.size + DGRAM_EXT.size
+
+
+def dgram_header_size(h: dict) -> int:
+    """Bytes of a datagram header as it says itself (header_words 0: 1.0, 40 bytes)."""
+    return h["header_words"] * 8 if h["header_words"] else DGRAM_HEADER.size
 
 
 def record_size(record_type: int) -> int:
@@ -189,7 +205,7 @@ def record_size(record_type: int) -> int:
 
 
 def stream_record_type(stream_id: int) -> int:
-    """Record type of fixed stream stream_id; 0 if unknown (fovea_stream_record_type)."""
+    """Record type of classic stream stream_id; 0 otherwise (fovea_stream_record_type)."""
     return C.STREAM_RECORD_TYPE.get(stream_id, 0)
 
 
@@ -203,12 +219,14 @@ def udp_max_records(rec_size: int) -> int:
 _PINNED_SIZES = [
     (RECORD_HEADER, 32), (EYE, 48), (GAZE_SAMPLE, 136), (GAZE3D, 136), (HEAD_POSE, 64), (EVENT, 88),
     (METRICS, 88), (DEVICE_STATUS, 152), (STREAM_DESC, 96), (SHM_HEADER, 104 + 16 * 96),
-    (DGRAM_HEADER, 40), (SUBSCRIBE_BODY, 24), (ACK_BODY, 16),
+    (DGRAM_HEADER, 40), (SUBSCRIBE_BODY, 24), (ACK_BODY, 16), (DGRAM_EXT, 8), (SUBSCRIBE_EXT, 8),
 ]
 _PINNED_OFFSETS = [
     (GAZE_SAMPLE, "eye", 32), (GAZE_SAMPLE, "source_seq", 128), (GAZE3D, "source_seq", 128),
     (EVENT, "onset_ns", 40), (DEVICE_STATUS, "name", 64), (STREAM_DESC, "write_seq", 32),
     (STREAM_DESC, "notify", 40), (SHM_HEADER, "streams", 104), (SHM_HEADER, "heartbeat_ns", 40),
+    (SHM_HEADER, "minor_version", 72), (SHM_HEADER, "stream_table_offset", 80),
+    (SHM_HEADER, "stream_desc_size", 88), (DGRAM_HEADER, "kind", 6),
 ]
 
 

@@ -1,0 +1,87 @@
+// fovea streams: every stream of the daemon, read from its segment through
+// libfovea's listing (name, record type and size, active, published), with
+// the demand the control socket reports. --json for scripts.
+#include <cstdio>
+#include <map>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "fovea/fovea.hpp"
+#include "options.h"
+
+namespace fovea::cli {
+
+namespace {
+
+const char* type_name(uint32_t t) {
+    switch (t) {
+    case FOVEA_REC_GAZE: return "gaze";
+    case FOVEA_REC_GAZE_FILTERED: return "gaze.filtered";
+    case FOVEA_REC_GAZE_3D: return "gaze3d";
+    case FOVEA_REC_HEAD_POSE: return "head_pose";
+    case FOVEA_REC_EVENT: return "event";
+    case FOVEA_REC_METRICS: return "metrics";
+    case FOVEA_REC_DEVICE_STATUS: return "device_status";
+    default: return nullptr;
+    }
+}
+
+// Demand by stream name, from the control socket (empty if it does not answer).
+std::map<std::string, int> demands(Client& c) {
+    std::map<std::string, int> out;
+    try {
+        auto reply = nlohmann::json::parse(c.control(R"({"cmd":"streams"})"));
+        for (const auto& s : reply["streams"]) out[s["name"].get<std::string>()] = s["demand"].get<int>();
+    } catch (const std::exception&) {
+    }
+    return out;
+}
+
+} // namespace
+
+int cmd_streams(const Args& a) {
+    Options o(a);
+    try {
+        Client c(o.runtime_dir());
+        auto list = c.streams();
+        auto demand = demands(c);
+        nlohmann::json out = nlohmann::json::array();
+        for (const auto& s : list) {
+            const char* tn = type_name(s.record_type);
+            auto d = demand.find(s.name);
+            out.push_back({{"id", s.id},
+                           {"name", s.name},
+                           {"record_type", s.record_type},
+                           {"record_type_name", tn ? nlohmann::json(tn) : nlohmann::json(nullptr)},
+                           {"record_size", s.record_size},
+                           {"known_size", s.known_size},
+                           {"slot_count", s.slot_count},
+                           {"active", s.active != 0},
+                           {"published", s.published},
+                           {"demand", d == demand.end() ? nlohmann::json(nullptr) : nlohmann::json(d->second)}});
+        }
+        if (o.flag("--json")) {
+            std::printf("%s\n", nlohmann::json({{"ok", true}, {"streams", out}}).dump(2).c_str());
+            return 0;
+        }
+        std::printf("  %2s %-20s %-14s %6s %-6s %12s %6s\n", "id", "name", "record", "bytes", "state", "published",
+                    "demand");
+        for (const auto& s : out) {
+            std::string type = s["record_type_name"].is_null()
+                                   ? fmt::format("type {} (?)", s["record_type"].get<uint32_t>())
+                                   : s["record_type_name"].get<std::string>();
+            std::string dem = s["demand"].is_null() ? "-" : std::to_string(s["demand"].get<int>());
+            std::printf("  %2u %-20s %-14s %6u %-6s %12llu %6s\n", s["id"].get<uint32_t>(),
+                        s["name"].get<std::string>().c_str(), type.c_str(), s["record_size"].get<uint32_t>(),
+                        s["active"].get<bool>() ? "active" : "idle", (unsigned long long)s["published"].get<uint64_t>(),
+                        dem.c_str());
+        }
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "fovea streams: %s\n", e.what());
+        return 1;
+    }
+}
+
+} // namespace fovea::cli
