@@ -210,8 +210,12 @@ def test_malformed_datagrams_and_control_lines_leave_good_clients_alone(fovead, 
         hdr = struct.Struct(P.DGRAM_HEADER.fmt)
         good_sub = struct.Struct(P.SUBSCRIBE_BODY.fmt).pack(1, 0, 1, 5000, 7)
 
-        def h(kind, magic=P.DGRAM_MAGIC, version=P.PROTOCOL_VERSION):
-            return hdr.pack(magic, version, kind, 0, 0, 0, 0, 0, 0)
+        def h(kind, magic=P.DGRAM_MAGIC, version=P.PROTOCOL_VERSION, minor=0):
+            return hdr.pack(magic, version, minor, kind, 5 if minor else 0, 0, 0, 0, 0, 0, 0)
+
+        def sub_1_1(*ids, count=None):  # a 1.1 subscription naming ids
+            ext = struct.pack("<II", len(ids) if count is None else count, 0) + struct.pack(f"<{len(ids)}I", *ids)
+            return h(P.DGRAM_SUBSCRIBE, minor=1) + struct.pack("<IIIIQ", 0, 0, 1, 5000, 10) + ext
 
         # (datagram, expected ERROR status or None for silence, counted as bad)
         cases = [
@@ -224,6 +228,9 @@ def test_malformed_datagrams_and_control_lines_leave_good_clients_alone(fovead, 
             (h(P.DGRAM_DATA) + bytes(136), P.DGRAM_EBADREQUEST, True),          # data to the daemon
             (h(P.DGRAM_SUBSCRIBE) + struct.pack("<IIIIQ", 0, 0, 1, 5000, 8), P.DGRAM_EBADSTREAM, False),
             (h(P.DGRAM_SUBSCRIBE) + struct.pack("<IIIIQ", 1 << 12, 0, 1, 5000, 9), P.DGRAM_EBADSTREAM, False),
+            (sub_1_1(0, 4000), P.DGRAM_EBADSTREAM, False),                      # 1.1: no stream 4000
+            (sub_1_1(0, count=50), P.DGRAM_EBADREQUEST, True),                  # 1.1: ids missing
+            (h(P.DGRAM_SUBSCRIBE, minor=1) + good_sub, P.DGRAM_EBADREQUEST, True),  # 1.1: no extension
             (bytes(range(256)) * 4, None, True),                                # noise
         ]
         evil = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)

@@ -249,3 +249,30 @@ with fovea.UdpSubscriber("127.0.0.1", {d.udp_port}, ["gaze"]) as u:
 """)
     assert out.splitlines() == [f"gaze ok {P.REC_GAZE}", f"gaze.filtered ok {P.REC_GAZE_FILTERED}",
                                 f"udp 0 1 {P.REC_GAZE}"]
+
+
+def test_one_daemon_answers_each_subscriber_in_its_own_minor(fovead):
+    """A 1.0 SUBSCRIBE gets 1.0 datagrams, byte for byte the 1.0 layout; a 1.1
+    one (naming ids in its extension) gets 48-byte headers with the type."""
+    d = fovead(scripted_config(rate_hz=500))
+    hdr = struct.Struct(P.DGRAM_HEADER.fmt)
+    body = struct.Struct(P.SUBSCRIBE_BODY.fmt)
+    old, new = (socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2))
+    for s in (old, new):
+        s.settimeout(2)
+        s.connect(("127.0.0.1", d.udp_port))
+    old.send(hdr.pack(P.DGRAM_MAGIC, 1, 0, P.DGRAM_SUBSCRIBE, 0, 0, 0, 0, 0, 0, 0) + body.pack(1, 0, 1, 5000, 1))
+    new.send(hdr.pack(P.DGRAM_MAGIC, 1, 1, P.DGRAM_SUBSCRIBE, 5, 0, 0, 0, 0, 0, 0) + body.pack(0, 0, 1, 5000, 2)
+             + struct.pack("<III", 1, 0, P.STREAM_GAZE))
+    for s, minor, size in ((old, 0, P.DGRAM_HEADER.size), (new, 1, P.DGRAM_HEADER_1_1)):
+        ack = P.decode_datagram(s.recv(2048))
+        assert ack["header"]["kind"] == P.DGRAM_ACK and ack["header"]["minor"] == minor
+        data = P.decode_datagram(s.recv(2048))
+        h = data["header"]
+        assert h["kind"] == P.DGRAM_DATA and h["minor"] == minor and P.dgram_header_size(h) == size
+        assert h["stream_id"] == P.STREAM_GAZE and data["records"][0]["h"]["type"] == P.REC_GAZE
+        if minor == 0:
+            assert h["header_words"] == 0 and "ext" not in data  # what a 1.0 client demands
+        else:
+            assert data["ext"]["record_type"] == P.REC_GAZE
+        s.close()
