@@ -276,3 +276,22 @@ def test_one_daemon_answers_each_subscriber_in_its_own_minor(fovead):
         else:
             assert data["ext"]["record_type"] == P.REC_GAZE
         s.close()
+
+
+def test_fovea_streams_lists_a_17_segment(future):
+    cli = BUILD / "bin" / "fovea"
+    need(cli)
+    p = subprocess.run([str(cli), "streams", "--json", "--runtime-dir", str(future)], capture_output=True, text=True,
+                       timeout=30)
+    assert p.returncode == 0, p.stderr
+    import json
+    streams = json.loads(p.stdout)["streams"]
+    assert [s["name"] for s in streams] == NAMES
+    seat = streams[SEAT]
+    assert seat["record_type"] == UNKNOWN_TYPE and seat["record_type_name"] is None
+    assert seat["record_size"] == UNKNOWN_SIZE and seat["published"] == PUBLISHED
+    assert streams[0]["record_type_name"] == "gaze" and streams[0]["known_size"] == P.GAZE_SAMPLE.size
+    assert all(s["demand"] is None for s in streams)  # no control socket: demand unknown, not invented
+    text = subprocess.run([str(cli), "streams", "--runtime-dir", str(future)], capture_output=True, text=True,
+                          timeout=30).stdout
+    assert "seat.state" in text and "type 200 (?)" in text and "gaze@hmd" in text
