@@ -55,6 +55,7 @@ UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph
     setsockopt(sock_, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
     event_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
     stop_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+    seg_.watch(event_fd_); // publishing on a stream set_subscriber marks watched wakes the loop
 }
 
 UdpPublisher::~UdpPublisher() {
