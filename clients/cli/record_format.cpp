@@ -34,10 +34,10 @@ std::string eye_text(const fovea_eye& e) {
 
 } // namespace
 
-nlohmann::json record_json(uint32_t stream, const void* rec) {
+nlohmann::json record_json(uint32_t, const void* rec) {
     auto& h = *static_cast<const fovea_record_header*>(rec);
     json j = header(h);
-    switch (fovea_stream_record_type(stream)) {
+    switch (h.type) { // by the record's own type: any stream, classic or not
     case FOVEA_REC_GAZE:
     case FOVEA_REC_GAZE_FILTERED: {
         auto& g = *static_cast<const fovea_gaze_sample*>(rec);
@@ -117,19 +117,22 @@ nlohmann::json record_json(uint32_t stream, const void* rec) {
 std::string record_line(uint32_t stream, const void* rec) {
     auto& h = *static_cast<const fovea_record_header*>(rec);
     std::string head = fmt::format("{:>8} {:12.6f}", h.seq, double(h.t_host_ns) * 1e-9);
-    switch (fovea_stream_record_type(stream)) {
+    switch (h.type) {
     case FOVEA_REC_GAZE:
     case FOVEA_REC_GAZE_FILTERED: {
         auto& g = *static_cast<const fovea_gaze_sample*>(rec);
         return fmt::format("{} {:<8} L{} R{} pupil {:.2f}/{:.2f} mm", head,
-                           stream == FOVEA_STREAM_GAZE ? "raw" : "filtered", eye_text(g.eye[0]),
+                           h.type == FOVEA_REC_GAZE ? "raw" : "filtered", eye_text(g.eye[0]),
                            eye_text(g.eye[1]), g.eye[0].pupil_mm, g.eye[1].pupil_mm);
     }
     case FOVEA_REC_DEVICE_STATUS: {
         auto& s = *static_cast<const fovea_device_status*>(rec);
         return fmt::format("{} device {} state {} {}", head, s.name, s.state, s.message);
     }
-    default: return head + " " + record_json(stream, rec).dump();
+    default: {
+        json j = record_json(stream, rec);
+        return head + (j.is_null() ? fmt::format(" type {} ({} bytes, not known here)", h.type, h.size) : " " + j.dump());
+    }
     }
 }
 

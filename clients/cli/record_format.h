@@ -9,7 +9,8 @@
 
 namespace fovea::cli {
 
-// rec points at a record of the given stream; returns null JSON if unknown.
+// rec points at a record (of the given stream); decoded by its header's
+// type, null JSON for a type this build does not know.
 nlohmann::json record_json(uint32_t stream, const void* rec);
 std::string record_line(uint32_t stream, const void* rec);
 

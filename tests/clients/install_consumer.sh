@@ -11,6 +11,7 @@ cmake --build "$tmp/b" > "$tmp/build.log"
 export LD_LIBRARY_PATH="$tmp/prefix/lib"
 "$tmp/b/consumer_c"
 "$tmp/b/consumer_cpp"
+"$tmp/b/consumer_cpp17"
 libdir=$(ls -d "$tmp"/prefix/lib*/pkgconfig | head -1)
 PKG_CONFIG_PATH=$libdir cc "$src/tests/clients/consumer/main.c" -o "$tmp/pc" $(PKG_CONFIG_PATH=$libdir pkg-config --cflags --libs fovea)
 LD_LIBRARY_PATH=$(dirname "$libdir") "$tmp/pc"
