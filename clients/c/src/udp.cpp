@@ -21,8 +21,6 @@ using namespace fovea::client;
 
 struct fovea_udp {
     int fd = -1;
-    std::string host;
-    uint16_t port = 0;
     uint32_t max_rate_hz = 0, batch = 0, lease_req_ms = 5000;
     std::vector<uint32_t> ids;  // wanted streams
     bool minor1 = false;        // subscribes in 1.1 (some id is not a classic stream)
