@@ -18,9 +18,13 @@ add_library(fovea_render STATIC
   src/dof.cpp
   src/dof_math.cpp
   src/eye_behaviour.cpp
+  src/font5x7.cpp
   src/frame_renderer.cpp
   src/gaze_daemon.cpp
   src/gaze_source.cpp
+  src/gaze_effects.cpp
+  src/head_daemon.cpp
+  src/head_pose.cpp
   src/gl_context.cpp
   src/gl_util.cpp
   src/image.cpp
@@ -32,6 +36,7 @@ add_library(fovea_render STATIC
   src/overlay.cpp
   src/png_io.cpp
   src/poisson_disk.cpp
+  src/radiosity.cpp
   src/readback.cpp
   src/scene_room.cpp
   src/scene_terrain.cpp
@@ -39,7 +44,9 @@ add_library(fovea_render STATIC
   src/viewer.cpp
   src/bench_dof.cpp
   src/bench_lod.cpp
-  src/scenes.cpp)
+  src/scenes.cpp
+  src/chroma_key.cpp
+  src/self_view.cpp)
 target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fovea_render PUBLIC
   OpenGL::OpenGL OpenGL::EGL glfw glm::glm PNG::PNG PkgConfig::GEOGRAPHICLIB

@@ -99,6 +99,22 @@ std::vector<Method> methods() {
                  s.tap_spacing_px = 2.0f;
                  return s;
              }()},
+            {"seed_k4_adaptive_skip_packed", true, [&] {
+                 DofSettings s = seed(4, true, false, true);
+                 s.packed = true;
+                 return s;
+             }()},
+            {"seed_k4_adaptive2px_skip_packed", true, [&] {
+                 DofSettings s = seed(4, true, false, true);
+                 s.tap_spacing_px = 2.0f;
+                 s.packed = true;
+                 return s;
+             }()},
+            {"gather_49tap_packed", true, [&] {
+                 DofSettings s = gather(49);
+                 s.packed = true;
+                 return s;
+             }()},
             {"gather_16tap", true, gather(16)},
             {"gather_49tap", true, gather(49)},
             {"gather_71tap", true, gather(71)}};
@@ -217,7 +233,8 @@ int run_bench_dof(const Options& opt) {
                                            {"one_minus_ssim", mean_of(m.name, "one_minus_ssim")},
                                            {"fovea_one_minus_ssim", mean_of(m.name, "fovea_one_minus_ssim")}};
     for (const char* seed : {"seed_k8_16tap", "seed_k4_16tap", "seed_k4_16tap_mip", "seed_k4_adaptive", "seed_k4_adaptive_skip",
-                             "seed_k4_adaptive2px_skip"})
+                             "seed_k4_adaptive2px_skip", "seed_k4_adaptive_skip_packed",
+                             "seed_k4_adaptive2px_skip_packed", "gather_49tap_packed"})
         sum["seed_vs_gather49"][seed] = {{"cost_ratio", mean_of(seed, "ms_median") / mean_of("gather_49tap", "ms_median")},
                                          {"flip_ratio", mean_of(seed, "flip") / mean_of("gather_49tap", "flip")},
                                          {"fovea_flip_ratio", mean_of(seed, "fovea_flip") / mean_of("gather_49tap", "fovea_flip")}};

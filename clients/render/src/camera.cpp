@@ -6,18 +6,27 @@
 
 namespace fovea::render {
 
-glm::vec3 Camera::forward() const {
-    return {-std::sin(yaw_rad) * std::cos(pitch_rad), std::sin(pitch_rad),
-            -std::cos(yaw_rad) * std::cos(pitch_rad)};
+glm::mat3 Camera::basis() const {
+    const glm::vec3 f{-std::sin(yaw_rad) * std::cos(pitch_rad), std::sin(pitch_rad),
+                      -std::cos(yaw_rad) * std::cos(pitch_rad)};
+    const glm::vec3 r = glm::normalize(glm::cross(f, glm::vec3(0, 1, 0)));
+    const glm::mat3 base(r, glm::cross(r, f), -f);
+    return base * head;
 }
 
-glm::vec3 Camera::right() const { return glm::normalize(glm::cross(forward(), glm::vec3(0, 1, 0))); }
+glm::vec3 Camera::forward() const { return -basis()[2]; }
 
-glm::vec3 Camera::up() const { return glm::cross(right(), forward()); }
+glm::vec3 Camera::right() const { return basis()[0]; }
+
+glm::vec3 Camera::up() const { return basis()[1]; }
 
 glm::mat4 Camera::view() const { return glm::lookAt(position, position + forward(), up()); }
 
-glm::mat4 Camera::projection() const { return glm::perspective(fovy_rad, aspect, near_m, far_m); }
+glm::mat4 Camera::projection() const {
+    if (frustum_shift_x == 0.0f) return glm::perspective(fovy_rad, aspect, near_m, far_m);
+    const float t = near_m * std::tan(fovy_rad / 2), r = t * aspect;
+    return glm::frustum(-r - frustum_shift_x, r - frustum_shift_x, -t, t, near_m, far_m);
+}
 
 glm::mat4 Camera::lens_view(float lx, float ly) const {
     const glm::vec3 eye = position + right() * lx + up() * ly;

@@ -13,6 +13,15 @@ struct Camera {
     float fovy_rad = 0.4538f; // 26 deg: the default screen (0.30 m tall at 0.65 m)
     float near_m = 0.05f, far_m = 200.0f;
     float aspect = 16.0f / 9.0f;
+    // Head (and seat) rotation on top of yaw/pitch, in camera-local GL axes
+    // (x right, y up, z back): the head-coupled view (head_pose.h).
+    glm::mat3 head{1.0f};
+    // Stereo: horizontal frustum shift at the near plane (off-axis eye, zero
+    // parallax at the convergence distance); 0 for a mono camera.
+    float frustum_shift_x = 0.0f;
+
+    // Columns: right, up, back in world coordinates.
+    glm::mat3 basis() const;
 
     glm::vec3 forward() const;
     glm::vec3 right() const;

@@ -176,16 +176,16 @@ Dem synthetic_mars_tile(int size) {
         double x, y, r;
     };
     std::vector<Crater> craters;
-    for (int i = 0; i < 24; ++i)
+    for (int i = 0; i < 90; ++i) // many small craters, few large ones
         craters.push_back({hash2(i, 1, 7) * size * spacing_m, hash2(i, 2, 7) * size * spacing_m,
-                           30 + 300 * std::pow(hash2(i, 3, 7), 2.0)});
+                           20 + 300 * std::pow(hash2(i, 3, 7), 3.0)});
     for (int r = 0; r < size; ++r)
         for (int c = 0; c < size; ++c) {
             const double x = c * spacing_m, y = r * spacing_m;
             double h = 0, amp = 220, wl = 2400;
-            for (int o = 0; o < 7; ++o) { // fBm: broad plains to small bumps
+            for (int o = 0; o < 8; ++o) { // fBm: broad plains to small bumps and ridges
                 h += amp * (value_noise(x / wl, y / wl, 11u + o) - 0.5);
-                amp *= 0.45;
+                amp *= 0.52;
                 wl *= 0.5;
             }
             for (const auto& k : craters) { // bowl with a raised rim

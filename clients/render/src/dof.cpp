@@ -35,8 +35,10 @@ const std::vector<glm::vec2>& DofRenderer::taps(int count) {
 
 DofRenderer::DofRenderer(int width, int height)
     : w_(width), h_(height), coc_(width, height, GL_RGBA16F, GL_NEAREST),
-      coc_fbo_(&coc_, nullptr, nullptr),
+      pack_(width, height, GL_RGBA16F, GL_LINEAR),
+      coc_fbo_(&coc_, nullptr, nullptr), coc_pack_fbo_(&coc_, &pack_, nullptr),
       coc_prog_(make_program(kFullscreenVs, shaders::kCoc, "dof.coc")),
+      coc_pack_prog_(make_program(kFullscreenVs, shaders::kCocPacked, "dof.coc_packed")),
       tile_prog_(make_program(kFullscreenVs, shaders::kTileMax, "dof.tile_max")),
       down_prog_(make_program(kFullscreenVs, shaders::kNearDown, "dof.near_down")),
       blur_prog_(make_program(kFullscreenVs, shaders::kBlur1d, "dof.near_blur")),
@@ -122,15 +124,19 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
     glDisable(GL_BLEND);
     const float max_radius = static_cast<float>(lens.max_radius_frac * h_);
     // 1. CoC (Eq. 1), near and far separately.
-    coc_fbo_.bind();
-    glUseProgram(coc_prog_.id());
+    const Program& cp = s.packed ? coc_pack_prog_ : coc_prog_;
+    const float scale = static_cast<float>(coc_pixel_scale(lens, focus_m, fovy_rad, h_));
+    (s.packed ? coc_pack_fbo_ : coc_fbo_).bind();
+    glUseProgram(cp.id());
     depth.bind(0);
-    glUniform1i(uniform(coc_prog_, "u_depth"), 0);
-    glUniform1f(uniform(coc_prog_, "u_near"), near_m);
-    glUniform1f(uniform(coc_prog_, "u_far"), far_m);
-    glUniform1f(uniform(coc_prog_, "u_focus"), static_cast<float>(focus_m));
-    glUniform1f(uniform(coc_prog_, "u_scale"), static_cast<float>(coc_pixel_scale(lens, focus_m, fovy_rad, h_)));
-    glUniform1f(uniform(coc_prog_, "u_max_radius"), max_radius);
+    colour.bind(1);
+    glUniform1i(uniform(cp, "u_depth"), 0);
+    glUniform1i(uniform(cp, "u_colour"), 1);
+    glUniform1f(uniform(cp, "u_near"), near_m);
+    glUniform1f(uniform(cp, "u_far"), far_m);
+    glUniform1f(uniform(cp, "u_focus"), static_cast<float>(focus_m));
+    glUniform1f(uniform(cp, "u_scale"), scale);
+    glUniform1f(uniform(cp, "u_max_radius"), max_radius);
     tri_.draw();
 
     // 2. Tile classification (optional).
@@ -184,6 +190,11 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
     glUniform1i(uniform(comp, "u_colour"), 0);
     glUniform1i(uniform(comp, "u_coc"), 1);
     glUniform1i(uniform(comp, "u_near_blurred"), 2);
+    pack_.bind(3);
+    glUniform1i(uniform(comp, "u_pack"), 3);
+    glUniform1i(uniform(comp, "u_packed"), s.packed ? 1 : 0);
+    glUniform1f(uniform(comp, "u_focus"), static_cast<float>(focus_m));
+    glUniform1f(uniform(comp, "u_scale"), scale);
     glUniform1i(uniform(comp, "u_use_near"), need_near ? 1 : 0);
     glUniform1i(uniform(comp, "u_early_out"), s.tile_skip ? 1 : 0);
     glUniform1i(uniform(comp, "u_prefilter"), s.prefilter ? 1 : 0);

@@ -27,6 +27,7 @@ struct DofSettings {
     bool prefilter = false;    // taps read the colour mip level matching their spacing
     bool adaptive_taps = false; // taps grow with the radius: `taps` at least, up to 71
     float tap_spacing_px = 1.5f; // adaptive: target distance between taps
+    bool packed = false;       // one fetch per tap: colour + signed blur packed in RGBA16F
 };
 
 // What the last apply() did, for the bench and tests.
@@ -54,8 +55,8 @@ private:
     void draw_quads(const std::vector<float>& ndc);
 
     int w_, h_;
-    Texture2D coc_;
-    Framebuffer coc_fbo_;
+    Texture2D coc_, pack_;
+    Framebuffer coc_fbo_, coc_pack_fbo_;
     int near_factor_ = 0;
     Texture2D near_shrunk_, near_tmp_, near_blurred_;
     Framebuffer shrunk_fbo_, tmp_fbo_, blurred_fbo_;
@@ -64,7 +65,7 @@ private:
     Framebuffer tiles_fbo_;
     std::vector<float> tile_data_, tile_nbr_;
     std::vector<float> blur_quads_, copy_quads_;
-    Program coc_prog_, tile_prog_, down_prog_, blur_prog_, comp_prog_, comp_tile_prog_, copy_prog_;
+    Program coc_prog_, coc_pack_prog_, tile_prog_, down_prog_, blur_prog_, comp_prog_, comp_tile_prog_, copy_prog_;
     FullscreenTriangle tri_;
     VertexArray quad_vao_;
     Buffer quad_vbo_;

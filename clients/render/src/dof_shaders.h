@@ -21,6 +21,27 @@ void main() {
 }
 )";
 
+// CoC pass that also packs colour and the signed blur (far +, near -, in
+// pixels, unclamped up to +-1000) into one RGBA16F texture, so each gather tap
+// costs one fetch instead of two (colour + CoC).
+inline const char* const kCocPacked = R"(#version 330 core
+in vec2 uv;
+uniform sampler2D u_depth;
+uniform sampler2D u_colour;
+uniform float u_near, u_far, u_focus, u_scale, u_max_radius;
+layout(location = 0) out vec4 frag;
+layout(location = 1) out vec4 packed_out;
+void main() {
+    float z = texture(u_depth, uv).r * 2.0 - 1.0;
+    float dp = 2.0 * u_near * u_far / (u_far + u_near - z * (u_far - u_near));
+    dp = max(dp, 1e-4);
+    float signed_r = clamp(0.5 * u_scale * (1.0 - u_focus / dp), -1000.0, 1000.0);
+    float r = min(abs(signed_r), u_max_radius);
+    frag = vec4(dp < u_focus ? r : 0.0, dp > u_focus ? r : 0.0, dp, 1.0);
+    packed_out = vec4(texelFetch(u_colour, ivec2(gl_FragCoord.xy), 0).rgb, signed_r);
+}
+)";
+
 // Tile max: per tile, max near radius and max total radius.
 inline const char* const kTileMax = R"(#version 330 core
 uniform sampler2D u_coc;
@@ -91,6 +112,9 @@ uniform int u_early_out;     // 1: in-focus pixels skip the gather (part of tile
 uniform int u_prefilter;     // 1: each tap reads a mip level as wide as the tap spacing
 uniform int u_adaptive;      // 1: taps grow with the radius (prefixes of the 71-tap set)
 uniform float u_tap_spacing; // adaptive: target distance between taps, px
+uniform int u_packed;        // 1: taps read colour + signed blur from one texture
+uniform sampler2D u_pack;
+uniform float u_focus, u_scale; // packed: to turn the centre depth into a signed blur
 out vec4 frag;
 void main() {
     ivec2 size = textureSize(u_colour, 0);
@@ -119,6 +143,21 @@ void main() {
     float lod = u_prefilter == 1 ? max(0.0, log2(r * sqrt(3.14159265 / float(n)))) : 0.0;
     vec3 sum = vec3(0.0);
     float wsum = 0.0;
+    if (u_packed == 1) {
+        // Signed blur grows with depth, so "the tap lies in front of the
+        // centre" (depth < 0.98 zc) is "its signed blur < that of 0.98 zc".
+        float front = 0.5 * u_scale * (1.0 - u_focus / (0.98 * zc));
+        for (int i = 0; i < n; ++i) {
+            vec2 off = u_taps[i] * r;
+            vec4 t = textureLod(u_pack, (px + off) / vec2(size), 0.0);
+            float rs = min(abs(t.a), u_max_radius);
+            float w = t.a < front ? clamp(rs - length(off) + 1.0, 0.0, 1.0) : 1.0;
+            sum += t.rgb * w;
+            wsum += w;
+        }
+        frag = vec4(wsum > 0.0 ? sum / wsum : centre, 1.0);
+        return;
+    }
     for (int i = 0; i < n; ++i) {
         vec2 off = u_taps[i] * r;
         vec2 suv = (px + off) / vec2(size);

@@ -5,6 +5,7 @@
 #ifdef FOVEA_VIEW_HAVE_LIBFOVEA
 #include <fovea/fovea.h>
 
+#include <cmath>
 #include <string>
 
 namespace fovea::render {
@@ -22,6 +23,18 @@ bool cyclopean(const fovea_gaze_sample& s, glm::vec2& out) {
         }
     if (n) out = sum / static_cast<float>(n);
     return n > 0;
+}
+
+// Mean pupil diameter of the eyes that report one; -1 when none does.
+float mean_pupil(const fovea_gaze_sample& s) {
+    float sum = 0;
+    int n = 0;
+    for (const auto& e : s.eye)
+        if ((e.valid & FOVEA_EYE_PUPIL) && std::isfinite(e.pupil_mm) && e.pupil_mm > 0) {
+            sum += e.pupil_mm;
+            ++n;
+        }
+    return n ? sum / static_cast<float>(n) : -1.0f;
 }
 
 class DaemonGaze final : public GazeSource {
@@ -43,15 +56,17 @@ public:
         check(fovea_subscribe(client_, FOVEA_STREAM_GAZE_FILTERED), "fovea_subscribe(gaze.filtered)");
         fovea_subscribe(client_, FOVEA_STREAM_EVENTS);  // optional: older daemons may lack them
         fovea_subscribe(client_, FOVEA_STREAM_METRICS);
+        fovea_subscribe(client_, FOVEA_STREAM_GAZE_3D); // vergence depth for the observer view
         check(fovea_reader_open(client_, FOVEA_STREAM_GAZE, &raw_), "fovea_reader_open(gaze)");
         check(fovea_reader_open(client_, FOVEA_STREAM_GAZE_FILTERED, &filt_), "fovea_reader_open(gaze.filtered)");
         if (fovea_reader_open(client_, FOVEA_STREAM_EVENTS, &events_) != FOVEA_OK) events_ = nullptr;
         if (fovea_reader_open(client_, FOVEA_STREAM_METRICS, &metrics_) != FOVEA_OK) metrics_ = nullptr;
+        if (fovea_reader_open(client_, FOVEA_STREAM_GAZE_3D, &g3d_) != FOVEA_OK) g3d_ = nullptr;
     }
     void close() {
-        for (fovea_reader* r : {raw_, filt_, events_, metrics_})
+        for (fovea_reader* r : {raw_, filt_, events_, metrics_, g3d_})
             if (r) fovea_reader_close(r);
-        raw_ = filt_ = events_ = metrics_ = nullptr;
+        raw_ = filt_ = events_ = metrics_ = g3d_ = nullptr;
         if (client_) fovea_close(client_);
         client_ = nullptr;
     }
@@ -59,7 +74,13 @@ public:
     GazeState poll(double t) override {
         fovea_gaze_sample s{};
         if (fovea_latest(filt_, &s, sizeof s) == FOVEA_OK && cyclopean(s, state_.filtered)) state_.valid = true;
-        if (fovea_latest(raw_, &s, sizeof s) == FOVEA_OK) cyclopean(s, state_.raw);
+        if (fovea_latest(raw_, &s, sizeof s) == FOVEA_OK) {
+            cyclopean(s, state_.raw);
+            state_.pupil_mm = mean_pupil(s);
+        }
+        fovea_gaze3d g3{};
+        if (g3d_ && fovea_latest(g3d_, &g3, sizeof g3) == FOVEA_OK)
+            state_.vergence_m = (g3.h.flags & FOVEA_G3D_VALID) && std::isfinite(g3.depth_m) ? g3.depth_m : -1.0f;
         if (events_) {
             fovea_event ev[32];
             size_t n = 0;
@@ -67,6 +88,7 @@ public:
             while (fovea_read_new(events_, ev, sizeof ev, &n, &lost) == FOVEA_OK && n > 0) {
                 state_.events_known = true;
                 for (size_t i = 0; i < n; ++i) {
+                    if (ev[i].phase == FOVEA_PHASE_ONSET) state_.event_type = ev[i].event_type;
                     if (ev[i].event_type == FOVEA_EVENT_SACCADE) {
                         state_.in_saccade = ev[i].phase == FOVEA_PHASE_ONSET;
                         if (state_.in_saccade) saccade_since_ = t;
@@ -79,7 +101,10 @@ public:
         }
         // A lost saccade offset must not freeze focus for good: saccades last
         // well under kMaxSaccadeS.
-        if (state_.in_saccade && t - saccade_since_ > kMaxSaccadeS) state_.in_saccade = false;
+        if (state_.in_saccade && t - saccade_since_ > kMaxSaccadeS) {
+            state_.in_saccade = false;
+            state_.event_type = 0; // unknown until the next onset
+        }
         fovea_metrics m{};
         if (metrics_ && fovea_latest(metrics_, &m, sizeof m) == FOVEA_OK && (m.valid & FOVEA_MET_CONCENTRATION))
             state_.concentration = m.concentration;
@@ -94,7 +119,7 @@ private:
                                      fovea_last_error());
     }
     fovea_client* client_ = nullptr;
-    fovea_reader *raw_ = nullptr, *filt_ = nullptr, *events_ = nullptr, *metrics_ = nullptr;
+    fovea_reader *raw_ = nullptr, *filt_ = nullptr, *events_ = nullptr, *metrics_ = nullptr, *g3d_ = nullptr;
     GazeState state_;
     double saccade_since_ = 0;
     static constexpr double kMaxSaccadeS = 0.3;

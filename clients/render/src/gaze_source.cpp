@@ -60,7 +60,23 @@ std::vector<ScriptSample> parse_gaze_script(const std::string& text, const std::
         if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
         std::istringstream ls(line);
         std::vector<std::string> tok;
+        float pupil = out.empty() ? -1.0f : out.back().pupil_mm, depth = out.empty() ? -1.0f : out.back().vergence_m;
         for (std::string t; ls >> t;) {
+            if (const auto eq = t.find('='); eq != std::string::npos) {
+                const std::string key = t.substr(0, eq), val = t.substr(eq + 1);
+                if (key != "pupil" && key != "depth") fail(name, n, "unknown key '" + key + "' (pupil=MM, depth=M)");
+                size_t used = 0;
+                float v = 0;
+                try {
+                    v = std::stof(val, &used);
+                } catch (const std::exception&) {
+                    used = 0;
+                }
+                if (used != val.size() || !std::isfinite(v) || v <= 0 || v > 1000)
+                    fail(name, n, key + " must be a positive number up to 1000, got '" + val + "'");
+                (key == "pupil" ? pupil : depth) = v;
+                continue;
+            }
             if (tok.size() == 6) fail(name, n, "too many fields (expected t x y [rx ry] [F|S])");
             tok.push_back(t);
         }
@@ -81,7 +97,8 @@ std::vector<ScriptSample> parse_gaze_script(const std::string& text, const std::
             }
             if (used != tok[i].size() || !std::isfinite(v[i])) fail(name, n, "not a number: '" + tok[i] + "'");
         }
-        ScriptSample s{v[0], {v[1], v[2]}, {v[1], v[2]}, event};
+        ScriptSample s{v[0], {v[1], v[2]}, {v[1], v[2]}, event, pupil, depth};
+        s.state = event ? event : out.empty() ? 0 : out.back().state;
         if (tok.size() == 5) s.raw = {v[3], v[4]};
         if (s.t_s < 0) fail(name, n, "negative time");
         if (!out.empty() && s.t_s < out.back().t_s) fail(name, n, "time goes backwards");
@@ -115,6 +132,13 @@ GazeState sample_script(const std::vector<ScriptSample>& s, double t) {
             break;
         }
     g.in_saccade = a.event == 2;
+    // F/S hold from their line on (parse_gaze_script carries them forward).
+    if (t >= a.t_s && a.state) {
+        g.event_type = a.state; // FOVEA_EVENT_FIXATION = 1, FOVEA_EVENT_SACCADE = 2
+        g.in_saccade = a.state == 2;
+    }
+    g.pupil_mm = a.pupil_mm;
+    g.vergence_m = a.vergence_m;
     return g;
 }
 

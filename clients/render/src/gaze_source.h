@@ -3,10 +3,11 @@
 // as in fovea_protocol.h: [0,1], origin top-left, y down.
 //
 // Script / log format (text, one sample per line, '#' starts a comment):
-//   t_s x_norm y_norm [raw_x raw_y] [F|S]
+//   t_s x_norm y_norm [raw_x raw_y] [F|S] [pupil=MM] [depth=M]
 // t_s: seconds, non-decreasing. x/y: filtered gaze. raw_x/raw_y: raw gaze
 // (defaults to the filtered value). F/S: fixation / saccade from here on (the
-// renderer freezes focus during S). Between lines gaze is interpolated
+// renderer freezes focus during S). pupil= and depth= (vergence depth) feed
+// the observer view and hold until changed. Between lines gaze is interpolated
 // linearly; after the last line it holds. `--record FILE` writes this format.
 #pragma once
 
@@ -25,6 +26,9 @@ struct GazeState {
     bool in_saccade = false;
     bool events_known = false;   // the source reports saccades (script S/F or daemon events)
     float concentration = -1.0f; // from the daemon's metrics stream, -1 when unknown
+    float pupil_mm = -1.0f;      // mean pupil diameter of the valid eyes, -1 when unknown
+    float vergence_m = -1.0f;    // vergence depth (gaze.3d), -1 when unknown
+    int event_type = 0;          // current event (FOVEA_EVENT_* values), 0 when unknown
 };
 
 class GazeSource {
@@ -39,6 +43,8 @@ struct ScriptSample {
     double t_s;
     glm::vec2 filtered, raw;
     int event; // 0 unknown, 1 fixation, 2 saccade
+    float pupil_mm = -1.0f, vergence_m = -1.0f; // optional pupil=MM depth=M tokens
+    int state = 0; // the F/S in force on this line (carried forward from the last mark)
 };
 
 // Parses a script; throws std::runtime_error "FILE:LINE: what" on bad input.

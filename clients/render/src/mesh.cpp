@@ -6,9 +6,11 @@ namespace fovea::render {
 
 void MeshBuilder::quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, glm::vec3 n, float m) {
     for (const auto& p : {a, b, c, a, c, d}) v_.push_back({p, n, m});
+    q_.push_back({a, b, c, d, n, static_cast<int>(m + 0.5f)});
 }
 
-void MeshBuilder::box(glm::vec3 lo, glm::vec3 hi, float m) {
+void MeshBuilder::box(glm::vec3 lo, glm::vec3 hi, float m, bool occluder) {
+    if (occluder) occ_.emplace_back(lo, hi);
     const glm::vec3 p[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
                             {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
     quad(p[4], p[5], p[6], p[7], {0, 0, 1}, m);  // +z
@@ -42,6 +44,8 @@ StaticMesh::StaticMesh(const std::vector<MeshVertex>& v)
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(MeshVertex, normal)));
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(MeshVertex, material)));
+    glEnableVertexAttribArray(3);
+    glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(MeshVertex, irradiance)));
     glBindVertexArray(0);
     gl_check("StaticMesh upload");
 }

@@ -1,13 +1,16 @@
 // Observer view (seed 000's "multi-display feature"): the subject's frame
 // with overlays of current and recent eye behaviour, for a second display:
 // scanpath (fading yellow), fixations (cyan circles, area ~ duration),
-// filtered/raw gaze markers, a concentration bar (left) and the focus
-// distance bar (right, log scale 0.1..100 m).
+// filtered/raw gaze markers, a concentration bar (left), the focus
+// distance bar (right, log scale 0.1..100 m) and a text panel (top left).
 #pragma once
 
 #include "eye_behaviour.h"
 #include "gl_util.h"
 #include "overlay.h"
+
+#include <string>
+#include <vector>
 
 namespace fovea::render {
 
@@ -17,7 +20,15 @@ struct ObserverFrame {
     double concentration = 1.0;
     double focus_m = 1.0;
     double t_s = 0;
+    int event_type = 0;       // FOVEA_EVENT_* from the source; 0: use the renderer's I-DT
+    double pupil_mm = -1;     // -1: unknown
+    double vergence_m = -1;   // -1: unknown
 };
+
+// The observer's text panel, one string per line (Pupil Capture style):
+// time, gaze, event class and fixation duration, concentration, pupil,
+// vergence depth and focus. Unknown values read "--".
+std::vector<std::string> observer_lines(const ObserverFrame& f, const EyeBehaviour& eyes);
 
 class ObserverView {
 public:

@@ -3,6 +3,7 @@
 
 #include "dof.h"
 #include "dof_math.h"
+#include "gaze_effects.h"
 #include "lod.h"
 
 #include <string>
@@ -34,6 +35,17 @@ struct Options {
     bool json = false;
     std::string bench_images;        // folder for the bench's PNGs
     int bench_repeats = 5;
+    GazeEffectSettings effects;      // --exposure, --afterimages
+    std::string head = "none";       // none | fixed:Y,P,R | script:FILE | daemon
+    std::string record_head;         // write the head angles used (head script format)
+    std::string stereo = "none";     // none | sbs (left | right halves of the frame)
+    double ipd_m = 0.064;
+    double convergence_m = 0;        // zero-parallax distance; 0: the focus distance
+    std::string video;               // chroma-key self view: test | y4m:FILE | v4l2:/dev/videoN
+    std::string key_colour = "blue"; // blue | green drape
+    bool radiosity = true;           // room lit by the cached radiosity solution
+    bool glints = true;              // environment-mapped highlights on glossy surfaces
+    std::string cache_dir;           // radiosity cache (default $XDG_CACHE_HOME/fovea-view)
 };
 
 // Throws CLI::ParseError subclasses; returns false when --help was printed.

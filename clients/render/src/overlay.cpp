@@ -1,5 +1,8 @@
 #include "overlay.h"
 
+#include "font5x7.h"
+
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 
@@ -67,6 +70,25 @@ void Overlay::cross(glm::vec2 c, float s, glm::vec4 colour) {
     const float t = std::max(1.0f, s * 0.15f), d = s * 0.7f;
     segment(c + glm::vec2(-d, -d), c + glm::vec2(d, d), t, colour);
     segment(c + glm::vec2(-d, d), c + glm::vec2(d, -d), t, colour);
+}
+
+float Overlay::text(glm::vec2 pos, float scale, glm::vec4 colour, const std::string& s) {
+    float x = pos.x, y = pos.y, widest = 0;
+    for (char ch : s) {
+        if (ch == '\n') {
+            widest = std::max(widest, x - pos.x);
+            x = pos.x;
+            y += kLineAdvance * scale;
+            continue;
+        }
+        const uint8_t* cols = glyph_columns(ch);
+        for (int cx = 0; cx < kGlyphW; ++cx)
+            for (int cy = 0; cy < kGlyphH; ++cy)
+                if (cols[cx] >> cy & 1)
+                    rect({x + cx * scale, y + cy * scale}, {x + (cx + 1) * scale, y + (cy + 1) * scale}, colour);
+        x += kGlyphAdvance * scale;
+    }
+    return std::max(widest, x - pos.x);
 }
 
 void Overlay::flush(int width, int height) {

@@ -7,6 +7,7 @@
 
 #include <glm/glm.hpp>
 
+#include <string>
 #include <vector>
 
 namespace fovea::render {
@@ -21,6 +22,9 @@ public:
     void crosshair(glm::vec2 c, float size, glm::vec4 colour);
     // Red diagonal cross (raw gaze).
     void cross(glm::vec2 c, float size, glm::vec4 colour);
+    // Text in the 5x7 bitmap font (font5x7.h), top-left at `pos`, each font
+    // pixel `scale` px square; '\n' starts a new line. Returns the width drawn.
+    float text(glm::vec2 pos, float scale, glm::vec4 colour, const std::string& s);
     // Draws everything queued into the bound framebuffer of size w x h, then clears the queue.
     void flush(int width, int height);
     bool empty() const { return verts_.empty(); }

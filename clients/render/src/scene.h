@@ -10,6 +10,8 @@
 
 namespace fovea::render {
 
+class SelfView;
+
 // What gaze-contingent work needs to know about this frame's gaze.
 struct GazeView {
     Camera camera;          // the centre (pinhole) camera of the frame
@@ -27,6 +29,9 @@ public:
     virtual void prepare(const GazeView&) {}
     virtual void draw(const glm::mat4& view, const glm::mat4& proj, const glm::vec3& eye) = 0;
     virtual glm::vec3 clear_colour() const = 0;
+    // Chroma-keyed video of the user, composited where the user stands
+    // (scenes that have no place for it ignore it).
+    virtual void set_self_view(const SelfView*) {}
 };
 
 } // namespace fovea::render

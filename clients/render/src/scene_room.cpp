@@ -2,15 +2,27 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include "radiosity.h"
+#include "self_view.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <chrono>
 #include <cstdint>
 
 namespace fovea::render {
 
 namespace {
 
+const glm::vec3 kEnvCentre{0.0f, 1.3f, -4.0f}; // the environment probe, mid-room
+
 // Materials (see the fragment shader): 0 floor planks, 1 wallpaper,
-// 2 ceiling, 3 dark wood, 4-8 painted objects, 9 painting, 10 striped pole.
-std::vector<MeshVertex> build_room() {
+// 2 ceiling, 3 dark wood, 4-8 painted objects, 9 painting, 10 striped pole,
+// 11 the ceiling light panel, 12 a daylight window (emitters).
+const glm::vec3 kPanelEmission{34.0f, 32.0f, 29.0f};
+const glm::vec3 kWindowEmission{14.0f, 17.0f, 22.0f};
+
+MeshBuilder build_room() {
     MeshBuilder b;
     b.inward_box({-3.2f, 0.0f, -8.0f}, {3.2f, 3.0f, 1.5f}, 0, 1, 2);
     // Painting on the back wall.
@@ -37,7 +49,8 @@ std::vector<MeshVertex> build_room() {
         b.box({-3.2f, y, -6.95f}, {-2.8f, y + 0.03f, -2.05f}, 3);
         for (float z = -6.9f; z < -2.15f;) {
             const float w = 0.04f + 0.05f * rnd(), hgt = 0.3f + 0.18f * rnd();
-            b.box({-3.15f, y + 0.03f, z}, {-2.85f, y + 0.03f + hgt, z + w}, 4.0f + static_cast<float>(static_cast<int>(rnd() * 5)));
+            b.box({-3.15f, y + 0.03f, z}, {-2.85f, y + 0.03f + hgt, z + w},
+                  4.0f + static_cast<float>(static_cast<int>(rnd() * 5)), false);
             z += w + 0.005f;
         }
     }
@@ -47,19 +60,41 @@ std::vector<MeshVertex> build_room() {
     b.box({-1.6f, 0.0f, -2.8f}, {-1.1f, 0.5f, -2.3f}, 7);
     b.box({1.9f, 0.0f, -5.6f}, {2.6f, 0.7f, -4.9f}, 8);
     b.box({-0.9f, 0.0f, -6.4f}, {-0.3f, 0.45f, -5.8f}, 5);
-    return b.vertices();
+    // The ceiling light panel (the radiosity emitter), just below the ceiling.
+    b.quad({-0.6f, 2.99f, -4.2f}, {-0.6f, 2.99f, -2.8f}, {0.6f, 2.99f, -2.8f}, {0.6f, 2.99f, -4.2f}, {0, -1, 0}, 11);
+    // A daylight window in the back wall (second emitter; the glints' bright source).
+    b.quad({1.45f, 0.9f, -7.97f}, {2.95f, 0.9f, -7.97f}, {2.95f, 2.3f, -7.97f}, {1.45f, 2.3f, -7.97f}, {0, 0, 1}, 12);
+    return b;
+}
+
+// Mean reflectance of each material's procedural texture, and the panel's emission.
+RadScene room_radiosity_scene(const MeshBuilder& b) {
+    RadScene r;
+    r.quads = b.quads();
+    r.occluders = b.occluders();
+    r.reflectance = {{0.50f, 0.33f, 0.17f}, {0.64f, 0.64f, 0.535f}, {0.85f, 0.85f, 0.85f}, {0.30f, 0.18f, 0.10f},
+                     {0.68f, 0.20f, 0.16f}, {0.18f, 0.41f, 0.68f}, {0.77f, 0.63f, 0.18f}, {0.23f, 0.56f, 0.27f},
+                     {0.50f, 0.32f, 0.59f}, {0.45f, 0.42f, 0.30f}, {0.85f, 0.50f, 0.50f}, {0.80f, 0.80f, 0.80f},
+                     {0.10f, 0.10f, 0.10f}};
+    r.emission.assign(13, glm::vec3(0));
+    r.emission[11] = kPanelEmission;
+    r.emission[12] = kWindowEmission;
+    return r;
 }
 
 const char* const kVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in float a_material;
+layout(location = 3) in vec3 a_irradiance;
 uniform mat4 u_view, u_proj;
 out vec3 v_world;
 out vec3 v_normal;
+out vec3 v_irr;
 flat out int v_material;
 void main() {
     v_world = a_pos;
+    v_irr = a_irradiance;
     v_normal = a_normal;
     v_material = int(a_material + 0.5);
     gl_Position = u_proj * u_view * vec4(a_pos, 1.0);
@@ -69,9 +104,30 @@ void main() {
 const char* const kFs = R"(#version 330 core
 in vec3 v_world;
 in vec3 v_normal;
+in vec3 v_irr;
 flat in int v_material;
 uniform vec3 u_eye;
+uniform int u_radiosity;      // 1: baked irradiance; 0: point light + constant ambient
+uniform int u_glints;         // 1: glossy materials reflect the environment map
+uniform samplerCube u_env;
+uniform vec3 u_env_centre, u_room_lo, u_room_hi;
 out vec4 frag;
+// Glossiness (Fresnel f0 scale) and blur (mip level) of each material.
+float gloss(int m) {
+    if (m == 0) return 1.0;              // varnished floor
+    if (m == 3) return 0.7;              // polished wood
+    if (m >= 4 && m <= 8) return 0.8;    // painted objects
+    if (m == 9) return 0.6;              // varnished painting
+    if (m == 10) return 0.8;
+    return 0.0;
+}
+// Box-projected reflection: where the reflected ray leaves the room, seen from the probe.
+vec3 env_dir(vec3 p, vec3 r) {
+    vec3 t1 = (u_room_hi - p) / r, t2 = (u_room_lo - p) / r;
+    vec3 tm = max(t1, t2);
+    float t = min(min(tm.x, tm.y), tm.z);
+    return p + r * t - u_env_centre;
+}
 float hash(vec2 p) { return fract(sin(dot(p, vec2(127.1, 311.7))) * 43758.5453); }
 vec3 palette(int i) {
     if (i == 4) return vec3(0.75, 0.22, 0.18);
@@ -109,6 +165,24 @@ vec3 albedo(vec3 p, vec3 n) {
 }
 void main() {
     vec3 n = normalize(v_normal);
+    if (v_material == 11) { frag = vec4(3.0, 2.85, 2.6, 1.0); return; } // light panel (HDR)
+    if (v_material == 12) { // daylight window with mullions
+        vec2 w = fract((v_world.xy - vec2(1.45, 0.9)) / vec2(0.75, 0.7));
+        float bar = step(0.04, w.x) * step(w.x, 0.96) * step(0.04, w.y) * step(w.y, 0.96);
+        frag = vec4(mix(vec3(0.25, 0.2, 0.15), vec3(2.2, 2.5, 3.0), bar), 1.0);
+        return;
+    }
+    vec3 v = normalize(u_eye - v_world);
+    vec3 glint = vec3(0.0);
+    if (u_glints == 1 && gloss(v_material) > 0.0) {
+        float f = 0.04 + 0.96 * pow(1.0 - max(dot(n, v), 0.0), 5.0);
+        vec3 r = reflect(-v, n);
+        glint = gloss(v_material) * f * textureLod(u_env, env_dir(v_world, r), v_material == 0 ? 1.0 : 0.5).rgb;
+    }
+    if (u_radiosity == 1) {
+        frag = vec4(albedo(v_world, n) * v_irr + glint, 1.0);
+        return;
+    }
     vec3 light = vec3(0.0, 2.8, -3.5);
     vec3 l = light - v_world;
     float dist = length(l);
@@ -117,18 +191,98 @@ void main() {
     vec3 h = normalize(l + normalize(u_eye - v_world));
     float spec = pow(max(dot(n, h), 0.0), 40.0) * 0.15;
     float ambient = 0.25 + 0.1 * n.y;
-    vec3 c = albedo(v_world, n) * (ambient + diffuse) + spec;
+    vec3 c = albedo(v_world, n) * (ambient + diffuse) + (u_glints == 1 ? glint : vec3(spec));
     frag = vec4(clamp(c, 0.0, 1.0), 1.0);
+}
+)";
+
+// The self view: a premultiplied keyed video on a quad standing on the floor.
+const char* const kBillboardVs = R"(#version 330 core
+uniform mat4 u_view, u_proj;
+uniform vec3 u_origin, u_right, u_up; // bottom centre, half-width and full-height axes
+out vec2 v_uv;
+void main() {
+    vec2 c = vec2((gl_VertexID == 1 || gl_VertexID == 2 || gl_VertexID == 4) ? 1.0 : 0.0,
+                  (gl_VertexID == 2 || gl_VertexID == 4 || gl_VertexID == 5) ? 1.0 : 0.0);
+    v_uv = c;
+    vec3 p = u_origin + u_right * (c.x * 2.0 - 1.0) + u_up * c.y;
+    gl_Position = u_proj * u_view * vec4(p, 1.0);
+}
+)";
+
+const char* const kBillboardFs = R"(#version 330 core
+in vec2 v_uv;
+uniform sampler2D u_keyed;
+out vec4 frag;
+void main() {
+    vec4 c = texture(u_keyed, v_uv);
+    if (c.a < 0.02) discard;
+    frag = c;
 }
 )";
 
 } // namespace
 
-RoomScene::RoomScene()
-    : mesh_(std::make_unique<StaticMesh>(build_room())), prog_(make_program(kVs, kFs, "room")) {
+RoomScene::RoomScene(const RoomOptions& o)
+    : opt_(o), prog_(make_program(kVs, kFs, "room")),
+      billboard_(make_program(kBillboardVs, kBillboardFs, "room.self_view")), billboard_vao_(make_vertex_array()) {
+    const MeshBuilder b = build_room();
+    if (o.radiosity) {
+        const RadScene rs = room_radiosity_scene(b);
+        rad_ = cached_radiosity(rs, RadSettings{}, o.cache_dir.empty() ? default_cache_dir() : o.cache_dir);
+        mesh_ = std::make_unique<StaticMesh>(radiosity_mesh(rs, rad_));
+    } else {
+        mesh_ = std::make_unique<StaticMesh>(b.vertices());
+    }
     u_view_ = uniform(prog_, "u_view");
     u_proj_ = uniform(prog_, "u_proj");
     u_eye_ = uniform(prog_, "u_eye");
+    if (o.glints) bake_environment();
+}
+
+RoomScene::~RoomScene() {
+    if (env_) glDeleteTextures(1, &env_);
+}
+
+void RoomScene::bake_environment() {
+    const auto t0 = std::chrono::steady_clock::now();
+    constexpr int kSize = 128;
+    glGenTextures(1, &env_);
+    glBindTexture(GL_TEXTURE_CUBE_MAP, env_);
+    for (int f = 0; f < 6; ++f)
+        glTexImage2D(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_RGBA16F, kSize, kSize, 0, GL_RGBA, GL_FLOAT, nullptr);
+    glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, w, GL_CLAMP_TO_EDGE);
+    glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
+    Texture2D depth(kSize, kSize, GL_DEPTH_COMPONENT32F, GL_NEAREST);
+    GLuint fbo = 0;
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth.id(), 0);
+    const glm::vec3 dirs[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const glm::vec3 ups[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+    const glm::mat4 proj = glm::perspective(glm::radians(90.0f), 1.0f, 0.05f, 30.0f);
+    const bool glints = opt_.glints;
+    opt_.glints = false; // the probe sees the diffuse room
+    glViewport(0, 0, kSize, kSize);
+    glEnable(GL_DEPTH_TEST);
+    for (int f = 0; f < 6; ++f) {
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, env_, 0);
+        glClearColor(0, 0, 0, 1);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        draw(glm::lookAt(kEnvCentre, kEnvCentre + dirs[f], ups[f]), proj, kEnvCentre);
+    }
+    glDisable(GL_DEPTH_TEST);
+    opt_.glints = glints;
+    glBindTexture(GL_TEXTURE_CUBE_MAP, env_);
+    glGenerateMipmap(GL_TEXTURE_CUBE_MAP);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glDeleteFramebuffers(1, &fbo);
+    glFinish();
+    env_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    gl_check("room environment map");
 }
 
 Camera RoomScene::camera_at(double /*t_s*/, float aspect) const {
@@ -146,7 +300,33 @@ void RoomScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm::ve
     glUniformMatrix4fv(u_view_, 1, GL_FALSE, glm::value_ptr(view));
     glUniformMatrix4fv(u_proj_, 1, GL_FALSE, glm::value_ptr(proj));
     glUniform3fv(u_eye_, 1, glm::value_ptr(eye));
+    glUniform1i(uniform(prog_, "u_radiosity"), opt_.radiosity ? 1 : 0);
+    glUniform1i(uniform(prog_, "u_glints"), opt_.glints && env_ ? 1 : 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_CUBE_MAP, env_);
+    glUniform1i(uniform(prog_, "u_env"), 0);
+    glUniform3fv(uniform(prog_, "u_env_centre"), 1, glm::value_ptr(kEnvCentre));
+    glUniform3f(uniform(prog_, "u_room_lo"), -3.2f, 0.0f, -8.0f);
+    glUniform3f(uniform(prog_, "u_room_hi"), 3.2f, 3.0f, 1.5f);
     mesh_->draw();
+    if (self_view_ && self_view_->keyed().id()) {
+        // Where the user stands: 1.75 m tall on the floor ahead-left, facing the camera.
+        const float hgt = 1.75f, half = 0.5f * hgt * self_view_->aspect();
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA); // premultiplied
+        glUseProgram(billboard_.id());
+        glUniformMatrix4fv(uniform(billboard_, "u_view"), 1, GL_FALSE, glm::value_ptr(view));
+        glUniformMatrix4fv(uniform(billboard_, "u_proj"), 1, GL_FALSE, glm::value_ptr(proj));
+        glUniform3f(uniform(billboard_, "u_origin"), -1.0f, 0.0f, -3.0f);
+        glUniform3f(uniform(billboard_, "u_right"), half, 0.0f, 0.0f);
+        glUniform3f(uniform(billboard_, "u_up"), 0.0f, hgt, 0.0f);
+        self_view_->keyed().bind(0);
+        glUniform1i(uniform(billboard_, "u_keyed"), 0);
+        glBindVertexArray(billboard_vao_.id());
+        glDrawArrays(GL_TRIANGLES, 0, 6);
+        glBindVertexArray(0);
+        glDisable(GL_BLEND);
+    }
 }
 
 } // namespace fovea::render

@@ -2,6 +2,7 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 
@@ -73,7 +74,8 @@ void main() {
 const char* const kFs = R"(#version 330 core
 in vec3 v_world;
 in vec3 v_normal;
-uniform vec3 u_eye, u_sky;
+uniform vec3 u_eye, u_sky, u_sun;
+uniform float u_h_lo, u_h_hi;  // the tile's height range (world y)
 uniform int u_wire;
 uniform int u_level_f;
 out vec4 frag;
@@ -92,14 +94,23 @@ void main() {
     }
     vec3 n = normalize(v_normal);
     vec2 q = v_world.xz;
-    float tex = 0.6 * noise(q * 0.02) + 0.3 * noise(q * 0.11) + 0.1 * noise(q * 0.6);
-    vec3 rust = mix(vec3(0.55, 0.30, 0.16), vec3(0.78, 0.50, 0.30), tex);
-    rust = mix(rust, vec3(0.35, 0.27, 0.22), smoothstep(0.75, 0.55, n.y)); // darker rock on slopes
-    vec3 sun = normalize(vec3(0.7, 0.35, 0.25));
-    float lit = 0.22 + 1.0 * max(dot(n, sun), 0.0);
+    float tex = 0.5 * noise(q * 0.02) + 0.25 * noise(q * 0.11) + 0.15 * noise(q * 0.6) + 0.1 * noise(q * 3.0);
+    // Albedo by slope and height: bright dust settles on flat ground and on
+    // the heights, dark basalt shows on steep slopes and in the lows.
+    float slope = 1.0 - n.y;                          // 0 flat .. 1 vertical
+    float height = clamp((v_world.y - u_h_lo) / max(u_h_hi - u_h_lo, 1.0), 0.0, 1.0);
+    vec3 dust = mix(vec3(0.78, 0.50, 0.30), vec3(0.86, 0.58, 0.36), tex);
+    vec3 rock = mix(vec3(0.30, 0.22, 0.17), vec3(0.38, 0.27, 0.20), tex);
+    vec3 albedo = mix(dust, rock, smoothstep(0.06, 0.22, slope));
+    albedo *= mix(0.72, 1.08, smoothstep(0.15, 0.85, height));
+    // Low sun from the east, across the flight: grazing light shows the relief; a sky
+    // hemisphere term keeps shadowed slopes readable.
+    float direct = max(dot(n, u_sun), 0.0);
+    float sky = 0.10 + 0.12 * (0.5 + 0.5 * n.y);
+    vec3 lit = albedo * (sky + 1.25 * direct * vec3(1.0, 0.93, 0.82));
     float dist = length(v_world - u_eye);
-    float haze = 1.0 - exp(-dist / 2500.0);
-    frag = vec4(mix(rust * lit, u_sky, haze), 1.0);
+    float haze = 1.0 - exp(-dist / 6000.0);
+    frag = vec4(mix(lit, u_sky, haze), 1.0);
 }
 )";
 
@@ -164,6 +175,12 @@ TerrainScene::TerrainScene(const Dem& dem, const LodParams& lod)
         glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(uint32_t)), idx.data(), GL_STATIC_DRAW);
         glBindVertexArray(0);
     }
+    h_lo_ = 1e30f;
+    h_hi_ = -1e30f;
+    for (const auto& v : mesh_.vertices[0]) {
+        h_lo_ = std::min(h_lo_, v.pos.y);
+        h_hi_ = std::max(h_hi_, v.pos.y);
+    }
     gl_check("TerrainScene upload");
 }
 
@@ -207,6 +224,10 @@ void TerrainScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm:
     glUniform3fv(uniform(prog_, "u_gaze"), 1, glm::value_ptr(sel_.gaze_dir));
     const glm::vec3 sky = clear_colour();
     glUniform3fv(uniform(prog_, "u_sky"), 1, glm::value_ptr(sky));
+    const glm::vec3 sun = glm::normalize(glm::vec3(0.90f, 0.34f, -0.05f)); // ~20 deg up, from the east: across the view
+    glUniform3fv(uniform(prog_, "u_sun"), 1, glm::value_ptr(sun));
+    glUniform1f(uniform(prog_, "u_h_lo"), h_lo_);
+    glUniform1f(uniform(prog_, "u_h_hi"), h_hi_);
     glUniform1i(uniform(prog_, "u_mode"), static_cast<int>(sel_.mode));
     glUniform1i(uniform(prog_, "u_levels"), mesh_.levels);
     glUniform1f(uniform(prog_, "u_fovea"), static_cast<float>(sel_.acuity.fovea_deg));

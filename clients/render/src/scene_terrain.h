@@ -23,7 +23,7 @@ public:
     Camera camera_at(double t_s, float aspect) const override;
     void prepare(const GazeView& view) override;
     void draw(const glm::mat4& view, const glm::mat4& proj, const glm::vec3& eye) override;
-    glm::vec3 clear_colour() const override { return {0.78f, 0.62f, 0.45f}; }
+    glm::vec3 clear_colour() const override { return {0.80f, 0.66f, 0.52f}; }
 
     void set_lod(const LodParams& p) { lod_ = p; }
     void set_wireframe(bool on) { wireframe_ = on; }
@@ -47,6 +47,7 @@ private:
     };
     std::vector<LevelGpu> gpu_;
     Program prog_;
+    float h_lo_ = 0, h_hi_ = 1; // level-0 height range, world y
 };
 
 } // namespace fovea::render

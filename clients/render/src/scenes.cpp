@@ -12,7 +12,11 @@ std::unique_ptr<Scene> make_scene(const Options& o) {
         t->set_wireframe(o.wireframe);
         return t;
     }
-    return std::make_unique<RoomScene>();
+    RoomOptions ro;
+    ro.radiosity = o.radiosity;
+    ro.glints = o.glints;
+    ro.cache_dir = o.cache_dir;
+    return std::make_unique<RoomScene>(ro);
 }
 
 Lens scene_lens(const Options& o) {

@@ -2,7 +2,10 @@
 
 #include "eye_behaviour.h"
 #include "frame_renderer.h"
+#include "gaze_effects.h"
 #include "gaze_source.h"
+#include "head_pose.h"
+#include "self_view.h"
 #include "gl_context.h"
 #include "observer_view.h"
 #include "overlay.h"
@@ -35,14 +38,37 @@ int run_viewer(const Options& o) {
     std::unique_ptr<GlContext> ctx = o.headless ? make_headless_context()
                                                 : make_window_context(o.width, o.height, "fovea-view (subject)");
     const int w = o.width, h = o.height;
+    const bool stereo = o.stereo == "sbs";
+    const int ew = stereo ? w / 2 : w; // one eye's image
     auto scene = make_scene(o);
     const Lens lens = scene_lens(o);
-    FrameRenderer fr(w, h);
     auto gaze = make_gaze_source(o.gaze);
+    auto head = make_head_source(o.head);
+    std::unique_ptr<SelfView> self_view;
+    if (!o.video.empty()) {
+        self_view = std::make_unique<SelfView>(o.video, o.key_colour == "green" ? KeyColour::Green : KeyColour::Blue);
+        scene->set_self_view(self_view.get());
+    }
     FocusFilter focus(o.focus_tau_s);
-    const Camera probe = scene->camera_at(0, static_cast<float>(w) / h);
+    // One renderer (and one set of gaze effects) per eye.
+    std::vector<std::unique_ptr<FrameRenderer>> eyes_fr;
+    std::vector<std::unique_ptr<GazeEffects>> fx;
+    for (int i = 0; i < (stereo ? 2 : 1); ++i) {
+        eyes_fr.push_back(std::make_unique<FrameRenderer>(ew, h));
+        fx.push_back(std::make_unique<GazeEffects>(ew, h, o.effects));
+    }
+    FrameRenderer& fr = *eyes_fr[0];
+    Texture2D sbs_tex;
+    Framebuffer sbs_fb;
+    if (stereo) {
+        sbs_tex = Texture2D(w, h, GL_RGBA8);
+        sbs_fb = Framebuffer(&sbs_tex, nullptr, nullptr);
+    }
+    const Framebuffer& final_fb = stereo ? sbs_fb : fr.output();
+    const Texture2D& final_tex = stereo ? sbs_tex : fr.output_texture();
+    const Camera probe = scene->camera_at(0, static_cast<float>(ew) / h);
     const double ppd = fr.px_per_deg(probe);
-    EyeBehaviour eyes({static_cast<float>(w / ppd), static_cast<float>(h / ppd)});
+    EyeBehaviour eyes({static_cast<float>(ew / ppd), static_cast<float>(h / ppd)});
     Overlay overlay;
     std::unique_ptr<ObserverView> observer;
     if (!o.observer_out.empty()) observer = std::make_unique<ObserverView>(w, h);
@@ -58,11 +84,16 @@ int run_viewer(const Options& o) {
         obs_win.view = std::make_unique<ObserverView>(w, h); // VAOs belong to this context
         glfwMakeContextCurrent(ctx->window());
     }
-    std::ofstream record;
+    std::ofstream record, record_head;
     if (!o.record.empty()) {
         record.open(o.record);
         if (!record) throw std::runtime_error("cannot write gaze record " + o.record);
         record << "# fovea-view gaze record: t_s x_norm y_norm raw_x raw_y [F|S]\n";
+    }
+    if (!o.record_head.empty()) {
+        record_head.open(o.record_head);
+        if (!record_head) throw std::runtime_error("cannot write head record " + o.record_head);
+        record_head << "# fovea-view head record: t_s yaw_deg pitch_deg roll_deg x_m y_m z_m\n";
     }
     const auto start = std::chrono::steady_clock::now();
     double last_t = 0, focus_m = 0;
@@ -70,39 +101,64 @@ int run_viewer(const Options& o) {
     for (int frame = 0; o.frames == 0 || frame < o.frames; ++frame) {
         if (ctx->windowed() && ctx->should_close()) break;
         // Scripted and fixed gaze in a headless run follow a virtual clock
-        // (reproducible images); a window or live daemon gaze follow real time.
-        const bool virtual_clock = o.headless && o.gaze != "daemon";
+        // (reproducible images); a window or live daemon input follow real time.
+        const bool virtual_clock = o.headless && o.gaze != "daemon" && o.head != "daemon";
         const double t = virtual_clock
                              ? frame / o.fps
                              : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double dt = t - last_t;
         const GazeState g = gaze->poll(t);
-        const Camera cam = scene->camera_at(t, static_cast<float>(w) / h);
-        GazeView gv{cam, cam.ray_through(g.filtered.x, g.filtered.y), w, h};
+        const HeadPose hp = head ? head->poll(t) : HeadPose{};
+        // The seat's attitude joins here once issue 9 publishes it.
+        const Camera cam = couple_head(scene->camera_at(t, static_cast<float>(ew) / h), hp, seat_attitude({}));
+        if (record_head && hp.valid) {
+            const glm::vec3 a = head_angles_deg(hp.rotation);
+            record_head << t << ' ' << a.x << ' ' << a.y << ' ' << a.z << ' ' << hp.position_m.x << ' '
+                        << hp.position_m.y << ' ' << hp.position_m.z << '\n';
+        }
+        if (self_view) self_view->update(t);
+        GazeView gv{cam, cam.ray_through(g.filtered.x, g.filtered.y), ew, h};
         scene->prepare(gv);
-        fr.draw_scene(*scene, cam);
-        if (o.dof) {
-            const double target = fr.focus_target(cam, g.filtered, o.focus_disk_deg);
-            focus_m = focus.update(target, t - last_t, g.events_known && g.in_saccade);
-            fr.apply_dof(cam, lens, focus_m, o.dof_settings);
-        } else {
-            fr.copy_scene_to_output();
+        for (size_t e = 0; e < eyes_fr.size(); ++e) {
+            FrameRenderer& f = *eyes_fr[e];
+            const Camera ec = stereo ? stereo_eye(cam, e == 0 ? -1 : 1, o.ipd_m,
+                                                  o.convergence_m > 0 ? o.convergence_m : std::max(focus_m, 0.5))
+                                     : cam;
+            f.draw_scene(*scene, ec);
+            if (o.dof) {
+                if (e == 0) { // both eyes share one focus (accommodation is binocular)
+                    const double target = f.focus_target(ec, g.filtered, o.focus_disk_deg);
+                    focus_m = focus.update(target, dt, g.events_known && g.in_saccade);
+                }
+                f.apply_dof(ec, lens, focus_m, o.dof_settings);
+            } else {
+                f.copy_scene_to_output();
+            }
+            fx[e]->apply(f.output_texture(), f.output(), g.filtered, dt, ppd);
+            if (o.markers && g.valid) {
+                f.output().bind();
+                add_gaze_markers(overlay, g.filtered, g.raw, ew, h);
+                overlay.flush(ew, h);
+            }
+            if (stereo) {
+                glBindFramebuffer(GL_READ_FRAMEBUFFER, f.output().id());
+                glBindFramebuffer(GL_DRAW_FRAMEBUFFER, sbs_fb.id());
+                const int x0 = static_cast<int>(e) * ew;
+                glBlitFramebuffer(0, 0, ew, h, x0, 0, x0 + ew, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+            }
         }
         last_t = t;
         eyes.update(t, g.filtered, g.valid);
-        if (o.markers && g.valid) {
-            fr.output().bind();
-            add_gaze_markers(overlay, g.filtered, g.raw, w, h);
-            overlay.flush(w, h);
-        }
         of = {g.filtered, g.raw, g.valid, g.in_saccade,
-              g.concentration >= 0 ? g.concentration : eyes.concentration(), focus_m, t};
+              g.concentration >= 0 ? g.concentration : eyes.concentration(), focus_m, t,
+              g.event_type, g.pupil_mm, g.vergence_m};
         if (record && g.valid)
             record << t << ' ' << g.filtered.x << ' ' << g.filtered.y << ' ' << g.raw.x << ' ' << g.raw.y
                    << (g.events_known ? (g.in_saccade ? " S" : " F") : "") << '\n';
         if (ctx->windowed()) {
             int fw = 0, fh = 0;
             ctx->framebuffer_size(fw, fh);
-            glBindFramebuffer(GL_READ_FRAMEBUFFER, fr.output().id());
+            glBindFramebuffer(GL_READ_FRAMEBUFFER, final_fb.id());
             glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
             glBlitFramebuffer(0, 0, w, h, 0, 0, fw, fh, GL_COLOR_BUFFER_BIT, GL_LINEAR);
             if (obs_win.win) {
@@ -110,7 +166,7 @@ int run_viewer(const Options& o) {
                 glfwMakeContextCurrent(obs_win.win);
                 int ow = 0, oh = 0;
                 glfwGetFramebufferSize(obs_win.win, &ow, &oh);
-                obs_win.view->draw(fr.output_texture(), 0, ow, oh, eyes, of);
+                obs_win.view->draw(final_tex, 0, ow, oh, eyes, of);
                 glfwSwapBuffers(obs_win.win);
                 glfwMakeContextCurrent(ctx->window());
             }
@@ -118,9 +174,9 @@ int run_viewer(const Options& o) {
         }
         gl_check("frame");
     }
-    if (!o.out.empty()) write_png(o.out, read_framebuffer(fr.output()));
+    if (!o.out.empty()) write_png(o.out, read_framebuffer(final_fb));
     if (observer) {
-        observer->draw(fr.output_texture(), observer->framebuffer().id(), w, h, eyes, of);
+        observer->draw(final_tex, observer->framebuffer().id(), w, h, eyes, of);
         write_png(o.observer_out, read_framebuffer(observer->framebuffer()));
     }
     if (obs_win.win) {
@@ -129,8 +185,9 @@ int run_viewer(const Options& o) {
         glfwMakeContextCurrent(ctx->window());
         glfwDestroyWindow(obs_win.win);
     }
-    std::fprintf(stderr, "fovea-view: %s, scene %s, %dx%d, gaze %s, focus %.3f m, GL errors: none\n",
-                 ctx->describe().c_str(), scene->name().c_str(), w, h, gaze->describe().c_str(), focus_m);
+    std::fprintf(stderr, "fovea-view: %s, scene %s, %dx%d%s, gaze %s, head %s, focus %.3f m, exposure %.3f, GL errors: none\n",
+                 ctx->describe().c_str(), scene->name().c_str(), w, h, stereo ? " (stereo sbs)" : "",
+                 gaze->describe().c_str(), head ? head->describe().c_str() : "none", focus_m, fx[0]->exposure());
     return 0;
 }
 
