@@ -82,6 +82,25 @@ TEST(DofGl, TileSkipAndNearSkipChangeNothingMeasurable) {
     EXPECT_LT(st.tiles_blurred, st.tiles_total);
 }
 
+TEST(DofGl, PackedTapsMatchTheTwoFetchGather) {
+    // One RGBA16F fetch per tap (colour + signed blur) instead of colour and
+    // CoC: the same image up to the half-float blur and the signed-blur
+    // front test, for the seed pipeline and the plain gather.
+    context();
+    Rig rig;
+    for (bool seed : {true, false}) {
+        DofSettings a, b;
+        a.seed_pipeline = b.seed_pipeline = seed;
+        a.adaptive_taps = b.adaptive_taps = seed;
+        a.tile_skip = b.tile_skip = seed;
+        b.packed = true;
+        for (glm::vec2 g : {kPainting, kPole}) {
+            const ErrorReport e = compare_images(rig.render(g, a), rig.render(g, b), 13.6, Disk{});
+            EXPECT_LT(e.frame.flip, 0.003) << (seed ? "seed" : "gather");
+        }
+    }
+}
+
 TEST(DofGl, SeedPipelineSoftensTheNearSilhouette) {
     // Seed 000 Fig. 4: with focus behind a near occluder, the plain gather
     // keeps the occluder's silhouette hard against the in-focus background;

@@ -87,8 +87,10 @@ TEST(GazeEffectsGl, ExposureBrightensWhereTheGazeIsDark) {
         GazeEffects fx(W, H, s);
         Image last;
         for (int i = 0; i < 60; ++i) { // 1 s at 60 Hz: 2.5 tau
-            rig.draw(rig.cam);
-            fx.apply(rig.fr.output_texture(), rig.fr.output(), gaze, 1.0 / 60, rig.fr.px_per_deg(rig.cam));
+            rig.fr.draw_scene(rig.scene, rig.cam);
+            rig.fr.scale_scene(static_cast<float>(
+                fx.update_exposure(rig.fr.scene_colour(), gaze, 1.0 / 60, rig.fr.px_per_deg(rig.cam))));
+            rig.fr.copy_scene_to_output();
         }
         return std::make_pair(fx.exposure(), mean_luma(read_framebuffer(rig.fr.output())));
     };
@@ -96,11 +98,15 @@ TEST(GazeEffectsGl, ExposureBrightensWhereTheGazeIsDark) {
     const auto [e_shelf, l_shelf] = adapted({0.03f, 0.55f});   // the dim bookshelf
     EXPECT_GT(e_shelf, 1.5 * e_window);
     EXPECT_GT(l_shelf, l_window) << "looking into the dark brightens the frame";
-    // Off by default: the frame is untouched.
+    // Looking at the window brings out what a fixed exposure clips: its
+    // mullion-framed panes are no longer all white.
+    EXPECT_LT(e_window, 1.0);
+    // Off by default: exposure 1 and the frame untouched.
     GazeEffects off(W, H, GazeEffectSettings{});
     rig.draw(rig.cam);
     const Image before = read_framebuffer(rig.fr.output());
-    off.apply(rig.fr.output_texture(), rig.fr.output(), {0.5f, 0.5f}, 0.1, 10);
+    EXPECT_EQ(off.update_exposure(rig.fr.scene_colour(), {0.5f, 0.5f}, 0.1, 10), 1.0);
+    off.apply_afterimages(rig.fr.output_texture(), rig.fr.output(), {0.5f, 0.5f}, 0.1);
     EXPECT_EQ(read_framebuffer(rig.fr.output()).rgb, before.rgb);
 }
 
@@ -111,13 +117,12 @@ TEST(GazeEffectsGl, AfterImagesAreNegativeGhostsOfTheLastFixation) {
     s.afterimages = true;
     GazeEffects fx(W, H, s);
     const glm::vec2 a{0.5f, 0.36f}, b{0.3f, 0.55f}; // the painting, then lower left
-    const double ppd = rig.fr.px_per_deg(rig.cam);
     rig.draw(rig.cam);
     const Image plain = read_framebuffer(rig.fr.output());
     // A still gaze on a still scene changes nothing.
     for (int i = 0; i < 90; ++i) {
         rig.draw(rig.cam);
-        fx.apply(rig.fr.output_texture(), rig.fr.output(), a, 1.0 / 60, ppd);
+        fx.apply_afterimages(rig.fr.output_texture(), rig.fr.output(), a, 1.0 / 60);
     }
     const Image still = read_framebuffer(rig.fr.output());
     double worst = 0;
@@ -125,7 +130,7 @@ TEST(GazeEffectsGl, AfterImagesAreNegativeGhostsOfTheLastFixation) {
     EXPECT_LT(worst, 3.0 / 255) << "fixating a still scene must not change it";
     // Jump: the frame right after shows I + s (I - A), A the image seen from a.
     rig.draw(rig.cam);
-    fx.apply(rig.fr.output_texture(), rig.fr.output(), b, 1.0 / 60, ppd);
+    fx.apply_afterimages(rig.fr.output_texture(), rig.fr.output(), b, 1.0 / 60);
     const Image ghost = read_framebuffer(rig.fr.output());
     // Predicted difference: s * (L(x) - L(x - b + a)), L the frame low-passed
     // like the quarter-resolution retina (4x4 box), in the unclipped mid-tones.

@@ -62,6 +62,67 @@ TEST(Golden, TerrainHeadless) {
     expect_matches_golden("--headless --scene terrain --size 320x180 --gaze fixed:0.5,0.6 --frames 3", "terrain_320x180.png");
 }
 
+// Writes `text` to a temporary file and returns its path.
+std::string tmp_text(const std::string& name, const std::string& text) {
+    const std::string p = tmp_png(name);
+    FILE* f = std::fopen(p.c_str(), "w");
+    if (f) {
+        std::fputs(text.c_str(), f);
+        std::fclose(f);
+    }
+    return p;
+}
+
+const char* const kJumpScript = "0 0.50 0.36 F pupil=3.4 depth=8.5\n1.2 0.50 0.37 F\n1.22 0.30 0.60 S\n"
+                                "1.25 0.30 0.62 F pupil=3.1 depth=1.8\n2.0 0.30 0.62\n";
+
+TEST(Golden, RoomWithoutRadiosityOrGlints) {
+    expect_matches_golden("--headless --scene room --size 320x180 --gaze fixed:0.5,0.36 --no-radiosity --no-glints",
+                          "room_direct_320x180.png");
+}
+
+TEST(Golden, RoomRadiosityWithoutGlints) {
+    expect_matches_golden("--headless --scene room --size 320x180 --gaze fixed:0.5,0.36 --no-glints",
+                          "room_radiosity_320x180.png");
+}
+
+TEST(Golden, ObserverViewText) {
+    const std::string gaze = tmp_text("jump.txt", kJumpScript), obs = tmp_png("obs_text.png");
+    const RunResult r = run("--headless --scene room --size 320x180 --frames 80 --gaze script:" + gaze +
+                            " --observer-out " + obs);
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const Image got = read_png(obs), want = read_png(std::string(FOVEA_SOURCE_DIR) + "/tests/render/golden/observer_320x180.png");
+    ASSERT_TRUE(got.same_size(want));
+    EXPECT_LT(compare_images(want, got, 13.6, Disk{}).frame.flip, 0.01);
+    std::filesystem::remove(gaze);
+    std::filesystem::remove(obs);
+}
+
+TEST(Golden, ExposureAdaptedToTheShelf) {
+    expect_matches_golden("--headless --scene room --size 320x180 --frames 40 --gaze fixed:0.04,0.55 --exposure",
+                          "exposure_shelf_320x180.png");
+}
+
+TEST(Golden, AfterImageAfterASaccade) {
+    const std::string gaze = tmp_text("jump2.txt", kJumpScript);
+    expect_matches_golden("--headless --scene room --size 320x180 --frames 76 --no-dof --afterimages --gaze script:" + gaze,
+                          "afterimage_320x180.png");
+    std::filesystem::remove(gaze);
+}
+
+TEST(Golden, ChromaKeySelfView) {
+    expect_matches_golden("--headless --scene room --size 320x180 --frames 3 --video test --gaze fixed:0.43,0.42",
+                          "selfview_320x180.png");
+}
+
+TEST(Golden, HeadCoupledStereo) {
+    const std::string head = tmp_text("head.txt", "0 0 0 0\n0.5 8 -2 1 0.05 0 0\n");
+    expect_matches_golden("--headless --scene room --size 320x180 --frames 31 --stereo sbs --convergence 8.8 "
+                          "--gaze fixed:0.5,0.36 --head script:" + head,
+                          "stereo_head_320x180.png");
+    std::filesystem::remove(head);
+}
+
 TEST(Golden, ObserverViewHeadless) {
     const std::string gaze = tmp_png("gaze.txt"), out = tmp_png("observer.png"), subj = tmp_png("subj.png");
     FILE* f = std::fopen(gaze.c_str(), "w");
@@ -85,6 +146,12 @@ TEST(Cli, BadArgumentsFailClearly) {
     EXPECT_NE(r.output.find("fixed:X,Y"), std::string::npos) << r.output;
     r = run("--headless --size 10x");
     EXPECT_NE(r.rc, 0);
+    r = run("--headless --head fixed:0,95,0");
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(r.output.find("fixed:YAW,PITCH,ROLL"), std::string::npos) << r.output;
+    r = run("--headless --video y4m:/nonexistent.y4m");
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(r.output.find("cannot open video"), std::string::npos) << r.output;
     r = run("--headless --scene terrain --dem /nonexistent.dem");
     EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.output.find("cannot open DEM"), std::string::npos) << r.output;

@@ -18,6 +18,9 @@ void set_taps(const Program& p, int count) {
     const auto& t = DofRenderer::taps(count);
     glUniform2fv(uniform(p, "u_taps"), count, glm::value_ptr(t[0]));
     glUniform1i(uniform(p, "u_tap_count"), count);
+    float len[71];
+    for (int i = 0; i < count; ++i) len[i] = glm::length(t[i]);
+    glUniform1fv(uniform(p, "u_tap_len"), count, len);
 }
 
 } // namespace

@@ -115,6 +115,7 @@ uniform float u_tap_spacing; // adaptive: target distance between taps, px
 uniform int u_packed;        // 1: taps read colour + signed blur from one texture
 uniform sampler2D u_pack;
 uniform float u_focus, u_scale; // packed: to turn the centre depth into a signed blur
+uniform float u_tap_len[71];    // packed: |tap|, so a tap's distance is r * u_tap_len[i]
 out vec4 frag;
 void main() {
     ivec2 size = textureSize(u_colour, 0);
@@ -147,11 +148,11 @@ void main() {
         // Signed blur grows with depth, so "the tap lies in front of the
         // centre" (depth < 0.98 zc) is "its signed blur < that of 0.98 zc".
         float front = 0.5 * u_scale * (1.0 - u_focus / (0.98 * zc));
+        vec2 inv = 1.0 / vec2(size), base = px * inv, step = r * inv;
         for (int i = 0; i < n; ++i) {
-            vec2 off = u_taps[i] * r;
-            vec4 t = textureLod(u_pack, (px + off) / vec2(size), 0.0);
+            vec4 t = textureLod(u_pack, base + u_taps[i] * step, 0.0);
             float rs = min(abs(t.a), u_max_radius);
-            float w = t.a < front ? clamp(rs - length(off) + 1.0, 0.0, 1.0) : 1.0;
+            float w = t.a < front ? clamp(rs - r * u_tap_len[i] + 1.0, 0.0, 1.0) : 1.0;
             sum += t.rgb * w;
             wsum += w;
         }

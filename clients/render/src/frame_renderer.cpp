@@ -15,12 +15,37 @@ out vec4 frag;
 void main() { frag = vec4(texelFetch(u_src, ivec2(gl_FragCoord.xy), 0).rgb, 1.0); }
 )";
 
+const char* const kScaleFs = R"(#version 330 core
+uniform sampler2D u_src;
+uniform float u_scale;
+out vec4 frag;
+void main() { frag = vec4(texelFetch(u_src, ivec2(gl_FragCoord.xy), 0).rgb * u_scale, 1.0); }
+)";
+
 } // namespace
 
 FrameRenderer::FrameRenderer(int w, int h)
     : w_(w), h_(h), colour_(w, h, GL_RGBA16F, GL_LINEAR, true), depth_(w, h, GL_DEPTH_COMPONENT32F, GL_NEAREST),
       scene_fb_(&colour_, nullptr, &depth_), out_(w, h, GL_RGBA8), out_fb_(&out_, nullptr, nullptr),
-      dof_(w, h), copy_(make_program(kFullscreenVs, kCopyFs, "frame.copy")) {}
+      dof_(w, h), copy_(make_program(kFullscreenVs, kCopyFs, "frame.copy")),
+      scale_(make_program(kFullscreenVs, kScaleFs, "frame.scale")) {}
+
+void FrameRenderer::scale_scene(float e) {
+    if (!scaled_.id()) {
+        scaled_ = Texture2D(w_, h_, GL_RGBA16F, GL_NEAREST);
+        scaled_fb_ = Framebuffer(&scaled_, nullptr, nullptr);
+    }
+    scaled_fb_.bind();
+    glUseProgram(scale_.id());
+    colour_.bind(0);
+    glUniform1i(uniform(scale_, "u_src"), 0);
+    glUniform1f(uniform(scale_, "u_scale"), e);
+    tri_.draw();
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, scaled_fb_.id());
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, scene_fb_.id());
+    glBlitFramebuffer(0, 0, w_, h_, 0, 0, w_, h_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl_check("scale_scene");
+}
 
 void FrameRenderer::draw_scene(Scene& scene, const Camera& cam) {
     scene_fb_.bind();

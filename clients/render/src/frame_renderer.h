@@ -23,6 +23,9 @@ public:
     // (x right, y down, [0,1]) of the last draw_scene; far plane when off-screen.
     double focus_target(const Camera& cam, glm::vec2 gaze_norm, double radius_deg);
     DofStats apply_dof(const Camera& cam, const Lens& lens, double focus_m, const DofSettings& s);
+    // Multiplies the scene colour (HDR, before depth of field) by `e`.
+    void scale_scene(float e);
+    const Texture2D& scene_colour() const { return colour_; }
     // Output without depth of field (pinhole image).
     void copy_scene_to_output();
 
@@ -39,7 +42,9 @@ private:
     Texture2D out_;
     Framebuffer out_fb_;
     DofRenderer dof_;
-    Program copy_;
+    Program copy_, scale_;
+    Texture2D scaled_;
+    Framebuffer scaled_fb_;
     FullscreenTriangle tri_;
     std::vector<float> depth_buf_;
 };

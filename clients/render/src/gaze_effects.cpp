@@ -51,16 +51,13 @@ const char* const kApplyFs = R"(#version 330 core
 in vec2 uv;
 uniform sampler2D u_frame, u_retina, u_current;
 uniform vec2 u_gaze;
-uniform int u_after;
-uniform float u_strength, u_exposure;
+uniform float u_strength;
 out vec4 frag;
 void main() {
-    vec3 c = texelFetch(u_frame, ivec2(gl_FragCoord.xy), 0).rgb * u_exposure;
-    if (u_after == 1) {
-        // Compared at the retina's resolution, so a steady view gives exactly 0.
-        vec2 r = (uv - u_gaze) * 0.5 + 0.5;
-        c += u_strength * u_exposure * (texture(u_current, r).rgb - texture(u_retina, r).rgb);
-    }
+    vec3 c = texelFetch(u_frame, ivec2(gl_FragCoord.xy), 0).rgb;
+    // Compared at the retina's resolution, so a steady view gives exactly 0.
+    vec2 r = (uv - u_gaze) * 0.5 + 0.5;
+    c += u_strength * (texture(u_current, r).rgb - texture(u_retina, r).rgb);
     frag = vec4(clamp(c, 0.0, 1.0), 1.0);
 }
 )";
@@ -108,37 +105,40 @@ double GazeEffects::measure(const Texture2D& frame, glm::vec2 gaze, double radiu
     return std::exp(static_cast<double>(v));
 }
 
-void GazeEffects::apply(const Texture2D& frame, const Framebuffer& frame_fb, glm::vec2 gaze, double dt, double ppd) {
-    if (!any()) return;
+double GazeEffects::update_exposure(const Texture2D& hdr, glm::vec2 gaze, double dt, double ppd) {
+    if (!s_.exposure) return 1.0;
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    measured_ = measure(hdr, gaze, std::max(1.0, s_.exposure_disk_deg * ppd));
+    filter_.update(measured_, first_exposure_ ? 0.0 : dt);
+    first_exposure_ = false;
+    exposure_ = filter_.exposure(s_.exposure_key);
+    return exposure_;
+}
+
+void GazeEffects::apply_afterimages(const Texture2D& frame, const Framebuffer& frame_fb, glm::vec2 gaze, double dt) {
+    if (!s_.afterimages) return;
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
     const glm::vec2 g_uv(gaze.x, 1.0f - gaze.y);
-    if (s_.exposure) {
-        measured_ = measure(frame, gaze, std::max(1.0, s_.exposure_disk_deg * ppd));
-        filter_.update(measured_, first_ ? 0.0 : dt);
-        exposure_ = filter_.exposure(s_.exposure_key);
+    const int nxt = 1 - cur_;
+    if (first_retina_) { // no history yet: start adapted to the retinal field seen now
+        glClearColor(0, 0, 0, 1);
+        retina_fb_[cur_].bind();
+        glClear(GL_COLOR_BUFFER_BIT);
     }
-    if (s_.afterimages) {
-        const int nxt = 1 - cur_;
-        retina_fb_[nxt].bind();
-        glUseProgram(adapt_prog_.id());
-        frame.bind(0);
-        retina_[cur_].bind(1);
-        glUniform1i(uniform(adapt_prog_, "u_frame"), 0);
-        glUniform1i(uniform(adapt_prog_, "u_prev"), 1);
-        glUniform2f(uniform(adapt_prog_, "u_gaze"), g_uv.x, g_uv.y);
-        const double k = first_ || s_.afterimage_tau_s <= 0 ? 1.0 : 1.0 - std::exp(-std::max(dt, 0.0) / s_.afterimage_tau_s);
-        glUniform1f(uniform(adapt_prog_, "u_k"), static_cast<float>(k));
-        if (first_) { // no history yet: start adapted to the whole retinal field seen now
-            glClearColor(0, 0, 0, 1);
-            retina_fb_[cur_].bind();
-            glClear(GL_COLOR_BUFFER_BIT);
-            retina_fb_[nxt].bind();
-        }
-        tri_.draw();
-        cur_ = nxt;
-    }
-    first_ = false;
+    retina_fb_[nxt].bind();
+    glUseProgram(adapt_prog_.id());
+    frame.bind(0);
+    retina_[cur_].bind(1);
+    glUniform1i(uniform(adapt_prog_, "u_frame"), 0);
+    glUniform1i(uniform(adapt_prog_, "u_prev"), 1);
+    glUniform2f(uniform(adapt_prog_, "u_gaze"), g_uv.x, g_uv.y);
+    const double k = first_retina_ || s_.afterimage_tau_s <= 0 ? 1.0 : 1.0 - std::exp(-std::max(dt, 0.0) / s_.afterimage_tau_s);
+    glUniform1f(uniform(adapt_prog_, "u_k"), static_cast<float>(k));
+    tri_.draw();
+    cur_ = nxt;
+    first_retina_ = false;
     out_fb_.bind();
     glUseProgram(apply_prog_.id());
     frame.bind(0);
@@ -148,14 +148,12 @@ void GazeEffects::apply(const Texture2D& frame, const Framebuffer& frame_fb, glm
     glUniform1i(uniform(apply_prog_, "u_retina"), 1);
     glUniform1i(uniform(apply_prog_, "u_current"), 2);
     glUniform2f(uniform(apply_prog_, "u_gaze"), g_uv.x, g_uv.y);
-    glUniform1i(uniform(apply_prog_, "u_after"), s_.afterimages ? 1 : 0);
     glUniform1f(uniform(apply_prog_, "u_strength"), static_cast<float>(s_.afterimage_strength));
-    glUniform1f(uniform(apply_prog_, "u_exposure"), static_cast<float>(s_.exposure ? exposure_ : 1.0));
     tri_.draw();
     glBindFramebuffer(GL_READ_FRAMEBUFFER, out_fb_.id());
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, frame_fb.id());
     glBlitFramebuffer(0, 0, w_, h_, 0, 0, w_, h_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    gl_check("GazeEffects::apply");
+    gl_check("GazeEffects::apply_afterimages");
 }
 
 } // namespace fovea::render

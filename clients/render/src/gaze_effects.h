@@ -1,9 +1,10 @@
 // Gaze effects of seed 000 on the finished frame, each on its own switch:
-//  * exposure adaptation: the mean log luminance in a disk around the gaze
-//    point (--exposure-disk, 2 deg) is adapted with a time constant
-//    (--exposure-tau) and sets the exposure E = key / L_adapted, clamped to
-//    [1/8, 8]: looking into a dark corner brightens the frame, a bright
-//    window darkens it.
+//  * exposure adaptation: the mean log luminance of the HDR scene in a disk
+//    around the gaze point (--exposure-disk, 2 deg) is adapted with a time
+//    constant (--exposure-tau) and sets the exposure E = key / L_adapted,
+//    clamped to [1/8, 8], applied to the scene before depth of field: looking
+//    into a dark corner brightens the frame, looking at the window darkens it
+//    and brings out what was clipped.
 //  * after-images: a retinal adaptation image A (quarter resolution, in
 //    retinal coordinates: screen position minus gaze) is a leaky integral of
 //    what the eye sees, A += (R - A)(1 - e^(-dt/tau)), R the current retinal
@@ -47,9 +48,14 @@ class GazeEffects {
 public:
     GazeEffects(int width, int height, const GazeEffectSettings& s);
     bool any() const { return s_.exposure || s_.afterimages; }
-    // Reads `frame` (what the subject sees), writes the result back into
-    // `frame_fb`. gaze in normalized screen units; ppd = pixels per degree.
-    void apply(const Texture2D& frame, const Framebuffer& frame_fb, glm::vec2 gaze, double dt_s, double ppd);
+    // Exposure: meters the scene's HDR colour (before depth of field and
+    // clamping) around the gaze and returns the adapted exposure to scale it
+    // by (1 when exposure adaptation is off).
+    double update_exposure(const Texture2D& hdr_scene, glm::vec2 gaze, double dt_s, double ppd);
+    // After-images: reads `frame` (what the subject sees), writes the result
+    // back into `frame_fb` (nothing when after-images are off). gaze in
+    // normalized screen units.
+    void apply_afterimages(const Texture2D& frame, const Framebuffer& frame_fb, glm::vec2 gaze, double dt_s);
     double exposure() const { return exposure_; }
     double measured_luminance() const { return measured_; }
 
@@ -59,7 +65,7 @@ private:
     int w_, h_;
     ExposureFilter filter_;
     double exposure_ = 1.0, measured_ = 0;
-    bool first_ = true;
+    bool first_exposure_ = true, first_retina_ = true;
     Texture2D lum_, out_;
     Framebuffer lum_fb_, out_fb_;
     Texture2D retina_[2], current_;

@@ -88,7 +88,7 @@ void ObserverView::draw(const Texture2D& subject, GLuint target, int w, int h, c
     overlay_.rect({w - unit * 2 - bw, y0 + bh * (1 - fz) - unit}, {w - unit * 2, y0 + bh * (1 - fz) + unit},
                   f.in_saccade ? glm::vec4(1, 0.3f, 0.3f, 1) : glm::vec4(1, 1, 1, 1));
     // Text panel: integer font scale so glyphs stay crisp.
-    const float fs = std::max(1.0f, std::floor(h / 200.0f));
+    const float fs = std::max(1.0f, std::floor(h / 180.0f));
     const auto lines = observer_lines(f, eyes);
     size_t widest = 0;
     for (const auto& l : lines) widest = std::max(widest, l.size());

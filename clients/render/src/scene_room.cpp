@@ -310,14 +310,14 @@ void RoomScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm::ve
     glUniform3f(uniform(prog_, "u_room_hi"), 3.2f, 3.0f, 1.5f);
     mesh_->draw();
     if (self_view_ && self_view_->keyed().id()) {
-        // Where the user stands: 1.75 m tall on the floor ahead-left, facing the camera.
+        // Where the user stands: 1.75 m tall on the floor mid-room, facing the camera.
         const float hgt = 1.75f, half = 0.5f * hgt * self_view_->aspect();
         glEnable(GL_BLEND);
         glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA); // premultiplied
         glUseProgram(billboard_.id());
         glUniformMatrix4fv(uniform(billboard_, "u_view"), 1, GL_FALSE, glm::value_ptr(view));
         glUniformMatrix4fv(uniform(billboard_, "u_proj"), 1, GL_FALSE, glm::value_ptr(proj));
-        glUniform3f(uniform(billboard_, "u_origin"), -1.0f, 0.0f, -3.0f);
+        glUniform3f(uniform(billboard_, "u_origin"), -0.3f, 0.0f, -4.5f);
         glUniform3f(uniform(billboard_, "u_right"), half, 0.0f, 0.0f);
         glUniform3f(uniform(billboard_, "u_up"), 0.0f, hgt, 0.0f);
         self_view_->keyed().bind(0);

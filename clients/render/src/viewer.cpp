@@ -119,12 +119,13 @@ int run_viewer(const Options& o) {
         if (self_view) self_view->update(t);
         GazeView gv{cam, cam.ray_through(g.filtered.x, g.filtered.y), ew, h};
         scene->prepare(gv);
+        // Zero parallax at the last focus distance (2 m before the first), the same for both eyes.
+        const double convergence = o.convergence_m > 0 ? o.convergence_m : focus_m > 0 ? std::max(focus_m, 0.3) : 2.0;
         for (size_t e = 0; e < eyes_fr.size(); ++e) {
             FrameRenderer& f = *eyes_fr[e];
-            const Camera ec = stereo ? stereo_eye(cam, e == 0 ? -1 : 1, o.ipd_m,
-                                                  o.convergence_m > 0 ? o.convergence_m : std::max(focus_m, 0.5))
-                                     : cam;
+            const Camera ec = stereo ? stereo_eye(cam, e == 0 ? -1 : 1, o.ipd_m, convergence) : cam;
             f.draw_scene(*scene, ec);
+            if (o.effects.exposure) f.scale_scene(static_cast<float>(fx[e]->update_exposure(f.scene_colour(), g.filtered, dt, ppd)));
             if (o.dof) {
                 if (e == 0) { // both eyes share one focus (accommodation is binocular)
                     const double target = f.focus_target(ec, g.filtered, o.focus_disk_deg);
@@ -134,7 +135,7 @@ int run_viewer(const Options& o) {
             } else {
                 f.copy_scene_to_output();
             }
-            fx[e]->apply(f.output_texture(), f.output(), g.filtered, dt, ppd);
+            fx[e]->apply_afterimages(f.output_texture(), f.output(), g.filtered, dt);
             if (o.markers && g.valid) {
                 f.output().bind();
                 add_gaze_markers(overlay, g.filtered, g.raw, ew, h);
