@@ -1,6 +1,7 @@
 #include "dem.h"
 
 #include <cmath>
+#include <tuple>
 #include <cstdint>
 #include <fstream>
 #include <iomanip>
@@ -176,17 +177,27 @@ Dem synthetic_mars_tile(int size) {
         double x, y, r;
     };
     std::vector<Crater> craters;
-    for (int i = 0; i < 90; ++i) // many small craters, few large ones
+    for (int i = 0; i < 24; ++i)
         craters.push_back({hash2(i, 1, 7) * size * spacing_m, hash2(i, 2, 7) * size * spacing_m,
-                           20 + 300 * std::pow(hash2(i, 3, 7), 3.0)});
+                           30 + 300 * std::pow(hash2(i, 3, 7), 2.0)});
+    // A few large, smooth (eroded) craters along the scripted flight (rows
+    // 20-42 % of the tile; the flight looks north from 8 %), so relief is in view.
+    const std::tuple<double, double, double> eroded[] = {{0.50, 0.20, 160.0}, {0.41, 0.29, 230.0}, {0.60, 0.35, 120.0},
+                                                         {0.47, 0.42, 260.0}};
     for (int r = 0; r < size; ++r)
         for (int c = 0; c < size; ++c) {
             const double x = c * spacing_m, y = r * spacing_m;
             double h = 0, amp = 220, wl = 2400;
-            for (int o = 0; o < 8; ++o) { // fBm: broad plains to small bumps and ridges
+            for (int o = 0; o < 7; ++o) { // fBm: broad plains to small bumps
                 h += amp * (value_noise(x / wl, y / wl, 11u + o) - 0.5);
-                amp *= 0.52;
+                amp *= 0.45;
                 wl *= 0.5;
+            }
+            for (const auto& [fx, fy, rr] : eroded) { // smooth bowl and rim: no slope break
+                if (size < 513) break; // only the default tile flown by the scene (the LOD tests use 257)
+                const double q = std::hypot(x - fx * size * spacing_m, y - fy * size * spacing_m) / rr;
+                if (q < 1.0) h -= rr * 0.22 * (1 - q * q) * (1 - q * q);
+                h += rr * 0.05 * std::exp(-(q - 1.0) * (q - 1.0) / 0.08);
             }
             for (const auto& k : craters) { // bowl with a raised rim
                 const double q = std::hypot(x - k.x, y - k.y) / k.r;

@@ -103,11 +103,12 @@ void main() {
     vec3 rock = mix(vec3(0.30, 0.22, 0.17), vec3(0.38, 0.27, 0.20), tex);
     vec3 albedo = mix(dust, rock, smoothstep(0.06, 0.22, slope));
     albedo *= mix(0.72, 1.08, smoothstep(0.15, 0.85, height));
-    // Low sun from the east, across the flight: grazing light shows the relief; a sky
-    // hemisphere term keeps shadowed slopes readable.
+    // Low sun (10 deg) from the east, across the flight: grazing light turns
+    // gentle slopes into strong shading (as in dawn aerial photographs); a sky
+    // hemisphere term keeps the slopes turned away readable.
     float direct = max(dot(n, u_sun), 0.0);
     float sky = 0.10 + 0.12 * (0.5 + 0.5 * n.y);
-    vec3 lit = albedo * (sky + 1.25 * direct * vec3(1.0, 0.93, 0.82));
+    vec3 lit = albedo * (sky + 3.2 * direct * vec3(1.0, 0.93, 0.82));
     float dist = length(v_world - u_eye);
     float haze = 1.0 - exp(-dist / 6000.0);
     frag = vec4(mix(lit, u_sky, haze), 1.0);
@@ -224,7 +225,7 @@ void TerrainScene::draw(const glm::mat4& view, const glm::mat4& proj, const glm:
     glUniform3fv(uniform(prog_, "u_gaze"), 1, glm::value_ptr(sel_.gaze_dir));
     const glm::vec3 sky = clear_colour();
     glUniform3fv(uniform(prog_, "u_sky"), 1, glm::value_ptr(sky));
-    const glm::vec3 sun = glm::normalize(glm::vec3(0.90f, 0.34f, -0.05f)); // ~20 deg up, from the east: across the view
+    const glm::vec3 sun = glm::normalize(glm::vec3(0.95f, 0.17f, -0.10f)); // ~10 deg up, from the east: across the view
     glUniform3fv(uniform(prog_, "u_sun"), 1, glm::value_ptr(sun));
     glUniform1f(uniform(prog_, "u_h_lo"), h_lo_);
     glUniform1f(uniform(prog_, "u_h_hi"), h_hi_);
