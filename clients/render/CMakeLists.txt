@@ -44,6 +44,7 @@ add_library(fovea_render STATIC
   src/viewer.cpp
   src/bench_dof.cpp
   src/bench_lod.cpp
+  src/bench_effects.cpp
   src/scenes.cpp
   src/chroma_key.cpp
   src/self_view.cpp)

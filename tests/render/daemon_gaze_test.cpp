@@ -3,13 +3,20 @@
 // gaze the renderer used (--record) must visit both targets.
 #include "daemon_process.h"
 #include "gaze_source.h"
+#include "head_pose.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <csignal>
+#include <filesystem>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 using namespace fovea;
 
@@ -43,4 +50,44 @@ TEST(DaemonGaze, RendererFollowsTheDaemonsGaze) {
     }
     EXPECT_GT(near_a, 5) << samples.size() << " samples";
     EXPECT_GT(near_b, 5) << samples.size() << " samples";
+}
+
+// --head daemon end to end: the Flock of Birds emulator on a pty (its head
+// model turns +-20 deg in azimuth at 0.2 Hz), a real fovead owning it, and
+// fovea-view reading the head-pose stream through libfovea. The head angles
+// the renderer used (--record-head) start at the reference pose and follow
+// the emulator's turning head.
+TEST(DaemonHead, CameraFollowsTheFlockThroughTheDaemon) {
+    test::TempDir tmp;
+    const std::string link = tmp.path + "/fob";
+    const pid_t sim = test::spawn({test::bin("fovea-sim"), "fob", "--link", link, "--rate", "100", "--baud", "115200"},
+                                  tmp.path + "/sim.log");
+    ASSERT_GT(sim, 0);
+    for (int i = 0; i < 200 && !std::filesystem::exists(link); ++i) usleep(20000);
+    ASSERT_TRUE(std::filesystem::exists(link)) << test::read_file(tmp.path + "/sim.log");
+    {
+        test::DaemonProcess d("[udp]\nport = 0\n\n[[device]]\nname = \"head\"\ndriver = \"fob\"\npath = \"" + link +
+                              "\"\nbaud = 115200\nboot_ms = 0\nrts_ms = 0\ntimeout_ms = 300\n");
+        const std::string rec = tmp.path + "/head.txt";
+        // 2.5 s of real time (daemon input runs on the wall clock).
+        const std::string cmd = "FOVEA_RUNTIME_DIR=" + d.runtime() + " " + test::bin("fovea-view") +
+                                " --headless --scene room --no-radiosity --no-glints --no-dof --size 96x54 --frames 100000 "
+                                "--gaze fixed:0.5,0.5 --head daemon --record-head " + rec + " > " + tmp.path +
+                                "/out.log 2>&1 & VP=$!; sleep 2.5; kill -INT $VP; wait $VP";
+        std::system(cmd.c_str());
+        const std::string text = test::read_file(rec);
+        ASSERT_FALSE(text.empty()) << test::read_file(tmp.path + "/out.log");
+        const auto s = render::parse_head_script(text, rec);
+        ASSERT_GT(s.size(), 10u) << test::read_file(tmp.path + "/out.log");
+        EXPECT_NEAR(s.front().angles_deg.x, 0, 0.5) << "the first pose is the reference";
+        float lo = 1e9f, hi = -1e9f;
+        for (const auto& p : s) {
+            lo = std::min(lo, p.angles_deg.x);
+            hi = std::max(hi, p.angles_deg.x);
+            EXPECT_LT(std::abs(p.angles_deg.x), 45) << "the emulator turns at most 20 deg each way";
+        }
+        EXPECT_GT(hi - lo, 3.0f) << "the view must turn with the head";
+    }
+    kill(sim, SIGTERM);
+    waitpid(sim, nullptr, 0);
 }

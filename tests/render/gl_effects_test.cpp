@@ -98,9 +98,7 @@ TEST(GazeEffectsGl, ExposureBrightensWhereTheGazeIsDark) {
     const auto [e_shelf, l_shelf] = adapted({0.03f, 0.55f});   // the dim bookshelf
     EXPECT_GT(e_shelf, 1.5 * e_window);
     EXPECT_GT(l_shelf, l_window) << "looking into the dark brightens the frame";
-    // Looking at the window brings out what a fixed exposure clips: its
-    // mullion-framed panes are no longer all white.
-    EXPECT_LT(e_window, 1.0);
+    EXPECT_LT(e_window, 1.0) << "the window is brighter than the key: exposure below 1";
     // Off by default: exposure 1 and the frame untouched.
     GazeEffects off(W, H, GazeEffectSettings{});
     rig.draw(rig.cam);

@@ -7,6 +7,7 @@ namespace fovea::render {
 
 int run_bench_dof(const Options& o);
 int run_bench_lod(const Options& o);
+int run_bench_effects(const Options& o);
 
 // Median and quartiles of a sample (copied; the input is left alone).
 struct Spread {

@@ -3,8 +3,7 @@
 //    around the gaze point (--exposure-disk, 2 deg) is adapted with a time
 //    constant (--exposure-tau) and sets the exposure E = key / L_adapted,
 //    clamped to [1/8, 8], applied to the scene before depth of field: looking
-//    into a dark corner brightens the frame, looking at the window darkens it
-//    and brings out what was clipped.
+//    into a dark corner brightens the frame, looking at the window darkens it.
 //  * after-images: a retinal adaptation image A (quarter resolution, in
 //    retinal coordinates: screen position minus gaze) is a leaky integral of
 //    what the eye sees, A += (R - A)(1 - e^(-dt/tau)), R the current retinal

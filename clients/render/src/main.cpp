@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     try {
         if (o.bench == "dof") return run_bench_dof(o);
         if (o.bench == "lod") return run_bench_lod(o);
+        if (o.bench == "effects") return run_bench_effects(o);
         return run_viewer(o);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "fovea-view: %s\n", e.what());

@@ -17,6 +17,7 @@
 #include <GLFW/glfw3.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -25,6 +26,11 @@
 namespace fovea::render {
 
 namespace {
+
+// Ctrl-C / SIGTERM end the frame loop cleanly: the last frame and the
+// records are still written.
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) { g_stop = 1; }
 
 // Second window for the observer, sharing textures with the subject's context.
 struct ObserverWindow {
@@ -98,8 +104,10 @@ int run_viewer(const Options& o) {
     const auto start = std::chrono::steady_clock::now();
     double last_t = 0, focus_m = 0;
     ObserverFrame of;
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
     for (int frame = 0; o.frames == 0 || frame < o.frames; ++frame) {
-        if (ctx->windowed() && ctx->should_close()) break;
+        if (g_stop || (ctx->windowed() && ctx->should_close())) break;
         // Scripted and fixed gaze in a headless run follow a virtual clock
         // (reproducible images); a window or live daemon input follow real time.
         const bool virtual_clock = o.headless && o.gaze != "daemon" && o.head != "daemon";
