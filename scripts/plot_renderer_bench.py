@@ -73,7 +73,7 @@ def plot_lod(lod, path):
 
 
 MONTAGE = ["reference", "pinhole", "seed_k8_16tap", "seed_k4_16tap", "seed_k4_adaptive",
-           "gather_16tap", "gather_49tap", "gather_71tap"]
+           "seed_k4_adaptive_skip_packed", "gather_16tap", "gather_49tap", "gather_71tap"]
 
 
 def montage(images, frame, crop, path):
