@@ -22,6 +22,9 @@ using namespace fovea;
 
 namespace {
 
+// Radiosity bakes of the fovea-view runs go to the build tree, not the user's cache.
+const bool kCache = (setenv("XDG_CACHE_HOME", FOVEA_BIN_DIR "/../test-cache", 0), true);
+
 constexpr double kAx = 0.25, kAy = 0.5, kBx = 0.75, kBy = 0.3;
 
 std::string config() {
