@@ -6,10 +6,13 @@
 #include "gaze_source.h"
 #include "head_pose.h"
 #include "observer_view.h"
+#include "self_view.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 
 using namespace fovea::render;
 
@@ -152,4 +155,41 @@ TEST(Font, GlyphsAreDistinctAndInsideTheCell) {
         }
     }
     EXPECT_EQ(glyph_columns('\x01'), glyph_columns('?'));
+}
+
+TEST(Video, Y4mFramesDecodeAndLoop) {
+    // A 4x2 4:2:0 file with two frames: black-ish grey (Y 16) and white (Y 235), neutral chroma.
+    const std::string path = ::testing::TempDir() + "/fovea_video_test.y4m";
+    {
+        std::ofstream f(path, std::ios::binary);
+        f << "YUV4MPEG2 W4 H2 F10:1 C420jpeg\n";
+        for (int y : {16, 235}) {
+            f << "FRAME\n";
+            f << std::string(8, static_cast<char>(y)) << std::string(2, static_cast<char>(128)) << std::string(2, static_cast<char>(128));
+        }
+    }
+    auto v = make_video_source("y4m:" + path, KeyColour::Blue);
+    Image im;
+    ASSERT_TRUE(v->frame(0.0, im));
+    ASSERT_EQ(im.width, 4);
+    ASSERT_EQ(im.height, 2);
+    EXPECT_NEAR(im.at(3, 1)[0], 0.0f, 1e-6);
+    EXPECT_FALSE(v->frame(0.05, im)) << "same frame at 10 fps";
+    ASSERT_TRUE(v->frame(0.1, im));
+    EXPECT_NEAR(im.at(0, 0)[1], 1.0f, 1e-6);
+    ASSERT_TRUE(v->frame(0.2, im)) << "loops";
+    EXPECT_NEAR(im.at(0, 0)[2], 0.0f, 1e-6);
+    {
+        std::ofstream f(path, std::ios::binary);
+        f << "YUV4MPEG2 W4 H2 F10:1 C444\nFRAME\n";
+    }
+    EXPECT_THROW(make_video_source("y4m:" + path, KeyColour::Blue), std::runtime_error);
+    {
+        std::ofstream f(path, std::ios::binary);
+        f << "YUV4MPEG2 W4 H2 F10:1\nFRAME\nabc";
+    }
+    auto t = make_video_source("y4m:" + path, KeyColour::Blue);
+    EXPECT_THROW(t->frame(0, im), std::runtime_error) << "truncated frame";
+    EXPECT_THROW(make_video_source("webcam", KeyColour::Blue), std::runtime_error);
+    std::remove(path.c_str());
 }

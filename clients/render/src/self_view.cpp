@@ -38,8 +38,9 @@ private:
     KeyColour key_;
 };
 
-// YUV4MPEG2 with 4:2:0 chroma, read whole frames in order and looped; the
-// frame shown at t is frame floor(t * fps) mod count.
+// YUV4MPEG2 with 4:2:0 chroma, read whole frames in order and looped: a new
+// frame whenever floor(t * fps) changes, at most one per call (a renderer
+// slower than the video plays it slower rather than skipping).
 class Y4mFile final : public VideoSource {
 public:
     explicit Y4mFile(const std::string& path) : path_(path), in_(path, std::ios::binary) {
