@@ -149,6 +149,9 @@ TEST(Cli, BadArgumentsFailClearly) {
     r = run("--headless --head fixed:0,95,0");
     EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.output.find("fixed:YAW,PITCH,ROLL"), std::string::npos) << r.output;
+    r = run("--headless --scene terrain --video test");
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(r.output.find("--scene room"), std::string::npos) << r.output;
     r = run("--headless --video y4m:/nonexistent.y4m");
     EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.output.find("cannot open video"), std::string::npos) << r.output;

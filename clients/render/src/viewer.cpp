@@ -52,6 +52,7 @@ int run_viewer(const Options& o) {
     auto head = make_head_source(o.head);
     std::unique_ptr<SelfView> self_view;
     if (!o.video.empty()) {
+        if (o.scene != "room") throw std::runtime_error("--video: the self view stands in the room (use --scene room)");
         self_view = std::make_unique<SelfView>(o.video, o.key_colour == "green" ? KeyColour::Green : KeyColour::Blue);
         scene->set_self_view(self_view.get());
     }
