@@ -23,7 +23,7 @@ add_library(fovead_core STATIC
   udp_publisher.cpp)
 target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fovead_core PRIVATE FOVEA_VERSION="${PROJECT_VERSION}")
-target_link_libraries(fovead_core PUBLIC fovea::stages fovea::adaptors fovea::adaptor_api
+target_link_libraries(fovead_core PUBLIC fovea::stages fovea::adaptors fovea::adaptor_api fovea::device_loop
   Threads::Threads rt)
 
 add_executable(fovead main.cpp)

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "calibration.h"
+#include "device_loop.h"
 #include "clock.h"
 #include "graph/stage_graph.h"
 #include "log.h"
@@ -36,44 +37,28 @@ void DeviceRunner::stop() {
     if (thread_.joinable()) thread_.join();
 }
 
-void DeviceRunner::sleep_backoff(int64_t ns) {
-    for (int64_t slept = 0; slept < ns && !stop_; slept += 20'000'000) {
-        timespec ts{0, 20'000'000};
-        nanosleep(&ts, nullptr);
-    }
-}
-
+// The open/run/backoff rules live in adaptors/common/device_loop (shared
+// with fovea-sim's regression harness); this adds the daemon's side: the
+// capabilities refresh, the loss counter and the log.
 void DeviceRunner::loop() {
-    int64_t backoff = 100'000'000; // 0.1 s, doubling to 5 s
-    while (!stop_) {
-        uint64_t before = samples_.load();
-        try {
-            status(FOVEA_DEV_OPENING, 0, "opening");
-            adaptor_->open();
-            {   // Some devices tell what they are only once open (Flock model, HID rate).
-                std::lock_guard lk(info_mu_);
-                caps_ = adaptor_->capabilities();
-            }
-            adaptor_->run(*this, stop_);
-            adaptor_->close();
-        } catch (const DeviceError& e) {
-            adaptor_->close();
-            if (samples_.load() != before) backoff = 100'000'000; // it worked for a while
-            losses_.fetch_add(1);
-            status(FOVEA_DEV_LOST, e.code(), e.what());
-            log_warn("device {}: {} (retrying in {} ms)", name_, e.what(), backoff / 1'000'000);
-            sleep_backoff(backoff);
-            backoff = std::min<int64_t>(backoff * 2, 5'000'000'000);
-            continue;
-        } catch (const std::exception& e) { // a bug in the adaptor: report, keep serving others
-            adaptor_->close();
-            status(FOVEA_DEV_ERROR, 0, e.what());
-            log_error("device {}: unexpected error: {}", name_, e.what());
-            sleep_backoff(5'000'000'000);
-            continue;
+    struct Observer final : DeviceLoopObserver {
+        DeviceRunner& r;
+        explicit Observer(DeviceRunner& x) : r(x) {}
+        uint64_t delivered() const override { return r.samples_.load(std::memory_order_relaxed); }
+        void opened() override { // some devices tell what they are only once open (Flock model, HID rate)
+            std::lock_guard lk(r.info_mu_);
+            r.caps_ = r.adaptor_->capabilities();
         }
-    }
-    status(FOVEA_DEV_STOPPED, 0, "stopped");
+        void retrying(Failure f, uint32_t, std::string_view what, int64_t delay) override {
+            if (f == Failure::Device) {
+                r.losses_.fetch_add(1);
+                log_warn("device {}: {} (retrying in {} ms)", r.name_, what, delay / 1'000'000);
+            } else {
+                log_error("device {}: unexpected error: {} (retrying in {} ms)", r.name_, what, delay / 1'000'000);
+            }
+        }
+    } obs(*this);
+    run_device_loop(*adaptor_, *this, stop_, obs);
 }
 
 void DeviceRunner::gaze(fovea_gaze_sample& s) {

@@ -51,8 +51,7 @@ public:
     const std::string& name() const { return name_; }
 
 private:
-    void loop();
-    void sleep_backoff(int64_t ns);
+    void loop(); // the shared device loop (adaptors/common/device_loop.h)
     void gaze(fovea_gaze_sample& s) override;
     void head_pose(fovea_head_pose& p) override;
     void status(fovea_device_state state, uint32_t code, std::string_view msg) override;

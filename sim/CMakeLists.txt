@@ -7,7 +7,7 @@ add_library(fovea_sim_lib STATIC
 add_library(fovea::sim ALIAS fovea_sim_lib)
 target_include_directories(fovea_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/common ${CMAKE_CURRENT_SOURCE_DIR}/emulators)
-target_link_libraries(fovea_sim_lib PUBLIC fovea::observer fovea::transport fovea::adaptors
+target_link_libraries(fovea_sim_lib PUBLIC fovea::observer fovea::transport fovea::adaptors fovea::device_loop
   fovea::codec_iscan fovea::codec_fob fovea::codec_smi fovea::codec_hid fovea::codec_mouse
   Threads::Threads)
 

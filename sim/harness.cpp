@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "config_error.h"
-#include "mono_clock.h"
+#include "device_loop.h"
 
 namespace fovea::sim {
 
@@ -95,40 +95,30 @@ void JsonSink::status(fovea_device_state st, uint32_t code, std::string_view msg
                                        st < 6 ? kState[st] : "?", code, std::string(msg)));
 }
 
+void JsonSink::retry(int64_t delay_ns) {
+    std::lock_guard<std::mutex> l(m_);
+    lines_.push_back(fmt::format("{{\"type\":\"retry\",\"after_ms\":{}}}", delay_ns / 1'000'000));
+}
+
 std::vector<std::string> JsonSink::lines() const {
     std::lock_guard<std::mutex> l(m_);
     return lines_;
 }
 
 int run_with_retry(Adaptor& a, JsonSink& sink, const std::atomic<bool>& stop) {
-    int lost = 0;
-    int64_t backoff = 100'000'000;
-    while (!stop.load()) {
-        try {
-            a.open();
-        } catch (const DeviceError& e) {
-            if (std::getenv("FOVEA_SIM_DEBUG")) std::fprintf(stderr, "open failed: %s\n", e.what());
-            a.close();
-            int64_t until = mono_ns() + backoff;
-            while (!stop.load() && mono_ns() < until) sleep_for_ns(10'000'000);
-            backoff = std::min<int64_t>(backoff * 2, 1'000'000'000);
-            continue;
+    // fovead's own loop (adaptors/common/device_loop.h); each retry and its
+    // wait becomes a line, so a .chk pins the daemon's backoff rules too.
+    struct Observer final : DeviceLoopObserver {
+        JsonSink& s;
+        explicit Observer(JsonSink& x) : s(x) {}
+        uint64_t delivered() const override { return s.gazes() + s.poses(); }
+        void retrying(Failure f, uint32_t, std::string_view what, int64_t delay) override {
+            if (std::getenv("FOVEA_SIM_DEBUG"))
+                std::fprintf(stderr, "%s: %.*s\n", f == Failure::Device ? "lost" : "bug", int(what.size()), what.data());
+            s.retry(delay);
         }
-        backoff = 100'000'000;
-        try {
-            a.run(sink, stop);
-        } catch (const DeviceError& e) {
-            ++lost;
-            if (std::getenv("FOVEA_SIM_DEBUG")) std::fprintf(stderr, "lost: %s\n", e.what());
-            sink.status(FOVEA_DEV_LOST, e.code(), e.what());
-            a.close();
-            int64_t until = mono_ns() + backoff; // a device that fails at once must not spin
-            while (!stop.load() && mono_ns() < until) sleep_for_ns(10'000'000);
-            continue;
-        }
-        a.close();
-    }
-    return lost;
+    } obs(sink);
+    return run_device_loop(a, sink, stop, obs);
 }
 
 uint16_t free_udp_port() {

@@ -31,6 +31,7 @@ public:
     void gaze(fovea_gaze_sample& s) override;
     void head_pose(fovea_head_pose& p) override;
     void status(fovea_device_state st, uint32_t code, std::string_view msg) override;
+    void retry(int64_t delay_ns); // the device loop waits this long before the next open
     std::vector<std::string> lines() const;
     uint64_t gazes() const { return gazes_; }
     uint64_t poses() const { return poses_; }
@@ -44,9 +45,10 @@ private:
     std::atomic<uint64_t> gazes_{0}, poses_{0};
 };
 
-// open/run with 100 ms..1 s backoff until stop; a DeviceError from run() is
-// reported as status LOST (code only: messages carry paths). Returns the
-// number of times the device was lost.
+// fovead's device loop (adaptors/common/device_loop.h) until stop: status
+// lines for opening, lost (code only: messages carry paths), error and
+// stopped, and a retry line with each wait. Returns the number of
+// DeviceErrors (losses and failed opens).
 int run_with_retry(Adaptor& a, JsonSink& sink, const std::atomic<bool>& stop);
 
 // A free UDP port on 127.0.0.1 (bound and released).

@@ -14,3 +14,8 @@ target_link_libraries(fovea_transport PUBLIC fovea::adaptor_api)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 target_sources(fovea_transport PRIVATE usb_watch.cpp)
 target_link_libraries(fovea_transport PRIVATE PkgConfig::LIBUSB)
+
+# The open/run/retry loop fovead's device threads and fovea-sim's harness share.
+add_library(fovea_device_loop STATIC device_loop.cpp)
+add_library(fovea::device_loop ALIAS fovea_device_loop)
+target_link_libraries(fovea_device_loop PUBLIC fovea::adaptor_api)
