@@ -7,7 +7,7 @@
 
 #include "calibration.h"
 #include "device_loop.h"
-#include "clock.h"
+#include "foundation/clock.h"
 #include "graph/stage_graph.h"
 #include "log.h"
 #include "segment.h"
