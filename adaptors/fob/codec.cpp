@@ -119,6 +119,24 @@ bool Decoder::push(uint8_t b, int64_t t) {
     return true;
 }
 
+double measurement_rate_hz(uint16_t count, int crystal_mhz) {
+    if (crystal_mhz <= 0) return 0;
+    return 1000.0 / (4.0 * (double(count) * (8.0 / crystal_mhz) / 1000.0) + 0.3);
+}
+
+uint16_t measurement_rate_count(double rate_hz, int crystal_mhz) {
+    if (rate_hz <= 0 || crystal_mhz <= 0) return 0;
+    double c = (1000.0 / rate_hz - 0.3) / 4.0 * 1000.0 * crystal_mhz / 8.0;
+    return uint16_t(std::clamp(std::lround(c), 0L, 65535L));
+}
+
+void apply_hemisphere(const Hemisphere& h, double pos[3]) {
+    int axis = h.axis == 0x06 ? 1 : h.axis == 0x0C ? 2 : 0; // an unknown axis byte counts as X
+    double along = h.sign ? -pos[axis] : pos[axis];
+    if (along < 0)
+        for (int i = 0; i < 3; ++i) pos[i] = -pos[i];
+}
+
 int examine_reply_len(uint8_t p) {
     switch (p) {
     case 0: case 1: case 2: case 3: case 4: case 6: case 7: case 16: case 22:

@@ -111,6 +111,24 @@ constexpr uint8_t ExpandedError = 16, AddressingMode = 19, FbbAddress = 21, Hemi
 constexpr uint8_t GroupMode = 35, FlockStatus = 36, AutoConfig = 50;
 } // namespace param
 
+// The measurement rate from EXAMINE #6 (the rate count) and #2 (the crystal
+// speed in MHz), VRPN's formula (devices.md §1.6):
+//   rate_hz = 1000 / (4 * (count * (8 / crystal_mhz) / 1000) + 0.3)
+// 0 when crystal_mhz is 0.
+double measurement_rate_hz(uint16_t count, int crystal_mhz);
+// The count a unit with this crystal reports for rate_hz (nearest; the inverse).
+uint16_t measurement_rate_count(double rate_hz, int crystal_mhz);
+
+// Hemisphere ('L' data, devices.md §1.8): the half-space the receiver is
+// reported in. The field cannot tell p from -p, so a unit reports -p for a
+// receiver whose true position lies in the other half.
+struct Hemisphere {
+    uint8_t axis = 0; // 0x00 X, 0x06 Y, 0x0C Z
+    uint8_t sign = 0; // 0 = +, 1 = -
+};
+// Applies the hemisphere to a true position (any unit).
+void apply_hemisphere(const Hemisphere& h, double pos[3]);
+
 // Reply length of EXAMINE VALUE for a parameter (normal addressing); -1 unknown.
 int examine_reply_len(uint8_t param);
 // Data length that follows CHANGE VALUE's parameter byte; -1 unknown.

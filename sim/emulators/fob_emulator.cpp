@@ -11,6 +11,7 @@ namespace {
 SerialEmuOptions fob_defaults(SerialEmuOptions s) {
     return s;
 }
+constexpr int kCrystalMhz = 25; // examine #2; with #6 it gives the measurement rate
 } // namespace
 
 FobEmulator::FobEmulator(const FobEmuOptions& o)
@@ -44,9 +45,9 @@ std::vector<uint8_t> FobEmulator::examine(int addr, uint8_t p) const {
         break;
     }
     case fob::param::SoftwareRev: r = {3, 67}; break;
-    case fob::param::CrystalSpeed: word(25); break;
+    case fob::param::CrystalSpeed: word(kCrystalMhz); break;
     case fob::param::PositionScaling: word(scale_in_ == 72 ? 1 : 0); break;
-    case fob::param::MeasurementRateCount: word(int(1000 * 25 / 8 / (4 * o_.rate_hz))); break;
+    case fob::param::MeasurementRateCount: word(fob::measurement_rate_count(o_.rate_hz, kCrystalMhz)); break;
     case fob::param::ErrorCode: r = {error_}; break;
     case fob::param::ModelId: {
         const char* m = "6DFOB     ";
@@ -127,15 +128,18 @@ void FobEmulator::command(const fob::Command& c, int64_t t) {
     }
 }
 
-std::vector<uint8_t> FobEmulator::record(int addr, int64_t t) {
+std::vector<uint8_t> FobEmulator::record(int addr, int64_t t, HeadTruth& h) {
     const Bird& b = bird_[addr];
-    HeadTruth h = head_at(fo_.head, std::max<int64_t>(0, t - int64_t(o_.latency_ms * 1e6)), addr - master() + 1);
+    h = head_at(fo_.head, std::max<int64_t>(0, t - int64_t(o_.latency_ms * 1e6)), addr - master() + 1);
     fob::Record r;
     r.n = uint8_t(fob::words_of(b.format));
     r.addr = uint8_t(addr);
     int k = 0;
     if (fob::has_position(b.format)) {
-        for (int i = 0; i < 3; ++i) r.w[k++] = fob::from_inches(h.pos_in[i] + o_.noise * gauss_(rng_), scale_in_);
+        double p[3];
+        for (int i = 0; i < 3; ++i) p[i] = h.pos_in[i] + o_.noise * gauss_(rng_);
+        fob::apply_hemisphere({b.hemi[0], b.hemi[1]}, p); // as the unit does: -p outside the set half
+        for (int i = 0; i < 3; ++i) r.w[k++] = fob::from_inches(p[i], scale_in_);
     }
     switch (b.format) {
     case fob::Format::Angles: case fob::Format::PosAngles:
@@ -155,14 +159,15 @@ std::vector<uint8_t> FobEmulator::record(int addr, int64_t t) {
     fob::Layout l{b.format, group_, b.button};
     std::vector<uint8_t> out(l.bytes());
     fob::encode_record(r, l, out);
-    truth_.head(mono_ns(), seq_++, addr, h.pos_in, h.q);
     return out;
 }
 
 void FobEmulator::send_birds(int64_t t, int only) {
     for (int a = master(); a < master() + fo_.birds; ++a) {
         if (only >= 0 && a != only) continue;
-        if (!send_record(record(a, t))) return;
+        HeadTruth h;
+        if (!send_record(record(a, t, h))) return;
+        truth_.head(mono_ns(), seq_++, a, h.pos_in, h.q, last_first_byte_ns()); // the true position, whatever the hemisphere
     }
 }
 

@@ -37,7 +37,7 @@ private:
     void on_reconnect() override;
     void command(const fob::Command& c, int64_t t);
     void send_birds(int64_t t, int only_addr);
-    std::vector<uint8_t> record(int addr, int64_t t);
+    std::vector<uint8_t> record(int addr, int64_t t, HeadTruth& truth); // encoded; the truth it encodes
     int master() const { return fo_.ert ? 2 : 1; }
     bool is_bird(int a) const { return a >= master() && a < master() + fo_.birds; }
 

@@ -48,7 +48,7 @@ void IscanEmulator::tick(int64_t t) {
     }
     std::vector<uint8_t> b(iscan::record_bytes(n));
     iscan::encode({w, n}, b);
-    if (send_record(std::move(b))) truth_.gaze(mono_ns(), seq_++, tr);
+    if (send_record(std::move(b))) truth_.gaze(mono_ns(), seq_++, tr, last_first_byte_ns());
 }
 
 } // namespace fovea::sim

@@ -16,13 +16,26 @@ void SerialEmulator::start() { pty_.open(); }
 
 int64_t SerialEmulator::now_model() const { return mono_ns() - t0_; }
 
+// Bytes leave at the line rate, one at a time, as from a UART: byte i is
+// complete on the host side at start + (i+1) * 10 bits / baud (8N1), so the
+// host's first read of a record comes when its first byte has arrived, not
+// its last. Bytes that fell due while the emulator slept go out together.
 bool SerialEmulator::paced_write(std::vector<uint8_t>& b) {
     if (o_.faults.wrong_baud)
         for (auto& x : b) x = wrong_baud_byte(x);
-    int64_t wire = int64_t(b.size()) * 10 * 1000000000LL / o_.baud;
-    wire_free_ = std::max(mono_ns(), wire_free_) + wire;
-    sleep_until_ns(wire_free_); // the last byte leaves the device now
-    return pty_.write_all(b.data(), b.size());
+    if (b.empty()) return true;
+    const int64_t start = std::max(mono_ns(), wire_free_);
+    auto done_at = [&](size_t i) { return start + int64_t(i + 1) * 10'000'000'000LL / o_.baud; };
+    last_first_byte_ns_ = done_at(0);
+    for (size_t sent = 0; sent < b.size();) {
+        sleep_until_ns(done_at(sent));
+        size_t due = sent + 1;
+        for (int64_t now = mono_ns(); due < b.size() && done_at(due) <= now;) ++due;
+        if (!pty_.write_all(b.data() + sent, due - sent)) return false;
+        sent = due;
+    }
+    wire_free_ = done_at(b.size() - 1);
+    return true;
 }
 
 bool SerialEmulator::send_reply(std::vector<uint8_t> b) { return paced_write(b); }

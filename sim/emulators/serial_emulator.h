@@ -1,6 +1,7 @@
 // Base of the serial-device emulators: owns a pty (with a stable link),
-// runs the device's clock, paces every write at the configured baud (10 bits
-// per byte, 8N1), answers host bytes, and applies the fault flags.
+// runs the device's clock, paces every byte at the configured baud (10 bits
+// per byte, 8N1, one byte at a time as a UART sends), answers host bytes,
+// and applies the fault flags.
 #pragma once
 
 #include <atomic>
@@ -48,6 +49,9 @@ protected:
     // A command answer: paced and garbled at the wrong baud, never dropped.
     bool send_reply(std::vector<uint8_t> bytes);
     int64_t now_model() const;
+    // CLOCK_MONOTONIC when the first byte of the last write was complete on
+    // the line (the host's UART could hand it over): the truth's t_first_ns.
+    int64_t last_first_byte_ns() const { return last_first_byte_ns_; }
     SerialEmuOptions o_;
     std::mt19937_64 rng_;
     std::normal_distribution<double> gauss_{0.0, 1.0};
@@ -56,7 +60,7 @@ protected:
 private:
     bool paced_write(std::vector<uint8_t>& b);
     Pty pty_;
-    int64_t t0_ = 0, wire_free_ = 0, last_garbage_ = 0;
+    int64_t t0_ = 0, wire_free_ = 0, last_garbage_ = 0, last_first_byte_ns_ = 0;
     uint64_t records_ = 0;
     bool garbage_sent_ = false;
 };

@@ -3,6 +3,7 @@
 // phasing-bit resync, host-command parsing, bounded work on random bytes.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
 #include <vector>
 
@@ -134,4 +135,32 @@ TEST(FobCodec, RandomBytesAreBoundedWork) {
     p.feed(junk, [&](const Command& x) { ++c; EXPECT_LE(x.n, sizeof x.data); });
     EXPECT_EQ(d.stats().records, n);
     EXPECT_GT(c, 0u);
+}
+
+// VRPN's formula (devices.md §1.6), worked by hand: a 25 MHz unit counting
+// 7578 measures every 4 * 7578 * 8/25 us + 0.3 ms = 9.99984 ms, 100.0016 Hz.
+TEST(FobCodec, MeasurementRateFromCountAndCrystal) {
+    EXPECT_NEAR(measurement_rate_hz(7578, 25), 100.0016, 1e-4);
+    EXPECT_EQ(measurement_rate_count(100.0, 25), 7578);
+    EXPECT_EQ(measurement_rate_hz(7578, 0), 0.0);
+    for (int crystal : {20, 25, 32})
+        for (double rate : {20.0, 50.0, 100.0, 112.9, 144.0})
+            EXPECT_NEAR(measurement_rate_hz(measurement_rate_count(rate, crystal), crystal), rate, 0.02)
+                << crystal << " MHz " << rate << " Hz";
+}
+
+// A unit reports -p for a receiver outside the set half-space (§1.8 bytes).
+TEST(FobCodec, HemisphereMirrorsPositionsOutsideTheSetHalf) {
+    auto apply = [](Hemisphere h, std::array<double, 3> p) {
+        apply_hemisphere(h, p.data());
+        return p;
+    };
+    using P = std::array<double, 3>;
+    EXPECT_EQ(apply({0x00, 0}, {12, -1, 6}), (P{12, -1, 6}));    // forward, in front: as is
+    EXPECT_EQ(apply({0x00, 0}, {-12, -1, 6}), (P{12, 1, -6}));   // forward, behind: mirrored
+    EXPECT_EQ(apply({0x00, 1}, {12, -1, 6}), (P{-12, 1, -6}));   // aft
+    EXPECT_EQ(apply({0x0C, 1}, {12, -1, 6}), (P{-12, 1, -6}));   // upper (-Z), receiver below
+    EXPECT_EQ(apply({0x0C, 0}, {12, -1, 6}), (P{12, -1, 6}));    // lower (+Z)
+    EXPECT_EQ(apply({0x06, 1}, {12, -1, 6}), (P{12, -1, 6}));    // left (-Y)
+    EXPECT_EQ(apply({0x06, 0}, {12, -1, 6}), (P{-12, 1, -6}));   // right (+Y)
 }

@@ -36,8 +36,9 @@ std::unique_ptr<Adaptor> adaptor(const std::string& link, const std::string& ext
 
 // Position within quantisation (36"/8192 per LSB of the 14-bit word), and
 // the orientation quaternion within a few LSBs.
+// mirror: the unit reports -p (its hemisphere is the other half, §1.8).
 void check_poses(const std::vector<fovea_head_pose>& got, const std::vector<nlohmann::json>& truth, double fs_in,
-                 bool check_q) {
+                 bool check_q, bool mirror = false) {
     ASSERT_FALSE(got.empty());
     size_t ti = 0, matched = 0;
     for (const auto& p : got) {
@@ -47,7 +48,8 @@ void check_poses(const std::vector<fovea_head_pose>& got, const std::vector<nloh
             if (t["bird"].get<uint32_t>() != p.sensor) continue;
             bool ok = true;
             for (int i = 0; i < 3; ++i)
-                ok = ok && std::abs(p.position_m[i] - t["pos_in"][i].get<double>() * 0.0254) < fs_in / 8192 * 0.0254 + 1e-4;
+                ok = ok && std::abs(p.position_m[i] - (mirror ? -1 : 1) * t["pos_in"][i].get<double>() * 0.0254) <
+                               fs_in / 8192 * 0.0254 + 1e-4;
             if (check_q)
                 for (int i = 0; i < 4; ++i) ok = ok && std::abs(p.orientation[i] - t["q"][i].get<double>()) < 8.0 / 32768 + 1e-4;
             found = ok;
@@ -84,6 +86,44 @@ TEST(FobE2E, GroupModeTwoBirdsPositionQuaternionMatchesTruth) {
     // Stamped at the first byte; the constant lag is published.
     EXPECT_EQ(r.a->capabilities().lag_ns, 7'500'000);
     unlink(o.serial.truth_path.c_str());
+}
+
+// The head sits at x = 12", z = 6" from the transmitter (y sways about 0):
+// forward and lower are its halves, aft and upper mirror every position, as
+// a real unit set to the wrong hemisphere does; orientation is unaffected.
+TEST(FobE2E, HemisphereIsAppliedToTheReportedPositions) {
+    for (auto [hemi, mirror] : {std::pair{"forward", false}, {"aft", true}, {"upper", true}, {"lower", false}}) {
+        SCOPED_TRACE(hemi);
+        std::string link = unique_path("fob");
+        auto o = emu(link, 1);
+        o.serial.truth_path = link + ".truth";
+        sim::FobEmulator e(o);
+        e.start();
+        Running r(adaptor(link, fmt::format(", format=\"position/quaternion\", hemisphere=\"{}\"", hemi)));
+        Background b([&](std::atomic<bool>& s) { e.run(s); });
+        sleep_ms(500);
+        b.finish();
+        r.finish();
+        auto truth = read_jsonl(o.serial.truth_path);
+        EXPECT_GT(r.poses.size(), 10u);
+        check_poses(r.poses, truth, 36, true, mirror);
+        for (auto& p : r.poses) EXPECT_EQ(p.position_m[0] > 0, !mirror) << sim::pose_json(p);
+        unlink(o.serial.truth_path.c_str());
+    }
+}
+
+// EXAMINE #6 with #2 gives the measurement rate by VRPN's formula (§1.6);
+// the emulator's answer must decode to the rate it streams at.
+TEST(FobE2E, MeasurementRateExamineDecodesToTheStreamingRate) {
+    for (double rate : {20.0, 86.1, 100.0, 112.9, 144.0}) {
+        auto o = emu(unique_path("fob"));
+        o.serial.rate_hz = rate;
+        sim::FobEmulator e(o);
+        auto w = [](const std::vector<uint8_t>& b) { return uint16_t(b.at(0) | (b.at(1) << 8)); };
+        uint16_t count = w(e.examine(1, fob::param::MeasurementRateCount));
+        int crystal = w(e.examine(1, fob::param::CrystalSpeed));
+        EXPECT_NEAR(fob::measurement_rate_hz(count, crystal), rate, 0.02) << "count " << count;
+    }
 }
 
 TEST(FobE2E, EveryRecordFormatDecodesAgainstTruth) {
