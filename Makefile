@@ -27,7 +27,7 @@ view: build
 	@scripts/view.sh
 
 test: build
-	cd $(BUILD_DIR) && ctest --output-on-failure -j2 --timeout 300 --repeat until-pass:2
+	cd $(BUILD_DIR) && ctest --output-on-failure -j2 --timeout 300
 	FOVEA_BUILD_DIR=$(abspath $(BUILD_DIR)) $(BUILD_DIR)/venv/bin/python -m pytest -q tests/python
 
 # Every benchmark, JSON on stdout (minutes; numbers go to docs/).

@@ -3,7 +3,7 @@ add_library(fovea_sim_lib STATIC
   common/pty.cpp
   emulators/serial_emulator.cpp emulators/iscan_emulator.cpp emulators/fob_emulator.cpp
   emulators/smi_emulator.cpp emulators/hid_emulator.cpp
-  replay.cpp harness.cpp probe.cpp)
+  replay.cpp replay_clock.cpp harness.cpp probe.cpp)
 add_library(fovea::sim ALIAS fovea_sim_lib)
 target_include_directories(fovea_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/common ${CMAKE_CURRENT_SOURCE_DIR}/emulators)

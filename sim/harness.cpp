@@ -16,7 +16,8 @@
 
 namespace fovea::sim {
 
-std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen) {
+std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen,
+                                      std::function<std::unique_ptr<ByteStream>(std::unique_ptr<ByteStream>)> wrap) {
     auto drv = t["driver"].value<std::string>();
     if (!drv) throw std::runtime_error("device table has no driver");
     const Driver* d = find_driver(*drv);
@@ -30,6 +31,7 @@ std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen
     cfg.table = &keep;
     cfg.source = "<inline>";
     cfg.screen = screen;
+    cfg.wrap_stream = std::move(wrap);
     return d->create(cfg);
 }
 

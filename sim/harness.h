@@ -19,7 +19,9 @@ namespace fovea::sim {
 // throws ConfigError / std::runtime_error.
 std::unique_ptr<Adaptor> make_adaptor(const std::string& inline_table, const Screen& screen = {},
                                       toml::table* parsed = nullptr);
-std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen = {});
+// wrap: DeviceConfig::wrap_stream (regress re-stamps replayed bytes).
+std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen = {},
+                                      std::function<std::unique_ptr<ByteStream>(std::unique_ptr<ByteStream>)> wrap = {});
 
 // JSON line per record, without host times (deterministic under replay).
 std::string gaze_json(const fovea_gaze_sample& s);

@@ -167,7 +167,6 @@ std::vector<std::string> regress_hid(const std::string& log) {
 int regress(const std::string& log, const std::string& chk, bool update, double speed) {
     std::vector<std::string> got;
     LogHeader lh = DeviceLogReader(log).header();
-    std::map<std::string, std::string> fields = lh.fields;
     if (lh.transport == "hid") {
         got = regress_hid(log);
     } else {
@@ -177,6 +176,8 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     ro.link = fmt::format("/tmp/fovea-regress-{}-{}.tty", getpid(), mono_ns() % 100000);
     ro.command_port = free_udp_port();
     ro.data_port = free_udp_port();
+    ReplayClock clock; // serial: the decoder sees the logged chunks and times
+    if (lh.transport == "serial") ro.clock = &clock;
     Replayer rp(ro);
     auto it = rp.header().fields.find("Fovea-Config");
     if (it == rp.header().fields.end()) {
@@ -192,7 +193,7 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
         t.insert_or_assign("command_port", int64_t(ro.command_port));
         t.insert_or_assign("data_port", int64_t(ro.data_port));
     }
-    auto a = make_adaptor(t);
+    auto a = make_adaptor(t, {}, [&clock](std::unique_ptr<ByteStream> s) { return clock.wrap(std::move(s)); });
     rp.start();
     std::atomic<bool> rstop{false}, astop{false};
     std::thread th([&] { rp.run(rstop); });
@@ -222,46 +223,13 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     }
     std::vector<std::string> want;
     for (std::string l; std::getline(in, l);) want.push_back(l);
-    // A log with faults may be decoded a record differently when the host's
-    // reads coalesce differently (timing-based resync); such logs declare
-    // "# Regress-Tolerance: N". Then every output record must still appear in
-    // the .chk, in order (nothing invented or corrupted), and at most N may
-    // be missing or extra. Without the header the diff is exact.
-    int tolerance = 0;
-    if (auto t = fields.find("Regress-Tolerance"); t != fields.end())
-        tolerance = std::atoi(t->second.c_str());
-    auto strip = [](std::string l) {
-        size_t p = l.find("\"source_seq\":");
-        if (p != std::string::npos) l.erase(p, l.find(',', p) - p + 1);
-        return l;
-    };
+    // Exact: a serial replay hands the adaptor the logged chunks with their
+    // logged times (ReplayClock), so the output is a function of the log.
     int diffs = 0;
-    if (tolerance == 0) {
-        size_t n = std::max(got.size(), want.size());
-        for (size_t i = 0; i < n; ++i) {
-            const std::string g = i < got.size() ? got[i] : "<missing>", w = i < want.size() ? want[i] : "<missing>";
-            if (g != w && diffs++ < 10) std::cerr << fmt::format("line {}:\n  want {}\n  got  {}\n", i + 1, w, g);
-        }
-    } else {
-        // Greedy in-order match; unmatched lines on either side count
-        // against the tolerance (a record resynced differently this time).
-        size_t wi = 0, matched = 0;
-        for (size_t i = 0; i < got.size(); ++i) {
-            std::string g = strip(got[i]);
-            size_t j = wi;
-            while (j < want.size() && j < wi + 8 && strip(want[j]) != g) ++j;
-            if (j < want.size() && j < wi + 8) {
-                ++matched;
-                wi = j + 1;
-            } else if (diffs < 10) {
-                std::cerr << fmt::format("output line {} not matched in the .chk: {}\n", i + 1, got[i]);
-            }
-        }
-        size_t unmatched = (got.size() - matched) + (want.size() - matched);
-        if (unmatched > size_t(tolerance)) {
-            std::cerr << fmt::format("{} unmatched lines (tolerance {})\n", unmatched, tolerance);
-            diffs = int(unmatched);
-        }
+    size_t n = std::max(got.size(), want.size());
+    for (size_t i = 0; i < n; ++i) {
+        const std::string g = i < got.size() ? got[i] : "<missing>", w = i < want.size() ? want[i] : "<missing>";
+        if (g != w && diffs++ < 10) std::cerr << fmt::format("line {}:\n  want {}\n  got  {}\n", i + 1, w, g);
     }
     if (diffs) {
         std::cerr << fmt::format("{}: {} differences (got {} lines, want {})\n", log, diffs, got.size(), want.size());

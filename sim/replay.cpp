@@ -127,24 +127,43 @@ void Replayer::serial_run(const std::atomic<bool>& stop) {
         if (!wait_until(due, stop)) break;
         if (e.dir == LogDir::Event) {
             if (e.event() == "hangup") {
-                // The device comes back before the host's next command; the
-                // host's own retry timing then re-anchors the clock.
+                // What the host had read before the drop is in the log: let it
+                // take that much here too, however late its reads run.
+                if (o_.clock) o_.clock->wait_taken(stop, 2'000'000'000);
                 pty_->hangup();
-                size_t j = i + 1;
-                while (j < entries_.size() && entries_[j].dir == LogDir::Event) ++j;
-                int64_t back = j < entries_.size() ? entries_[j].t_ns : e.t_ns;
-                int64_t next = base + int64_t(double(e.t_ns + std::min<int64_t>(back - e.t_ns, 300'000'000)) * k);
+                if (o_.clock) o_.clock->hangup();
+                int64_t next = base + int64_t(double(device_back_t(i)) * k);
                 while (!stop.load() && mono_ns() < next) sleep_for_ns(5'000'000);
                 pty_->open();
                 host_bytes_ = expect; // a reconnecting host starts its own count
             }
             continue;
         }
+        if (o_.clock) o_.clock->wrote(e.bytes.size(), due);
         if (!pty_->write_all(e.bytes.data(), e.bytes.size())) break;
     }
     // Let the reader take the last bytes before the pty goes away.
+    if (o_.clock) o_.clock->wait_taken(stop, 2'000'000'000);
     int64_t end = mono_ns() + 200'000'000;
     while (!stop.load() && mono_ns() < end) drain_host(10);
+}
+
+// When the device is back after the hang-up at entry i, in log time: midway
+// between the host's last failed reopen and its successful one (the last
+// "reopen" before the next traffic), so that a host retrying on the logged
+// schedule gets the same failures with the widest margin either side.
+// Without reopen events: shortly before the host's next command.
+int64_t Replayer::device_back_t(size_t i) const {
+    int64_t prev = entries_[i].t_ns, ok = -1, before_ok = prev;
+    size_t j = i + 1;
+    for (; j < entries_.size() && entries_[j].dir == LogDir::Event; ++j) {
+        if (entries_[j].event() != "reopen") continue;
+        before_ok = ok >= 0 ? ok : prev;
+        ok = entries_[j].t_ns;
+    }
+    if (ok >= 0) return (before_ok + ok) / 2;
+    int64_t next = j < entries_.size() ? entries_[j].t_ns : prev;
+    return prev + std::min<int64_t>(next - prev, 300'000'000);
 }
 
 void Replayer::udp_run(const std::atomic<bool>& stop) {

@@ -4,8 +4,10 @@
 // timing (scaled by speed; speed 0 = as fast as the reader takes it).
 // Host->device entries are synchronisation points: replay waits until the
 // host has sent that much (as the device would wait for a command), then
-// re-anchors its clock. A logged hang-up closes the pty and reopens it (same
-// link) when the next entry is due.
+// re-anchors its clock. A logged hang-up closes the pty (the link goes away,
+// as a USB adaptor's node does) and reopens it midway between the host's
+// last failed and its successful logged reopen, so a host that retries on
+// the logged schedule fails and succeeds the same number of times.
 #pragma once
 
 #include <netinet/in.h>
@@ -17,6 +19,7 @@
 
 #include "device_log.h"
 #include "pty.h"
+#include "replay_clock.h"
 
 namespace fovea::sim {
 
@@ -28,6 +31,9 @@ struct ReplayOptions {
     int command_port = -1;     // udp: default from the log's settings
     int data_port = -1;
     int sync_timeout_ms = 1500;
+    // serial: registers each entry's logged time, and waits for the host to
+    // take what was written before a hang-up and at the end (regress).
+    ReplayClock* clock = nullptr;
 };
 
 class Replayer {
@@ -46,6 +52,7 @@ private:
     void udp_run(const std::atomic<bool>& stop);
     bool wait_until(int64_t t, const std::atomic<bool>& stop);
     size_t drain_host(int timeout_ms);
+    int64_t device_back_t(size_t hangup) const;
 
     ReplayOptions o_;
     LogHeader header_;

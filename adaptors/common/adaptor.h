@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -16,6 +17,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <toml++/toml.h>
 
+#include "byte_stream.h"
 #include "fovea_protocol.h"
 #include "foundation/geometry.h"
 
@@ -72,6 +74,9 @@ struct DeviceConfig {
     const toml::table* table = nullptr; // the [[device]] table itself
     std::string source;      // config file path, for error messages
     Screen screen;
+    // Wraps a serial adaptor's stream after it opens (fovea-sim regress
+    // re-stamps replayed bytes with their logged times); empty in fovead.
+    std::function<std::unique_ptr<ByteStream>(std::unique_ptr<ByteStream>)> wrap_stream;
 };
 
 struct Driver {

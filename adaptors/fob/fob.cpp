@@ -153,6 +153,7 @@ public:
                                o_.config_inline, false);
         usb_.require();
         std::unique_ptr<ByteStream> s = std::make_unique<SerialPort>(o_.path, o_.serial);
+        if (cfg_.wrap_stream) s = cfg_.wrap_stream(std::move(s));
         if (log_) s = std::make_unique<RecordingStream>(std::move(s), *log_);
         io_ = std::move(s);
         if (o_.rts_reset) { // hardware reset; a pty refuses modem lines: go on without

@@ -47,7 +47,12 @@ void Pty::open() {
 
 void Pty::hangup() {
     if (slave_keep_ >= 0) ::close(slave_keep_);
-    if (master_ >= 0) ::close(master_);
+    if (master_ >= 0) {
+        ::close(master_);
+        // The link goes with the line (as a USB adaptor's node does): a host
+        // that retries meanwhile gets ENOENT, never a pts another process got.
+        if (!link_.empty()) ::unlink(link_.c_str());
+    }
     slave_keep_ = master_ = -1;
 }
 

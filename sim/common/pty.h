@@ -17,7 +17,7 @@ public:
     Pty& operator=(const Pty&) = delete;
 
     void open();   // new pair; throws std::runtime_error
-    void hangup(); // closes both ends: the host sees EOF/EIO
+    void hangup(); // closes both ends (the host sees EOF/EIO) and removes the link
     bool is_open() const { return master_ >= 0; }
     int master() const { return master_; }
     const std::string& slave_path() const { return slave_path_; }
