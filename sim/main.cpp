@@ -199,10 +199,10 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     std::thread th([&] { rp.run(rstop); });
     JsonSink sink;
     std::thread watcher([&] {
-        // Replay drains for 200 ms after its last entry, less than any
-        // adaptor timeout in the logs: stop right away so no spurious
-        // end-of-log timeout enters the output.
-        while (!rp.finished() && !g_stop) sleep_for_ns(10'000'000);
+        // The recording ended when the host had read the last logged bytes:
+        // stop the adaptor as soon as it has them (serial), or when the
+        // replay is over (udp), before an end-of-log silence timeout.
+        while (!rp.finished() && !rp.delivered() && !g_stop) sleep_for_ns(2'000'000);
         astop = true;
     });
     run_with_retry(*a, sink, astop);

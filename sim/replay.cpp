@@ -132,6 +132,9 @@ void Replayer::serial_run(const std::atomic<bool>& stop) {
                 if (o_.clock) o_.clock->wait_taken(stop, 2'000'000'000);
                 pty_->hangup();
                 if (o_.clock) o_.clock->hangup();
+                // The host sees the drop now, and retries from now: time the
+                // device's return from the actual drop, however late it came.
+                base = mono_ns() - int64_t(double(e.t_ns) * k);
                 int64_t next = base + int64_t(double(device_back_t(i)) * k);
                 while (!stop.load() && mono_ns() < next) sleep_for_ns(5'000'000);
                 pty_->open();
@@ -144,6 +147,7 @@ void Replayer::serial_run(const std::atomic<bool>& stop) {
     }
     // Let the reader take the last bytes before the pty goes away.
     if (o_.clock) o_.clock->wait_taken(stop, 2'000'000'000);
+    delivered_ = true;
     int64_t end = mono_ns() + 200'000'000;
     while (!stop.load() && mono_ns() < end) drain_host(10);
 }

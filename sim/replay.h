@@ -46,6 +46,9 @@ public:
     uint16_t command_port() const;              // udp
     void run(const std::atomic<bool>& stop);
     bool finished() const { return finished_.load(); }
+    // serial with a clock: the host has taken every logged device->host byte
+    // (the recording ended here: stop the host before its timeouts run).
+    bool delivered() const { return delivered_.load(); }
 
 private:
     void serial_run(const std::atomic<bool>& stop);
@@ -63,7 +66,7 @@ private:
     sockaddr_in peer_{};
     bool have_peer_ = false;
     uint64_t host_bytes_ = 0, host_datagrams_ = 0;
-    std::atomic<bool> finished_{false};
+    std::atomic<bool> finished_{false}, delivered_{false};
 };
 
 } // namespace fovea::sim

@@ -235,6 +235,7 @@ public:
                 });
             }
             usb_.check();
+            if (stop.load(std::memory_order_relaxed)) break; // silence after a stop is no loss
             if ((n ? t : mono_ns()) - last > int64_t(o_.timeout_ms) * 1000000)
                 throw DeviceError(fmt::format("fob {}: no record for {} ms", o_.path, o_.timeout_ms), ETIMEDOUT);
         }

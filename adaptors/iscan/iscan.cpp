@@ -149,6 +149,7 @@ public:
                 });
             }
             usb_.check();
+            if (stop.load(std::memory_order_relaxed)) break; // silence after a stop is no loss
             if (now - last_byte > int64_t(o_.timeout_ms) * 1000000)
                 throw DeviceError(fmt::format("iscan {}: no data for {} ms", o_.path, o_.timeout_ms), ETIMEDOUT);
             if (now - last_record > int64_t(o_.timeout_ms) * 1000000 && bytes_since_record > 0)
