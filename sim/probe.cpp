@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config_error.h"
+#include "device_loop.h"
 #include "harness.h"
 #include "foundation/clock.h"
 
@@ -123,20 +124,19 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
     };
     std::atomic<bool> stop{false};
     std::string open_error;
-    std::thread th([&] {
-        // Like the daemon's device thread, but keep the first open error.
-        while (!stop.load()) {
-            try {
-                a->open();
-                a->run(sink, stop);
-            } catch (const DeviceError& e) {
-                if (open_error.empty()) open_error = e.what();
-                ++o.lost;
-                sleep_for_ns(200'000'000);
-            }
-            a->close();
+    // The daemon's own device loop; keep the first failure for the report.
+    struct FirstError final : DeviceLoopObserver {
+        const JsonSink& sink;
+        std::string& first;
+        int& lost;
+        FirstError(const JsonSink& s, std::string& f, int& l) : sink(s), first(f), lost(l) {}
+        uint64_t delivered() const override { return sink.gazes() + sink.poses(); }
+        void retrying(Failure f, uint32_t, std::string_view what, int64_t) override {
+            if (first.empty()) first = std::string(what);
+            lost += f == Failure::Device;
         }
-    });
+    } obs(sink, open_error, o.lost);
+    std::thread th([&] { run_device_loop(*a, sink, stop, obs); });
     sleep_for_ns(int64_t(seconds * 1e9));
     stop = true;
     th.join();

@@ -75,6 +75,16 @@ void Decoder::drop(size_t k, bool garbage) {
     size_ -= k;
 }
 
+// True when the record at p contains an idle gap: a chunk after one starts
+// inside it, or its bytes took longer than a gap to arrive (late reads can
+// hide the gap itself, not the time it took).
+bool Decoder::straddles(size_t p) const {
+    if (gap_ns_ <= 0) return false;
+    for (size_t i = p + 1; i < p + len_; ++i)
+        if (gapflag_[i]) return true;
+    return t_[p + len_ - 1] - t_[p] >= gap_ns_;
+}
+
 void Decoder::emit(size_t p) {
     bool any = false;
     for (size_t k = 0; k < n_; ++k) {
@@ -94,9 +104,12 @@ bool Decoder::step(bool more) {
         if (more && size_ < len_ + 2) return false;
         // A record that straddles an idle gap may be short a byte (the tail
         // came from the next record): only the next header can clear it.
-        bool spans_gap = false;
-        for (size_t i = 1; i < len_ && gap_ns_ > 0; ++i) spans_gap = spans_gap || gapflag_[i];
-        if (spans_gap && size_ < len_ + 2) return false;
+        bool spans_gap = straddles(0);
+        // Bytes arrive one by one from a UART: a record short a byte is
+        // completed by the next record's first byte, a 0x44, often in the
+        // same read (a late read hides the idle gap before it). Such an end
+        // waits for proof too; a real last word rarely ends in 0x44.
+        if ((spans_gap || buf_[len_ - 1] == kHeader) && size_ < len_ + 2) return false;
         bool next_ok = size_ < len_ + 2 || header_at(len_) || (gap_ns_ > 0 && gapflag_[len_] && !spans_gap);
         if (header_at(0) && next_ok) {
             emit(0);
@@ -114,9 +127,7 @@ bool Decoder::step(bool more) {
         if (p) drop(p, true);
         if (size_ < 2 || !header_at(0)) return false;
         if (gap_ns_ > 0 && gapflag_[0] && size_ >= len_) {
-            bool spans = false;
-            for (size_t i = 1; i < len_; ++i) spans = spans || gapflag_[i];
-            if (!spans) {
+            if (!straddles(0) && buf_[len_ - 1] != kHeader) { // as above: a short record's end needs proof
                 locked_ = true;
                 emit(0);
                 drop(len_, false);

@@ -50,10 +50,13 @@ struct DecoderStats {
 //  - locked: every record must start with 44 44. When bytes after it arrived
 //    in the same read (the host fell behind and reads coalesced), or when the
 //    record straddles an idle gap (it may be short a byte, its tail taken
-//    from the next record), the next header must follow it too before it is
-//    emitted. Otherwise the lock is dropped and hunting resumes. A gap is
-//    thus never a reason to drop bytes by itself, only to ask for proof, so
-//    the result does not depend on how a replay's reads are chunked.
+//    from the next record), or when its last byte is 0x44 (a record short a
+//    byte ends with the next one's header), the next header must follow it
+//    too before it is emitted. Otherwise the lock is dropped and hunting resumes. A gap is
+//    thus never a reason to drop bytes by itself, only to ask for proof; but
+//    which record survives next to a fault does depend on where the gaps
+//    fell, so a replay must hand over the logged chunks and times
+//    (sim/replay_clock.h).
 class Decoder {
 public:
     // gap_ns = 0 disables the timing rule (pure byte capture, e.g. decode).
@@ -80,6 +83,7 @@ private:
     bool step(bool more);  // true when out_ holds a new record; more: chunk continues
     void drop(size_t k, bool garbage);
     bool header_at(size_t p) const { return buf_[p] == kHeader && buf_[p + 1] == kHeader; }
+    bool straddles(size_t p) const; // the record at p holds an idle gap
     void emit(size_t p);
 
     size_t n_, len_, cap_;

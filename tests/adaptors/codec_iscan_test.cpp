@@ -36,8 +36,12 @@ TEST(IscanCodec, RoundTripsAStreamAfterConfirmation) {
         s.insert(s.end(), r.begin(), r.end());
     }
     auto out = decode_all(d, s);
-    // The last record cannot be confirmed by a following header when
-    // hunting, but once locked every record is emitted: all 10 arrive.
+    // Once locked every record is emitted at once, except one whose last
+    // byte is 0x44 (here the 0x4444 word): a record short a byte would end
+    // so, with the next header's first byte. It waits for that header.
+    ASSERT_EQ(out.size(), 9u);
+    const uint8_t next[] = {0x44, 0x44};
+    d.feed(next, 0, [&](const Record& r) { out.push_back(r); });
     ASSERT_EQ(out.size(), 10u);
     for (int k = 0; k < 10; ++k) {
         EXPECT_EQ(out[k].w[0], k);
@@ -147,4 +151,33 @@ TEST(IscanCodec, CoalescedReadsWithDroppedBytesNeverYieldACorruptRecord) {
         EXPECT_EQ(bad, 0) << "gap " << gap;
         EXPECT_GT(good, sent * 8 / 10) << "gap " << gap;
     }
+}
+
+// A UART hands bytes over one by one: a record short a byte is completed by
+// the next record's first 0x44, and a late read of its last byte hides the
+// idle gap before that 0x44. Bytes here arrive 87 us apart (115200 baud),
+// records every 4.17 ms (240 Hz), every 7th record short a byte, and the
+// read after a short record is late by 0..3 ms: never a corrupt record.
+TEST(IscanCodec, ByteWiseArrivalWithLateReadsNeverYieldsACorruptRecord) {
+    std::mt19937_64 rng(3);
+    Decoder d(6, 2'083'333);
+    int good = 0, bad = 0, sent = 0;
+    auto on = [&](const Record& r) { (r.w[1] == 198 && r.w[2] == 36 && r.w[5] == 36 ? good : bad)++; };
+    int64_t last_read = 0;
+    for (int k = 0; k < 3000; ++k) {
+        auto r = rec({int16_t(500 + k % 50), 198, 36, int16_t(500 + k % 50), 198, 36});
+        bool shorted = k % 7 == 3;
+        if (shorted) r.erase(r.begin() + long(2 + rng() % (r.size() - 2)));
+        else ++sent;
+        int64_t t0 = int64_t(k) * 4'166'667;
+        for (size_t i = 0; i < r.size(); ++i) {
+            int64_t t = t0 + int64_t(i + 1) * 86'806;
+            if (shorted && i + 1 == r.size()) t += int64_t(rng() % 3'000'000); // the late read
+            t = std::max(t, last_read);
+            last_read = t;
+            d.feed(std::span(r).subspan(i, 1), t, on);
+        }
+    }
+    EXPECT_EQ(bad, 0);
+    EXPECT_GT(good, sent * 9 / 10);
 }
