@@ -126,8 +126,12 @@ bool Decoder::step(bool more) {
         while (p + 1 < size_ && !header_at(p)) ++p;
         if (p) drop(p, true);
         if (size_ < 2 || !header_at(0)) return false;
-        if (gap_ns_ > 0 && gapflag_[0] && size_ >= len_) {
-            if (!straddles(0) && buf_[len_ - 1] != kHeader) { // as above: a short record's end needs proof
+        // The timing rule: a record alone between two idle gaps. The byte
+        // after it must have come after a gap too: a late read can hold the
+        // end of one record and the start of the next with no gap between.
+        if (gap_ns_ > 0 && gapflag_[0] && size_ >= len_ && !straddles(0) && buf_[len_ - 1] != kHeader) {
+            if (size_ == len_) return false; // wait for the next byte
+            if (gapflag_[len_]) {
                 locked_ = true;
                 emit(0);
                 drop(len_, false);

@@ -45,8 +45,9 @@ struct DecoderStats {
 // Sync rules (devices.md §2.3: a data word may be 0x4444):
 //  - hunting: a 44 44 at position p is accepted when either another 44 44
 //    follows exactly one record later, or p is the first byte of a chunk
-//    that arrived after an idle gap >= gap_ns and the record lies inside
-//    that burst (the device's period separates records on the wire);
+//    that arrived after an idle gap >= gap_ns, the record lies inside that
+//    burst and the byte after it came after a gap again (the device's period
+//    separates records on the wire; a late read can join two without one);
 //  - locked: every record must start with 44 44. When bytes after it arrived
 //    in the same read (the host fell behind and reads coalesced), or when the
 //    record straddles an idle gap (it may be short a byte, its tail taken

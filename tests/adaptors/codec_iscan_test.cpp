@@ -89,17 +89,20 @@ TEST(IscanCodec, TimingRuleLocksOnFirstBurstAndDropsShortRecords) {
     d.feed(std::vector<uint8_t>{0x01, 0x44, 0x02}, 0, cb); // garbage burst
     auto r1 = rec({1, 2});
     d.feed(r1, 4'000'000, cb);
+    EXPECT_EQ(out.size(), 0u) << "alone in its burst, but the byte after it decides";
+    auto r2 = rec({3, 4});
+    r2.pop_back(); // the device dropped a byte
+    d.feed(r2, 8'000'000, cb); // after a gap: r1 stood alone
     ASSERT_EQ(out.size(), 1u);
     EXPECT_EQ(out[0].w[1], 2);
     EXPECT_EQ(out[0].t_ns, 4'000'000);
-    auto r2 = rec({3, 4});
-    r2.pop_back(); // the device dropped a byte
-    d.feed(r2, 8'000'000, cb);
     auto r3 = rec({5, 6});
     d.feed(r3, 12'000'000, cb);
-    ASSERT_EQ(out.size(), 2u) << "the short record must not be emitted";
+    d.feed(rec({7, 8}), 16'000'000, cb);
+    ASSERT_EQ(out.size(), 3u) << "the short record must not be emitted";
     EXPECT_EQ(out[1].w[0], 5);
     EXPECT_EQ(out[1].w[1], 6);
+    EXPECT_EQ(out[2].w[0], 7);
     EXPECT_GE(d.stats().resyncs, 1u);
 }
 
