@@ -153,6 +153,7 @@ public:
                                o_.config_inline, false);
         usb_.require();
         std::unique_ptr<ByteStream> s = std::make_unique<SerialPort>(o_.path, o_.serial);
+        if (cfg_.wrap_stream) s = cfg_.wrap_stream(std::move(s));
         if (log_) s = std::make_unique<RecordingStream>(std::move(s), *log_);
         io_ = std::move(s);
         if (o_.rts_reset) { // hardware reset; a pty refuses modem lines: go on without
@@ -234,6 +235,7 @@ public:
                 });
             }
             usb_.check();
+            if (stop.load(std::memory_order_relaxed)) break; // silence after a stop is no loss
             if ((n ? t : mono_ns()) - last > int64_t(o_.timeout_ms) * 1000000)
                 throw DeviceError(fmt::format("fob {}: no record for {} ms", o_.path, o_.timeout_ms), ETIMEDOUT);
         }
