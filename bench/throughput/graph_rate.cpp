@@ -89,7 +89,7 @@ nlohmann::json graph_rate(const GraphRateOptions& o) {
     TempRuntime rt;
     DaemonConfig cfg = parse_config("", "<bench>");
     cfg.eye_rate_hz = 1e9 / double(kPeriodNs);
-    Segment seg(rt.path());
+    Segment seg(rt.path(), classic_streams());
     StageGraph graph(seg);
     if (o.graph) {
         graph.add(std::make_unique<FilterNode>(cfg));
@@ -124,8 +124,8 @@ nlohmann::json graph_rate(const GraphRateOptions& o) {
         ns_per.push_back(dt / double(o.samples));
     }
     nlohmann::json published;
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
-        published[seg.header().streams[i].name] = __atomic_load_n(&seg.header().streams[i].write_seq, __ATOMIC_ACQUIRE);
+    for (StreamId i = 0; i < seg.stream_count(); ++i)
+        published[seg.spec(i).name] = __atomic_load_n(&seg.stream(i).write_seq, __ATOMIC_ACQUIRE);
     auto r1 = [](double x) { return std::round(x * 10) / 10; };
     std::vector<double> rs = rates, ns = ns_per;
     return {{"samples_per_round", o.samples},

@@ -28,12 +28,12 @@ void reader_loop(const Segment& seg, const std::atomic<bool>& stop, std::atomic<
             fovea_futex_wait(&d.notify, seen, 200'000'000);
             end = fovea_ring_write_seq(&d);
             if (end <= cursor) continue;
-            if (fovea_ring_read(seg.base(), &d, end - 1, &s) == FOVEA_RING_OK) got.fetch_add(1, std::memory_order_relaxed);
+            if (fovea_ring_read(seg.base(), &d, end - 1, &s, sizeof s) == FOVEA_RING_OK) got.fetch_add(1, std::memory_order_relaxed);
             cursor = end;
             futex_wake(const_cast<uint32_t*>(&d.notify), kWakeFanout); // pass the wake on
             continue;
         }
-        if (fovea_ring_read(seg.base(), &d, end - 1, &s) == FOVEA_RING_OK) got.fetch_add(1, std::memory_order_relaxed);
+        if (fovea_ring_read(seg.base(), &d, end - 1, &s, sizeof s) == FOVEA_RING_OK) got.fetch_add(1, std::memory_order_relaxed);
         cursor = end;
     }
 }
@@ -44,7 +44,7 @@ nlohmann::json writer_cost(const WriterCostOptions& o) {
     nlohmann::json out = nlohmann::json::array();
     for (int n : o.readers) {
         TempRuntime rt;
-        Segment seg(rt.path());
+        Segment seg(rt.path(), classic_streams());
         std::atomic<bool> stop{false};
         std::atomic<uint64_t> got{0};
         std::vector<std::thread> readers;
