@@ -8,12 +8,15 @@
 #include "mouse/mouse.h"
 #include "smi/smi.h"
 #include "synthetic/synthetic.h"
+#include "synthetic_actuator/synthetic_actuator.h"
 
 namespace fovea {
 
 static const Driver kDrivers[] = {
     {"synthetic", "artificial gaze path: constant, random scanpath, scripted, binocular",
      &make_synthetic},
+    {"synthetic_actuator", "simulated 1..8 axis actuator with limits and a rate limit (the command path's truth)",
+     &make_synthetic_actuator},
     {"iscan", "ISCAN eye tracker, binary serial output (44 44 + configured words)", &make_iscan},
     {"smi", "SMI iView X Remote Command Language over UDP", &make_smi},
     {"fob", "Ascension Flock of Birds head tracker, RS-232 host protocol", &make_fob},

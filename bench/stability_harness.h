@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "calibration.h"
+#include "stages/calibration.h"
 #include "event_detector.h"
 #include "filters.h"
 #include "gaze_filter.h"

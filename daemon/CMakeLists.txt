@@ -7,7 +7,10 @@ target_link_libraries(fovea_stages PUBLIC fovea::protocol fovea::foundation)
 
 # The daemon as a library (tests drive it in-process too) plus its main.
 add_library(fovead_core STATIC
-  calibration.cpp
+  access.cpp
+  calibration_service.cpp
+  command_router.cpp
+  command_server.cpp
   config.cpp
   control_server.cpp
   daemon.cpp

@@ -84,17 +84,63 @@ void parse_events(const toml::table& t, const std::string& f, EventsConfig& c) {
     c.metrics_update_hz = get_or<double>(t, f, "metrics_update_hz", c.metrics_update_hz, 0.1, 100.0);
 }
 
-void parse_devices(const toml::table& root, const std::string& f, DaemonConfig& cfg) {
-    const toml::node* n = root.get("device");
+void parse_access(const toml::table& t, const std::string& f, AccessConfig& a) {
+    reject_unknown_keys(t, f, {"reader_groups", "operator_groups"}, "[access]");
+    a.configured = true;
+    for (auto [key, out] : {std::pair{"reader_groups", &a.reader_groups}, {"operator_groups", &a.operator_groups}}) {
+        const toml::node* n = t.get(key);
+        if (!n) continue;
+        const toml::array* arr = n->as_array();
+        if (!arr) config_fail(f, n, key, "expected an array of group names");
+        out->clear();
+        for (const toml::node& e : *arr) {
+            auto v = e.value_exact<std::string>();
+            if (!v || v->empty() || v->size() > 64) config_fail(f, &e, key, "expected an array of group names");
+            out->push_back(*v);
+        }
+    }
+}
+
+// The daemon's own keys of a [[device]] table, removed so the driver (which
+// rejects keys it does not know) never sees them.
+void take_daemon_keys(toml::table& t, const std::string& f, DeviceEntry& d) {
+    if (const toml::node* n = t.get("primary")) {
+        auto v = n->value_exact<bool>();
+        if (!v) config_fail(f, n, "primary", "expected true or false");
+        d.primary = *v;
+        d.primary_at = n->source();
+    }
+    if (const toml::node* n = t.get("derived")) {
+        const toml::array* arr = n->as_array();
+        if (!arr) config_fail(f, n, "derived", "expected an array of stream kinds, e.g. [\"gaze.filtered\"]");
+        std::set<std::string> seen;
+        for (const toml::node& e : *arr) {
+            auto v = e.value_exact<std::string>();
+            if (!v || (*v != "gaze.filtered" && *v != "gaze.3d" && *v != "events" && *v != "metrics"))
+                config_fail(f, &e, "derived",
+                            "each entry is one of \"gaze.filtered\", \"gaze.3d\", \"events\", \"metrics\"");
+            if (!seen.insert(*v).second) config_fail(f, &e, "derived", fmt::format("\"{}\" given twice", *v));
+            d.derived.push_back(*v);
+        }
+        d.derived_at = n->source();
+    }
+    // The driver, which rejects keys it does not know, never sees these.
+    t.erase("primary");
+    t.erase("derived");
+}
+
+void parse_devices(toml::table& root, const std::string& f, DaemonConfig& cfg) {
+    toml::node* n = root.get("device");
     if (!n) return;
-    const toml::array* arr = n->as_array();
+    toml::array* arr = n->as_array();
     if (!arr) config_fail(f, n, "device", "expected [[device]] tables");
     std::set<std::string> names;
-    for (const toml::node& e : *arr) {
-        const toml::table* t = e.as_table();
+    for (toml::node& e : *arr) {
+        toml::table* t = e.as_table();
         if (!t) config_fail(f, &e, "device", "expected a [[device]] table");
         DeviceEntry d;
         d.table = t;
+        take_daemon_keys(*t, f, d);
         d.driver = get_or<std::string>(*t, f, "driver", "");
         if (d.driver.empty()) config_fail(f, &e, "driver", "every [[device]] needs a driver");
         if (!find_driver(d.driver)) {
@@ -122,13 +168,15 @@ DaemonConfig parse_config(std::string_view text, const std::string& source) {
     } catch (const toml::parse_error& e) {
         throw ConfigError(fmt::format("{}: {}", where(source, e.source()), e.description()));
     }
-    const toml::table& root = *cfg.root;
-    reject_unknown_keys(root, source, {"screen", "udp", "filter", "vergence", "events", "device"}, "the top level");
+    toml::table& root = *cfg.root;
+    reject_unknown_keys(root, source, {"screen", "udp", "filter", "vergence", "events", "access", "device"},
+                        "the top level");
     if (auto* s = subtable(root, source, "screen")) parse_screen(*s, source, cfg.screen);
     if (auto* u = subtable(root, source, "udp")) parse_udp(*u, source, cfg.udp);
     if (auto* fl = subtable(root, source, "filter")) parse_filter(*fl, source, cfg.filter);
     if (auto* v = subtable(root, source, "vergence")) parse_vergence(*v, source, cfg.vergence);
     if (auto* e = subtable(root, source, "events")) parse_events(*e, source, cfg.events);
+    if (auto* a = subtable(root, source, "access")) parse_access(*a, source, cfg.access);
     parse_devices(root, source, cfg);
     if (cfg.devices.empty()) {
         // No devices configured: the synthetic tracker, so a bare fovead shows gaze.

@@ -50,10 +50,21 @@ struct EventsConfig {
     double metrics_update_hz = 2;
 };
 
+// Who may do what on the control and command sockets (docs/configuration.md).
+struct AccessConfig {
+    bool configured = false; // an [access] table was given
+    std::vector<std::string> reader_groups{"fovea"};
+    std::vector<std::string> operator_groups{"fovea-operator"};
+};
+
 struct DeviceEntry {
     std::string name;
     std::string driver;
-    const toml::table* table = nullptr; // owned by DaemonConfig::root
+    const toml::table* table = nullptr; // owned by DaemonConfig::root; daemon keys removed
+    // Daemon keys of a [[device]] table (the driver never sees them):
+    std::optional<bool> primary;        // primary = true/false: overrides the first-of-its-role rule
+    std::vector<std::string> derived;   // derived streams of a non-primary eye source
+    toml::source_region primary_at, derived_at; // for error messages
 };
 
 struct DaemonConfig {
@@ -63,6 +74,7 @@ struct DaemonConfig {
     FilterConfig filter;
     VergenceConfig vergence;
     EventsConfig events;
+    AccessConfig access;
     std::vector<DeviceEntry> devices;
     double eye_rate_hz = 250; // set from the eye device's nominal rate once devices are built
     std::shared_ptr<toml::table> root; // keeps device tables alive

@@ -30,8 +30,10 @@ void send_all(int fd, const std::string& s) {
 }
 } // namespace
 
-ControlServer::ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close)
-    : loop_(loop), path_(std::move(path)), handler_(std::move(h)), on_close_(std::move(on_close)) {
+ControlServer::ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close,
+                             uint64_t& next_session)
+    : loop_(loop), path_(std::move(path)), handler_(std::move(h)), on_close_(std::move(on_close)),
+      next_session_(next_session) {
     sockaddr_un addr{};
     addr.sun_family = AF_UNIX;
     if (path_.size() >= sizeof addr.sun_path)
@@ -66,6 +68,8 @@ void ControlServer::accept_one() {
     }
     auto s = std::make_unique<ControlSession>();
     s->fd = fd;
+    s->id = ++next_session_;
+    s->peer = read_peer(fd);
     sessions_[fd] = std::move(s);
     loop_.add(fd, EPOLLIN | EPOLLRDHUP, [this, fd](uint32_t) { on_data(fd); });
 }

@@ -8,19 +8,23 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <set>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
+#include "access.h"
 #include "event_loop.h"
 
 namespace fovea {
 
 struct ControlSession {
     int fd = -1;
+    uint64_t id = 0;        // unique across the control and command sockets
+    Peer peer;              // SO_PEERCRED at accept
     std::string in;         // bytes received, not yet a full line
     bool discarding = false; // inside an oversized line: drop until newline
-    uint32_t subscribed = 0; // stream bits this connection declared
+    std::set<uint32_t> subscribed; // streams this connection declared
 };
 
 class ControlServer {
@@ -30,9 +34,15 @@ public:
     using Handler = std::function<nlohmann::json(const nlohmann::json& req, ControlSession& s)>;
     using CloseHandler = std::function<void(ControlSession& s)>;
 
-    ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close);
+    // next_session: shared with the command server so session ids are unique.
+    ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close, uint64_t& next_session);
     ~ControlServer();
     const std::string& path() const { return path_; }
+    // Visits every open session (a reload that replaces the segment drops
+    // their subscriptions).
+    void for_each_session(const std::function<void(ControlSession&)>& f) {
+        for (auto& [fd, s] : sessions_) f(*s);
+    }
 
 private:
     void accept_one();
@@ -45,6 +55,7 @@ private:
     int listen_fd_ = -1;
     Handler handler_;
     CloseHandler on_close_;
+    uint64_t& next_session_;
     std::unordered_map<int, std::unique_ptr<ControlSession>> sessions_;
 };
 

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <set>
 
 #include "foundation/clock.h"
 #include "device_set.h"
@@ -51,16 +52,11 @@ DaemonConfig Daemon::load(const std::string& path) {
 }
 
 Daemon::Daemon(DaemonOptions opt)
-    : opt_(std::move(opt)), cfg_(load(opt_.config_path)), lock_(opt_.runtime_dir),
-      seg_(opt_.runtime_dir), graph_(seg_), status_pub_(seg_) {
-    devices_ = make_devices(cfg_); // validates every device before anything starts
-    calib_.set_screen(cfg_.screen);
-    // The graph, in topological order. Every node reads raw gaze; each runs
-    // only while one of its outputs is needed.
-    graph_.add(std::make_unique<FilterNode>(cfg_));
-    graph_.add(std::make_unique<Gaze3DNode>(cfg_, seg_));
-    graph_.add(std::make_unique<EventsNode>(cfg_));
-    if (cfg_.udp.enabled) udp_ = std::make_unique<UdpPublisher>(cfg_.udp, seg_, graph_);
+    : opt_(std::move(opt)), cfg_(load(opt_.config_path)), lock_(opt_.runtime_dir), access_(cfg_.access) {
+    DevicePlan plan = build_devices(cfg_); // validates every device before anything starts
+    make_streams(plan);
+    devices_ = make_runners(plan);
+    if (cfg_.udp.enabled) udp_ = std::make_unique<UdpPublisher>(cfg_.udp, *seg_, *graph_);
 
     sigset_t set;
     sigemptyset(&set);
@@ -73,14 +69,19 @@ Daemon::Daemon(DaemonOptions opt)
         loop_, opt_.runtime_dir + "/" FOVEA_CONTROL_SOCKET,
         [this](const nlohmann::json& r, ControlSession& s) { return handle(r, s); },
         [this](ControlSession& s) {
-            for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
-                if (s.subscribed & (1u << i)) graph_.set_demand(fovea_stream_id(i), -1);
-            s.subscribed = 0;
-            calib_.drop_session(s.fd);
-        });
+            drop_subscriptions(s);
+            calib_->drop_session(s.fd);
+            router_.session_closed(s.id);
+        },
+        next_session_);
+    command_ = std::make_unique<CommandServer>(
+        loop_, opt_.runtime_dir + "/" FOVEA_COMMAND_SOCKET,
+        [this](const fovea_command& c, const Peer& p, uint64_t session) { return router_.execute(c, p, session); },
+        [this](uint64_t session) { router_.session_closed(session); }, next_session_);
 }
 
 Daemon::~Daemon() {
+    command_.reset();
     control_.reset();
     if (udp_) udp_->stop();
     stop_devices();
@@ -89,14 +90,44 @@ Daemon::~Daemon() {
     close(signal_fd_);
 }
 
-std::vector<std::unique_ptr<DeviceRunner>> Daemon::make_devices(DaemonConfig& cfg) {
+std::unique_ptr<StageGraph> Daemon::make_graph(const DaemonConfig& cfg, const DevicePlan& plan, Segment& seg) {
+    auto g = std::make_unique<StageGraph>(seg);
+    for (const BuiltDevice& d : plan.devices) {
+        for (StreamId s : {d.route.gaze, d.route.head})
+            if (s != kNoStream) g->add_source(s);
+        for (StreamId s : d.route.outputs) g->add_source(s);
+    }
+    for (const DerivedRoute& r : plan.derived) {
+        // The primary's nodes keep their 1.0 names; others carry the source's.
+        const std::string at = r.gaze == FOVEA_STREAM_GAZE ? "" : "@" + r.source;
+        if (r.filtered != kNoStream) g->add(std::make_unique<FilterNode>(cfg, r.gaze, r.filtered, "filter" + at, r.rate_hz));
+        if (r.gaze3d != kNoStream)
+            g->add(std::make_unique<Gaze3DNode>(cfg, seg, r.gaze, r.head, r.gaze3d, "vergence" + at, r.rate_hz));
+        if (r.events != kNoStream || r.metrics != kNoStream)
+            g->add(std::make_unique<EventsNode>(cfg, r.gaze, r.events, r.metrics, "events" + at, r.rate_hz));
+    }
+    g->seal();
+    return g;
+}
+
+void Daemon::make_streams(DevicePlan& plan) {
+    if (plan.eye_rate_hz > 0) cfg_.eye_rate_hz = plan.eye_rate_hz;
+    primary_eye_ = plan.primary_eye;
+    primary_head_ = plan.primary_head;
+    seg_ = std::make_unique<Segment>(opt_.runtime_dir, plan.streams);
+    graph_ = make_graph(cfg_, plan, *seg_);
+    status_pub_ = std::make_unique<StatusPublisher>(*seg_);
+    calib_ = std::make_unique<CalibrationService>(*seg_, calib_map_);
+    calib_->set_screen(cfg_.screen);
+}
+
+std::vector<std::unique_ptr<DeviceRunner>> Daemon::make_runners(DevicePlan& plan) {
     std::vector<std::unique_ptr<DeviceRunner>> out;
-    for (BuiltDevice& d : build_devices(cfg)) {
-        Capabilities caps = d.adaptor->capabilities();
-        if ((caps.flags & FOVEA_CAP_GAZE) && caps.nominal_rate_hz > 0) cfg.eye_rate_hz = caps.nominal_rate_hz;
-        const bool eye = !(caps.flags & FOVEA_CAP_HEAD_POSE);
-        out.push_back(std::make_unique<DeviceRunner>(d.entry->name, d.entry->driver, d.id, std::move(d.adaptor),
-                                                     seg_, graph_, status_pub_, eye ? &calib_map_ : nullptr));
+    for (BuiltDevice& d : plan.devices) {
+        // Fovea's own calibration maps the primary eye source (the one the
+        // calibration service reads from the gaze stream).
+        const CalibrationMap* calib = d.route.primary_eye ? &calib_map_ : nullptr;
+        out.push_back(std::make_unique<DeviceRunner>(std::move(d), *seg_, *graph_, *status_pub_, calib));
     }
     return out;
 }
@@ -112,8 +143,8 @@ void Daemon::stop_devices() {
 int Daemon::run() {
     start_devices();
     if (udp_) udp_->start();
-    seg_.mark_running(); // the control socket already listens (constructor)
-    log_info("running: runtime {} shm {} control {}{}", opt_.runtime_dir, seg_.name(), control_->path(),
+    seg_->mark_running(); // the control socket already listens (constructor)
+    log_info("running: runtime {} shm {} control {}{}", opt_.runtime_dir, seg_->name(), control_->path(),
              udp_ ? fmt::format(" udp {}:{}", cfg_.udp.bind, udp_->port()) : std::string());
     sd_notify_ready();
     while (running_) {
@@ -126,7 +157,7 @@ int Daemon::run() {
 
 void Daemon::tick() {
     int64_t now = mono_ns();
-    seg_.heartbeat(now);
+    seg_->heartbeat(now);
     if (now - last_tick_ >= 1'000'000'000) {
         last_tick_ = now;
         for (auto& d : devices_) d->tick(now);
@@ -146,135 +177,133 @@ void Daemon::on_signal() {
     }
 }
 
+namespace {
+bool same_rates(const DevicePlan& a, const std::vector<std::unique_ptr<DeviceRunner>>& running) {
+    for (const BuiltDevice& d : a.devices)
+        for (const auto& r : running)
+            if (r->name() == d.entry->name && r->declared().nominal_rate_hz != d.caps.nominal_rate_hz) return false;
+    return true;
+}
+} // namespace
+
 std::string Daemon::reload() {
     DaemonConfig next;
+    DevicePlan plan;
     try {
         next = load(opt_.config_path);
+        plan = build_devices(next); // a bad device table must not stop the old ones
     } catch (const std::exception& e) {
         return e.what();
     }
-    // Build the new devices first: a bad device table must not stop the old ones.
+    std::vector<StreamSpec> current;
+    for (StreamId i = 0; i < seg_->stream_count(); ++i) current.push_back(seg_->spec(i));
+    const bool same_set = same_streams(current, plan.streams) && same_rates(plan, devices_);
     DaemonConfig prev = std::move(cfg_);
     cfg_ = std::move(next);
-    std::vector<std::unique_ptr<DeviceRunner>> fresh;
-    try {
-        fresh = make_devices(cfg_);
-    } catch (const std::exception& e) {
-        cfg_ = std::move(prev);
-        return e.what();
-    }
     bool udp_changed = cfg_.udp.enabled != prev.udp.enabled || cfg_.udp.bind != prev.udp.bind ||
                        cfg_.udp.port != prev.udp.port || cfg_.udp.max_subscribers != prev.udp.max_subscribers;
+    if (!same_set) udp_changed = true; // the publisher refers to the old segment's streams
     std::unique_ptr<UdpPublisher> fresh_udp;
-    if (udp_changed && cfg_.udp.enabled) {
-        if (udp_) udp_->stop(); // frees the port; its subscribers must resubscribe
-        try {
-            fresh_udp = std::make_unique<UdpPublisher>(cfg_.udp, seg_, graph_);
-        } catch (const std::exception& e) {
-            if (udp_) udp_->start();
-            cfg_ = std::move(prev);
-            return e.what();
-        }
-    }
+    if (udp_changed && udp_) udp_->stop(); // frees the port; its subscribers must resubscribe
     stop_devices();
-    graph_.configure(cfg_);
-    calib_.set_screen(cfg_.screen);
-    devices_ = std::move(fresh);
+    router_.devices_replaced();
+    access_ = Access(cfg_.access);
+    if (same_set) {
+        if (plan.eye_rate_hz > 0) cfg_.eye_rate_hz = plan.eye_rate_hz;
+        graph_->configure(cfg_);
+        calib_->set_screen(cfg_.screen);
+    } else {
+        // A new stream set is a new segment generation: shm readers reattach;
+        // declared needs and UDP subscriptions start from zero.
+        control_->for_each_session([](ControlSession& s) { s.subscribed.clear(); });
+        udp_.reset();
+        devices_.clear();
+        make_streams(plan);
+        log_info("the stream set changed: new segment generation");
+    }
+    devices_ = make_runners(plan);
     if (udp_changed) {
         udp_.reset();
-        udp_ = std::move(fresh_udp);
+        if (cfg_.udp.enabled) {
+            try {
+                udp_ = std::make_unique<UdpPublisher>(cfg_.udp, *seg_, *graph_);
+            } catch (const std::exception& e) {
+                log_error("udp: {} (UDP stays off until the next reload)", e.what());
+            }
+        }
         if (udp_) udp_->start();
     }
     start_devices();
+    if (!same_set) seg_->mark_running();
+    (void)prev;
     return "";
 }
 
 nlohmann::json Daemon::handle(const nlohmann::json& req, ControlSession& s) {
     const std::string cmd = req["cmd"];
-    if (cmd == "ping") return {{"ok", true}};
+    static const std::set<std::string, std::less<>> kReader{"ping", "status", "devices", "streams", "subscribe",
+                                                            "unsubscribe"};
+    static const std::set<std::string, std::less<>> kOperator{"calibrate", "validate", "device", "actuator", "reload"};
+    const bool reader_cmd = kReader.count(cmd) != 0, operator_cmd = kOperator.count(cmd) != 0;
+    if (!reader_cmd && !operator_cmd)
+        return error(fmt::format("unknown cmd \"{}\" (known: ping, status, devices, streams, subscribe, "
+                                 "unsubscribe, calibrate, validate, device, actuator, reload)", cmd));
+    std::string denied = access_.check(cmd, operator_cmd ? Role::Operator : Role::Reader, s.peer);
+    if (!denied.empty()) return error(denied);
+    if (cmd == "ping") return {{"ok", true}, {"role", role_name(access_.role(s.peer))}};
     if (cmd == "status") return status_json();
     if (cmd == "devices") return {{"ok", true}, {"devices", devices_json()}};
     if (cmd == "streams") return {{"ok", true}, {"streams", streams_json()}};
     if (cmd == "subscribe") return change_subscription(req, s, true);
     if (cmd == "unsubscribe") return change_subscription(req, s, false);
-    if (cmd == "calibrate" || cmd == "validate") return calib_.handle(s.fd, req);
-    if (cmd == "device") return device_command(req);
-    if (cmd == "reload") {
-        std::string err = reload();
-        return err.empty() ? nlohmann::json{{"ok", true}} : error("reload failed: " + err);
-    }
-    return error(fmt::format("unknown cmd \"{}\" (known: ping, status, devices, streams, subscribe, "
-                             "unsubscribe, calibrate, validate, device, reload)", cmd));
+    if (cmd == "calibrate" || cmd == "validate") return calib_->handle(s.fd, req);
+    if (cmd == "device") return router_.text_json(req);
+    if (cmd == "actuator") return router_.actuator_json(req, s.peer, s.id);
+    std::string err = reload();
+    return err.empty() ? nlohmann::json{{"ok", true}} : error("reload failed: " + err);
 }
 
-// {"cmd":"device","name":N,"send":"ET_CAL 9"} queues a line for a device with
-// its own command channel (SMI: its calibration and validation dialogue);
-// {"cmd":"device","name":N,"receive":true} returns the messages it sent back.
-nlohmann::json Daemon::device_command(const nlohmann::json& req) {
-    const std::string name = req.value("name", "");
-    DeviceRunner* dev = nullptr;
-    for (auto& d : devices_)
-        if (d->name() == name) dev = d.get();
-    if (!dev) return error(fmt::format("no device named \"{}\"", name));
-    ControlPassthrough* p = dev->passthrough();
-    if (!p) return error(fmt::format("device \"{}\" has no command channel", name));
-    if (req.contains("send")) {
-        if (!req["send"].is_string()) return error("\"send\" must be a string");
-        std::string line = req["send"];
-        if (line.empty() || line.size() > 1024 || line.find_first_of("\r\n") != std::string::npos)
-            return error("\"send\" must be one line of 1 to 1024 characters");
-        p->send_command(line);
-        return {{"ok", true}};
-    }
-    nlohmann::json msgs = nlohmann::json::array();
-    std::string m;
-    while (msgs.size() < 256 && p->poll_message(m)) msgs.push_back(m);
-    return {{"ok", true}, {"messages", msgs}};
+void Daemon::drop_subscriptions(ControlSession& s) {
+    for (uint32_t id : s.subscribed) graph_->set_demand(id, -1);
+    s.subscribed.clear();
 }
 
 nlohmann::json Daemon::change_subscription(const nlohmann::json& req, ControlSession& s, bool on) {
     if (!req.contains("streams") || !req["streams"].is_array() || req["streams"].empty())
         return error("\"streams\" must be a non-empty array of stream names or ids");
-    uint32_t bits = 0;
+    std::vector<StreamId> ids;
     for (const auto& v : req["streams"]) {
         if (v.is_string()) {
-            const StreamSpec* sp = stream_by_name(v.get<std::string>());
-            if (!sp) return error(fmt::format("unknown stream \"{}\"", v.get<std::string>()));
-            bits |= 1u << sp->id;
-        } else if (v.is_number_unsigned() && v.get<uint64_t>() < FOVEA_STREAM_COUNT) {
-            bits |= 1u << v.get<uint32_t>();
+            auto id = seg_->find(v.get<std::string>());
+            if (!id) return error(fmt::format("unknown stream \"{}\"", v.get<std::string>()));
+            ids.push_back(*id);
+        } else if (v.is_number_unsigned() && v.get<uint64_t>() < seg_->stream_count()) {
+            ids.push_back(v.get<uint32_t>());
         } else {
             return error(fmt::format("bad stream {}", v.dump()));
         }
     }
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) {
-        uint32_t b = 1u << i;
-        if (!(bits & b)) continue;
-        if (on && !(s.subscribed & b)) {
-            s.subscribed |= b;
-            graph_.set_demand(fovea_stream_id(i), +1);
-        } else if (!on && (s.subscribed & b)) {
-            s.subscribed &= ~b;
-            graph_.set_demand(fovea_stream_id(i), -1);
-        }
+    for (StreamId id : ids) {
+        if (on && s.subscribed.insert(id).second) graph_->set_demand(id, +1);
+        else if (!on && s.subscribed.erase(id)) graph_->set_demand(id, -1);
     }
     nlohmann::json names = nlohmann::json::array();
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
-        if (s.subscribed & (1u << i)) names.push_back(stream_specs()[i].name);
+    for (uint32_t id : s.subscribed) names.push_back(seg_->spec(id).name);
     return {{"ok", true}, {"subscribed", names}};
 }
 
 nlohmann::json Daemon::streams_json() const {
     nlohmann::json out = nlohmann::json::array();
-    for (const auto& sp : stream_specs()) {
-        const fovea_stream_desc& d = seg_.stream(sp.id);
-        out.push_back({{"id", sp.id},
+    for (StreamId id = 0; id < seg_->stream_count(); ++id) {
+        const StreamSpec& sp = seg_->spec(id);
+        const fovea_stream_desc& d = seg_->stream(id);
+        out.push_back({{"id", id},
                        {"name", sp.name},
                        {"record_type", d.record_type},
                        {"record_size", d.record_size},
                        {"slot_count", d.slot_count},
                        {"published", __atomic_load_n(&d.write_seq, __ATOMIC_ACQUIRE)},
-                       {"demand", graph_.demand(sp.id)},
+                       {"demand", graph_->demand(id)},
                        {"active", (__atomic_load_n(&d.flags, __ATOMIC_ACQUIRE) & FOVEA_STREAM_ACTIVE) != 0}});
     }
     return out;
@@ -287,7 +316,7 @@ nlohmann::json Daemon::devices_json() const {
 }
 
 nlohmann::json Daemon::status_json() const {
-    const fovea_shm_header& h = seg_.header();
+    const fovea_shm_header& h = seg_->header();
     return {{"ok", true},
             {"daemon",
              {{"version", FOVEA_VERSION},
@@ -297,10 +326,13 @@ nlohmann::json Daemon::status_json() const {
               {"uptime_s", double(mono_ns() - h.start_ns) * 1e-9},
               {"runtime_dir", opt_.runtime_dir},
               {"config", cfg_.source},
-              {"shm", seg_.name()}}},
+              {"shm", seg_->name()},
+              {"command_socket", command_ ? command_->path() : ""},
+              {"primary_eye", primary_eye_},
+              {"primary_head", primary_head_}}},
             {"devices", devices_json()},
             {"streams", streams_json()},
-            {"stages", graph_.describe()},
+            {"stages", graph_->describe()},
             {"udp", udp_ ? udp_->describe() : nlohmann::json{{"enabled", false}}}};
 }
 

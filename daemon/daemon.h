@@ -1,5 +1,5 @@
 // fovead as an object: owns the segment, the stage graph, the devices, the
-// publishers and the control socket, and runs the main loop.
+// publishers, the control and command sockets, and runs the main loop.
 #pragma once
 
 #include <memory>
@@ -8,10 +8,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "calibration.h"
+#include "access.h"
+#include "calibration_service.h"
+#include "command_router.h"
+#include "command_server.h"
 #include "config.h"
 #include "control_server.h"
 #include "device_runner.h"
+#include "device_set.h"
 #include "event_loop.h"
 #include "graph/stage_graph.h"
 #include "runtime_dir.h"
@@ -33,18 +37,23 @@ public:
     ~Daemon();
     int run(); // until SIGTERM/SIGINT; returns the exit status
 
+    // The graph of a plan: per eye source the nodes of its configured
+    // derived streams; sealed. Used by the daemon and its tests.
+    static std::unique_ptr<StageGraph> make_graph(const DaemonConfig& cfg, const DevicePlan& plan, Segment& seg);
+
 private:
     static DaemonConfig load(const std::string& path);
-    // Builds the runners and records the eye device's nominal rate in cfg.
-    std::vector<std::unique_ptr<DeviceRunner>> make_devices(DaemonConfig& cfg);
+    // The segment and everything that refers to its stream ids.
+    void make_streams(DevicePlan& plan);
+    std::vector<std::unique_ptr<DeviceRunner>> make_runners(DevicePlan& plan);
     void start_devices();
     void stop_devices();
     std::string reload(); // "" on success, else the error
     void on_signal();
     void tick();
     nlohmann::json handle(const nlohmann::json& req, ControlSession& s);
-    nlohmann::json device_command(const nlohmann::json& req);
     nlohmann::json change_subscription(const nlohmann::json& req, ControlSession& s, bool on);
+    void drop_subscriptions(ControlSession& s);
     nlohmann::json status_json() const;
     nlohmann::json streams_json() const;
     nlohmann::json devices_json() const;
@@ -52,15 +61,20 @@ private:
     DaemonOptions opt_;
     DaemonConfig cfg_;
     InstanceLock lock_;
-    Segment seg_;
-    StageGraph graph_;
-    StatusPublisher status_pub_;
+    Access access_;
+    std::string primary_eye_, primary_head_;
+    std::unique_ptr<Segment> seg_;
+    std::unique_ptr<StageGraph> graph_;
+    std::unique_ptr<StatusPublisher> status_pub_;
     CalibrationMap calib_map_;
-    CalibrationService calib_{seg_, calib_map_};
+    std::unique_ptr<CalibrationService> calib_;
     std::vector<std::unique_ptr<DeviceRunner>> devices_;
+    CommandRouter router_{devices_, access_};
     std::unique_ptr<UdpPublisher> udp_;
     EventLoop loop_;
+    uint64_t next_session_ = 0;
     std::unique_ptr<ControlServer> control_;
+    std::unique_ptr<CommandServer> command_;
     int signal_fd_ = -1;
     bool running_ = true;
     int64_t last_tick_ = 0;

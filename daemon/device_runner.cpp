@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "calibration.h"
+#include "calibration_service.h"
 #include "foundation/clock.h"
 #include "graph/stage_graph.h"
 #include "log.h"
@@ -18,11 +18,10 @@ void StatusPublisher::publish(fovea_device_status& st) {
     seg_.publish(FOVEA_STREAM_DEVICE_STATUS, &st);
 }
 
-DeviceRunner::DeviceRunner(std::string name, std::string driver, uint16_t id,
-                           std::unique_ptr<Adaptor> a, Segment& seg, StageGraph& graph,
-                           StatusPublisher& status, const CalibrationMap* calib)
-    : name_(std::move(name)), driver_(std::move(driver)), id_(id), adaptor_(std::move(a)),
-      caps_(adaptor_->capabilities()), seg_(seg), graph_(graph), status_pub_(status), calib_(calib) {}
+DeviceRunner::DeviceRunner(BuiltDevice d, Segment& seg, StageGraph& graph, StatusPublisher& status,
+                           const CalibrationMap* calib)
+    : name_(d.entry->name), driver_(d.entry->driver), id_(d.id), adaptor_(std::move(d.adaptor)), caps_(d.caps),
+      declared_(d.caps), route_(std::move(d.route)), seg_(seg), graph_(graph), status_pub_(status), calib_(calib) {}
 
 DeviceRunner::~DeviceRunner() { stop(); }
 
@@ -77,25 +76,63 @@ void DeviceRunner::loop() {
 }
 
 void DeviceRunner::gaze(fovea_gaze_sample& s) {
-    s.h.type = FOVEA_REC_GAZE;
-    s.h.size = sizeof s;
+    if (route_.gaze == kNoStream) return; // not an eye source: nowhere to go
     s.h.device_id = id_;
     if (calib_) calib_->apply(s); // the first stage: raw measure -> screen, when calibrated by Fovea
-    seg_.publish(FOVEA_STREAM_GAZE, &s);
-    graph_.feed(FOVEA_STREAM_GAZE, &s);
+    seg_.publish(route_.gaze, &s);
+    graph_.feed(route_.gaze, &s);
     samples_.fetch_add(1, std::memory_order_relaxed);
     pipeline_ns_.record(mono_ns() - s.h.t_host_ns); // what the daemon adds after the read
 }
 
 void DeviceRunner::head_pose(fovea_head_pose& p) {
-    p.h.type = FOVEA_REC_HEAD_POSE;
-    p.h.size = sizeof p;
+    if (route_.head == kNoStream) return;
     p.h.device_id = id_;
-    seg_.publish(FOVEA_STREAM_HEAD_POSE, &p);
+    seg_.publish(route_.head, &p);
+    graph_.feed(route_.head, &p);
     samples_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void DeviceRunner::publish(uint32_t output, void* record) {
+    if (output >= route_.outputs.size()) return; // an output it did not declare
+    static_cast<fovea_record_header*>(record)->device_id = id_;
+    seg_.publish(route_.outputs[output], record);
+    graph_.feed(route_.outputs[output], record);
+    samples_.fetch_add(1, std::memory_order_relaxed);
+}
+
+bool DeviceRunner::submit(const DeviceCommand& c) { return commands_.push(c); }
+
+bool DeviceRunner::next_command(DeviceCommand& c) { return commands_.pop(c); }
+
+void DeviceRunner::device_message(std::string_view line) {
+    std::lock_guard lk(msg_mu_);
+    if (messages_.size() == kMaxMessages) messages_.pop_front(), messages_dropped_.fetch_add(1);
+    messages_.emplace_back(line);
+}
+
+std::vector<std::string> DeviceRunner::take_messages(size_t max) {
+    std::lock_guard lk(msg_mu_);
+    std::vector<std::string> out;
+    while (out.size() < max && !messages_.empty()) {
+        out.push_back(std::move(messages_.front()));
+        messages_.pop_front();
+    }
+    return out;
+}
+
+void DeviceRunner::mark_streams(bool active) {
+    const uint32_t f = active ? FOVEA_STREAM_ACTIVE : 0u;
+    for (StreamId id : {route_.gaze, route_.head})
+        if (id != kNoStream) __atomic_store_n(&seg_.stream(id).flags, f, __ATOMIC_RELEASE);
+    for (StreamId id : route_.outputs) __atomic_store_n(&seg_.stream(id).flags, f, __ATOMIC_RELEASE);
+}
+
 void DeviceRunner::status(fovea_device_state state, uint32_t code, std::string_view msg) {
+    if (state == FOVEA_DEV_OPENING) { // commands queued before a loss must not act on the new connection
+        DeviceCommand stale;
+        while (commands_.pop(stale)) {}
+    }
     uint32_t prev = state_.exchange(state);
     error_code_ = code;
     {
@@ -103,12 +140,8 @@ void DeviceRunner::status(fovea_device_state state, uint32_t code, std::string_v
         if (prev == uint32_t(state) && message_ == msg) return; // not a change
         message_ = std::string(msg);
     }
-    uint32_t src = (caps_.flags & FOVEA_CAP_HEAD_POSE) ? FOVEA_STREAM_HEAD_POSE : FOVEA_STREAM_GAZE;
-    __atomic_store_n(&seg_.stream(fovea_stream_id(src)).flags,
-                     state == FOVEA_DEV_STREAMING ? FOVEA_STREAM_ACTIVE : 0u, __ATOMIC_RELEASE);
+    mark_streams(state == FOVEA_DEV_STREAMING);
     fovea_device_status st{};
-    st.h.type = FOVEA_REC_DEVICE_STATUS;
-    st.h.size = sizeof st;
     st.h.device_id = id_;
     st.h.t_host_ns = mono_ns();
     st.h.t_device_ns = FOVEA_TIME_NONE;
@@ -161,10 +194,27 @@ const char* state_name(uint32_t s) {
 } // namespace
 
 nlohmann::json DeviceRunner::describe() const {
+    nlohmann::json streams = nlohmann::json::array();
+    for (StreamId id : {route_.gaze, route_.head})
+        if (id != kNoStream) streams.push_back(seg_.spec(id).name);
+    for (StreamId id : route_.outputs) streams.push_back(seg_.spec(id).name);
+    nlohmann::json axes = nlohmann::json::array();
+    for (const AxisSpec& a : declared_.axes)
+        axes.push_back({{"name", a.name}, {"unit", a.unit}, {"min", a.min}, {"max", a.max},
+                        {"max_rate", a.max_rate}, {"neutral", a.neutral}});
+    nlohmann::json commands = nlohmann::json::array();
+    if (declared_.roles.has(kRoleActuator)) commands = {"set_target", "stop", "neutral", "release"};
+    if (declared_.text_commands) commands.push_back("text");
     std::lock_guard lk(info_mu_);
     return {{"name", name_},
             {"driver", driver_},
             {"id", id_},
+            {"roles", role_names(declared_.roles)},
+            {"primary", route_.primary_eye || route_.primary_head},
+            {"streams", streams},
+            {"axes", axes},
+            {"commands", commands},
+            {"messages_dropped", messages_dropped_.load()},
             {"state", state_name(state_.load())},
             {"model", caps_.model},
             {"capabilities", cap_names(caps_.flags)},

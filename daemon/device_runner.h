@@ -5,16 +5,20 @@
 
 #include <array>
 #include <atomic>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "adaptor.h"
 #include "adaptor_util.h"
+#include "device_set.h"
 #include "histogram.h"
+#include "spsc_queue.h"
 
 namespace fovea {
 
@@ -27,7 +31,7 @@ class StageGraph;
 class StatusPublisher {
 public:
     explicit StatusPublisher(Segment& seg) : seg_(seg) {}
-    void publish(fovea_device_status& st);
+    void publish(fovea_device_status& st); // device_id and times set by the caller
 
 private:
     Segment& seg_;
@@ -36,9 +40,9 @@ private:
 
 class DeviceRunner final : private SampleSink {
 public:
-    // calib: Fovea's calibration map for an eye device (nullptr: none).
-    DeviceRunner(std::string name, std::string driver, uint16_t id, std::unique_ptr<Adaptor> a,
-                 Segment& seg, StageGraph& graph, StatusPublisher& status, const CalibrationMap* calib);
+    // calib: Fovea's calibration map for the primary eye device (nullptr: none).
+    DeviceRunner(BuiltDevice d, Segment& seg, StageGraph& graph, StatusPublisher& status,
+                 const CalibrationMap* calib);
     ~DeviceRunner() override;
 
     void start();
@@ -46,9 +50,23 @@ public:
     void tick(int64_t now_ns); // main thread, ~1 Hz: measured rate
     nlohmann::json describe() const;
     const Capabilities& capabilities() const { return caps_; } // before start() only
-    // The device's own command channel (SMI calibration), or nullptr.
-    ControlPassthrough* passthrough() { return dynamic_cast<ControlPassthrough*>(adaptor_.get()); }
     const std::string& name() const { return name_; }
+    uint16_t id() const { return id_; }
+    const DeviceRoute& route() const { return route_; }
+    // What the daemon checks commands against: fixed when the device was built.
+    const Capabilities& declared() const { return declared_; }
+    bool streaming() const { return state_.load() == FOVEA_DEV_STREAMING; }
+
+    // Commands (main thread): queued for the adaptor's thread; false when the
+    // queue is full. Device messages (SMI's calibration dialogue) come back
+    // through take_messages(); the oldest are dropped past kMaxMessages and
+    // counted in messages_dropped().
+    static constexpr size_t kMaxMessages = 256;
+    bool submit(const DeviceCommand& c);
+    std::vector<std::string> take_messages(size_t max);
+    uint64_t messages_dropped() const { return messages_dropped_.load(); }
+    uint64_t next_command_seq() { return ++command_seq_; }
+    void unuse_command_seq() { --command_seq_; } // the command was not queued
 
 private:
     void loop();
@@ -56,11 +74,17 @@ private:
     void gaze(fovea_gaze_sample& s) override;
     void head_pose(fovea_head_pose& p) override;
     void status(fovea_device_state state, uint32_t code, std::string_view msg) override;
+    void publish(uint32_t output, void* record) override;
+    bool next_command(DeviceCommand& c) override;
+    void device_message(std::string_view line) override;
+    void mark_streams(bool active);
 
     std::string name_, driver_;
     uint16_t id_;
     std::unique_ptr<Adaptor> adaptor_;
     Capabilities caps_;
+    const Capabilities declared_;
+    const DeviceRoute route_;
     Segment& seg_;
     StageGraph& graph_;
     StatusPublisher& status_pub_;
@@ -79,6 +103,12 @@ private:
     double measured_hz_ = 0;
     uint64_t last_samples_ = 0;
     int64_t last_tick_ = 0;
+
+    SpscQueue<DeviceCommand, 16> commands_;
+    uint64_t command_seq_ = 0; // main thread
+    mutable std::mutex msg_mu_; // device messages: rare, never on the sample path
+    std::deque<std::string> messages_;
+    std::atomic<uint64_t> messages_dropped_{0};
 };
 
 } // namespace fovea

@@ -1,11 +1,53 @@
 #include "device_set.h"
 
+#include <fmt/format.h>
+
 namespace fovea {
 
-std::vector<BuiltDevice> build_devices(const DaemonConfig& cfg) {
-    std::vector<BuiltDevice> out;
-    const DeviceEntry* eye = nullptr;
-    const DeviceEntry* head = nullptr;
+namespace {
+
+[[noreturn]] void fail_at(const std::string& file, const toml::source_region& r, std::string_view key,
+                          std::string_view problem) {
+    throw ConfigError(fmt::format("{}: key '{}': {}", where(file, r), key, problem));
+}
+
+// The slot count of a derived stream, like its classic twin's.
+uint32_t classic_slots(const std::vector<StreamSpec>& classic, StreamId id) { return classic[id].slot_count; }
+
+// The primary of one role: the device with primary = true (at most one), else
+// the first of that role in the file whose primary is not false.
+const BuiltDevice* pick_primary(const DaemonConfig& cfg, const std::vector<BuiltDevice>& devs, DeviceRole role,
+                                const char* what) {
+    const BuiltDevice* chosen = nullptr;
+    for (const BuiltDevice& d : devs) {
+        if (!d.caps.roles.has(role) || !d.entry->primary.value_or(false)) continue;
+        if (chosen)
+            fail_at(cfg.source, d.entry->primary_at, "primary",
+                        fmt::format("\"{}\" and \"{}\" are both marked primary {} sources; mark one", chosen->entry->name,
+                                    d.entry->name, what));
+        chosen = &d;
+    }
+    if (chosen) return chosen;
+    for (const BuiltDevice& d : devs)
+        if (d.caps.roles.has(role) && d.entry->primary.value_or(true)) return &d;
+    return nullptr;
+}
+
+std::string stream_name(const std::string& kind, const std::string& device, const DaemonConfig& cfg,
+                        const DeviceEntry& e) {
+    std::string n = kind + "@" + device;
+    if (!valid_stream_name(n))
+        config_fail(cfg.source, e.table->get("name") ? e.table->get("name") : e.table, "name",
+                    fmt::format("stream name \"{}\" is not valid: stream names are at most 31 bytes (shorten the "
+                                "device name)",
+                                n));
+    return n;
+}
+
+} // namespace
+
+DevicePlan build_devices(const DaemonConfig& cfg) {
+    DevicePlan plan;
     uint16_t id = 1;
     for (const DeviceEntry& d : cfg.devices) {
         DeviceConfig dc;
@@ -15,18 +57,98 @@ std::vector<BuiltDevice> build_devices(const DaemonConfig& cfg) {
         dc.table = d.table;
         dc.source = cfg.source;
         dc.screen = cfg.screen;
-        auto adaptor = find_driver(d.driver)->create(dc);
-        const bool is_head = adaptor->capabilities().flags & FOVEA_CAP_HEAD_POSE;
-        const DeviceEntry*& slot = is_head ? head : eye;
-        if (slot)
-            config_fail(cfg.source, d.table, "device",
-                        fmt::format("\"{}\" and \"{}\" are both {} sources; protocol v1 streams one of each "
-                                    "per daemon (run a second fovead with its own --runtime-dir)",
-                                    slot->name, d.name, is_head ? "head" : "eye"));
-        slot = &d;
-        out.push_back({&d, id++, std::move(adaptor)});
+        BuiltDevice b{&d, id++, find_driver(d.driver)->create(dc), {}, {}};
+        b.caps = b.adaptor->capabilities();
+        if (b.caps.roles.bits == 0 && b.caps.outputs.empty())
+            throw ConfigError(fmt::format("{}: device \"{}\": driver \"{}\" declares no role and no output", cfg.source,
+                                          d.name, d.driver));
+        plan.devices.push_back(std::move(b));
     }
-    return out;
+
+    const BuiltDevice* eye = pick_primary(cfg, plan.devices, kRoleEye, "eye");
+    const BuiltDevice* head = pick_primary(cfg, plan.devices, kRoleHead, "head");
+    plan.primary_eye = eye ? eye->entry->name : "";
+    plan.primary_head = head ? head->entry->name : "";
+    if (eye) plan.eye_rate_hz = eye->caps.nominal_rate_hz;
+
+    plan.streams = classic_streams();
+    const auto classic = classic_streams();
+    auto add = [&](StreamSpec s) {
+        if (plan.streams.size() >= FOVEA_MAX_STREAMS)
+            throw ConfigError(fmt::format("{}: the devices need more than {} streams (stream \"{}\")", cfg.source,
+                                          FOVEA_MAX_STREAMS, s.name));
+        plan.streams.push_back(std::move(s));
+        return StreamId(plan.streams.size() - 1);
+    };
+    auto like = [&](StreamId classic_id, const std::string& name) {
+        return StreamSpec{name, classic[classic_id].record_type, classic[classic_id].record_size,
+                          classic_slots(classic, classic_id)};
+    };
+    const StreamId primary_head_stream = head ? StreamId(FOVEA_STREAM_HEAD_POSE) : kNoStream;
+
+    for (BuiltDevice& b : plan.devices) {
+        const DeviceEntry& e = *b.entry;
+        const std::string& n = e.name;
+        DeviceRoute& r = b.route;
+        r.primary_eye = &b == eye;
+        r.primary_head = &b == head;
+        if (!e.derived.empty() && (!b.caps.roles.has(kRoleEye) || r.primary_eye))
+            fail_at(cfg.source, e.derived_at, "derived",
+                        r.primary_eye ? fmt::format("\"{}\" is the primary eye source: it feeds every classic derived "
+                                                    "stream already",
+                                                    n)
+                                      : fmt::format("\"{}\" is not an eye source: derived streams come from gaze", n));
+        if (b.caps.roles.has(kRoleEye)) {
+            r.gaze = r.primary_eye ? StreamId(FOVEA_STREAM_GAZE) : add(like(FOVEA_STREAM_GAZE, stream_name("gaze", n, cfg, e)));
+            DerivedRoute dr;
+            dr.source = n;
+            dr.rate_hz = b.caps.nominal_rate_hz;
+            dr.gaze = r.gaze;
+            dr.head = primary_head_stream;
+            if (r.primary_eye) {
+                dr.filtered = FOVEA_STREAM_GAZE_FILTERED;
+                dr.gaze3d = FOVEA_STREAM_GAZE_3D;
+                dr.events = FOVEA_STREAM_EVENTS;
+                dr.metrics = FOVEA_STREAM_METRICS;
+            }
+            for (const std::string& k : e.derived) {
+                StreamId cid = k == "gaze.filtered" ? FOVEA_STREAM_GAZE_FILTERED
+                               : k == "gaze.3d"     ? FOVEA_STREAM_GAZE_3D
+                               : k == "events"      ? FOVEA_STREAM_EVENTS
+                                                    : FOVEA_STREAM_METRICS;
+                StreamId sid = add(like(cid, stream_name(k, n, cfg, e)));
+                (cid == FOVEA_STREAM_GAZE_FILTERED ? dr.filtered
+                 : cid == FOVEA_STREAM_GAZE_3D     ? dr.gaze3d
+                 : cid == FOVEA_STREAM_EVENTS      ? dr.events
+                                                   : dr.metrics) = sid;
+            }
+            if (dr.filtered != kNoStream || dr.gaze3d != kNoStream || dr.events != kNoStream ||
+                dr.metrics != kNoStream) {
+                if (r.primary_eye) plan.derived.insert(plan.derived.begin(), dr);
+                else plan.derived.push_back(dr);
+            }
+        }
+        if (b.caps.roles.has(kRoleHead))
+            r.head = r.primary_head ? StreamId(FOVEA_STREAM_HEAD_POSE)
+                                    : add(like(FOVEA_STREAM_HEAD_POSE, stream_name("head_pose", n, cfg, e)));
+        for (const OutputDecl& o : b.caps.outputs) {
+            std::string sn = stream_name(o.kind, n, cfg, e);
+            for (const StreamSpec& s : plan.streams)
+                if (s.name == sn)
+                    throw ConfigError(fmt::format("{}: device \"{}\" declares stream \"{}\" twice", cfg.source, n, sn));
+            r.outputs.push_back(add({sn, o.record_type, o.record_size, o.slot_count}));
+        }
+    }
+    return plan;
+}
+
+bool same_streams(const std::vector<StreamSpec>& a, const std::vector<StreamSpec>& b) {
+    if (a.size() != b.size()) return false;
+    for (size_t i = 0; i < a.size(); ++i)
+        if (a[i].name != b[i].name || a[i].record_type != b[i].record_type || a[i].record_size != b[i].record_size ||
+            a[i].slot_count != b[i].slot_count)
+            return false;
+    return true;
 }
 
 } // namespace fovea

@@ -1,22 +1,58 @@
-// Builds every configured device's adaptor (so validating its options) and
-// checks the set: at most one eye source and one head source per daemon.
+// Builds every configured device's adaptor (so validating its options),
+// decides which eye and which head source is primary, and lays out the
+// stream table: the seven classic streams (fed by the primaries), then
+// "KIND@DEVICE" for every other source, its configured derived streams and
+// every output a device declares. The one place roles are read.
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "adaptor.h"
 #include "config.h"
+#include "segment.h"
 
 namespace fovea {
+
+// Where one device's records go.
+struct DeviceRoute {
+    StreamId gaze = kNoStream; // eye role: raw gaze
+    StreamId head = kNoStream; // head role: head pose
+    std::vector<StreamId> outputs; // one per Capabilities::outputs entry
+    bool primary_eye = false, primary_head = false;
+};
+
+// Derived streams of one eye source, computed by its graph nodes (kNoStream:
+// not configured).
+struct DerivedRoute {
+    StreamId gaze = kNoStream;
+    StreamId filtered = kNoStream, gaze3d = kNoStream, events = kNoStream, metrics = kNoStream;
+    StreamId head = kNoStream; // the head pose its 3D node takes as a side input
+    std::string source;        // device name
+    double rate_hz = 0;        // its nominal rate: sizes the nodes
+};
 
 struct BuiltDevice {
     const DeviceEntry* entry;
     uint16_t id;
     std::unique_ptr<Adaptor> adaptor;
+    Capabilities caps; // as built (before open)
+    DeviceRoute route;
+};
+
+struct DevicePlan {
+    std::vector<BuiltDevice> devices;
+    std::vector<StreamSpec> streams;   // classic first
+    std::vector<DerivedRoute> derived; // one per eye source with derived streams, primary first
+    std::string primary_eye, primary_head; // device names, "" = none
+    double eye_rate_hz = 0;                // the primary eye's nominal rate (0 = none)
 };
 
 // Throws ConfigError naming the file, line and key at fault.
-std::vector<BuiltDevice> build_devices(const DaemonConfig& cfg);
+DevicePlan build_devices(const DaemonConfig& cfg);
+
+// The stream set only: two plans with the same one can share a segment.
+bool same_streams(const std::vector<StreamSpec>& a, const std::vector<StreamSpec>& b);
 
 } // namespace fovea

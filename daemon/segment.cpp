@@ -19,25 +19,39 @@
 
 namespace fovea {
 
-const std::array<StreamSpec, FOVEA_STREAM_COUNT>& stream_specs() {
+std::vector<StreamSpec> classic_streams() {
     // Ring sizes: >= 2 s of the fastest source (2 kHz gaze) so a reader that
     // blinks does not lose data; rare streams get small rings.
-    static const std::array<StreamSpec, FOVEA_STREAM_COUNT> specs{{
-        {FOVEA_STREAM_GAZE, FOVEA_REC_GAZE, "gaze", 8192},
-        {FOVEA_STREAM_GAZE_FILTERED, FOVEA_REC_GAZE_FILTERED, "gaze.filtered", 8192},
-        {FOVEA_STREAM_GAZE_3D, FOVEA_REC_GAZE_3D, "gaze.3d", 4096},
-        {FOVEA_STREAM_HEAD_POSE, FOVEA_REC_HEAD_POSE, "head", 4096},
-        {FOVEA_STREAM_EVENTS, FOVEA_REC_EVENT, "events", 1024},
-        {FOVEA_STREAM_METRICS, FOVEA_REC_METRICS, "metrics", 1024},
-        {FOVEA_STREAM_DEVICE_STATUS, FOVEA_REC_DEVICE_STATUS, "status", 256},
-    }};
-    return specs;
+    return {
+        {"gaze", FOVEA_REC_GAZE, sizeof(fovea_gaze_sample), 8192},
+        {"gaze.filtered", FOVEA_REC_GAZE_FILTERED, sizeof(fovea_gaze_sample), 8192},
+        {"gaze.3d", FOVEA_REC_GAZE_3D, sizeof(fovea_gaze3d), 4096},
+        {"head", FOVEA_REC_HEAD_POSE, sizeof(fovea_head_pose), 4096},
+        {"events", FOVEA_REC_EVENT, sizeof(fovea_event), 1024},
+        {"metrics", FOVEA_REC_METRICS, sizeof(fovea_metrics), 1024},
+        {"status", FOVEA_REC_DEVICE_STATUS, sizeof(fovea_device_status), 256},
+    };
 }
 
-const StreamSpec* stream_by_name(std::string_view name) {
-    for (const auto& s : stream_specs())
-        if (name == s.name) return &s;
-    return nullptr;
+bool valid_stream_name(std::string_view n) {
+    if (n.empty() || n.size() > 31) return false;
+    size_t at = n.find('@');
+    std::string_view kind = n.substr(0, at);
+    if (kind.empty()) return false;
+    for (char c : kind)
+        if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '.')) return false;
+    if (at == std::string_view::npos) return true;
+    std::string_view dev = n.substr(at + 1);
+    if (dev.empty() || dev.find('@') != std::string_view::npos) return false;
+    for (char c : dev)
+        if (c <= ' ' || c == 0x7f) return false;
+    return true;
+}
+
+std::optional<StreamId> Segment::find(std::string_view name) const {
+    for (StreamId i = 0; i < specs_.size(); ++i)
+        if (specs_[i].name == name) return i;
+    return std::nullopt;
 }
 
 namespace {
@@ -54,15 +68,36 @@ uint64_t new_generation() {
 
 } // namespace
 
-Segment::Segment(const std::string& runtime_dir) {
+Segment::Segment(const std::string& runtime_dir, std::vector<StreamSpec> streams) : specs_(std::move(streams)) {
+    const auto classic = classic_streams();
+    if (specs_.size() < classic.size() || specs_.size() > FOVEA_MAX_STREAMS)
+        throw std::runtime_error(fmt::format("segment: {} streams requested; this layout holds the {} classic "
+                                             "streams and at most {} in all",
+                                             specs_.size(), classic.size(), FOVEA_MAX_STREAMS));
+    for (size_t i = 0; i < specs_.size(); ++i) {
+        const StreamSpec& s = specs_[i];
+        if (i < classic.size() && (s.name != classic[i].name || s.record_type != classic[i].record_type))
+            throw std::runtime_error(fmt::format("segment: stream {} must be the classic \"{}\", not \"{}\"", i,
+                                                 classic[i].name, s.name));
+        if (!valid_stream_name(s.name))
+            throw std::runtime_error(fmt::format("segment: bad stream name \"{}\"", s.name));
+        if (s.record_size < sizeof(fovea_record_header) || s.record_size > 4096 || s.record_size % 8)
+            throw std::runtime_error(fmt::format("segment: stream \"{}\" has a record size of {}", s.name,
+                                                 s.record_size));
+        if (!s.slot_count || (s.slot_count & (s.slot_count - 1)))
+            throw std::runtime_error(fmt::format("segment: stream \"{}\" slot count {} is not a power of two",
+                                                 s.name, s.slot_count));
+        for (size_t j = 0; j < i; ++j)
+            if (specs_[j].name == s.name)
+                throw std::runtime_error(fmt::format("segment: stream \"{}\" declared twice", s.name));
+    }
     char name[FOVEA_SHM_NAME_MAX];
     fovea_shm_name(runtime_dir.c_str(), name);
     name_ = name;
 
     size_t off = (sizeof(fovea_shm_header) + 63) & ~size_t(63);
     size_t total = off;
-    for (const auto& s : stream_specs())
-        total += size_t(slot_size_for(fovea_record_size(s.type))) * s.slot_count;
+    for (const auto& s : specs_) total += size_t(slot_size_for(s.record_size)) * s.slot_count;
     size_ = total;
 
     shm_unlink(name); // a stale segment from a crashed daemon goes away
@@ -93,17 +128,21 @@ Segment::Segment(const std::string& runtime_dir) {
     hdr_->heartbeat_ns = hdr_->start_ns;
     hdr_->realtime_offset_ns = realtime_offset_ns();
     hdr_->state = FOVEA_SHM_STATE_STARTING;
+    // 1.0 clients read stream_count entries: only the classic ones. The whole
+    // table's length is in reserved[0] (core's interim layout, see segment.h).
     hdr_->stream_count = FOVEA_STREAM_COUNT;
+    hdr_->reserved[0] = specs_.size();
     hdr_->daemon_pid = uint32_t(getpid());
-    for (const auto& s : stream_specs()) {
-        fovea_stream_desc& d = hdr_->streams[s.id];
-        d.stream_id = s.id;
-        d.record_type = s.type;
-        d.record_size = fovea_record_size(s.type);
+    for (StreamId id = 0; id < specs_.size(); ++id) {
+        const StreamSpec& s = specs_[id];
+        fovea_stream_desc& d = hdr_->streams[id];
+        d.stream_id = id;
+        d.record_type = s.record_type;
+        d.record_size = s.record_size;
         d.slot_size = slot_size_for(d.record_size);
         d.slot_count = s.slot_count;
         d.ring_offset = off;
-        std::snprintf(d.name, sizeof d.name, "%s", s.name);
+        std::snprintf(d.name, sizeof d.name, "%s", s.name.c_str());
         off += size_t(d.slot_size) * d.slot_count;
     }
     hdr_->streams[FOVEA_STREAM_DEVICE_STATUS].flags = FOVEA_STREAM_ACTIVE; // always produced
@@ -130,24 +169,32 @@ Segment::~Segment() {
     munmap(base_, size_);
 }
 
-uint64_t Segment::publish(fovea_stream_id id, void* record) {
+uint64_t Segment::publish(StreamId id, void* record) {
     fovea_stream_desc& d = hdr_->streams[id];
     uint64_t seq = __atomic_load_n(&d.write_seq, __ATOMIC_RELAXED);
-    static_cast<fovea_record_header*>(record)->seq = seq;
+    auto* h = static_cast<fovea_record_header*>(record);
+    h->type = uint16_t(d.record_type);
+    h->size = uint16_t(d.record_size);
+    h->seq = seq;
     fovea_ring_write(base_, &d, seq, record);
     __atomic_fetch_add(&hdr_->notify_any, 1u, __ATOMIC_RELEASE);
     futex_wake(&d.notify, kWakeFanout);
     futex_wake(&hdr_->notify_any, kWakeFanout);
-    if (watch_mask_.load(std::memory_order_relaxed) & (1u << id)) {
+    if (watched_.load(std::memory_order_relaxed) & (1ull << id)) {
         uint64_t one = 1;
         (void)!write(watch_fd_.load(std::memory_order_relaxed), &one, sizeof one);
     }
     return seq;
 }
 
-void Segment::watch(int event_fd, uint32_t mask) {
+void Segment::watch(int event_fd) {
     watch_fd_.store(event_fd, std::memory_order_relaxed);
-    watch_mask_.store(mask, std::memory_order_release);
+    if (event_fd < 0) watched_.store(0, std::memory_order_release);
+}
+
+void Segment::set_watched(StreamId id, bool on) {
+    if (on) watched_.fetch_or(1ull << id, std::memory_order_release);
+    else watched_.fetch_and(~(1ull << id), std::memory_order_release);
 }
 
 void Segment::heartbeat(int64_t now) {
@@ -157,7 +204,7 @@ void Segment::heartbeat(int64_t now) {
 void Segment::mark_closed() {
     __atomic_store_n(&hdr_->state, FOVEA_SHM_STATE_CLOSED, __ATOMIC_RELEASE);
     // Wake every waiter so it notices at once.
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) {
+    for (uint32_t i = 0; i < stream_count(); ++i) {
         __atomic_fetch_add(&hdr_->streams[i].notify, 1u, __ATOMIC_RELEASE);
         futex_wake_all(&hdr_->streams[i].notify);
     }

@@ -51,11 +51,12 @@ UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph
     setsockopt(sock_, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
     event_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
     stop_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+    seg_.watch(event_fd_);
 }
 
 UdpPublisher::~UdpPublisher() {
     stop();
-    seg_.watch(-1, 0);
+    seg_.watch(-1);
     close(sock_);
     close(event_fd_);
     close(stop_fd_);
@@ -189,10 +190,7 @@ void UdpPublisher::set_subscriber(Subscriber* sub, uint32_t new_mask) {
 }
 
 void UdpPublisher::update_watch() {
-    uint32_t mask = 0;
-    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i)
-        if (watchers_[i] > 0) mask |= 1u << i;
-    seg_.watch(event_fd_, mask);
+    for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) seg_.set_watched(i, watchers_[i] > 0);
 }
 
 void UdpPublisher::reply(const sockaddr_in& to, uint16_t kind, uint64_t nonce, uint32_t lease, uint32_t status) {

@@ -1,14 +1,11 @@
 // Small helpers every device driver shares: config keys common to all
-// drivers, the optional raw-traffic log, blank records, and a bounded
-// mailbox for device messages passed through to the control API.
+// drivers, the optional raw-traffic log and blank records.
 #pragma once
 
 #include <cmath>
-#include <deque>
 #include <map>
 #include <memory>
 #include <sstream>
-#include <mutex>
 #include <string>
 #include <vector>
 
@@ -124,43 +121,6 @@ inline fovea_head_pose blank_pose(uint16_t device_id) {
     p.h.t_device_ns = FOVEA_TIME_NONE;
     return p;
 }
-
-// Device messages that belong to the control API rather than the sample
-// stream (SMI calibration: ET_CAL, ET_PNT, ET_CHG, ET_FIN, ET_VLS, ...), and
-// commands from the control API to the device. Implemented by adaptors that
-// have them; the daemon finds it with dynamic_cast.
-class ControlPassthrough {
-public:
-    virtual ~ControlPassthrough() = default;
-    // Queues a raw command line for the device (sent from the adaptor thread).
-    virtual void send_command(const std::string& line) = 0;
-    // Pops the oldest device message; false if none.
-    virtual bool poll_message(std::string& line) = 0;
-};
-
-// Bounded, locked queue of strings (control traffic only, never samples).
-class Mailbox {
-public:
-    explicit Mailbox(size_t cap = 64) : cap_(cap) {}
-    void push(std::string s) {
-        std::lock_guard<std::mutex> l(m_);
-        if (q_.size() == cap_) q_.pop_front(), ++dropped_;
-        q_.push_back(std::move(s));
-    }
-    bool pop(std::string& s) {
-        std::lock_guard<std::mutex> l(m_);
-        if (q_.empty()) return false;
-        s = std::move(q_.front());
-        q_.pop_front();
-        return true;
-    }
-
-private:
-    std::mutex m_;
-    std::deque<std::string> q_;
-    size_t cap_;
-    uint64_t dropped_ = 0;
-};
 
 // Inline TOML of the [[device]] table, for the log header (replay config).
 inline std::string inline_toml(const toml::table& table) {

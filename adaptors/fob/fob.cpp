@@ -133,6 +133,7 @@ public:
     Capabilities capabilities() const override {
         Capabilities c;
         c.flags = FOVEA_CAP_HEAD_POSE;
+        c.roles = {kRoleHead};
         c.nominal_rate_hz = o_.rate_hz;
         c.lag_ns = int64_t(o_.lag_ms * 1e6);
         c.model = fmt::format("Ascension Flock of Birds, {} bird(s), {}{}", o_.birds, fob::format_name(o_.format),

@@ -52,6 +52,7 @@ public:
     Capabilities capabilities() const override {
         Capabilities c;
         c.flags = FOVEA_CAP_GAZE | FOVEA_CAP_DEVICE_TIME | FOVEA_CAP_CALIBRATION;
+        c.roles = {kRoleEye}; // an eye tracker, even when it also reports head position
         if (desc_ok_ && desc_.find(hid::Kind::Input, hid::U(hid::usage::PosX), hid::U(hid::usage::LeftEye)))
             c.flags |= FOVEA_CAP_EYE_POSITION | FOVEA_CAP_BINOCULAR | FOVEA_CAP_EYE_DISTANCE;
         if (desc_ok_ && desc_.find(hid::Kind::Input, hid::U(hid::usage::PosX), hid::U(hid::usage::HeadPosition)))

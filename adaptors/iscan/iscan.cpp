@@ -99,6 +99,7 @@ public:
     Capabilities capabilities() const override {
         Capabilities c;
         c.flags = caps_;
+        c.roles = {kRoleEye};
         c.nominal_rate_hz = o_.rate_hz;
         c.lag_ns = 0; // unknown for ISCAN: host stamps on receipt
         c.model = "ISCAN serial (" + std::to_string(o_.words.size()) + " words)";

@@ -53,6 +53,7 @@ public:
     Capabilities capabilities() const override {
         Capabilities c;
         c.flags = FOVEA_CAP_GAZE | FOVEA_CAP_DEVICE_TIME;
+        c.roles = {kRoleEye};
         c.nominal_rate_hz = 125; // typical USB mouse polling
         c.model = "mouse pointer as gaze (" + o_.path + ")";
         return c;

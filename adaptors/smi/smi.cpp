@@ -2,8 +2,8 @@
 // (reply required within ping_timeout_ms), then an explicit ET_FRM (the
 // default layout differs by model, devices.md §3.4) and ET_STR [rate].
 // run(): ET_SPL lines become gaze samples (device µs time kept);
-// calibration/validation messages go to the ControlPassthrough mailbox, and
-// control-API commands (ET_CAL 9, ET_ACC, ET_VLS, ...) are sent from here.
+// calibration/validation messages go to the sink as device messages, and
+// text commands from the daemon (ET_CAL 9, ET_ACC, ET_VLS, ...) are sent from here.
 // Silence past timeout_ms throws DeviceError; stop sends ET_EST.
 #include "smi.h"
 
@@ -57,13 +57,15 @@ SmiOptions parse(const DeviceConfig& cfg) {
     return o;
 }
 
-class Smi final : public Adaptor, public ControlPassthrough {
+class Smi final : public Adaptor {
 public:
     Smi(const DeviceConfig& cfg, SmiOptions o) : cfg_(cfg), o_(std::move(o)) {}
 
     Capabilities capabilities() const override {
         Capabilities c;
         c.flags = FOVEA_CAP_GAZE | FOVEA_CAP_BINOCULAR | FOVEA_CAP_DEVICE_TIME | FOVEA_CAP_CALIBRATION;
+        c.roles = {kRoleEye};
+        c.text_commands = true; // its calibration dialogue, passed through
         if (o_.format.has(smi::Tok::PD)) c.flags |= FOVEA_CAP_PUPIL;
         if (o_.format.has(smi::Tok::EX)) c.flags |= FOVEA_CAP_EYE_POSITION;
         if (o_.format.has(smi::Tok::EZ)) c.flags |= FOVEA_CAP_EYE_DISTANCE;
@@ -108,9 +110,10 @@ public:
         int64_t last = mono_ns();
         bool streaming = false;
         uint64_t bad = 0;
-        std::string cmd;
+        DeviceCommand cmd;
         while (!stop.load(std::memory_order_relaxed)) {
-            while (commands_.pop(cmd)) send(cmd);
+            while (sink.next_command(cmd))
+                if (cmd.op == DeviceCommand::Text) send(cmd.text);
             int64_t t = 0;
             size_t n = io_->recv({reinterpret_cast<uint8_t*>(buf), sizeof buf}, 50, &t);
             int64_t now = n ? t : mono_ns();
@@ -135,7 +138,7 @@ public:
                         fovea_gaze_sample g = to_sample(s, t);
                         sink.gaze(g);
                     } else {
-                        messages_.push(std::string(line)); // ET_CAL, ET_PNT, ET_CHG, ET_FIN, ET_VLS ...
+                        sink.device_message(line); // ET_CAL, ET_PNT, ET_CHG, ET_FIN, ET_VLS ...
                     }
                 }
             }
@@ -150,9 +153,6 @@ public:
 
     // The raw log stays open across reconnects: one file per adaptor lifetime.
     void close() noexcept override { io_.reset(); }
-
-    void send_command(const std::string& line) override { commands_.push(line); }
-    bool poll_message(std::string& line) override { return messages_.pop(line); }
 
 private:
     void send(const std::string& line) {
@@ -200,7 +200,6 @@ private:
     SmiOptions o_;
     std::unique_ptr<DeviceLogWriter> log_;
     std::unique_ptr<DatagramLink> io_;
-    Mailbox messages_, commands_;
     uint64_t seq_ = 0;
 };
 

@@ -118,6 +118,7 @@ public:
         Capabilities c;
         c.flags = FOVEA_CAP_GAZE | FOVEA_CAP_PUPIL | FOVEA_CAP_DEVICE_TIME | FOVEA_CAP_RAW_MEASURE |
                   (o_.binocular ? FOVEA_CAP_BINOCULAR : 0);
+        c.roles = {kRoleEye};
         c.nominal_rate_hz = o_.rate_hz;
         c.model = "synthetic observer model";
         return c;

@@ -6,9 +6,16 @@
 
 namespace fovea {
 
-EventsNode::EventsNode(const DaemonConfig& cfg) { configure(cfg); }
+EventsNode::EventsNode(const DaemonConfig& cfg, StreamId in, StreamId events_out, StreamId metrics_out,
+                       std::string name, double rate_hz)
+    : name_(std::move(name)), rate_hz_(rate_hz), input_{in}, events_(events_out), metrics_(metrics_out) {
+    for (StreamId o : {events_out, metrics_out})
+        if (o != kNoStream) outs_[n_out_++] = o;
+    configure(cfg);
+}
 
-void EventsNode::configure(const DaemonConfig& cfg) {
+void EventsNode::configure(const DaemonConfig& base) {
+    const DaemonConfig cfg = at_rate(base, rate_hz_);
     det_ = std::make_unique<EventDetector>(event_params(cfg));
     met_ = std::make_unique<Metrics>(metrics_params(cfg));
     index_ = 0;
@@ -20,11 +27,11 @@ void EventsNode::reset() {
     index_ = 0;
 }
 
-void EventsNode::process(fovea_stream_id, const void* record, Emitter& out) {
+void EventsNode::process(StreamId, const void* record, Emitter& out) {
     const auto& g = *static_cast<const fovea_gaze_sample*>(record);
     out_ = &out;
     in_ = &g;
-    metrics_on_ = out.wanted(FOVEA_STREAM_METRICS);
+    metrics_on_ = metrics_ != kNoStream && out.wanted(metrics_);
     // Mean pupil of the valid eyes, remembered until the detector reaches this sample.
     float sum = 0;
     int n = 0;
@@ -37,12 +44,10 @@ void EventsNode::process(fovea_stream_id, const void* record, Emitter& out) {
         fovea_metrics m{};
         const int64_t now = g.h.t_device_ns != FOVEA_TIME_NONE ? g.h.t_device_ns : g.h.t_host_ns;
         if (met_->poll(now, m)) {
-            m.h.type = FOVEA_REC_METRICS;
-            m.h.size = sizeof m;
             m.h.device_id = g.h.device_id;
             m.h.t_host_ns = g.h.t_host_ns;
             m.h.t_device_ns = g.h.t_device_ns;
-            out.emit(FOVEA_STREAM_METRICS, &m);
+            out.emit(metrics_, &m);
         }
     }
     out_ = nullptr;
@@ -57,14 +62,12 @@ void EventsNode::on_sample(const LabelledSample& s) {
 
 void EventsNode::on_event(const fovea_event& e) {
     if (metrics_on_ && e.phase == FOVEA_PHASE_OFFSET) met_->on_event(e);
-    if (!out_->wanted(FOVEA_STREAM_EVENTS)) return;
+    if (events_ == kNoStream || !out_->wanted(events_)) return;
     fovea_event ev = e;
-    ev.h.type = FOVEA_REC_EVENT;
-    ev.h.size = sizeof ev;
     ev.h.device_id = in_->h.device_id;
     ev.h.t_host_ns = in_->h.t_host_ns; // when the decision was made
     ev.h.t_device_ns = in_->h.t_device_ns;
-    out_->emit(FOVEA_STREAM_EVENTS, &ev);
+    out_->emit(events_, &ev);
 }
 
 } // namespace fovea

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <memory>
+#include <string>
 
 #include "stage_graph.h"
 #include "stages/event_detector.h"
@@ -13,19 +14,26 @@
 
 namespace fovea {
 
-class EventsNode final : public Stage, private EventSink {
+class EventsNode final : public Node, private EventSink {
 public:
-    explicit EventsNode(const DaemonConfig& cfg);
-    std::string_view name() const override { return "events"; }
-    std::span<const fovea_stream_id> inputs() const override { return kIn; }
-    std::span<const fovea_stream_id> outputs() const override { return kOut; }
-    void process(fovea_stream_id, const void* record, Emitter& out) override;
+    // events_out / metrics_out: kNoStream when that output is not wanted here.
+    explicit EventsNode(const DaemonConfig& cfg, StreamId in = FOVEA_STREAM_GAZE,
+                        StreamId events_out = FOVEA_STREAM_EVENTS, StreamId metrics_out = FOVEA_STREAM_METRICS,
+                        std::string name = "events", double rate_hz = 0);
+    std::string_view name() const override { return name_; }
+    std::span<const StreamId> inputs() const override { return input_; }
+    std::span<const StreamId> outputs() const override { return {outs_.data(), n_out_}; }
+    void process(StreamId, const void* record, Emitter& out) override;
     void reset() override;
     void configure(const DaemonConfig& cfg) override;
 
 private:
-    static constexpr fovea_stream_id kIn[] = {FOVEA_STREAM_GAZE};
-    static constexpr fovea_stream_id kOut[] = {FOVEA_STREAM_EVENTS, FOVEA_STREAM_METRICS};
+    std::string name_;
+    double rate_hz_;
+    std::array<StreamId, 1> input_;
+    StreamId events_, metrics_;
+    std::array<StreamId, 2> outs_{};
+    size_t n_out_ = 0;
     void on_sample(const LabelledSample& s) override;
     void on_event(const fovea_event& e) override;
 

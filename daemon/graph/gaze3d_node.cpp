@@ -10,29 +10,31 @@ namespace {
 constexpr int64_t kPoseMaxAgeNs = 200'000'000; // an older pose is stale (head tracker lost)
 }
 
-Gaze3DNode::Gaze3DNode(const DaemonConfig& cfg, const Segment& seg) : seg_(seg), v_(vergence_params(cfg)) {}
+Gaze3DNode::Gaze3DNode(const DaemonConfig& cfg, const Segment& seg, StreamId in, StreamId head, StreamId out,
+                       std::string name, double rate_hz)
+    : seg_(seg), name_(std::move(name)), rate_hz_(rate_hz), in_{in}, head_{head}, out_{out},
+      v_(vergence_params(at_rate(cfg, rate_hz))) {}
 
-void Gaze3DNode::configure(const DaemonConfig& cfg) { v_ = Vergence3D(vergence_params(cfg)); }
+void Gaze3DNode::configure(const DaemonConfig& cfg) { v_ = Vergence3D(vergence_params(at_rate(cfg, rate_hz_))); }
 
 bool Gaze3DNode::latest_pose(fovea_head_pose& p) const {
-    const fovea_stream_desc& d = seg_.stream(FOVEA_STREAM_HEAD_POSE);
+    if (head_[0] == kNoStream) return false;
+    const fovea_stream_desc& d = seg_.stream(head_[0]);
     uint64_t end = fovea_ring_write_seq(&d);
     return end > 0 && fovea_ring_read(seg_.base(), &d, end - 1, &p) == FOVEA_RING_OK;
 }
 
-void Gaze3DNode::process(fovea_stream_id, const void* record, Emitter& out) {
+void Gaze3DNode::process(StreamId, const void* record, Emitter& out) {
     const auto& g = *static_cast<const fovea_gaze_sample*>(record);
     fovea_head_pose pose;
     const bool have_pose = latest_pose(pose) && g.h.t_host_ns - pose.h.t_host_ns < kPoseMaxAgeNs;
     fovea_gaze3d r{};
     if (!v_.push(g, have_pose ? &pose : nullptr, r)) return;
-    r.h.type = FOVEA_REC_GAZE_3D;
-    r.h.size = sizeof r;
     r.h.device_id = g.h.device_id;
     r.h.t_host_ns = g.h.t_host_ns;
     r.h.t_device_ns = g.h.t_device_ns;
     r.source_seq = g.h.seq;
-    out.emit(FOVEA_STREAM_GAZE_3D, &r);
+    out.emit(out_[0], &r);
 }
 
 } // namespace fovea

@@ -1,31 +1,40 @@
-// Graph node: raw binocular gaze -> gaze.3d (vergence point; world point when
-// the head stream has a pose). The head pose is a side input read from the
-// segment's head ring, so the head device's thread never runs this node.
+// Graph node: raw binocular gaze -> 3D gaze (vergence point; world point when
+// the head stream has a pose). The head pose is a declared side input: the
+// node reads the newest record of the head ring and is never run by the head
+// device's thread.
 #pragma once
+
+#include <array>
+#include <string>
 
 #include "stage_graph.h"
 #include "stages/vergence.h"
 
 namespace fovea {
 
-class Segment;
-
-class Gaze3DNode final : public Stage {
+class Gaze3DNode final : public Node {
 public:
-    Gaze3DNode(const DaemonConfig& cfg, const Segment& seg);
-    std::string_view name() const override { return "vergence"; }
-    std::span<const fovea_stream_id> inputs() const override { return kIn; }
-    std::span<const fovea_stream_id> outputs() const override { return kOut; }
-    void process(fovea_stream_id, const void* record, Emitter& out) override;
+    // head: the side input (kNoStream: none, no world point).
+    Gaze3DNode(const DaemonConfig& cfg, const Segment& seg, StreamId in = FOVEA_STREAM_GAZE,
+               StreamId head = FOVEA_STREAM_HEAD_POSE, StreamId out = FOVEA_STREAM_GAZE_3D,
+               std::string name = "vergence", double rate_hz = 0);
+    std::string_view name() const override { return name_; }
+    std::span<const StreamId> inputs() const override { return in_; }
+    std::span<const StreamId> side_inputs() const override {
+        return head_[0] == kNoStream ? std::span<const StreamId>() : std::span<const StreamId>(head_);
+    }
+    std::span<const StreamId> outputs() const override { return out_; }
+    void process(StreamId, const void* record, Emitter& out) override;
     void reset() override { v_.reset(); }
     void configure(const DaemonConfig& cfg) override;
 
 private:
-    static constexpr fovea_stream_id kIn[] = {FOVEA_STREAM_GAZE};
-    static constexpr fovea_stream_id kOut[] = {FOVEA_STREAM_GAZE_3D};
     bool latest_pose(fovea_head_pose& p) const;
 
     const Segment& seg_;
+    std::string name_;
+    double rate_hz_;
+    std::array<StreamId, 1> in_, head_, out_;
     Vergence3D v_;
 };
 

@@ -9,6 +9,14 @@
 
 namespace fovea {
 
+// The configuration as one source's nodes see it: sized from that source's
+// nominal rate (0 = the configured eye rate).
+inline DaemonConfig at_rate(const DaemonConfig& c, double rate_hz) {
+    DaemonConfig x = c;
+    if (rate_hz > 0) x.eye_rate_hz = rate_hz;
+    return x;
+}
+
 inline GazeFilterParams filter_params(const DaemonConfig& c) {
     GazeFilterParams p;
     const FilterConfig& f = c.filter;

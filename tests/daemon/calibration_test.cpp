@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "calibration.h"
+#include "stages/calibration.h"
 #include "raw_measure.h"
 
 namespace {

@@ -62,8 +62,9 @@ TEST(Calibration, RecoversGazeFromTheRawMeasureAndValidates) {
     fovea::Client c(d.runtime());
     Control ctl(d.runtime());
     {   // Uncalibrated: no screen gaze at all.
-        auto g = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE).latest();
-        ASSERT_TRUE(g.has_value());
+        auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
+        ASSERT_TRUE(eventually([&] { return r.latest().has_value(); })) << "the tracker's first sample";
+        auto g = r.latest();
         EXPECT_FALSE(g->eye[0].valid & FOVEA_EYE_GAZE);
         EXPECT_TRUE(g->eye[0].valid & FOVEA_EYE_RAW);
     }

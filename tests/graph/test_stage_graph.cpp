@@ -1,7 +1,10 @@
-// The stage graph's demand logic on a real segment: a stage runs only while
-// some subscriber needs one of its outputs, directly or downstream; stages
-// reactivated after a pause are reset first; the 1€ node publishes filtered
-// gaze and never publishes a non-finite coordinate.
+// The stage graph on a real segment: nodes are run in the order their
+// declared inputs and side inputs imply whatever order they were added in,
+// and a graph with a cycle, two writers of a stream or an input nothing
+// writes is refused at seal(); a node runs only while some subscriber needs
+// one of its outputs, directly or downstream; nodes reactivated after a pause
+// are reset first; the segment stamps type, size and seq; the 1€ node
+// publishes filtered gaze and never publishes a non-finite coordinate.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,18 +27,23 @@ struct TempRuntime {
 };
 
 // Copies its input record to its output stream and counts resets.
-class Relay final : public Stage {
+// The header it emits is wrong on purpose: the segment stamps type and size.
+class Relay final : public Node {
 public:
-    Relay(std::string name, fovea_stream_id in, fovea_stream_id out, fovea_record_type out_type)
-        : name_(std::move(name)), in_{in}, out_{out}, out_type_(out_type) {}
+    Relay(std::string name, StreamId in, StreamId out, fovea_record_type = FOVEA_REC_GAZE, StreamId side = kNoStream)
+        : name_(std::move(name)), in_{in}, out_{out}, side_{side} {}
     std::string_view name() const override { return name_; }
-    std::span<const fovea_stream_id> inputs() const override { return in_; }
-    std::span<const fovea_stream_id> outputs() const override { return out_; }
-    void process(fovea_stream_id, const void*, Emitter& e) override {
+    std::span<const StreamId> inputs() const override { return in_; }
+    std::span<const StreamId> side_inputs() const override {
+        return side_[0] == kNoStream ? std::span<const StreamId>() : std::span<const StreamId>(side_);
+    }
+    std::span<const StreamId> outputs() const override { return out_; }
+    void process(StreamId, const void*, Emitter& e) override {
         alignas(8) uint8_t rec[256] = {};
         auto* h = reinterpret_cast<fovea_record_header*>(rec);
-        h->type = uint16_t(out_type_);
-        h->size = uint16_t(fovea_record_size(out_type_));
+        h->type = 999;
+        h->size = 3;
+        h->device_id = 42;
         e.emit(out_[0], rec);
         ++processed;
     }
@@ -44,8 +52,7 @@ public:
 
 private:
     std::string name_;
-    fovea_stream_id in_[1], out_[1];
-    fovea_record_type out_type_;
+    StreamId in_[1], out_[1], side_[1];
 };
 
 fovea_gaze_sample gaze_at(double t_s, float x, float y, uint32_t valid = FOVEA_EYE_GAZE) {
@@ -72,9 +79,12 @@ TEST(StageGraph, DemandPropagatesUpstreamAndOnlyNeededStagesRun) {
     auto b = std::make_unique<Relay>("b", FOVEA_STREAM_GAZE_FILTERED, FOVEA_STREAM_GAZE_3D, FOVEA_REC_GAZE_3D);
     auto c = std::make_unique<Relay>("c", FOVEA_STREAM_GAZE_3D, FOVEA_STREAM_EVENTS, FOVEA_REC_EVENT);
     Relay *pa = a.get(), *pb = b.get(), *pc = c.get();
-    g.add(std::move(a));
+    g.add_source(FOVEA_STREAM_GAZE);
+    g.add(std::move(c)); // backwards: seal() sorts them
     g.add(std::move(b));
-    g.add(std::move(c));
+    g.add(std::move(a));
+    g.seal();
+    EXPECT_EQ(g.order(), (std::vector<std::string>{"a", "b", "c"}));
     fovea_gaze_sample s = gaze_at(0, 1, 1);
 
     g.feed(FOVEA_STREAM_GAZE, &s); // nobody needs anything
@@ -88,6 +98,12 @@ TEST(StageGraph, DemandPropagatesUpstreamAndOnlyNeededStagesRun) {
     EXPECT_EQ(pc->processed, 1);
     EXPECT_EQ(seg.stream(FOVEA_STREAM_EVENTS).write_seq, 1u);
     EXPECT_EQ(seg.stream(FOVEA_STREAM_EVENTS).demand, 1u);
+    fovea_event ev;
+    ASSERT_EQ(fovea_ring_read(seg.base(), &seg.stream(FOVEA_STREAM_EVENTS), 0, &ev), FOVEA_RING_OK);
+    EXPECT_EQ(ev.h.type, FOVEA_REC_EVENT) << "the segment stamps the type of its stream";
+    EXPECT_EQ(ev.h.size, sizeof(fovea_event));
+    EXPECT_EQ(ev.h.seq, 0u);
+    EXPECT_EQ(ev.h.device_id, 42) << "the producer's fields stay";
 
     g.set_demand(FOVEA_STREAM_EVENTS, -1);
     g.set_demand(FOVEA_STREAM_GAZE_FILTERED, +1); // only the first stage
@@ -118,7 +134,9 @@ TEST(FilterNode, PublishesFilteredGazeAndSurvivesBadSamples) {
     Segment seg(rt.path);
     StageGraph g(seg);
     DaemonConfig cfg;
+    g.add_source(FOVEA_STREAM_GAZE);
     g.add(std::make_unique<FilterNode>(cfg));
+    g.seal();
     g.set_demand(FOVEA_STREAM_GAZE_FILTERED, +1);
     auto& fd = seg.stream(FOVEA_STREAM_GAZE_FILTERED);
     fovea_gaze_sample out;
@@ -145,4 +163,61 @@ TEST(FilterNode, PublishesFilteredGazeAndSurvivesBadSamples) {
     EXPECT_TRUE(std::isfinite(o.eye[0].x_px));
     EXPECT_NEAR(o.eye[0].x_px, 700, 1e-3) << "restart passes the first sample through";
     EXPECT_TRUE(o.eye[0].valid & FOVEA_EYE_GAZE);
+}
+
+TEST(StageGraph, SideInputsOrderNodesToo) {
+    TempRuntime rt;
+    Segment seg(rt.path);
+    StageGraph g(seg);
+    g.add_source(FOVEA_STREAM_GAZE);
+    g.add_source(FOVEA_STREAM_HEAD_POSE);
+    // "uses" peeks at what "makes" writes: it must run after it.
+    g.add(std::make_unique<Relay>("uses", FOVEA_STREAM_GAZE, FOVEA_STREAM_GAZE_3D, FOVEA_REC_GAZE_3D,
+                                  FOVEA_STREAM_GAZE_FILTERED));
+    g.add(std::make_unique<Relay>("makes", FOVEA_STREAM_GAZE, FOVEA_STREAM_GAZE_FILTERED));
+    g.add(std::make_unique<Relay>("head", FOVEA_STREAM_HEAD_POSE, FOVEA_STREAM_EVENTS));
+    g.seal();
+    EXPECT_EQ(g.order(), (std::vector<std::string>{"makes", "uses", "head"}));
+    // Demand on the side reader keeps the side input's writer running.
+    g.set_demand(FOVEA_STREAM_GAZE_3D, +1);
+    EXPECT_TRUE(g.active(0) && g.active(1));
+    EXPECT_FALSE(g.active(2));
+    // Head records enter the graph like gaze does.
+    g.set_demand(FOVEA_STREAM_EVENTS, +1);
+    fovea_head_pose p{};
+    g.feed(FOVEA_STREAM_HEAD_POSE, &p);
+    EXPECT_EQ(seg.stream(FOVEA_STREAM_EVENTS).write_seq, 1u);
+    EXPECT_EQ(seg.stream(FOVEA_STREAM_GAZE_3D).write_seq, 0u) << "a head record runs only head readers";
+    auto d = g.describe();
+    EXPECT_EQ(d[1]["side_inputs"], nlohmann::json({"gaze.filtered"}));
+}
+
+TEST(StageGraph, AWrongGraphIsRefusedAtSeal) {
+    TempRuntime rt;
+    Segment seg(rt.path);
+    auto refused = [&](std::vector<std::unique_ptr<Relay>> nodes) -> std::string {
+        StageGraph g(seg);
+        g.add_source(FOVEA_STREAM_GAZE);
+        for (auto& n : nodes) g.add(std::move(n));
+        try {
+            g.seal();
+        } catch (const std::runtime_error& e) {
+            return e.what();
+        }
+        return "";
+    };
+    std::vector<std::unique_ptr<Relay>> cyc;
+    cyc.push_back(std::make_unique<Relay>("x", FOVEA_STREAM_GAZE_3D, FOVEA_STREAM_GAZE_FILTERED));
+    cyc.push_back(std::make_unique<Relay>("y", FOVEA_STREAM_GAZE_FILTERED, FOVEA_STREAM_GAZE_3D));
+    EXPECT_EQ(refused(std::move(cyc)), "graph: the nodes x, y form a cycle");
+    std::vector<std::unique_ptr<Relay>> two;
+    two.push_back(std::make_unique<Relay>("x", FOVEA_STREAM_GAZE, FOVEA_STREAM_GAZE_FILTERED));
+    two.push_back(std::make_unique<Relay>("y", FOVEA_STREAM_GAZE, FOVEA_STREAM_GAZE_FILTERED));
+    EXPECT_EQ(refused(std::move(two)), "graph: nodes \"x\" and \"y\" both write \"gaze.filtered\"");
+    std::vector<std::unique_ptr<Relay>> orphan;
+    orphan.push_back(std::make_unique<Relay>("x", FOVEA_STREAM_HEAD_POSE, FOVEA_STREAM_EVENTS));
+    EXPECT_EQ(refused(std::move(orphan)), "graph: node \"x\" reads \"head\", which nothing writes");
+    std::vector<std::unique_ptr<Relay>> over;
+    over.push_back(std::make_unique<Relay>("x", FOVEA_STREAM_EVENTS, FOVEA_STREAM_GAZE));
+    EXPECT_NE(refused(std::move(over)).find("which a device writes"), std::string::npos);
 }

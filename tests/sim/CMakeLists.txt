@@ -22,6 +22,8 @@ fovea_gtest(mouse_e2e_test SOURCES mouse_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(probe_test SOURCES probe_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(daemon_devices_test SOURCES daemon_devices_test.cpp LIBS ${_e2e_libs} fovea::cpp fovea_test_support)
 add_dependencies(daemon_devices_test fovead fovea-sim)
+fovea_gtest(daemon_many_devices_test SOURCES daemon_many_devices_test.cpp LIBS ${_e2e_libs} fovea_test_support)
+add_dependencies(daemon_many_devices_test fovead)
 
 # The `fovea decode` command line on real captures: a Flock log and the HID
 # emulator's report stream.

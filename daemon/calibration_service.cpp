@@ -1,4 +1,4 @@
-#include "calibration.h"
+#include "calibration_service.h"
 
 #include <cmath>
 

@@ -1,0 +1,3 @@
+add_library(fovea_adaptor_synthetic_actuator STATIC synthetic_actuator.cpp plant.cpp)
+target_include_directories(fovea_adaptor_synthetic_actuator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(fovea_adaptor_synthetic_actuator PUBLIC fovea::adaptor_api)

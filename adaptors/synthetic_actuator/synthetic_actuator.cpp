@@ -1,0 +1,104 @@
+#include "synthetic_actuator.h"
+
+#include <cmath>
+
+#include "config_error.h"
+#include "foundation/clock.h"
+#include "plant.h"
+
+namespace fovea {
+namespace {
+
+struct Options {
+    std::vector<AxisSpec> axes;
+    double rate_hz = 250;
+    double tolerance = 1e-3;
+};
+
+AxisSpec parse_axis(const toml::table& t, const std::string& f) {
+    reject_unknown_keys(t, f, {"name", "unit", "min", "max", "max_rate", "neutral"}, "an axis of a synthetic_actuator");
+    AxisSpec a;
+    a.name = get_or<std::string>(t, f, "name", "");
+    if (a.name.empty() || a.name.size() > 31) config_fail(f, &t, "name", "every axis needs a name of 1 to 31 characters");
+    a.unit = get_or<std::string>(t, f, "unit", "deg");
+    a.min = get_or<double>(t, f, "min", -30.0, -1e6, 1e6);
+    a.max = get_or<double>(t, f, "max", 30.0, -1e6, 1e6);
+    if (!(a.min < a.max)) config_fail(f, t.get("max"), "max", "must be greater than min");
+    a.max_rate = get_or<double>(t, f, "max_rate", 60.0, 0.0, 1e6);
+    a.neutral = get_or<double>(t, f, "neutral", 0.0, a.min, a.max);
+    return a;
+}
+
+Options parse(const DeviceConfig& cfg) {
+    const toml::table& t = *cfg.table;
+    const std::string& f = cfg.source;
+    reject_unknown_keys(t, f, {"name", "driver", "axes", "rate_hz", "tolerance"}, "a synthetic_actuator [[device]]");
+    Options o;
+    o.rate_hz = get_or<double>(t, f, "rate_hz", 250.0, 1.0, 5000.0);
+    o.tolerance = get_or<double>(t, f, "tolerance", 1e-3, 0.0, 1e6);
+    if (const toml::node* n = t.get("axes")) {
+        const toml::array* arr = n->as_array();
+        if (!arr || arr->empty() || arr->size() > FOVEA_CMD_MAX_AXES)
+            config_fail(f, n, "axes", fmt::format("expected 1 to {} axis tables {{name=.., min=.., max=..}}", FOVEA_CMD_MAX_AXES));
+        for (const toml::node& e : *arr) {
+            const toml::table* at = e.as_table();
+            if (!at) config_fail(f, &e, "axes", "each axis is an inline table {name=.., unit=.., min=.., max=..}");
+            o.axes.push_back(parse_axis(*at, f));
+        }
+    } else {
+        o.axes.push_back(AxisSpec{"position", "deg", -30, 30, 60, 0});
+    }
+    return o;
+}
+
+class SyntheticActuator final : public Adaptor {
+public:
+    explicit SyntheticActuator(Options o) : o_(std::move(o)) {}
+
+    Capabilities capabilities() const override {
+        Capabilities c;
+        c.flags = FOVEA_CAP_ACTUATOR | FOVEA_CAP_DEVICE_TIME;
+        c.roles = {kRoleActuator};
+        c.nominal_rate_hz = o_.rate_hz;
+        c.model = fmt::format("synthetic actuator, {} axis/axes", o_.axes.size());
+        c.outputs = {{"actuator.state", FOVEA_REC_ACTUATOR_STATE, sizeof(fovea_actuator_state), 2048}};
+        c.axes = o_.axes;
+        return c;
+    }
+
+    void open() override {}
+    void close() noexcept override {}
+
+    void run(SampleSink& sink, const std::atomic<bool>& stop) override {
+        ActuatorPlant plant(o_.axes, o_.tolerance); // a restart is a fresh plant at neutral
+        const int64_t period = int64_t(std::llround(1e9 / o_.rate_hz));
+        const int64_t start = mono_ns();
+        int64_t last = start;
+        uint64_t k = 0;
+        sink.status(FOVEA_DEV_STREAMING, 0, "streaming");
+        DeviceCommand cmd;
+        while (!stop.load(std::memory_order_relaxed)) {
+            sleep_until_ns(start + int64_t(++k) * period);
+            const int64_t now = mono_ns();
+            plant.step(double(now - last) * 1e-9); // the plant moves over the time that passed...
+            last = now;
+            while (sink.next_command(cmd)) plant.command(cmd); // ...then takes what arrived meanwhile
+            fovea_actuator_state s{};
+            s.h.t_host_ns = now;
+            s.h.t_device_ns = now - start; // plant time: the dt the rate limit applied to
+            plant.state(s);
+            sink.publish(0, &s);
+        }
+    }
+
+private:
+    Options o_;
+};
+
+} // namespace
+
+std::unique_ptr<Adaptor> make_synthetic_actuator(const DeviceConfig& cfg) {
+    return std::make_unique<SyntheticActuator>(parse(cfg));
+}
+
+} // namespace fovea

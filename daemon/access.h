@@ -1,0 +1,56 @@
+// Roles for people on the control and command sockets: the peer's
+// credentials come from the kernel (SO_PEERCRED, SO_PEERGROUPS), its role
+// from the [access] groups. Readers may look (ping, status, devices,
+// streams, subscribe, unsubscribe); operators may also act (calibrate,
+// validate, reload, device and actuator commands). Root and the daemon's own
+// uid are always operators.
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config.h"
+
+namespace fovea {
+
+struct Peer {
+    pid_t pid = 0;
+    uid_t uid = 0;
+    gid_t gid = 0;
+    std::vector<gid_t> groups; // supplementary groups of the peer process
+    bool known = false;        // credentials were read
+    std::string user() const;  // "alice", or the number
+    std::string describe() const; // "uid 1001 (alice) pid 4242"
+};
+
+// Reads the connected peer of a Unix socket. known = false if the kernel
+// would not say (then the peer gets no role).
+Peer read_peer(int fd);
+
+enum class Role { None = 0, Reader = 1, Operator = 2 };
+const char* role_name(Role r);
+
+class Access {
+public:
+    // Group names are resolved now (and again on reload): a group created
+    // later counts after the next reload.
+    explicit Access(const AccessConfig& cfg = {});
+    Role role(const Peer& p) const;
+    // "" if p may run cmd needing `need`; else the refusal, naming the
+    // missing right: "reload needs the operator role; uid 1001 (alice) is
+    // not in fovea-operator".
+    std::string check(std::string_view cmd, Role need, const Peer& p) const;
+
+private:
+    bool in_any(const Peer& p, const std::vector<gid_t>& gids) const;
+    static std::string group_list(const std::vector<std::string>& names);
+
+    AccessConfig cfg_;
+    std::vector<gid_t> reader_gids_, operator_gids_;
+    uid_t self_;
+};
+
+} // namespace fovea
