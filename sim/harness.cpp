@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -93,6 +94,29 @@ void JsonSink::status(fovea_device_state st, uint32_t code, std::string_view msg
                          ? fmt::format("{{\"type\":\"status\",\"state\":\"lost\",\"code\":{}}}", code)
                          : fmt::format("{{\"type\":\"status\",\"state\":\"{}\",\"code\":{},\"message\":\"{}\"}}",
                                        st < 6 ? kState[st] : "?", code, std::string(msg)));
+}
+
+void JsonSink::push_command(const DeviceCommand& c) {
+    std::lock_guard<std::mutex> l(m_);
+    commands_.push_back(c);
+}
+
+bool JsonSink::next_command(DeviceCommand& c) {
+    std::lock_guard<std::mutex> l(m_);
+    if (commands_.empty()) return false;
+    c = commands_.front();
+    commands_.pop_front();
+    return true;
+}
+
+void JsonSink::device_message(std::string_view line) {
+    std::lock_guard<std::mutex> l(m_);
+    messages_.emplace_back(line);
+}
+
+std::vector<std::string> JsonSink::take_messages() {
+    std::lock_guard<std::mutex> l(m_);
+    return std::exchange(messages_, {});
 }
 
 std::vector<std::string> JsonSink::lines() const {

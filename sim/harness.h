@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -32,6 +33,12 @@ public:
     void head_pose(fovea_head_pose& p) override;
     void status(fovea_device_state st, uint32_t code, std::string_view msg) override;
     std::vector<std::string> lines() const;
+    // Commands for the adaptor (as fovead's command path would queue them)
+    // and the device messages it sent back.
+    void push_command(const DeviceCommand& c);
+    std::vector<std::string> take_messages();
+    bool next_command(DeviceCommand& c) override;
+    void device_message(std::string_view line) override;
     uint64_t gazes() const { return gazes_; }
     uint64_t poses() const { return poses_; }
     std::function<void(const fovea_gaze_sample&)> on_gaze;   // optional taps (tests, probe)
@@ -41,6 +48,8 @@ public:
 private:
     mutable std::mutex m_;
     std::vector<std::string> lines_;
+    std::deque<DeviceCommand> commands_;
+    std::vector<std::string> messages_;
     std::atomic<uint64_t> gazes_{0}, poses_{0};
 };
 

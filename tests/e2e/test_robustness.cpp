@@ -168,8 +168,9 @@ TEST(Robustness, BadConfigurationsNameFileLineAndKeyAndExit2) {
         {"[[device]]\ndriver = \"synthetic\"\nrate_hz = -5\n", ":3:11: key 'rate_hz'"},
         {"[[device]]\ndriver = \"synthetic\"\nmode = \"scripted\"\n", "needs a 'script'"},
         {"[screen\nwidth_px = 3\n", ":1:"},
-        {"[[device]]\nname=\"a\"\ndriver=\"synthetic\"\n[[device]]\nname=\"b\"\ndriver=\"synthetic\"\n",
-         "both eye sources"},
+        {"[[device]]\nname=\"a\"\ndriver=\"synthetic\"\nprimary=true\n[[device]]\nname=\"b\"\ndriver=\"synthetic\"\n"
+         "primary=true\n",
+         ":8:9: key 'primary': \"a\" and \"b\" are both marked primary eye sources"},
     };
     for (auto& c : cases) {
         std::string path = t.file("bad.toml", c.toml);

@@ -164,7 +164,7 @@ TEST(DaemonManyDevices, EachStreamCarriesItsOwnDevicesData) {
     std::vector<std::string> nodes;
     auto st2 = d.status();
     for (auto& n : st2["stages"]) nodes.push_back(n["name"]);
-    EXPECT_NE(std::find(nodes.begin(), nodes.end(), "filter@right"), nodes.end())
+    EXPECT_NE(std::find(nodes.begin(), nodes.end(), "filter@right"), nodes.end());
     EXPECT_NE(std::find(nodes.begin(), nodes.end(), "events@right"), nodes.end());
 }
 

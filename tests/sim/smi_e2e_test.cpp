@@ -83,19 +83,28 @@ TEST(SmiE2E, CalibrationAndValidationPassThroughTheControlChannel) {
     Background b([&](std::atomic<bool>& s) { e.run(s); });
     Running r(adaptor(p));
     sleep_ms(200);
-    auto* ctl = dynamic_cast<ControlPassthrough*>(r.a.get());
-    ASSERT_NE(ctl, nullptr);
-    ctl->send_command("ET_CAL 9");
+    // The SMI declares a text command channel: lines go in as commands,
+    // the device's dialogue comes back as device messages.
+    ASSERT_TRUE(r.a->capabilities().text_commands);
+    auto send = [&](const char* line) {
+        DeviceCommand c;
+        c.op = DeviceCommand::Text;
+        std::snprintf(c.text, sizeof c.text, "%s", line);
+        r.sink.push_command(c);
+    };
+    send("ET_CAL 9");
     std::vector<std::string> msgs;
-    std::string m;
+    auto take = [&] {
+        for (auto& x : r.sink.take_messages()) msgs.push_back(x);
+    };
     int64_t end = mono_ns() + 2'000'000'000;
     while (mono_ns() < end && (msgs.empty() || msgs.back() != "ET_FIN")) {
-        while (ctl->poll_message(m)) msgs.push_back(m);
+        take();
         sleep_ms(10);
     }
-    ctl->send_command("ET_VLS");
+    send("ET_VLS");
     sleep_ms(100);
-    while (ctl->poll_message(m)) msgs.push_back(m);
+    take();
     r.finish();
     int pnt = 0, chg = 0, vls = 0;
     for (auto& x : msgs) pnt += x.rfind("ET_PNT", 0) == 0, chg += x.rfind("ET_CHG", 0) == 0, vls += x.rfind("ET_VLS", 0) == 0;
