@@ -12,6 +12,7 @@ add_library(fovead_core STATIC
   command_router.cpp
   command_server.cpp
   config.cpp
+  config_check.cpp
   control_server.cpp
   daemon.cpp
   device_runner.cpp
@@ -23,6 +24,7 @@ add_library(fovead_core STATIC
   graph/stage_graph.cpp
   runtime_dir.cpp
   segment.cpp
+  systemd_notify.cpp
   udp_publisher.cpp)
 target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fovead_core PRIVATE FOVEA_VERSION="${PROJECT_VERSION}")
@@ -31,4 +33,4 @@ target_link_libraries(fovead_core PUBLIC fovea::stages fovea::adaptors fovea::ad
 
 add_executable(fovead main.cpp)
 target_link_libraries(fovead PRIVATE fovead_core CLI11::CLI11)
-install(TARGETS fovead RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS fovead RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT daemon)

@@ -8,7 +8,7 @@ namespace {
 
 [[noreturn]] void fail_at(const std::string& file, const toml::source_region& r, std::string_view key,
                           std::string_view problem) {
-    throw ConfigError(fmt::format("{}: key '{}': {}", where(file, r), key, problem));
+    throw ConfigError(fmt::format("{}: key '{}': {}", where(file, r), key, problem), r.begin);
 }
 
 // The slot count of a derived stream, like its classic twin's.

@@ -1,3 +1,2 @@
-add_library(fovea_adaptor_synthetic_actuator STATIC synthetic_actuator.cpp plant.cpp)
-target_include_directories(fovea_adaptor_synthetic_actuator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(fovea_adaptor_synthetic_actuator PUBLIC fovea::adaptor_api)
+# A simulated actuator (limits, rate limit) for the command path's tests.
+fovea_add_driver(synthetic_actuator ADAPTOR synthetic_actuator.cpp plant.cpp)

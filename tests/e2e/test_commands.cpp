@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "command_client.h"
+#include "fovea/fovea.hpp"
 #include "daemon_process.h"
 #include "segment_view.h"
 
@@ -262,4 +263,27 @@ TEST(Commands, BadCommandsGetAClearAnswerAndChangeNothing) {
     EXPECT_FLOAT_EQ(after->target[1], before->target[1]);
     EXPECT_EQ(c.request({{"cmd", "ping"}})["ok"], true);
     EXPECT_EQ(cs.send_cmd(good).status, FOVEA_CMD_ACCEPTED);
+}
+
+TEST(Commands, TheCAndCppClientsSendCommands) {
+    Rig r;
+    ASSERT_TRUE(r.up && r.has_state);
+    fovea::Commander cm(r.d.runtime());
+    auto rep = cm.set_target("arm", {3, 1});
+    EXPECT_EQ(rep.status, FOVEA_CMD_ACCEPTED) << rep.reason;
+    EXPECT_TRUE(r.wait_for(rep.command_seq, [](auto& x) { return std::fabs(x.position[0] - 3) < 1e-3; }));
+    auto bad = cm.set_target("nope", {1});
+    EXPECT_EQ(bad.status, FOVEA_CMD_REFUSED);
+    EXPECT_STREQ(bad.reason, "no device named \"nope\"");
+    // The C call reports a refusal as FOVEA_ERR_DAEMON with the reason.
+    fovea_commander* c = nullptr;
+    ASSERT_EQ(fovea_command_open(&c, r.d.runtime().c_str()), FOVEA_OK);
+    fovea_command_reply cr{};
+    EXPECT_EQ(fovea_actuator_stop(c, "eye", &cr), FOVEA_ERR_DAEMON);
+    EXPECT_NE(std::string(fovea_last_error()).find("not an actuator"), std::string::npos);
+    EXPECT_EQ(fovea_actuator_neutral(c, "arm", &cr), FOVEA_ERR_DAEMON) << "the C++ connection controls it";
+    EXPECT_EQ(cr.error, FOVEA_CMD_EBUSY);
+    EXPECT_EQ(fovea_actuator_stop(c, "arm", &cr), FOVEA_OK);
+    EXPECT_EQ(cr.status, FOVEA_CMD_ACCEPTED);
+    fovea_command_close(c);
 }

@@ -26,6 +26,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "fovea_command.h"
 #include "fovea_protocol.h"
 
 #ifdef __cplusplus
@@ -140,6 +141,23 @@ FOVEA_API int fovea_check_header(const fovea_shm_header *h, size_t mapping_size)
  * (NUL-terminated) into response. Answers look like {"ok":true,...} or
  * {"ok":false,"error":"..."}; the latter returns FOVEA_ERR_DAEMON. */
 FOVEA_API int fovea_control(fovea_client *c, const char *request, char *response, size_t cap);
+
+/* ------------------------------------------------------------- commands */
+
+/* Commands to devices (actuators) over RUNTIME/command: one fovea_command
+ * per call, its reply in *reply (protocol/fovea_command.h, docs/protocol.md
+ * "Commands"). Returns FOVEA_OK when accepted or clamped (reply->status
+ * says which), FOVEA_ERR_DAEMON when refused (reply->reason and
+ * fovea_last_error() say why). Needs the operator role. */
+typedef struct fovea_commander fovea_commander;
+FOVEA_API int fovea_command_open(fovea_commander **out, const char *runtime_dir);
+FOVEA_API void fovea_command_close(fovea_commander *c);
+FOVEA_API int fovea_command_send(fovea_commander *c, const char *device, uint16_t op, const double *target,
+                                 uint32_t axis_count, fovea_command_reply *reply);
+FOVEA_API int fovea_actuator_set_target(fovea_commander *c, const char *device, const double *target,
+                                        uint32_t axis_count, fovea_command_reply *reply);
+FOVEA_API int fovea_actuator_stop(fovea_commander *c, const char *device, fovea_command_reply *reply);
+FOVEA_API int fovea_actuator_neutral(fovea_commander *c, const char *device, fovea_command_reply *reply);
 
 #ifdef __cplusplus
 }
