@@ -91,10 +91,15 @@ nlohmann::json graph_rate(const GraphRateOptions& o) {
     cfg.eye_rate_hz = 1e9 / double(kPeriodNs);
     Segment seg(rt.path());
     StageGraph graph(seg);
+    graph.add_source(FOVEA_STREAM_GAZE);
+    graph.add_source(FOVEA_STREAM_HEAD_POSE);
     if (o.graph) {
         graph.add(std::make_unique<FilterNode>(cfg));
         graph.add(std::make_unique<Gaze3DNode>(cfg, seg));
         graph.add(std::make_unique<EventsNode>(cfg));
+    }
+    graph.seal();
+    if (o.graph) {
         for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) graph.set_demand(fovea_stream_id(i), +1);
     }
     if (o.pin) pin_to_cpu0();
@@ -117,6 +122,7 @@ nlohmann::json graph_rate(const GraphRateOptions& o) {
                 head.h.size = sizeof head;
                 head.h.t_host_ns = s.h.t_host_ns;
                 seg.publish(FOVEA_STREAM_HEAD_POSE, &head);
+                graph.feed(FOVEA_STREAM_HEAD_POSE, &head); // head records enter the graph, as in fovead
             }
         }
         const double dt = double(mono_ns() - t0);
