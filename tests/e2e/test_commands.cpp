@@ -220,6 +220,8 @@ TEST(Commands, BadCommandsGetAClearAnswerAndChangeNothing) {
         {{{"cmd", "actuator"}, {"device", "arm"}}, "", "\"op\" must be one of"},
         {{{"cmd", "device"}, {"name", "arm"}, {"send", "HELLO"}}, "", "has no command channel"},
         {{{"cmd", "device"}, {"name", "ghost"}, {"send", "HELLO"}}, "", "no device named \"ghost\""},
+        {{{"cmd", "subscribe"}, {"streams", {"gaze@ghost"}}}, "", "unknown stream \"gaze@ghost\""},
+        {{{"cmd", "subscribe"}, {"streams", {99}}}, "", "bad stream 99"},
     };
     for (const Case& k : cases) {
         SCOPED_TRACE(k.req.dump());
