@@ -2,7 +2,7 @@
 //   input : fovea_gaze_sample (FOVEA_REC_GAZE), eye[e].x_px/y_px valid when
 //           eye[e].valid & FOVEA_EYE_GAZE; time from h.t_device_ns when set,
 //           else h.t_host_ns.
-//   output: fovea_gaze_sample (caller sets h.type = FOVEA_REC_GAZE_FILTERED
+//   output: fovea_gaze_sample (the segment stamps h.type = FOVEA_REC_GAZE_FILTERED
 //           and seq); a copy of the input with x_px, y_px, x_norm, y_norm
 //           filtered per eye and axis in degrees of visual angle, and
 //           source_seq = input h.seq. An eye without valid gaze resets its
