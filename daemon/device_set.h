@@ -12,6 +12,7 @@
 #include "adaptor.h"
 #include "config.h"
 #include "segment.h"
+#include "stream_route.h"
 
 namespace fovea {
 

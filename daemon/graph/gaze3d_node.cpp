@@ -21,7 +21,7 @@ bool Gaze3DNode::latest_pose(fovea_head_pose& p) const {
     if (head_[0] == kNoStream) return false;
     const fovea_stream_desc& d = seg_.stream(head_[0]);
     uint64_t end = fovea_ring_write_seq(&d);
-    return end > 0 && fovea_ring_read(seg_.base(), &d, end - 1, &p) == FOVEA_RING_OK;
+    return end > 0 && fovea_ring_read(seg_.base(), &d, end - 1, &p, sizeof p) == FOVEA_RING_OK;
 }
 
 void Gaze3DNode::process(StreamId, const void* record, Emitter& out) {

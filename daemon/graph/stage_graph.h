@@ -20,6 +20,7 @@
 
 #include "fovea_protocol.h"
 #include "segment.h"
+#include "stream_route.h"
 
 namespace fovea {
 

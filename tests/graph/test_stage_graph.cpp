@@ -73,7 +73,7 @@ fovea_gaze_sample gaze_at(double t_s, float x, float y, uint32_t valid = FOVEA_E
 
 TEST(StageGraph, DemandPropagatesUpstreamAndOnlyNeededStagesRun) {
     TempRuntime rt;
-    Segment seg(rt.path);
+    Segment seg(rt.path, classic_streams());
     StageGraph g(seg);
     auto a = std::make_unique<Relay>("a", FOVEA_STREAM_GAZE, FOVEA_STREAM_GAZE_FILTERED, FOVEA_REC_GAZE_FILTERED);
     auto b = std::make_unique<Relay>("b", FOVEA_STREAM_GAZE_FILTERED, FOVEA_STREAM_GAZE_3D, FOVEA_REC_GAZE_3D);
@@ -99,7 +99,7 @@ TEST(StageGraph, DemandPropagatesUpstreamAndOnlyNeededStagesRun) {
     EXPECT_EQ(seg.stream(FOVEA_STREAM_EVENTS).write_seq, 1u);
     EXPECT_EQ(seg.stream(FOVEA_STREAM_EVENTS).demand, 1u);
     fovea_event ev;
-    ASSERT_EQ(fovea_ring_read(seg.base(), &seg.stream(FOVEA_STREAM_EVENTS), 0, &ev), FOVEA_RING_OK);
+    ASSERT_EQ(fovea_ring_read(seg.base(), &seg.stream(FOVEA_STREAM_EVENTS), 0, &ev, sizeof ev), FOVEA_RING_OK);
     EXPECT_EQ(ev.h.type, FOVEA_REC_EVENT) << "the segment stamps the type of its stream";
     EXPECT_EQ(ev.h.size, sizeof(fovea_event));
     EXPECT_EQ(ev.h.seq, 0u);
@@ -131,7 +131,7 @@ TEST(StageGraph, DemandPropagatesUpstreamAndOnlyNeededStagesRun) {
 
 TEST(FilterNode, PublishesFilteredGazeAndSurvivesBadSamples) {
     TempRuntime rt;
-    Segment seg(rt.path);
+    Segment seg(rt.path, classic_streams());
     StageGraph g(seg);
     DaemonConfig cfg;
     g.add_source(FOVEA_STREAM_GAZE);
@@ -145,7 +145,7 @@ TEST(FilterNode, PublishesFilteredGazeAndSurvivesBadSamples) {
         fovea_gaze_sample s = gaze_at(t += 0.004, x, y, valid);
         s.h.seq = seg.stream(FOVEA_STREAM_GAZE).write_seq;
         g.feed(FOVEA_STREAM_GAZE, &s);
-        EXPECT_EQ(fovea_ring_read(seg.base(), &fd, fd.write_seq - 1, &out), FOVEA_RING_OK);
+        EXPECT_EQ(fovea_ring_read(seg.base(), &fd, fd.write_seq - 1, &out, sizeof out), FOVEA_RING_OK);
         return out;
     };
     for (int i = 0; i < 50; ++i) push(500, 300);
@@ -167,7 +167,7 @@ TEST(FilterNode, PublishesFilteredGazeAndSurvivesBadSamples) {
 
 TEST(StageGraph, SideInputsOrderNodesToo) {
     TempRuntime rt;
-    Segment seg(rt.path);
+    Segment seg(rt.path, classic_streams());
     StageGraph g(seg);
     g.add_source(FOVEA_STREAM_GAZE);
     g.add_source(FOVEA_STREAM_HEAD_POSE);
@@ -194,7 +194,7 @@ TEST(StageGraph, SideInputsOrderNodesToo) {
 
 TEST(StageGraph, AWrongGraphIsRefusedAtSeal) {
     TempRuntime rt;
-    Segment seg(rt.path);
+    Segment seg(rt.path, classic_streams());
     auto refused = [&](std::vector<std::unique_ptr<Relay>> nodes) -> std::string {
         StageGraph g(seg);
         g.add_source(FOVEA_STREAM_GAZE);

@@ -30,7 +30,12 @@ def latest_state(runtime_dir, stream_id):
         m = mmap.mmap(fd, 0, prot=mmap.PROT_READ)
     finally:
         os.close(fd)
-    desc = 104 + 96 * stream_id
+    stream_count = struct.unpack_from("<I", m, 60)[0]
+    if stream_id < stream_count:
+        desc = 104 + 96 * stream_id
+    else:  # protocol 1.1: the stream table past the inline descriptors
+        table, desc_size = struct.unpack_from("<QI", m, 80)
+        desc = table + (stream_id - stream_count) * desc_size
     record_size, slot_size, slot_count = struct.unpack_from("<III", m, desc + 8)
     ring, write_seq = struct.unpack_from("<QQ", m, desc + 24)
     assert record_size == 144

@@ -1,7 +1,7 @@
 // Test support: a read-only view of a daemon's segment that finds streams by
-// name in the whole stream table (core's interim layout: entries past the
-// classic stream_count, their number in header.reserved[0]) and reads their
-// records with the protocol's reference ring reader. Independent of the
+// name in the whole stream table (protocol 1.1: ids past the inline
+// stream_count live at stream_table_offset) and reads their records with the
+// protocol's reference ring reader. Independent of the
 // client libraries, so the daemon side is tested on its own.
 #pragma once
 
@@ -43,15 +43,20 @@ public:
 
     const fovea_shm_header& header() const { return *reinterpret_cast<const fovea_shm_header*>(base_); }
     uint32_t count() const {
-        uint64_t n = header().reserved[0];
-        return uint32_t(n ? n : header().stream_count);
+        uint32_t n = header().stream_total;
+        return n ? n : header().stream_count;
     }
     std::optional<uint32_t> find(const std::string& name) const {
         for (uint32_t i = 0; i < count(); ++i)
-            if (name == header().streams[i].name) return i;
+            if (name == desc(i).name) return i;
         return std::nullopt;
     }
-    const fovea_stream_desc& desc(uint32_t id) const { return header().streams[id]; }
+    const fovea_stream_desc& desc(uint32_t id) const {
+        const fovea_shm_header& h = header();
+        if (id < h.stream_count) return h.streams[id];
+        return *reinterpret_cast<const fovea_stream_desc*>(base_ + h.stream_table_offset +
+                                                           size_t(id - h.stream_count) * h.stream_desc_size);
+    }
     uint64_t write_seq(uint32_t id) const { return fovea_ring_write_seq(&desc(id)); }
     // Records [from, write_seq) still in the ring.
     template <typename Rec>
@@ -62,7 +67,7 @@ public:
         if (end > d.slot_count && from < end - d.slot_count) from = end - d.slot_count;
         for (uint64_t q = from; q < end; ++q) {
             Rec r;
-            if (fovea_ring_read(base_, &d, q, &r) == FOVEA_RING_OK) out.push_back(r);
+            if (fovea_ring_read(base_, &d, q, &r, sizeof r) == FOVEA_RING_OK) out.push_back(r);
         }
         return out;
     }
