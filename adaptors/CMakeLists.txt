@@ -2,6 +2,7 @@
 # drivers.def; registry.cpp turns that list into the driver table.
 include(${PROJECT_SOURCE_DIR}/cmake/FoveaDriver.cmake)
 add_subdirectory(synthetic)
+add_subdirectory(synthetic_actuator)
 add_subdirectory(iscan)
 add_subdirectory(fob)
 add_subdirectory(smi)

@@ -8,7 +8,7 @@ if(NOT FOVEA_ABI_VERSION MATCHES "^[0-9]+$")
   message(FATAL_ERROR "clients/c/include/fovea/fovea.h has no '#define FOVEA_ABI_VERSION N' line")
 endif()
 add_library(fovea_client SHARED
-  src/api.cpp src/client.cpp src/decode.cpp src/error.cpp src/reader.cpp src/udp.cpp)
+  src/api.cpp src/client.cpp src/command.cpp src/decode.cpp src/error.cpp src/reader.cpp src/udp.cpp)
 add_library(fovea::client ALIAS fovea_client)
 set_target_properties(fovea_client PROPERTIES
   OUTPUT_NAME fovea
@@ -27,7 +27,7 @@ install(TARGETS fovea_client fovea_protocol EXPORT FoveaTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib NAMELINK_COMPONENT dev
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES include/fovea/fovea.h ${PROJECT_SOURCE_DIR}/protocol/fovea_ring.h
-              ${PROJECT_SOURCE_DIR}/protocol/fovea_names.h ${PROJECT_SOURCE_DIR}/protocol/fovea_os.h
+              ${PROJECT_SOURCE_DIR}/protocol/fovea_names.h ${PROJECT_SOURCE_DIR}/protocol/fovea_os.h ${PROJECT_SOURCE_DIR}/protocol/fovea_command.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fovea COMPONENT dev)
 install(EXPORT FoveaTargets NAMESPACE fovea:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fovea COMPONENT dev)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/FoveaConfig.cmake.in

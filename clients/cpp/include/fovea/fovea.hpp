@@ -197,4 +197,30 @@ private:
     uint64_t lost_ = 0;
 };
 
+// Commands to devices (actuators) over the binary command socket. A refused
+// command is not an exception: the reply says why (status, error, reason).
+class Commander {
+public:
+    explicit Commander(const std::string& runtime_dir = "") {
+        fovea_commander* c = nullptr;
+        detail::check(fovea_command_open(&c, runtime_dir.empty() ? nullptr : runtime_dir.c_str()));
+        c_.reset(c);
+    }
+    fovea_command_reply send(const std::string& device, uint16_t op, const std::vector<double>& target = {}) {
+        fovea_command_reply r{};
+        int res = fovea_command_send(c_.get(), device.c_str(), op, target.data(), uint32_t(target.size()), &r);
+        if (res != FOVEA_ERR_DAEMON) detail::check(res);
+        return r;
+    }
+    fovea_command_reply set_target(const std::string& device, const std::vector<double>& target) {
+        return send(device, FOVEA_CMD_SET_TARGET, target);
+    }
+    fovea_command_reply stop(const std::string& device) { return send(device, FOVEA_CMD_STOP); }
+    fovea_command_reply neutral(const std::string& device) { return send(device, FOVEA_CMD_NEUTRAL); }
+
+private:
+    struct Deleter { void operator()(fovea_commander* c) const { fovea_command_close(c); } };
+    std::unique_ptr<fovea_commander, Deleter> c_;
+};
+
 } // namespace fovea
