@@ -5,3 +5,6 @@ foreach(_b filter events vergence stability)
   target_include_directories(fovea-bench-${_b} PRIVATE ${CMAKE_CURRENT_LIST_DIR} ${PROJECT_SOURCE_DIR}/daemon/stages)
   target_link_libraries(fovea-bench-${_b} PRIVATE fovea_stages fovea_observer nlohmann_json::nlohmann_json)
 endforeach()
+# The events bench runs bench/remodnav_labels.py (REMoDNaV baseline row).
+target_link_libraries(fovea-bench-events PRIVATE fovea_bench_common)
+target_compile_definitions(fovea-bench-events PRIVATE FOVEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -40,5 +40,7 @@ mkdir -p build
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install -q --upgrade pip
 "$venv/bin/python" -m pip install -q pytest numpy pylsl matplotlib
+# REMoDNaV (Dar, Wagner & Hanke 2021): a baseline row of `fovea bench events`; the bench skips it when absent.
+"$venv/bin/python" -m pip install -q remodnav==1.1.1 || echo "bootstrap: remodnav not installed (the events bench will skip its baseline row)"
 "$venv/bin/python" -m pip install -q -e clients/python
 echo "$want" > "$stamp"

@@ -28,6 +28,11 @@ EventDetector::EventDetector(const EventDetectorParams& p) : p_(p) {
     const int need = m_ + std::max({pso_n_ + 2, pursuit_ahead_n_ + 1, blink_pre_n_ + min_blink_n_}) + 1;
     delay_ = std::clamp(std::max(samples(p_.delay_ms, r, 1, kRing - 64), need), 1, kRing - 64);
     hist_cap_ = std::clamp(int(p_.noise_window_s * r), 200, kHist);
+    for (int n = 0; n < kRing; ++n) { // pow() once here, not per sample
+        const double t_ms = std::max(n, 1) * 1e3 / r;
+        const double thr = p_.pursuit_dps * std::pow(p_.pursuit_ref_ms / t_ms, p_.pursuit_exp);
+        pursuit_thr2_[n] = float(std::isfinite(thr) ? std::min(thr * thr, 1e30) : 1e30);
+    }
     reset();
 }
 
@@ -312,7 +317,7 @@ bool EventDetector::slow_is_pursuit(uint64_t k) {
     const double den = stt - st * st / n;
     if (!(den > 0)) return false;
     const double bx = (stx - st * sx / n) / den, by = (sty - st * sy / n) / den;
-    return bx * bx + by * by > p_.pursuit_dps * p_.pursuit_dps;
+    return bx * bx + by * by > pursuit_thr2_[std::min(lo + hi, kRing - 1)];
 }
 
 void EventDetector::emit(uint64_t k, EventSink& sink) {

@@ -61,7 +61,7 @@ struct EventDetectorParams {
     double velocity_window_ms = 4; // Savitzky-Golay derivative window (short: keeps the PSO reversal sharp)
     double noise_window_s = 8;     // speed histogram for the adaptive thresholds
     double peak_start_dps = 300;   // first peak threshold of the iteration
-    double noise_factor = 4.5;     // k in median + k·MAD
+    double noise_factor = 5;       // k in median + k·MAD
     double min_onset_dps = 20;     // floors for very quiet data
     double min_peak_dps = 50;
     double min_saccade_ms = 8;
@@ -73,10 +73,31 @@ struct EventDetectorParams {
     double pso_quiet_ms = 6;       // PSO ends after this long below the PSO threshold
     double min_blink_ms = 10;
     double blink_pre_ms = 40, blink_post_ms = 120; // lid-artefact margins around loss
-    double pursuit_dps = 4;        // smoothed speed above this: pursuit
-    double pursuit_back_ms = 300;  // regression window: this far back ...
-    double pursuit_ahead_ms = 80;  // ... and ahead (within the slow run)
+    // Pursuit: the regression slope over the slow run must exceed what
+    // fixational drift and noise give over a window of that length T:
+    // pursuit_dps · (pursuit_ref_ms / T)^pursuit_exp, for T >= min_pursuit_ms
+    // (a slope's noise falls with T; exp 0 = one threshold for every T).
+    double pursuit_dps = 5;
+    double pursuit_exp = 1;
+    double pursuit_ref_ms = 200;
     double min_pursuit_ms = 150;   // less sustained motion than this is a fixation
+    double pursuit_back_ms = 500;  // regression window: this far back ...
+    double pursuit_ahead_ms = 80;  // ... and ahead (within the slow run)
+
+    // The defaults above are the setting leave-one-participant-out
+    // cross-validation picks on still images (docs/accuracy.md §4); this one
+    // is what it picks on moving stimuli (dots, video), where slow pursuit is
+    // common: a lower, shorter pursuit test.
+    static EventDetectorParams moving_stimuli() {
+        EventDetectorParams p;
+        p.noise_factor = 4.5;
+        p.pso_factor = 0.9;
+        p.pursuit_dps = 3;
+        p.pursuit_exp = 1;
+        p.min_pursuit_ms = 60;
+        p.pursuit_back_ms = 500;
+        return p;
+    }
 };
 
 class EventDetector {
@@ -122,6 +143,7 @@ private:
     uint64_t n_ = 0;        // samples pushed
     uint64_t emitted_ = 0;  // samples emitted
     std::array<Slot, kRing> ring_{};
+    std::array<float, kRing> pursuit_thr2_{}; // squared slope threshold by window length (samples)
 
     // Adaptive thresholds.
     std::array<uint32_t, kBins> hist_{};
