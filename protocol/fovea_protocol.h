@@ -41,7 +41,8 @@ typedef enum fovea_record_type {
     FOVEA_REC_HEAD_POSE = 4,     /* fovea_head_pose                            */
     FOVEA_REC_EVENT = 5,         /* fovea_event: fixation, saccade, ...        */
     FOVEA_REC_METRICS = 6,       /* fovea_metrics: concentration and friends   */
-    FOVEA_REC_DEVICE_STATUS = 7  /* fovea_device_status                        */
+    FOVEA_REC_DEVICE_STATUS = 7, /* fovea_device_status                        */
+    FOVEA_REC_GAZE_PREDICTION = 8 /* fovea_gaze_prediction: gaze model at t0   */
 } fovea_record_type;
 
 /* Fixed stream ids. A daemon instance has one eye source and one head source
@@ -54,7 +55,8 @@ typedef enum fovea_stream_id {
     FOVEA_STREAM_EVENTS = 4,
     FOVEA_STREAM_METRICS = 5,
     FOVEA_STREAM_DEVICE_STATUS = 6,
-    FOVEA_STREAM_COUNT = 7
+    FOVEA_STREAM_GAZE_PREDICTED = 7,
+    FOVEA_STREAM_COUNT = 8
 } fovea_stream_id;
 
 #define FOVEA_MAX_STREAMS 16u
@@ -235,6 +237,46 @@ typedef struct fovea_device_status {
     char message[56];      /* NUL-terminated human-readable detail */
 } fovea_device_status;
 
+/* fovea_gaze_prediction.phase */
+#define FOVEA_PRED_FIXATION 1u
+#define FOVEA_PRED_PURSUIT 2u
+#define FOVEA_PRED_SACCADE 3u
+
+/* fovea_gaze_prediction.valid bits */
+#define FOVEA_PRED_VALID 0x1u   /* position/velocity usable (the input at t0 was valid) */
+#define FOVEA_PRED_LANDING 0x2u /* saccade onset, landing point and landing time set */
+
+/* Gaze predicted at display time (136 bytes): the predictor's model state at
+ * t0 (the time of the newest gaze sample it used), so that a client can
+ * evaluate "gaze at time t" itself (fovea_predict_gaze in libfovea):
+ *   fixation: x, y;  pursuit: x + vx·(t − t0);
+ *   saccade: from (x, y) at t0 to the landing point along the profile
+ *   s(tau) = minjerk(tau^profile_exp), tau = (t − saccade_onset_ns) /
+ *   (landing_ns − saccade_onset_ns), minjerk(u) = 10u³ − 15u⁴ + 6u⁵.
+ * Screen px, origin top-left. Without FOVEA_PRED_VALID nothing is predicted. */
+typedef struct fovea_gaze_prediction {
+    fovea_record_header h;
+    int64_t t0_ns;            /* model time (device clock if the samples had one, else host) */
+    int64_t saccade_onset_ns; /* FOVEA_TIME_NONE unless FOVEA_PRED_LANDING */
+    int64_t landing_ns;       /* predicted end of the saccade, idem */
+    float x_px, y_px;         /* gaze at t0 */
+    float vx_px_s, vy_px_s;   /* velocity at t0 (0 in fixation) */
+    float onset_x_px, onset_y_px;     /* where the saccade started */
+    float landing_x_px, landing_y_px; /* where it is predicted to land */
+    float deg_per_px;         /* screen scale at the centre (error radii in px) */
+    float confidence;         /* 0..1 at t0 */
+    float error0_deg;         /* expected error at t0 */
+    float error_rate_deg_s;   /* growth of the expected error per second of horizon */
+    float max_horizon_ms;     /* beyond t0 + this the prediction is not valid */
+    uint8_t phase;            /* FOVEA_PRED_* phase */
+    uint8_t eye;              /* 0 left, 1 right, 2 binocular average */
+    uint16_t valid;           /* FOVEA_PRED_* valid bits */
+    float screen_w_px, screen_h_px; /* for normalized coordinates */
+    float profile_exp;        /* saccade profile exponent (1 = minimum jerk; < 1 front-loaded) */
+    uint32_t reserved;
+    uint64_t source_seq;      /* seq of the gaze sample at t0 */
+} fovea_gaze_prediction;
+
 /* ------------------------------------------------------ shared memory */
 
 /* Segment: one per daemon instance, named by fovea_shm_name() rules in
@@ -362,6 +404,11 @@ FOVEA_STATIC_ASSERT(offsetof(fovea_event, onset_ns) == 40, "event onset");
 FOVEA_STATIC_ASSERT(sizeof(fovea_metrics) == 88, "metrics");
 FOVEA_STATIC_ASSERT(sizeof(fovea_device_status) == 152, "device status");
 FOVEA_STATIC_ASSERT(offsetof(fovea_device_status, name) == 64, "status name");
+FOVEA_STATIC_ASSERT(sizeof(fovea_gaze_prediction) == 136, "gaze prediction");
+FOVEA_STATIC_ASSERT(offsetof(fovea_gaze_prediction, x_px) == 56, "prediction x");
+FOVEA_STATIC_ASSERT(offsetof(fovea_gaze_prediction, phase) == 108, "prediction phase");
+FOVEA_STATIC_ASSERT(offsetof(fovea_gaze_prediction, profile_exp) == 120, "prediction profile");
+FOVEA_STATIC_ASSERT(offsetof(fovea_gaze_prediction, source_seq) == 128, "prediction source_seq");
 FOVEA_STATIC_ASSERT(sizeof(fovea_stream_desc) == 96, "stream desc");
 FOVEA_STATIC_ASSERT(offsetof(fovea_stream_desc, write_seq) == 32, "write_seq");
 FOVEA_STATIC_ASSERT(offsetof(fovea_stream_desc, notify) == 40, "notify");
@@ -383,6 +430,7 @@ static inline uint32_t fovea_record_size(uint32_t type)
     case FOVEA_REC_EVENT: return sizeof(fovea_event);
     case FOVEA_REC_METRICS: return sizeof(fovea_metrics);
     case FOVEA_REC_DEVICE_STATUS: return sizeof(fovea_device_status);
+    case FOVEA_REC_GAZE_PREDICTION: return sizeof(fovea_gaze_prediction);
     default: return 0;
     }
 }
@@ -410,6 +458,7 @@ static inline uint32_t fovea_stream_record_type(uint32_t stream_id)
     case FOVEA_STREAM_EVENTS: return FOVEA_REC_EVENT;
     case FOVEA_STREAM_METRICS: return FOVEA_REC_METRICS;
     case FOVEA_STREAM_DEVICE_STATUS: return FOVEA_REC_DEVICE_STATUS;
+    case FOVEA_STREAM_GAZE_PREDICTED: return FOVEA_REC_GAZE_PREDICTION;
     default: return 0;
     }
 }

@@ -1,7 +1,7 @@
 # libfovea: the stable C ABI (SONAME libfovea.so.1), with pkg-config and
 # CMake package files so a game links it with find_package(Fovea).
 add_library(fovea_client SHARED
-  src/api.cpp src/client.cpp src/decode.cpp src/error.cpp src/reader.cpp src/udp.cpp)
+  src/api.cpp src/client.cpp src/decode.cpp src/error.cpp src/predict.cpp src/reader.cpp src/udp.cpp)
 add_library(fovea::client ALIAS fovea_client)
 set_target_properties(fovea_client PROPERTIES
   OUTPUT_NAME fovea

@@ -141,6 +141,27 @@ FOVEA_API int fovea_check_header(const fovea_shm_header *h, size_t mapping_size)
  * {"ok":false,"error":"..."}; the latter returns FOVEA_ERR_DAEMON. */
 FOVEA_API int fovea_control(fovea_client *c, const char *request, char *response, size_t cap);
 
+/* ---- gaze at display time (stream gaze.predicted) ----
+ * Evaluates a fovea_gaze_prediction at t_ns (same clock as its t0_ns, e.g.
+ * the frame's scan-out time): fixation holds, pursuit extrapolates linearly,
+ * a saccade follows a minimum-jerk profile to its predicted landing point and
+ * stays there after the predicted landing time. Pure function, no client
+ * needed. Returns FOVEA_OK with out->valid = 1, or FOVEA_ERR_NO_DATA with
+ * out->valid = 0 and NaN positions when the record is not valid, t is
+ * before t0 or beyond t0 + max_horizon_ms (nothing is invented);
+ * FOVEA_ERR_ARGUMENT for NULL pointers or a record of another type. */
+typedef struct fovea_gaze_estimate {
+    float x_px, y_px;     /* predicted gaze, screen px (NaN when not valid) */
+    float x_norm, y_norm; /* the same in [0,1] screen units */
+    float horizon_ms;     /* t - t0 */
+    float confidence;     /* 0..1: the record's, falling linearly to 0 at max_horizon_ms */
+    float error_deg;      /* expected error: error0 + error_rate * horizon */
+    uint32_t phase;       /* FOVEA_PRED_* of the record */
+    uint32_t valid;       /* 1 when the estimate may be used */
+} fovea_gaze_estimate;
+
+FOVEA_API int fovea_predict_gaze(const fovea_gaze_prediction *p, int64_t t_ns, fovea_gaze_estimate *out);
+
 #ifdef __cplusplus
 }
 #endif
