@@ -17,6 +17,7 @@ add_library(fovead_core STATIC
   graph/events_node.cpp
   graph/filter_node.cpp
   graph/gaze3d_node.cpp
+  graph/predict_node.cpp
   graph/stage_graph.cpp
   runtime_dir.cpp
   segment.cpp

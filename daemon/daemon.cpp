@@ -13,6 +13,7 @@
 #include "device_set.h"
 #include "fovea_names.h"
 #include "graph/events_node.h"
+#include "graph/predict_node.h"
 #include "graph/filter_node.h"
 #include "graph/gaze3d_node.h"
 #include "log.h"
@@ -60,6 +61,7 @@ Daemon::Daemon(DaemonOptions opt)
     graph_.add(std::make_unique<FilterNode>(cfg_));
     graph_.add(std::make_unique<Gaze3DNode>(cfg_, seg_));
     graph_.add(std::make_unique<EventsNode>(cfg_));
+    graph_.add(std::make_unique<PredictNode>(cfg_));
     if (cfg_.udp.enabled) udp_ = std::make_unique<UdpPublisher>(cfg_.udp, seg_, graph_);
 
     sigset_t set;

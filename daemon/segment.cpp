@@ -30,6 +30,7 @@ const std::array<StreamSpec, FOVEA_STREAM_COUNT>& stream_specs() {
         {FOVEA_STREAM_EVENTS, FOVEA_REC_EVENT, "events", 1024},
         {FOVEA_STREAM_METRICS, FOVEA_REC_METRICS, "metrics", 1024},
         {FOVEA_STREAM_DEVICE_STATUS, FOVEA_REC_DEVICE_STATUS, "status", 256},
+        {FOVEA_STREAM_GAZE_PREDICTED, FOVEA_REC_GAZE_PREDICTION, "gaze.predicted", 8192},
     }};
     return specs;
 }

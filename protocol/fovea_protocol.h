@@ -256,7 +256,7 @@ typedef struct fovea_device_status {
  * Screen px, origin top-left. Without FOVEA_PRED_VALID nothing is predicted. */
 typedef struct fovea_gaze_prediction {
     fovea_record_header h;
-    int64_t t0_ns;            /* model time (device clock if the samples had one, else host) */
+    int64_t t0_ns;            /* CLOCK_MONOTONIC (host) time of the newest gaze sample used */
     int64_t saccade_onset_ns; /* FOVEA_TIME_NONE unless FOVEA_PRED_LANDING */
     int64_t landing_ns;       /* predicted end of the saccade, idem */
     float x_px, y_px;         /* gaze at t0 */

@@ -23,8 +23,11 @@ fovea_gtest(test_stages_events_andersson
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/event_detector_andersson_test.cpp
   LIBS fovea_stages)
 target_include_directories(test_stages_events_andersson PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+fovea_gtest(test_stages_predict
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/gaze_predictor_test.cpp
+  LIBS fovea_stages fovea_observer fovea_client)
 # The stage headers are included by their own names (fovea_stages exports daemon/).
 foreach(_t test_stages_filters test_stages_events test_stages_vergence test_stages_calibration
-           test_stages_metrics test_stages_stability test_stages_events_andersson)
+           test_stages_metrics test_stages_stability test_stages_events_andersson test_stages_predict)
   target_include_directories(${_t} PRIVATE ${PROJECT_SOURCE_DIR}/daemon/stages)
 endforeach()

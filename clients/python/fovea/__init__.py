@@ -16,6 +16,7 @@ from .client import Client  # noqa: F401
 from .errors import (ArgumentError, DaemonError, FoveaError, FoveaTimeout, NoDaemonError,  # noqa: F401
                      NoDataError, ProtocolError)
 from .names import default_runtime_dir, shm_name  # noqa: F401
+from .predict import GazeEstimate, predict_gaze  # noqa: F401
 from .reader import Reader  # noqa: F401
 from .udp import UdpSubscriber  # noqa: F401
 

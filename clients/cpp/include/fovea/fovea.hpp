@@ -39,6 +39,13 @@ struct ReaderDeleter { void operator()(fovea_reader* r) const { fovea_reader_clo
 struct UdpDeleter { void operator()(fovea_udp* u) const { fovea_udp_close(u); } };
 } // namespace detail
 
+// Gaze at time t (CLOCK_MONOTONIC ns) from a gaze.predicted record; nullopt
+// when the record cannot say (invalid input, t outside 0..max horizon).
+inline std::optional<fovea_gaze_estimate> predict_gaze(const fovea_gaze_prediction& p, int64_t t_ns) {
+    fovea_gaze_estimate e;
+    return fovea_predict_gaze(&p, t_ns, &e) == FOVEA_OK ? std::optional(e) : std::nullopt;
+}
+
 // A cursor on one stream, typed by its record struct (fovea_gaze_sample, ...).
 template <typename Record>
 class Reader {

@@ -18,6 +18,7 @@ REC_HEAD_POSE = 4
 REC_EVENT = 5
 REC_METRICS = 6
 REC_DEVICE_STATUS = 7
+REC_GAZE_PREDICTION = 8
 
 # Fixed stream ids (fovea_stream_id).
 STREAM_GAZE = 0
@@ -27,11 +28,12 @@ STREAM_HEAD_POSE = 3
 STREAM_EVENTS = 4
 STREAM_METRICS = 5
 STREAM_DEVICE_STATUS = 6
-STREAM_COUNT = 7
+STREAM_GAZE_PREDICTED = 7
+STREAM_COUNT = 8
 MAX_STREAMS = 16
 
 # Stream names as the daemon publishes them (daemon/segment.cpp stream_specs).
-STREAM_NAMES = ("gaze", "gaze.filtered", "gaze.3d", "head", "events", "metrics", "status")
+STREAM_NAMES = ("gaze", "gaze.filtered", "gaze.3d", "head", "events", "metrics", "status", "gaze.predicted")
 
 # Record type carried by each fixed stream (fovea_stream_record_type).
 STREAM_RECORD_TYPE = {
@@ -42,6 +44,7 @@ STREAM_RECORD_TYPE = {
     STREAM_EVENTS: REC_EVENT,
     STREAM_METRICS: REC_METRICS,
     STREAM_DEVICE_STATUS: REC_DEVICE_STATUS,
+    STREAM_GAZE_PREDICTED: REC_GAZE_PREDICTION,
 }
 
 # fovea_eye.valid bits
@@ -74,6 +77,13 @@ EVENT_BLINK = 4
 EVENT_PURSUIT = 5
 PHASE_ONSET = 1
 PHASE_OFFSET = 2
+
+# fovea_gaze_prediction.phase / .valid
+PRED_FIXATION = 1
+PRED_PURSUIT = 2
+PRED_SACCADE = 3
+PRED_VALID = 0x1
+PRED_LANDING = 0x2
 
 # fovea_metrics.valid bits
 MET_CONCENTRATION = 0x1

@@ -126,6 +126,16 @@ DEVICE_STATUS = Layout("fovea_device_status", [
     _f("name", "S32"), _f("message", "S56"),
 ])
 
+GAZE_PREDICTION = Layout("fovea_gaze_prediction", [
+    _f("h", RECORD_HEADER), _f("t0_ns", "i8"), _f("saccade_onset_ns", "i8"), _f("landing_ns", "i8"),
+    _f("x_px", "f4"), _f("y_px", "f4"), _f("vx_px_s", "f4"), _f("vy_px_s", "f4"),
+    _f("onset_x_px", "f4"), _f("onset_y_px", "f4"), _f("landing_x_px", "f4"), _f("landing_y_px", "f4"),
+    _f("deg_per_px", "f4"), _f("confidence", "f4"), _f("error0_deg", "f4"), _f("error_rate_deg_s", "f4"),
+    _f("max_horizon_ms", "f4"), _f("phase", "u1"), _f("eye", "u1"), _f("valid", "u2"),
+    _f("screen_w_px", "f4"), _f("screen_h_px", "f4"), _f("profile_exp", "f4"), _f("reserved", "u4"),
+    _f("source_seq", "u8"),
+])
+
 STREAM_DESC = Layout("fovea_stream_desc", [
     _f("stream_id", "u4"), _f("record_type", "u4"), _f("record_size", "u4"), _f("slot_size", "u4"),
     _f("slot_count", "u4"), _f("flags", "u4"), _f("ring_offset", "u8"), _f("write_seq", "u8"),
@@ -164,6 +174,7 @@ RECORD_LAYOUTS: Dict[int, Layout] = {
     C.REC_EVENT: EVENT,
     C.REC_METRICS: METRICS,
     C.REC_DEVICE_STATUS: DEVICE_STATUS,
+    C.REC_GAZE_PREDICTION: GAZE_PREDICTION,
 }
 
 # numpy dtypes under the names users reach for.
@@ -175,6 +186,7 @@ head_pose_dtype = HEAD_POSE.dtype
 event_dtype = EVENT.dtype
 metrics_dtype = METRICS.dtype
 device_status_dtype = DEVICE_STATUS.dtype
+gaze_prediction_dtype = GAZE_PREDICTION.dtype
 stream_desc_dtype = STREAM_DESC.dtype
 shm_header_dtype = SHM_HEADER.dtype
 dgram_header_dtype = DGRAM_HEADER.dtype
@@ -202,13 +214,14 @@ def udp_max_records(rec_size: int) -> int:
 # the dtypes and the struct formats: a layout drift fails at import.
 _PINNED_SIZES = [
     (RECORD_HEADER, 32), (EYE, 48), (GAZE_SAMPLE, 136), (GAZE3D, 136), (HEAD_POSE, 64), (EVENT, 88),
-    (METRICS, 88), (DEVICE_STATUS, 152), (STREAM_DESC, 96), (SHM_HEADER, 104 + 16 * 96),
+    (METRICS, 88), (DEVICE_STATUS, 152), (GAZE_PREDICTION, 136), (STREAM_DESC, 96), (SHM_HEADER, 104 + 16 * 96),
     (DGRAM_HEADER, 40), (SUBSCRIBE_BODY, 24), (ACK_BODY, 16),
 ]
 _PINNED_OFFSETS = [
     (GAZE_SAMPLE, "eye", 32), (GAZE_SAMPLE, "source_seq", 128), (GAZE3D, "source_seq", 128),
     (EVENT, "onset_ns", 40), (DEVICE_STATUS, "name", 64), (STREAM_DESC, "write_seq", 32),
-    (STREAM_DESC, "notify", 40), (SHM_HEADER, "streams", 104), (SHM_HEADER, "heartbeat_ns", 40),
+    (STREAM_DESC, "notify", 40), (GAZE_PREDICTION, "x_px", 56), (GAZE_PREDICTION, "phase", 108),
+    (GAZE_PREDICTION, "profile_exp", 120), (GAZE_PREDICTION, "source_seq", 128), (SHM_HEADER, "streams", 104), (SHM_HEADER, "heartbeat_ns", 40),
 ]
 
 
