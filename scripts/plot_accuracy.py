@@ -2,9 +2,10 @@
 """Plots for docs/accuracy.md from the bench JSON files in docs/accuracy/.
 
 Usage: build/venv/bin/python scripts/plot_accuracy.py [--dir docs/accuracy]
-Reads filter.json, vergence.json, events.json (written by
+Reads filter.json, vergence.json, events.json, predict.json (written by
 `build/bin/fovea-bench-NAME --json > docs/accuracy/NAME.json`) and writes
-jitter_lag.png, depth_error.png and kappa.png next to them.
+jitter_lag.png, depth_error.png, kappa.png, kappa_moving.png,
+predict_horizon.png and predict_landing.png next to them.
 """
 import argparse
 import json
@@ -106,6 +107,67 @@ def kappa(d):
     fig.savefig(d / "kappa.png", dpi=110)
 
 
+def kappa_moving(d):
+    """Cross-validated kappa per stimulus and class against REMoDNaV and the coders."""
+    j = load(d, "events")
+    classes = ["fixation", "saccade", "pso", "pursuit"]
+    rows = {"Fovea, CV, one setting": j["cv"]["kappa"],
+            "Fovea, CV, stimulus-aware": j["cv"]["stimulus_aware"]["kappa"],
+            "REMoDNaV 1.1.1": j["baselines"].get("remodnav"),
+            "human MN vs RA": j["baselines"]["human_mn_vs_ra"]}
+    rows = {k: v for k, v in rows.items() if v}
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharey=True)
+    w = 0.8 / len(rows)
+    for ax, stim in zip(axes, ["img", "dots", "video"]):
+        for i, (name, v) in enumerate(rows.items()):
+            ax.bar([k + i * w for k in range(len(classes))], [v[stim][c] for c in classes], w, label=name)
+        ax.set_xticks([k + 0.4 - w / 2 for k in range(len(classes))], classes)
+        ax.set_title(stim)
+        ax.set_ylim(0, 1)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("Cohen's κ (one class vs rest)")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(d / "kappa_moving.png", dpi=110)
+
+
+def predict_plots(d):
+    j = load(d, "predict")
+    srcs = [s for s in ("observer", "andersson_cv") if s in j]
+    fig, axes = plt.subplots(1, len(srcs), figsize=(6 * len(srcs), 4.2))
+    axes = axes if len(srcs) > 1 else [axes]
+    for ax, src in zip(axes, srcs):
+        hs = sorted(j[src]["horizon"], key=lambda k: int(k[:-2]))
+        x = [int(h[:-2]) for h in hs]
+        for ph, style in (("all", "-"), ("saccade", "--"), ("pursuit", ":")):
+            if all(ph in j[src]["horizon"][h] for h in hs):
+                ax.plot(x, [j[src]["horizon"][h][ph]["pred_mean"] for h in hs], "o" + style, color="C0", label=f"predicted, {ph}")
+                ax.plot(x, [j[src]["horizon"][h][ph]["none_mean"] for h in hs], "s" + style, color="C3", label=f"no prediction, {ph}")
+        ax.axhline(0.9, color="gray", lw=0.8)
+        ax.set_xlabel("horizon (ms)")
+        ax.set_ylabel("mean error (°)")
+        ax.set_title({"observer": "synthetic observer (truth: noise-free eye)",
+                      "andersson_cv": "Andersson recordings, CV (truth: recorded sample)"}[src])
+        ax.set_yscale("log")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(d / "predict_horizon.png", dpi=110)
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for src, c in (("observer", "C0"), ("andersson_cv", "C2")):
+        if src not in j:
+            continue
+        fr = sorted(j[src]["landing"], key=float)
+        ax.plot([float(f) for f in fr], [j[src]["landing"][f]["pred_mean"] for f in fr], "o-", color=c, label=f"{src}: predicted landing")
+        ax.plot([float(f) for f in fr], [j[src]["landing"][f]["none_mean"] for f in fr], "s--", color=c, label=f"{src}: current position")
+    ax.set_xlabel("fraction of the saccade elapsed")
+    ax.set_ylabel("mean landing error (°)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(d / "predict_landing.png", dpi=110)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--dir", default=str(pathlib.Path(__file__).resolve().parent.parent / "docs" / "accuracy"))
@@ -113,7 +175,9 @@ def main():
     jitter_lag(d)
     depth_error(d)
     kappa(d)
-    print(f"wrote {d}/jitter_lag.png, depth_error.png, kappa.png")
+    kappa_moving(d)
+    predict_plots(d)
+    print(f"wrote {d}/jitter_lag.png, depth_error.png, kappa.png, kappa_moving.png, predict_horizon.png, predict_landing.png")
 
 
 if __name__ == "__main__":
