@@ -36,6 +36,7 @@ bench: build
 	$(BUILD_DIR)/bin/fovea bench filter --json
 	$(BUILD_DIR)/bin/fovea bench vergence --json
 	$(BUILD_DIR)/bin/fovea bench events --json --data ../shared/data/andersson2017
+	$(BUILD_DIR)/bin/fovea bench predict --json --data ../shared/data/andersson2017
 	$(BUILD_DIR)/bin/fovea bench stability --json
 	$(BUILD_DIR)/bin/fovea-view --headless --bench dof --json
 	$(BUILD_DIR)/bin/fovea-view --headless --bench lod --json

@@ -1,4 +1,4 @@
 # End-to-end tests: a real fovead process, real shm, UDP and Unix sockets.
-fovea_gtest(test_e2e SOURCES test_calibration.cpp test_data_path.cpp test_demand.cpp test_derived_streams.cpp test_robustness.cpp
+fovea_gtest(test_e2e SOURCES test_calibration.cpp test_data_path.cpp test_demand.cpp test_derived_streams.cpp test_predicted_stream.cpp test_robustness.cpp
   LIBS fovea::cpp fovea_test_support fmt::fmt)
 add_dependencies(test_e2e fovead fovea-test-c-reader)

@@ -1,0 +1,47 @@
+// gaze.predicted through a real daemon: computed once a client asks, one
+// record per raw sample, and what fovea::predict_gaze makes of it lands on
+// the scripted targets (fixations) and, mid-saccade, near the next target.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "daemon_process.h"
+#include "fovea/fovea.hpp"
+#include "scripted.h"
+
+using namespace fovea::test;
+using namespace std::chrono_literals;
+
+TEST(PredictedStream, PredictsTheScriptedGaze) {
+    DaemonProcess d(scripted_config(500));
+    fovea::Client c(d.runtime());
+    c.subscribe(FOVEA_STREAM_GAZE_PREDICTED);
+    auto r = c.reader<fovea_gaze_prediction>(FOVEA_STREAM_GAZE_PREDICTED);
+    std::vector<fovea_gaze_prediction> recs, buf(256);
+    const auto until = std::chrono::steady_clock::now() + 2500ms;
+    while (std::chrono::steady_clock::now() < until) {
+        r.wait(50ms);
+        for (auto& x : r.read_new(buf)) recs.push_back(x);
+    }
+    ASSERT_GT(recs.size(), 500u);
+    size_t fix = 0, fix_on_target = 0, landing = 0, landing_on_target = 0;
+    for (auto& p : recs) {
+        ASSERT_EQ(p.h.type, FOVEA_REC_GAZE_PREDICTION);
+        ASSERT_TRUE(p.valid & FOVEA_PRED_VALID) << "noise-free scripted gaze is always valid";
+        const auto e = fovea::predict_gaze(p, p.t0_ns + 10'000'000);
+        ASSERT_TRUE(e.has_value());
+        if (p.phase == FOVEA_PRED_FIXATION) {
+            ++fix;
+            fix_on_target += target_distance(e->x_norm, e->y_norm) < 0.01;
+        }
+        // Past the saccade's middle the landing point is the next target.
+        if (p.phase == FOVEA_PRED_SACCADE && p.t0_ns - p.saccade_onset_ns > (p.landing_ns - p.saccade_onset_ns) / 2) {
+            ++landing;
+            landing_on_target += target_distance(p.landing_x_px / p.screen_w_px, p.landing_y_px / p.screen_h_px) < 0.05;
+        }
+    }
+    EXPECT_GT(fix, recs.size() / 2);
+    EXPECT_GT(fix_on_target, fix * 9 / 10);
+    ASSERT_GT(landing, 4u) << "a 24 deg saccade per scripted dwell";
+    EXPECT_GT(landing_on_target, landing / 2);
+}
