@@ -172,6 +172,33 @@ int main(int argc, char** argv) {
     std::snprintf(st.message, sizeof st.message, "no data for 1000 ms");
     record("device_status", "device status: a lost ISCAN with an error code", st);
 
+    fovea_gaze_prediction gp{};
+    gp.h = hdr(FOVEA_REC_GAZE_PREDICTION, sizeof gp, 1);
+    gp.t0_ns = 123456789000;
+    gp.saccade_onset_ns = 123446789000;
+    gp.landing_ns = 123486789000;
+    gp.x_px = 812.5f;
+    gp.y_px = 400.25f;
+    gp.vx_px_s = 9000;
+    gp.vy_px_s = -1500;
+    gp.onset_x_px = 700;
+    gp.onset_y_px = 420;
+    gp.landing_x_px = 1100;
+    gp.landing_y_px = 350.5f;
+    gp.deg_per_px = 0.0234375f;
+    gp.confidence = 0.5f;
+    gp.error0_deg = 1.25f;
+    gp.error_rate_deg_s = 0;
+    gp.max_horizon_ms = 100;
+    gp.phase = FOVEA_PRED_SACCADE;
+    gp.eye = 2;
+    gp.valid = FOVEA_PRED_VALID | FOVEA_PRED_LANDING;
+    gp.screen_w_px = 1920;
+    gp.screen_h_px = 1080;
+    gp.profile_exp = 1;
+    gp.source_seq = 4711;
+    record("gaze_prediction", "gaze prediction mid-saccade: landing point and time set", gp);
+
     // Shared-memory header with two streams (the rest of the table zeroed).
     fovea_shm_header sh{};
     sh.magic = FOVEA_SHM_MAGIC;

@@ -12,7 +12,7 @@
 
 namespace fovea::vectors {
 
-enum class Kind { U16, U32, U64, I64, F32, Chars };
+enum class Kind { U8, U16, U32, U64, I64, F32, Chars };
 
 struct Field {
     std::string name;
@@ -112,6 +112,27 @@ inline std::vector<Field> fields_of(uint32_t type) {
         FOVEA_F(fovea_device_status, error_code, U32);
         f.push_back({"name", offsetof(fovea_device_status, name), Kind::Chars, 32});
         f.push_back({"message", offsetof(fovea_device_status, message), Kind::Chars, 56});
+        break;
+    case FOVEA_REC_GAZE_PREDICTION:
+        FOVEA_F(fovea_gaze_prediction, t0_ns, I64);
+        FOVEA_F(fovea_gaze_prediction, saccade_onset_ns, I64);
+        FOVEA_F(fovea_gaze_prediction, landing_ns, I64);
+        { // 13 consecutive floats from x_px to max_horizon_ms
+            size_t o = offsetof(fovea_gaze_prediction, x_px);
+            for (const char* m : {"x_px", "y_px", "vx_px_s", "vy_px_s", "onset_x_px", "onset_y_px", "landing_x_px",
+                                  "landing_y_px", "deg_per_px", "confidence", "error0_deg", "error_rate_deg_s",
+                                  "max_horizon_ms"}) {
+                f.push_back({m, o, Kind::F32});
+                o += 4;
+            }
+        }
+        FOVEA_F(fovea_gaze_prediction, phase, U8);
+        FOVEA_F(fovea_gaze_prediction, eye, U8);
+        FOVEA_F(fovea_gaze_prediction, valid, U16);
+        FOVEA_F(fovea_gaze_prediction, screen_w_px, F32);
+        FOVEA_F(fovea_gaze_prediction, screen_h_px, F32);
+        FOVEA_F(fovea_gaze_prediction, profile_exp, F32);
+        FOVEA_F(fovea_gaze_prediction, source_seq, U64);
         break;
     default: break;
     }

@@ -60,7 +60,7 @@ TEST(ProtocolVectors, EveryLayoutIsCovered) {
         if (j["layout"] == "record") types.insert(j["record_type"].get<uint32_t>());
     }
     EXPECT_EQ(layouts, (std::set<std::string>{"record", "shm_header", "datagram"}));
-    for (uint32_t t = FOVEA_REC_GAZE; t <= FOVEA_REC_DEVICE_STATUS; ++t) EXPECT_TRUE(types.count(t)) << "type " << t;
+    for (uint32_t t = FOVEA_REC_GAZE; t <= FOVEA_REC_GAZE_PREDICTION; ++t) EXPECT_TRUE(types.count(t)) << "type " << t;
 }
 
 TEST(ProtocolVectors, DecodeToTheirJson) {

@@ -14,6 +14,7 @@ namespace fovea::vectors {
 inline nlohmann::json field_json(const uint8_t* p, const Field& f) {
     const uint8_t* q = p + f.offset;
     switch (f.kind) {
+    case Kind::U8: return uint32_t(*q);
     case Kind::U16: { uint16_t v; std::memcpy(&v, q, 2); return v; }
     case Kind::U32: { uint32_t v; std::memcpy(&v, q, 4); return v; }
     case Kind::U64: { uint64_t v; std::memcpy(&v, q, 8); return v; }
