@@ -208,7 +208,7 @@ std::vector<Point> make_grid(const fovea::GazePredictorParams& base) {
     for (double k : {4.0, 6.0})
         for (double pd : {4.0, 8.0, 12.0})
             for (double pw : {60.0, 120.0})
-                for (double ex : {0.65, 1.0}) {
+                for (double ex : {1.0}) { // minimum jerk: 0.65 won the 10 ms objective by 0.001 deg and put landings behind the eye
                     Point g{"", base};
                     g.p.onset_noise_factor = k;
                     g.p.pursuit_dps = pd;

@@ -20,6 +20,7 @@
 #include "event_detector.h"
 #include "filters.h"
 #include "gaze_filter.h"
+#include "gaze_predictor.h"
 #include "metrics.h"
 #include "one_euro.h"
 #include "vergence.h"
@@ -101,6 +102,7 @@ inline Report run(uint64_t n, uint64_t seed) {
     StampeFilter st(2);
     GazeFilter gf;
     EventDetector ed;
+    GazePredictor gp;
     EventCheck ec;
     ec.r = &r;
     Vergence3D vf, vm([] { VergenceParams p; p.method = VergenceMethod::RayMidpoint; return p; }()),
@@ -177,6 +179,18 @@ inline Report run(uint64_t n, uint64_t seed) {
         }
         ed.push(g, ec);
         ++r.inputs;
+        { // gaze predictor: a valid record has finite, bounded state; landing fields only with their bit
+            const fovea_gaze_prediction& pr = gp.push(g);
+            if ((pr.valid & FOVEA_PRED_VALID) && !(fin(pr.x_px) && fin(pr.y_px) && fin(pr.vx_px_s) && fin(pr.vy_px_s) &&
+                                                   fin(pr.confidence) && fin(pr.error0_deg) && pr.t0_ns != FOVEA_TIME_NONE))
+                r.fail("gaze predictor: valid record with non-finite state");
+            if ((pr.valid & FOVEA_PRED_LANDING) &&
+                !(fin(pr.landing_x_px) && fin(pr.landing_y_px) && pr.landing_ns > pr.saccade_onset_ns &&
+                  pr.saccade_onset_ns != FOVEA_TIME_NONE))
+                r.fail("gaze predictor: landing bit with bad landing fields");
+            if (!(pr.valid & FOVEA_PRED_VALID) && pr.valid) r.fail("gaze predictor: landing without a valid state");
+            ++r.inputs;
+        }
         // --- vergence with a random, sometimes broken, head pose ----------
         fovea_head_pose hp{};
         hp.h.flags = uint16_t(adv.pick(4));

@@ -27,6 +27,21 @@ GazePredictor::GazePredictor(const GazePredictorParams& p) : p_(p) {
     settle_n_ = samples(p_.settle_ms, r, 0, 64);
     max_sac_n_ = samples(p_.max_saccade_ms, r, 4, kRing / 2);
     for (int g = 0; g < kGrid; ++g) amp_[g] = 0.3 * std::pow(150.0, double(g) / (kGrid - 1)); // 0.3 .. 45 deg
+    // The offset rule (speed below offset_fraction of the peak) ends a
+    // template saccade at tau_end_, s_end_ of the way: the adaptation of the
+    // main sequence compares like with like.
+    constexpr int kSteps = 2000;
+    double vmax = 0;
+    for (int k = 1; k < kSteps; ++k) vmax = std::max(vmax, profile(double(k + 1) / kSteps) - profile(double(k) / kSteps));
+    for (int k = kSteps / 4; k < kSteps; ++k) {
+        const double v = profile(double(k + 1) / kSteps) - profile(double(k) / kSteps);
+        if (v >= vmax * 0.999) continue;
+        if (k > kSteps / 4 && v < p_.offset_fraction * vmax && profile(double(k) / kSteps) > 0.5) {
+            tau_end_ = double(k) / kSteps;
+            s_end_ = profile(tau_end_);
+            break;
+        }
+    }
     reset();
 }
 
@@ -142,6 +157,8 @@ void GazePredictor::start_saccade() {
         --sac_on_;
     peak_ = speed_;
     cost_.fill(0);
+    best_ = 0;
+    best_shift_ = 0;
     for (uint64_t i = sac_on_ + 1; i < n_; ++i) accumulate(i); // every sample since the onset
 }
 
@@ -152,17 +169,31 @@ double GazePredictor::profile(double tau) const {
 }
 
 void GazePredictor::accumulate(uint64_t i) {
-    // Squared residual of sample i's displacement from the onset under each
-    // candidate amplitude (and its main-sequence duration).
+    // Squared residual of sample i's displacement from the detected onset
+    // under each candidate (amplitude A with its main-sequence duration D,
+    // true onset kShift[k] ms before the detected one):
+    //   d = A · (s((e + shift) / D) − s(shift / D)).
+    // The fit is very sensitive to the onset: 2 ms late halves the early
+    // amplitude estimate of a 20 deg saccade, so the onset is fitted too.
     const Slot& o = at(sac_on_);
     const Slot& q = at(i);
     const double e = double(q.t - o.t) * 1e-6;
     const double d = std::hypot(q.x - o.x, q.y - o.y);
-    for (int g = 0; g < kGrid; ++g) {
-        const double r = d - amp_[g] * profile(e / (p_.main_seq_slope_ms * amp_[g] + intercept_ms_));
-        cost_[g] += r * r;
+    double best = INFINITY;
+    for (int k = 0; k < kShifts; ++k) {
+        const double sh = kShiftMs[k];
+        for (int g = 0; g < kGrid; ++g) {
+            const double dur = p_.main_seq_slope_ms * amp_[g] + intercept_ms_;
+            const double r = d - amp_[g] * (profile((e + sh) / dur) - profile(sh / dur));
+            double& c = cost_[size_t(k) * kGrid + size_t(g)];
+            c += r * r;
+            if (c < best) {
+                best = c;
+                best_ = size_t(g);
+                best_shift_ = k;
+            }
+        }
     }
-    best_ = size_t(std::min_element(cost_.begin(), cost_.end()) - cost_.begin());
 }
 
 void GazePredictor::saccade_step() {
@@ -177,8 +208,10 @@ void GazePredictor::saccade_step() {
 void GazePredictor::end_saccade() {
     const Slot& o = at(sac_on_);
     const Slot& q = at(n_ - 1);
-    const double a = std::hypot(q.x - o.x, q.y - o.y);
-    const double dur = double(q.t - o.t) * 1e-6;
+    // The offset rule ended this saccade at about tau_end_ of its duration,
+    // s_end_ of its amplitude: scale back to the whole saccade.
+    const double a = std::hypot(q.x - o.x, q.y - o.y) / s_end_;
+    const double dur = double(q.t - o.t) * 1e-6 / tau_end_;
     // This observer's main sequence: move the intercept toward what the
     // saccade that just ended needed (its amplitude and duration).
     if (a > 1 && dur > 5) {
@@ -207,22 +240,26 @@ void GazePredictor::fill_saccade() {
     const Slot& q = at(n_ - 1);
     const double a = amp_[best_];
     const double dur_ms = p_.main_seq_slope_ms * a + intercept_ms_;
+    const double sh = kShiftMs[best_shift_];
     double dx = q.x - o.x, dy = q.y - o.y;
     const double dn = std::hypot(dx, dy);
     if (dn > 1e-9) { dx /= dn; dy /= dn; }
     else { dx = speed_ > 0 ? vx_ / speed_ : 1; dy = speed_ > 0 ? vy_ / speed_ : 0; }
+    // What is left of the amplitude after the part covered before the detected onset.
+    const double rest = a * (1 - profile(sh / dur_ms));
     write_position(q.x, q.y, vx_, vy_);
     out_.phase = FOVEA_PRED_SACCADE;
     out_.valid = FOVEA_PRED_VALID | FOVEA_PRED_LANDING;
-    out_.saccade_onset_ns = o.t;
-    out_.landing_ns = o.t + int64_t(std::llround(dur_ms * 1e6));
+    const int64_t onset = o.t - int64_t(std::llround(sh * 1e6));
+    out_.saccade_onset_ns = onset;
+    out_.landing_ns = onset + int64_t(std::llround(dur_ms * 1e6));
     out_.onset_x_px = float(p_.geometry.x_px(o.x));
     out_.onset_y_px = float(p_.geometry.y_px(o.y));
-    out_.landing_x_px = float(p_.geometry.x_px(o.x + a * dx));
-    out_.landing_y_px = float(p_.geometry.y_px(o.y + a * dy));
+    out_.landing_x_px = float(p_.geometry.x_px(o.x + rest * dx));
+    out_.landing_y_px = float(p_.geometry.y_px(o.y + rest * dy));
     // Heuristic confidence: the amplitude is poorly determined before the
     // velocity peak (about mid-saccade), well after it.
-    const double frac = std::clamp(double(q.t - o.t) * 1e-6 / dur_ms, 0.0, 1.0);
+    const double frac = std::clamp((double(q.t - o.t) * 1e-6 + sh) / dur_ms, 0.0, 1.0);
     out_.confidence = float(0.2 + 0.6 * frac);
     out_.error0_deg = float(0.1 + 0.3 * a * (1 - frac));
     out_.error_rate_deg_s = 0;

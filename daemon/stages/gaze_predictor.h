@@ -65,7 +65,9 @@ public:
 
 private:
     static constexpr int kRing = 256;
-    static constexpr int kGrid = 96; // amplitude grid, log-spaced 0.3 .. 45 deg
+    static constexpr int kGrid = 64; // amplitude grid, log-spaced 0.3 .. 45 deg
+    static constexpr int kShifts = 3; // true onset this many ms before the detected one:
+    static constexpr double kShiftMs[kShifts] = {0, 2, 4};
     struct Slot {
         int64_t t = 0;
         double x = 0, y = 0; // deg
@@ -92,7 +94,10 @@ private:
     double dir_x_ = 1, dir_y_ = 0, peak_ = 0, last_peak_ = 0;
     uint64_t sac_end_ = 0;    // sample index where the last saccade ended
     double intercept_ms_ = 21;
-    std::array<double, kGrid> amp_{}, cost_{};
+    double tau_end_ = 1, s_end_ = 1; // where the offset rule ends a template saccade, and how far it got
+    std::array<double, kGrid> amp_{};
+    std::array<double, size_t(kGrid) * kShifts> cost_{};
+    int best_shift_ = 0;
     double profile(double tau) const;
     void accumulate(uint64_t i);
     size_t best_ = 0;

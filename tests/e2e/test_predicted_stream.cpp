@@ -1,6 +1,9 @@
 // gaze.predicted through a real daemon: computed once a client asks, one
 // record per raw sample, and what fovea::predict_gaze makes of it lands on
-// the scripted targets (fixations) and, mid-saccade, near the next target.
+// the scripted targets (fixations) and, mid-saccade, a landing point ahead
+// of the eye toward the target. (How far ahead is the stage test's business:
+// the daemon's default saccade profile is the one cross-validated on real
+// saccades, not the model's minimum jerk; docs/accuracy.md §7.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,11 +40,17 @@ TEST(PredictedStream, PredictsTheScriptedGaze) {
         // Past the saccade's middle the landing point is the next target.
         if (p.phase == FOVEA_PRED_SACCADE && p.t0_ns - p.saccade_onset_ns > (p.landing_ns - p.saccade_onset_ns) / 2) {
             ++landing;
-            landing_on_target += target_distance(p.landing_x_px / p.screen_w_px, p.landing_y_px / p.screen_h_px) < 0.05;
+            // The target the saccade heads for: the one farther from where it started.
+            const double ox = p.onset_x_px / p.screen_w_px, oy = p.onset_y_px / p.screen_h_px;
+            const bool to_b = std::hypot(ox - kTargetA.x, oy - kTargetA.y) < std::hypot(ox - kTargetB.x, oy - kTargetB.y);
+            const double tx = to_b ? kTargetB.x : kTargetA.x, ty = to_b ? kTargetB.y : kTargetA.y;
+            const double cx = p.x_px / p.screen_w_px, cy = p.y_px / p.screen_h_px;
+            const double lx = p.landing_x_px / p.screen_w_px, ly = p.landing_y_px / p.screen_h_px;
+            landing_on_target += (lx - cx) * (tx - cx) + (ly - cy) * (ty - cy) > 0;
         }
     }
     EXPECT_GT(fix, recs.size() / 2);
     EXPECT_GT(fix_on_target, fix * 9 / 10);
     ASSERT_GT(landing, 4u) << "a 24 deg saccade per scripted dwell";
-    EXPECT_GT(landing_on_target, landing / 2);
+    EXPECT_GT(landing_on_target, landing * 9 / 10);
 }
