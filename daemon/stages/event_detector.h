@@ -20,7 +20,8 @@
 // above-threshold wobble within max_pso_ms after a saccade; blinks are signal-loss runs >= min_blink_ms, widened by
 // the lid-artefact margin; pursuit is a slow segment whose smoothed speed
 // (regression slope over the slow run, pursuit_back_ms back to
-// pursuit_ahead_ms ahead, covering >= min_pursuit_ms) is above pursuit_dps.
+// pursuit_ahead_ms ahead, covering >= min_pursuit_ms) is above a threshold
+// that falls with the window length (pursuit_dps, pursuit_exp).
 // Short signal loss (< min_blink_ms) is labelled None. The input's nominal
 // rate must be given (rate_hz): velocities need the sample spacing to be
 // within 0.25-4x of it, else they count as a gap. Bounded memory (fixed

@@ -147,7 +147,7 @@ def test_nobody_listening():
         fovea.UdpSubscriber("127.0.0.1", port, ["gaze"])
 
 
-@pytest.mark.parametrize("streams", [[], ["nope"], [7], [True], "gaze.3d.x"])
+@pytest.mark.parametrize("streams", [[], ["nope"], [fovea.protocol.STREAM_COUNT], [True], "gaze.3d.x"])
 def test_bad_streams(streams):
     with pytest.raises(fovea.ArgumentError):
         fovea.UdpSubscriber("127.0.0.1", 1, streams)
