@@ -8,13 +8,14 @@
 // Model (docs/accuracy.md "Gaze at display time"):
 //   - saccade onset: causal speed (backward regression over velocity_ms)
 //     above max(onset_min_dps, onset_noise_factor · running mean speed of the
-//     slow phases), on two samples in a row; the onset is the sample before;
-//   - saccade landing: amplitude A fitted to the displacement so far along
-//     the saccade's direction, every sample since onset, against a
-//     minimum-jerk profile whose duration follows the main sequence
-//     D = main_seq_slope · A + intercept (the intercept adapts to this
-//     observer after each saccade); landing = onset + A · direction at
-//     onset + D (Arabadzhiyska et al. 2017's velocity-profile idea);
+//     slow phases), on two samples in a row, walked back down the rising flank;
+//   - saccade landing: amplitude A and true onset (0-4 ms before the
+//     detected one) fitted by least squares to every displacement since the
+//     onset, against a minimum-jerk profile whose duration follows the main
+//     sequence D = main_seq_slope · A + intercept (the intercept adapts to
+//     this observer after each saccade); landing = the rest of A along the
+//     current displacement, at onset + D (Arabadzhiyska et al. 2017's
+//     velocity-profile idea);
 //   - fixation: position = mean of the slow samples over the last
 //     fixation_ms (default: the newest sample only), velocity 0;
 //   - pursuit: regression over the last pursuit_window_ms of slow samples
@@ -91,7 +92,7 @@ private:
     int above_ = 0;
     bool in_saccade_ = false;
     uint64_t sac_on_ = 0;     // sample index of the onset
-    double dir_x_ = 1, dir_y_ = 0, peak_ = 0, last_peak_ = 0;
+    double peak_ = 0, last_peak_ = 0; // speed peak of this saccade, of the last one
     uint64_t sac_end_ = 0;    // sample index where the last saccade ended
     double intercept_ms_ = 21;
     double tau_end_ = 1, s_end_ = 1; // where the offset rule ends a template saccade, and how far it got
