@@ -109,6 +109,22 @@ nlohmann::json record_json(uint32_t stream, const void* rec) {
         j["message"] = std::string(s.message, strnlen(s.message, sizeof s.message));
         break;
     }
+    case FOVEA_REC_GAZE_PREDICTION: {
+        auto& p = *static_cast<const fovea_gaze_prediction*>(rec);
+        auto t = [](int64_t v) { return v == FOVEA_TIME_NONE ? json(nullptr) : json(v); };
+        j["valid"] = p.valid;
+        j["phase"] = p.phase;
+        j["t0_ns"] = t(p.t0_ns);
+        j["x_px"] = num(p.x_px);
+        j["y_px"] = num(p.y_px);
+        j["vx_px_s"] = num(p.vx_px_s);
+        j["vy_px_s"] = num(p.vy_px_s);
+        j["saccade_onset_ns"] = t(p.saccade_onset_ns);
+        j["landing_ns"] = t(p.landing_ns);
+        j["landing_px"] = {num(p.landing_x_px), num(p.landing_y_px)};
+        j["confidence"] = num(p.confidence);
+        break;
+    }
     default: return nullptr;
     }
     return j;
