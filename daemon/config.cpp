@@ -116,9 +116,11 @@ void take_daemon_keys(toml::table& t, const std::string& f, DeviceEntry& d) {
         std::set<std::string> seen;
         for (const toml::node& e : *arr) {
             auto v = e.value_exact<std::string>();
-            if (!v || (*v != "gaze.filtered" && *v != "gaze.3d" && *v != "events" && *v != "metrics"))
+            if (!v || (*v != "gaze.filtered" && *v != "gaze.3d" && *v != "events" && *v != "metrics" &&
+                       *v != "gaze.predicted"))
                 config_fail(f, &e, "derived",
-                            "each entry is one of \"gaze.filtered\", \"gaze.3d\", \"events\", \"metrics\"");
+                            "each entry is one of \"gaze.filtered\", \"gaze.3d\", \"events\", \"metrics\", "
+                            "\"gaze.predicted\"");
             if (!seen.insert(*v).second) config_fail(f, &e, "derived", fmt::format("\"{}\" given twice", *v));
             d.derived.push_back(*v);
         }

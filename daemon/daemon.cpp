@@ -14,6 +14,7 @@
 #include "device_set.h"
 #include "fovea_names.h"
 #include "graph/events_node.h"
+#include "graph/predict_node.h"
 #include "graph/filter_node.h"
 #include "graph/gaze3d_node.h"
 #include "log.h"
@@ -88,6 +89,8 @@ std::unique_ptr<StageGraph> Daemon::make_graph(const DaemonConfig& cfg, const De
             g->add(std::make_unique<Gaze3DNode>(cfg, seg, r.gaze, r.head, r.gaze3d, "vergence" + at, r.rate_hz));
         if (r.events != kNoStream || r.metrics != kNoStream)
             g->add(std::make_unique<EventsNode>(cfg, r.gaze, r.events, r.metrics, "events" + at, r.rate_hz));
+        if (r.predicted != kNoStream)
+            g->add(std::make_unique<PredictNode>(cfg, r.gaze, r.predicted, "predict" + at, r.rate_hz));
     }
     g->seal();
     return g;

@@ -85,6 +85,10 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
                           classic_slots(classic, classic_id)};
     };
     const StreamId primary_head_stream = head ? StreamId(FOVEA_STREAM_HEAD_POSE) : kNoStream;
+    // Gaze at display time: a 1.1 stream (id >= 7), the primary's by default.
+    auto predicted = [](std::string name) {
+        return StreamSpec{std::move(name), FOVEA_REC_GAZE_PREDICTION, sizeof(fovea_gaze_prediction), 8192};
+    };
 
     for (BuiltDevice& b : plan.devices) {
         const DeviceEntry& e = *b.entry;
@@ -110,8 +114,13 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
                 dr.gaze3d = FOVEA_STREAM_GAZE_3D;
                 dr.events = FOVEA_STREAM_EVENTS;
                 dr.metrics = FOVEA_STREAM_METRICS;
+                dr.predicted = add(predicted("gaze.predicted"));
             }
             for (const std::string& k : e.derived) {
+                if (k == "gaze.predicted") {
+                    dr.predicted = add(predicted(stream_name(k, n, cfg, e)));
+                    continue;
+                }
                 StreamId cid = k == "gaze.filtered" ? FOVEA_STREAM_GAZE_FILTERED
                                : k == "gaze.3d"     ? FOVEA_STREAM_GAZE_3D
                                : k == "events"      ? FOVEA_STREAM_EVENTS
@@ -123,7 +132,7 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
                                                    : dr.metrics) = sid;
             }
             if (dr.filtered != kNoStream || dr.gaze3d != kNoStream || dr.events != kNoStream ||
-                dr.metrics != kNoStream) {
+                dr.metrics != kNoStream || dr.predicted != kNoStream) {
                 if (r.primary_eye) plan.derived.insert(plan.derived.begin(), dr);
                 else plan.derived.push_back(dr);
             }

@@ -29,6 +29,7 @@ struct DeviceRoute {
 struct DerivedRoute {
     StreamId gaze = kNoStream;
     StreamId filtered = kNoStream, gaze3d = kNoStream, events = kNoStream, metrics = kNoStream;
+    StreamId predicted = kNoStream; // gaze.predicted (not a classic stream: an id >= 7 even for the primary)
     StreamId head = kNoStream; // the head pose its 3D node takes as a side input
     std::string source;        // device name
     double rate_hz = 0;        // its nominal rate: sizes the nodes

@@ -123,6 +123,9 @@ def service(tmp_path_factory):
         # The shipped default, on any free UDP port: 4747 may be taken on a shared machine.
         shipped = (dest / "etc/fovea/fovead.toml").read_text()
         assert "\nport = 4747" in shipped
+        # The shipped [access] names the packaged groups; the test's own stand in for them.
+        shipped = shipped.replace('reader_groups = ["fovea"]', f'reader_groups = ["{svc}"]')
+        shipped = shipped.replace('operator_groups = ["fovea-operator"]', f'operator_groups = ["{oper_group}"]')
         config.write_text(shipped.replace("\nport = 4747", "\nport = 0"))
         os.chmod(config, 0o644)
         # ExecStart= with the install tree's paths and the test's folders.
@@ -232,21 +235,9 @@ def access_table(s) -> str:
     return f'\n[access]\nreader_groups = ["{s["svc"]}"]\noperator_groups = ["{s["op_group"]}"]\n'
 
 
-def roles_supported(s) -> bool:
-    """Does this fovead know the [access] table of issue 8's roles?"""
-    cfg = s["tmp"] / "access.toml"
-    cfg.write_text("[udp]\nport = 0\n" + access_table(s))
-    r = subprocess.run([str(s["dest"] / "usr/bin/fovead"), "--check-config", str(cfg)], capture_output=True,
-                       text=True, env=s["env"])
-    return r.returncode == 0
-
-
 def test_only_operators_calibrate_or_reload(service):
-    if not roles_supported(service):
-        pytest.skip("fovead does not know [access] yet: reader/operator roles come with issue 8 (the lead "
-                    "enables this test after merging it)")
     cfg = service["tmp"] / "fovead.toml"
-    text = cfg.read_text()
+    text = re.sub(r"^\[access\]\n(?:[a-z_]+ = .*\n)*", "", cfg.read_text(), flags=re.M)  # the shipped groups
     cfg.write_text(text + access_table(service))
     try:
         hup_and_wait(service)

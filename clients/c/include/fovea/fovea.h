@@ -210,6 +210,27 @@ FOVEA_API int fovea_actuator_set_target(fovea_commander *c, const char *device, 
 FOVEA_API int fovea_actuator_stop(fovea_commander *c, const char *device, fovea_command_reply *reply);
 FOVEA_API int fovea_actuator_neutral(fovea_commander *c, const char *device, fovea_command_reply *reply);
 
+/* ---- gaze at display time (stream gaze.predicted) ----
+ * Evaluates a fovea_gaze_prediction at t_ns (same clock as its t0_ns, e.g.
+ * the frame's scan-out time): fixation holds, pursuit extrapolates linearly,
+ * a saccade follows a minimum-jerk profile to its predicted landing point and
+ * stays there after the predicted landing time. Pure function, no client
+ * needed. Returns FOVEA_OK with out->valid = 1, or FOVEA_ERR_NO_DATA with
+ * out->valid = 0 and NaN positions when the record is not valid, t is
+ * before t0 or beyond t0 + max_horizon_ms (nothing is invented);
+ * FOVEA_ERR_ARGUMENT for NULL pointers or a record of another type. */
+typedef struct fovea_gaze_estimate {
+    float x_px, y_px;     /* predicted gaze, screen px (NaN when not valid) */
+    float x_norm, y_norm; /* the same in [0,1] screen units */
+    float horizon_ms;     /* t - t0 */
+    float confidence;     /* 0..1: the record's, falling linearly to 0 at max_horizon_ms */
+    float error_deg;      /* expected error: error0 + error_rate * horizon */
+    uint32_t phase;       /* FOVEA_PRED_* of the record */
+    uint32_t valid;       /* 1 when the estimate may be used */
+} fovea_gaze_estimate;
+
+FOVEA_API int fovea_predict_gaze(const fovea_gaze_prediction *p, int64_t t_ns, fovea_gaze_estimate *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -19,6 +19,7 @@ REC_HEAD_POSE = 4
 REC_EVENT = 5
 REC_METRICS = 6
 REC_DEVICE_STATUS = 7
+REC_GAZE_PREDICTION = 8
 
 # The classic stream ids of protocol 1.0 (fovea_stream_id): in every segment.
 STREAM_GAZE = 0
@@ -76,6 +77,13 @@ EVENT_BLINK = 4
 EVENT_PURSUIT = 5
 PHASE_ONSET = 1
 PHASE_OFFSET = 2
+
+# fovea_gaze_prediction.phase / .valid
+PRED_FIXATION = 1
+PRED_PURSUIT = 2
+PRED_SACCADE = 3
+PRED_VALID = 0x1
+PRED_LANDING = 0x2
 
 # fovea_metrics.valid bits
 MET_CONCENTRATION = 0x1
