@@ -6,3 +6,4 @@ fovea_gtest(codec_mouse_test SOURCES codec_mouse_test.cpp LIBS fovea::codec_mous
 fovea_gtest(device_log_test SOURCES device_log_test.cpp LIBS fovea::transport)
 fovea_gtest(decode_test SOURCES decode_test.cpp LIBS fovea::decode nlohmann_json::nlohmann_json)
 fovea_gtest(device_loop_test SOURCES device_loop_test.cpp LIBS fovea::device_loop)
+fovea_gtest(codec_skeleton_test SOURCES codec_skeleton_test.cpp LIBS fovea::codec_skeleton)
