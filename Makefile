@@ -46,6 +46,9 @@ package: build
 # Every benchmark, JSON on stdout (minutes; numbers go to docs/).
 bench: build
 	$(BUILD_DIR)/bin/fovea bench latency --json
+	$(BUILD_DIR)/bin/fovea bench throughput --json
+	$(BUILD_DIR)/bin/fovea bench devices --json
+	$(BUILD_DIR)/bin/fovea bench command --json
 	$(BUILD_DIR)/bin/fovea bench filter --json
 	$(BUILD_DIR)/bin/fovea bench vergence --json
 	$(BUILD_DIR)/bin/fovea bench events --json --data ../shared/data/andersson2017
@@ -53,6 +56,7 @@ bench: build
 	$(BUILD_DIR)/bin/fovea bench stability --json
 	$(BUILD_DIR)/bin/fovea-view --headless --bench dof --json
 	$(BUILD_DIR)/bin/fovea-view --headless --bench lod --json
+	$(BUILD_DIR)/bin/fovea-view --headless --bench effects --json
 
 clean:
 	rm -rf $(BUILD_DIR)
