@@ -131,6 +131,12 @@ void GazePredictor::update_velocity() {
     vx_ = vy_ = speed_ = 0;
     const int m = int(std::min<uint64_t>(n_, uint64_t(vel_n_) + 1));
     if (m < 2) return;
+    if (!slope(m, vx_, vy_)) return;
+    speed_ = std::sqrt(vx_ * vx_ + vy_ * vy_);
+}
+
+// Least-squares slope (deg/s) of the newest m samples against time.
+bool GazePredictor::slope(int m, double& vx, double& vy) {
     const Slot& c = at(n_ - 1);
     double st = 0, sx = 0, sy = 0, stt = 0, stx = 0, sty = 0;
     for (int j = 0; j < m; ++j) {
@@ -140,10 +146,10 @@ void GazePredictor::update_velocity() {
         stt += t * t; stx += t * (o.x - c.x); sty += t * (o.y - c.y);
     }
     const double den = stt - st * st / m;
-    if (!(den > 0)) return;
-    vx_ = (stx - st * sx / m) / den;
-    vy_ = (sty - st * sy / m) / den;
-    speed_ = std::sqrt(vx_ * vx_ + vy_ * vy_);
+    if (!(den > 0)) return false;
+    vx = (stx - st * sx / m) / den;
+    vy = (sty - st * sy / m) / den;
+    return true;
 }
 
 void GazePredictor::start_saccade() {
@@ -271,17 +277,9 @@ void GazePredictor::fill_slow() {
     if (since >= uint64_t(settle_n_) && n_ >= uint64_t(purs_n_)) {
         // Regression over the pursuit window (slow samples only).
         const int m = int(std::min<uint64_t>({uint64_t(purs_n_), since, n_}));
+        double bx = 0, by = 0;
         if (m >= purs_n_) {
-            double st = 0, sx = 0, sy = 0, stt = 0, stx = 0, sty = 0;
-            for (int j = 0; j < m; ++j) {
-                const Slot& o = at(n_ - 1 - j);
-                const double t = double(o.t - c.t) * 1e-9;
-                st += t; sx += o.x - c.x; sy += o.y - c.y;
-                stt += t * t; stx += t * (o.x - c.x); sty += t * (o.y - c.y);
-            }
-            const double den = stt - st * st / m;
-            if (den > 0) {
-                const double bx = (stx - st * sx / m) / den, by = (sty - st * sy / m) / den;
+            if (slope(m, bx, by)) {
                 if (bx * bx + by * by > p_.pursuit_dps * p_.pursuit_dps) {
                     // Position: the newest sample (the fit's value at t0 lags
                     // jerky real pursuit); velocity: the slope.

@@ -76,6 +76,7 @@ private:
     };
     Slot& at(uint64_t i) { return ring_[i % kRing]; }
     void update_velocity();
+    bool slope(int m, double& vx, double& vy);
     void start_saccade();
     void saccade_step();
     void end_saccade();
