@@ -26,7 +26,8 @@ add_library(fovead_core STATIC
   runtime_dir.cpp
   segment.cpp
   systemd_notify.cpp
-  udp_publisher.cpp)
+  udp_publisher.cpp
+  unix_listener.cpp)
 target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fovead_core PRIVATE FOVEA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(fovead_core PUBLIC fovea::stages fovea::adaptors fovea::adaptor_api fovea::device_loop

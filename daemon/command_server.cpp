@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "log.h"
+#include "unix_listener.h"
 
 namespace fovea {
 
@@ -35,20 +36,7 @@ CommandServer::CommandServer(EventLoop& loop, std::string path, Handler h, Close
                              uint64_t& next_session)
     : loop_(loop), path_(std::move(path)), handler_(std::move(h)), on_close_(std::move(on_close)),
       next_session_(next_session) {
-    sockaddr_un addr{};
-    addr.sun_family = AF_UNIX;
-    if (path_.size() >= sizeof addr.sun_path)
-        throw std::runtime_error(fmt::format("command socket path too long: {}", path_));
-    std::memcpy(addr.sun_path, path_.c_str(), path_.size() + 1);
-    listen_fd_ = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-    if (listen_fd_ < 0) throw std::runtime_error(fmt::format("socket(AF_UNIX, SEQPACKET): {}", std::strerror(errno)));
-    unlink(path_.c_str()); // the lock file guarantees no live daemon owns it
-    if (bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 || chmod(path_.c_str(), 0660) != 0 ||
-        listen(listen_fd_, 16) != 0) {
-        int e = errno;
-        close(listen_fd_);
-        throw std::runtime_error(fmt::format("command socket {}: {}", path_, std::strerror(e)));
-    }
+    listen_fd_ = listen_unix(path_, SOCK_SEQPACKET, "command socket");
     loop_.add(listen_fd_, EPOLLIN, [this](uint32_t) { accept_one(); });
 }
 
