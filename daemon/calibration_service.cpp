@@ -11,12 +11,9 @@
 namespace fovea {
 
 void CalibrationMap::set(const PolyMap& left, const PolyMap& right, const Screen& screen) {
-    seq_.fetch_add(1, std::memory_order_acq_rel); // odd: being written
-    std::atomic_thread_fence(std::memory_order_release);
-    maps_.eye[0] = left;
-    maps_.eye[1] = right;
-    maps_.screen = screen;
-    seq_.fetch_add(1, std::memory_order_release);
+    const Maps m{{left, right}, screen};
+    fovea_ring_write_slot(&slot_.lock, writes_, &m, sizeof m);
+    published_.store(++writes_, std::memory_order_release);
     active_.store(left.valid || right.valid, std::memory_order_release);
 }
 
@@ -24,11 +21,9 @@ void CalibrationMap::clear() { active_.store(false, std::memory_order_release); 
 
 bool CalibrationMap::read(Maps& out) const {
     for (int tries = 0; tries < 100; ++tries) {
-        uint64_t a = seq_.load(std::memory_order_acquire);
-        if (a & 1) continue;
-        out = maps_;
-        std::atomic_thread_fence(std::memory_order_acquire);
-        if (seq_.load(std::memory_order_relaxed) == a) return true;
+        const uint64_t n = published_.load(std::memory_order_acquire);
+        if (n == 0) return false;
+        if (fovea_ring_read_slot(&slot_.lock, n - 1, &out, sizeof out) == FOVEA_RING_OK) return true;
     }
     return false; // a writer kept us out: publish this sample unmapped
 }

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <map>
 #include <vector>
 
@@ -26,7 +27,8 @@ namespace fovea {
 class Segment;
 
 // The installed map. set/clear from the control thread, apply on the device
-// thread: a seqlock over a plain copy, so the sample path never locks.
+// thread: a one-slot ring of protocol/fovea_ring.h (the tree's one seqlock)
+// over a plain copy, so the sample path never locks.
 class CalibrationMap {
 public:
     void set(const PolyMap& left, const PolyMap& right, const Screen& screen);
@@ -40,9 +42,15 @@ private:
         PolyMap eye[2];
         Screen screen;
     };
+    struct Slot {
+        fovea_slot_header lock;
+        Maps maps; // right after the lock word, as in a ring slot
+    };
+    static_assert(offsetof(Slot, maps) == sizeof(fovea_slot_header));
     bool read(Maps& out) const;
-    mutable std::atomic<uint64_t> seq_{0};
-    Maps maps_;
+    Slot slot_{};
+    uint64_t writes_ = 0;                  // control thread only
+    std::atomic<uint64_t> published_{0};   // completed writes: the newest is seq published_ - 1
     std::atomic<bool> active_{false};
 };
 

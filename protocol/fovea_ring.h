@@ -35,15 +35,21 @@ static inline uint64_t fovea_ring_write_seq(const fovea_stream_desc *d)
     return __atomic_load_n(&d->write_seq, __ATOMIC_ACQUIRE);
 }
 
+/* The seqlock write of record seq (size bytes) into its slot: lock 2*seq+1,
+ * the bytes, lock 2*seq+2. One writer per slot. */
+static inline void fovea_ring_write_slot(fovea_slot_header *slot, uint64_t seq, const void *record, size_t size)
+{
+    __atomic_store_n(&slot->lock, 2 * seq + 1, __ATOMIC_RELAXED);
+    __atomic_thread_fence(__ATOMIC_RELEASE);
+    memcpy(slot + 1, record, size);
+    __atomic_store_n(&slot->lock, 2 * seq + 2, __ATOMIC_RELEASE);
+}
+
 /* Single writer per stream. The record's header.seq must already be seq. */
 static inline void fovea_ring_write(uint8_t *base, fovea_stream_desc *d, uint64_t seq,
                                     const void *record)
 {
-    fovea_slot_header *slot = fovea_ring_slot(base, d, seq);
-    __atomic_store_n(&slot->lock, 2 * seq + 1, __ATOMIC_RELAXED);
-    __atomic_thread_fence(__ATOMIC_RELEASE);
-    memcpy(slot + 1, record, d->record_size);
-    __atomic_store_n(&slot->lock, 2 * seq + 2, __ATOMIC_RELEASE);
+    fovea_ring_write_slot(fovea_ring_slot(base, d, seq), seq, record, d->record_size);
     __atomic_store_n(&d->write_seq, seq + 1, __ATOMIC_RELEASE);
     __atomic_fetch_add(&d->notify, 1u, __ATOMIC_RELEASE);
 }
