@@ -6,6 +6,8 @@
 // The daemon's device loop (adaptors/common/device_loop.*) does the retrying.
 #include "skeleton/skeleton.h"
 
+#include <array>
+
 #include <fmt/format.h>
 
 #include "adaptor_util.h"
@@ -66,6 +68,7 @@ public:
         io_->flush_input();
         send("S\n");
         dec_ = skeleton::Decoder{};
+        pending_n_ = 0;
         const int64_t deadline = mono_ns() + int64_t(o_.timeout_ms) * 1'000'000;
         uint8_t buf[256];
         while (!dec_.saw_ok()) {
@@ -75,7 +78,12 @@ public:
             int64_t t = 0;
             size_t n = io_->read(buf, 50, &t);
             // Samples before the OK are from a previous session: dropped.
-            dec_.feed({buf, n}, [](const skeleton::Sample&) {});
+            // Those after it in the same read are this session's first: kept
+            // for run() (a 256-byte read holds at most 25 ten-byte lines).
+            dec_.feed({buf, n}, [&](const skeleton::Sample& in) {
+                if (dec_.saw_ok() && pending_n_ < pending_.size()) pending_[pending_n_++] = in;
+            });
+            pending_t_ = t;
         }
     }
 
@@ -84,24 +92,15 @@ public:
         uint8_t buf[1024];
         int64_t last = mono_ns();
         uint64_t k = 0;
+        for (size_t i = 0; i < pending_n_; ++i) publish(sink, pending_[i], pending_t_, k++);
+        pending_n_ = 0;
         while (!stop.load(std::memory_order_relaxed)) {
             int64_t t = 0;
             size_t n = io_->read(buf, 50, &t);
             const int64_t now = n ? t : mono_ns();
             dec_.feed({buf, n}, [&](const skeleton::Sample& in) {
                 last = now;
-                fovea_gaze_sample s = blank_gaze(cfg_.device_id);
-                s.h.t_host_ns = now; // the read's CLOCK_MONOTONIC stamp
-                s.h.t_device_ns = in.device_us * 1000;
-                s.source_seq = k++;
-                fovea_eye& e = s.eye[FOVEA_EYE_RIGHT]; // a monocular device
-                e.x_px = float(in.x_px);
-                e.y_px = float(in.y_px);
-                e.x_norm = float(in.x_px / cfg_.screen.width_px);
-                e.y_norm = float(in.y_px / cfg_.screen.height_px);
-                e.pupil_mm = float(in.pupil_mm);
-                e.valid = FOVEA_EYE_GAZE | FOVEA_EYE_PUPIL;
-                sink.gaze(s);
+                publish(sink, in, now, k++);
             });
             if (stop.load(std::memory_order_relaxed)) break; // never judge silence after a stop
             if (now - last > int64_t(o_.timeout_ms) * 1'000'000)
@@ -121,6 +120,21 @@ public:
     }
 
 private:
+    // One decoded line as a sample; now is the read's CLOCK_MONOTONIC stamp.
+    void publish(SampleSink& sink, const skeleton::Sample& in, int64_t now, uint64_t k) {
+        fovea_gaze_sample s = blank_gaze(cfg_.device_id);
+        s.h.t_host_ns = now;
+        s.h.t_device_ns = in.device_us * 1000;
+        s.source_seq = k;
+        fovea_eye& e = s.eye[FOVEA_EYE_RIGHT]; // a monocular device
+        e.x_px = float(in.x_px);
+        e.y_px = float(in.y_px);
+        e.x_norm = float(in.x_px / cfg_.screen.width_px);
+        e.y_norm = float(in.y_px / cfg_.screen.height_px);
+        e.pupil_mm = float(in.pupil_mm);
+        e.valid = FOVEA_EYE_GAZE | FOVEA_EYE_PUPIL;
+        sink.gaze(s);
+    }
     void send(std::string_view cmd) { io_->write({reinterpret_cast<const uint8_t*>(cmd.data()), cmd.size()}); }
 
     DeviceConfig cfg_;
@@ -128,6 +142,9 @@ private:
     std::unique_ptr<DeviceLogWriter> log_;
     std::unique_ptr<ByteStream> io_;
     skeleton::Decoder dec_;
+    std::array<skeleton::Sample, 32> pending_{}; // after the OK, read by open()
+    size_t pending_n_ = 0;
+    int64_t pending_t_ = 0;
 };
 
 } // namespace

@@ -19,7 +19,7 @@ std::unique_ptr<Adaptor> adaptor(const std::string& path) {
     return sim::make_adaptor(fmt::format("{{driver=\"skeleton\", path=\"{}\", rate_hz=250, timeout_ms=300}}", path));
 }
 
-// Waits for "S\n", answers OK, then sends n samples at ~250 Hz.
+// Waits for "S\n", answers OK with the first sample, then sends the rest at ~250 Hz.
 void play_device(sim::Pty& pty, int n, bool answer, const std::atomic<bool>& stop) {
     std::string got;
     char b[64];
@@ -28,9 +28,10 @@ void play_device(sim::Pty& pty, int n, bool answer, const std::atomic<bool>& sto
         got.append(b, k);
     }
     if (stop || !answer) return;
-    pty.write_all("OK\n", 3);
     for (int i = 0; i < n && !stop; ++i) {
-        std::string l = skeleton::encode({4000 * i, 100.0 + i, 50.0 + 0.5 * i, 3.0});
+        // The first sample goes out with the OK, in one write: a real device
+        // streams right after answering, and the host reads both at once.
+        std::string l = (i == 0 ? "OK\n" : "") + skeleton::encode({4000 * i, 100.0 + i, 50.0 + 0.5 * i, 3.0});
         pty.write_all(l.data(), l.size());
         sleep_ms(4);
     }
