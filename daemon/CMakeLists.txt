@@ -25,6 +25,7 @@ add_library(fovead_core STATIC
   graph/stage_graph.cpp
   runtime_dir.cpp
   segment.cpp
+  wait_file.cpp
   systemd_notify.cpp
   udp_publisher.cpp
   unix_listener.cpp)

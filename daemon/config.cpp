@@ -34,6 +34,11 @@ void parse_udp(const toml::table& t, const std::string& f, UdpConfig& u) {
     u.max_subscribers = uint32_t(get_or<int64_t>(t, f, "max_subscribers", u.max_subscribers, 1, 1024));
 }
 
+void parse_shm(const toml::table& t, const std::string& f, ShmConfig& c) {
+    reject_unknown_keys(t, f, {"unannounced_wake_us"}, "[shm]");
+    c.unannounced_wake_us = get_or<int64_t>(t, f, "unannounced_wake_us", c.unannounced_wake_us, 0, 1'000'000);
+}
+
 std::string one_of(const toml::table& t, const std::string& f, std::string_view key, std::string fallback,
                    std::initializer_list<std::string_view> allowed) {
     std::string v = get_or<std::string>(t, f, key, fallback);
@@ -177,10 +182,11 @@ DaemonConfig parse_config_table(std::shared_ptr<toml::table> parsed, const std::
     cfg.source = source;
     cfg.root = std::move(parsed);
     toml::table& root = *cfg.root;
-    reject_unknown_keys(root, source, {"screen", "udp", "filter", "vergence", "events", "access", "device"},
+    reject_unknown_keys(root, source, {"screen", "udp", "shm", "filter", "vergence", "events", "access", "device"},
                         "the top level");
     if (auto* s = subtable(root, source, "screen")) parse_screen(*s, source, cfg.screen);
     if (auto* u = subtable(root, source, "udp")) parse_udp(*u, source, cfg.udp);
+    if (auto* m = subtable(root, source, "shm")) parse_shm(*m, source, cfg.shm);
     if (auto* fl = subtable(root, source, "filter")) parse_filter(*fl, source, cfg.filter);
     if (auto* v = subtable(root, source, "vergence")) parse_vergence(*v, source, cfg.vergence);
     if (auto* e = subtable(root, source, "events")) parse_events(*e, source, cfg.events);

@@ -24,6 +24,13 @@ struct UdpConfig {
     uint32_t max_subscribers = 64;
 };
 
+// Shared memory (docs/protocol.md §4.5): how often a notify word is woken
+// for readers that do not announce their sleeps (1.0 clients) until one is
+// found; 0 = on every publish.
+struct ShmConfig {
+    int64_t unannounced_wake_us = 1000;
+};
+
 // gaze.filtered (docs/accuracy.md chooses the defaults from the jitter-lag curve).
 struct FilterConfig {
     std::string kind = "one_euro"; // one_euro | moving_average | kalman | stampe | none
@@ -71,6 +78,7 @@ struct DaemonConfig {
     std::string source = "<built-in defaults>";
     Screen screen;
     UdpConfig udp;
+    ShmConfig shm;
     FilterConfig filter;
     VergenceConfig vergence;
     EventsConfig events;

@@ -101,6 +101,7 @@ void Daemon::make_streams(DevicePlan& plan) {
     primary_eye_ = plan.primary_eye;
     primary_head_ = plan.primary_head;
     seg_ = std::make_unique<Segment>(opt_.runtime_dir, plan.streams);
+    seg_->set_unannounced_wake_ns(cfg_.shm.unannounced_wake_us * 1000);
     graph_ = make_graph(cfg_, plan, *seg_);
     status_pub_ = std::make_unique<StatusPublisher>(*seg_);
     calib_ = std::make_unique<CalibrationService>(*seg_, calib_map_);

@@ -102,6 +102,7 @@ void check_specs(const std::vector<StreamSpec>& specs) {
 Segment::Segment(const std::string& runtime_dir, std::vector<StreamSpec> streams) : specs_(std::move(streams)) {
     check_specs(specs_);
     watched_ = std::make_unique<std::atomic<bool>[]>(specs_.size());
+    wake_ = std::make_unique<WakeState[]>(specs_.size());
     lay_out(runtime_dir);
 }
 
@@ -170,6 +171,15 @@ void Segment::lay_out(const std::string& runtime_dir) {
         off += size_t(d.slot_size) * d.slot_count;
     }
     descs_[FOVEA_STREAM_DEVICE_STATUS]->flags = FOVEA_STREAM_ACTIVE; // always produced
+    try {
+        waits_ = std::make_unique<WaitFile>(runtime_dir, hdr_->generation);
+        hdr_->wait_flags = FOVEA_SHM_WAIT_COUNTED;
+    } catch (const std::exception&) {
+        shm_unlink(name);
+        munmap(base_, size_);
+        base_ = nullptr;
+        throw;
+    }
     __atomic_store_n(&hdr_->magic, FOVEA_SHM_MAGIC, __ATOMIC_RELEASE); // last: readers trust it
 }
 
@@ -207,14 +217,27 @@ uint64_t Segment::publish(StreamId id, void* record) {
     h->size = uint16_t(d.record_size);
     h->seq = seq;
     fovea_ring_write(base_, &d, seq, record);
-    __atomic_fetch_add(&hdr_->notify_any, 1u, __ATOMIC_RELEASE);
-    futex_wake(&d.notify, kWakeFanout);
-    futex_wake(&hdr_->notify_any, kWakeFanout);
+    __atomic_fetch_add(&hdr_->notify_any, 1u, __ATOMIC_SEQ_CST);
+    wake(&d.notify, waits_->waited(id), wake_[id], h->t_host_ns);
+    wake(&hdr_->notify_any, waits_->waited_any(), wake_any_, h->t_host_ns);
     if (watched_[id].load(std::memory_order_relaxed)) {
         uint64_t one = 1;
         (void)!write(watch_fd_.load(std::memory_order_relaxed), &one, sizeof one);
     }
     return seq;
+}
+
+// The syscall is most of a publish's cost (a FUTEX_WAKE nobody sleeps on
+// costs 1-2 µs on this VM, docs/benchmarks.md): make it for announced
+// sleepers, and for silent ones at most once per interval of record time
+// until one is found; then 1.0's rule (every publish) holds for a while.
+void Segment::wake(uint32_t* word, bool waited, WakeState& w, int64_t t_ns) {
+    constexpr int64_t kLegacyHoldNs = 10'000'000'000;
+    const bool silent_due = t_ns < w.last_ns || t_ns - w.last_ns >= unannounced_wake_ns_ || t_ns < w.legacy_until_ns;
+    if (!waited && !silent_due) return;
+    w.last_ns = t_ns;
+    ++w.calls;
+    if (futex_wake(word, kWakeFanout) > 0 && !waited) w.legacy_until_ns = t_ns + kLegacyHoldNs;
 }
 
 void Segment::watch(int event_fd) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fovea_protocol.h"
+#include "wait_file.h"
 
 namespace fovea {
 
@@ -65,6 +66,16 @@ public:
     void watch(int event_fd);
     void set_watched(StreamId id, bool on);
 
+    // Counted waits (§4.5): a notify word is woken on a publish when a reader
+    // announced a sleep on it, and otherwise at most once per interval_ns of
+    // the records' host time; once such a wake finds a sleeper that did not
+    // announce (a 1.0 reader), on every publish for the next 10 s. 0 = on
+    // every publish, as 1.0 daemons did.
+    void set_unannounced_wake_ns(int64_t interval_ns) { unannounced_wake_ns_ = interval_ns; }
+    // FUTEX_WAKE syscalls made for stream id's notify word so far (tests and
+    // benches; read it from the publishing thread).
+    uint64_t wake_calls(StreamId id) const { return wake_[id].calls; }
+
     void heartbeat(int64_t now_ns);
     // STARTING -> RUNNING once the control socket listens: clients attach to
     // a segment only when they can also declare their needs.
@@ -73,6 +84,12 @@ public:
 
 private:
     void lay_out(const std::string& runtime_dir);
+    struct WakeState {
+        int64_t last_ns = INT64_MIN / 2; // record time of the last wake (the first publish wakes)
+        uint64_t calls = 0;          // FUTEX_WAKE syscalls made
+        int64_t legacy_until_ns = 0; // a silent sleeper was found: wake on every publish until then
+    };
+    void wake(uint32_t* word, bool waited, WakeState& w, int64_t t_ns);
 
     std::vector<StreamSpec> specs_;
     std::vector<fovea_stream_desc*> descs_; // by id: inline (classic) or in the stream table
@@ -82,6 +99,10 @@ private:
     size_t size_ = 0;
     fovea_shm_header* hdr_ = nullptr;
     std::atomic<int> watch_fd_{-1};
+    std::unique_ptr<WaitFile> waits_;
+    std::unique_ptr<WakeState[]> wake_; // by id
+    WakeState wake_any_;
+    int64_t unannounced_wake_ns_ = 1'000'000;
 };
 
 } // namespace fovea

@@ -9,7 +9,8 @@
 
 namespace fovea {
 
-inline void futex_wake(uint32_t* word, int count) { fovea_futex_wake(word, count); }
+// Returns how many sleepers woke.
+inline int futex_wake(uint32_t* word, int count) { return fovea_futex_wake(word, count); }
 inline void futex_wake_all(uint32_t* word) { fovea_futex_wake(word, INT_MAX); }
 
 // The publish path wakes at most this many readers; each woken reader wakes

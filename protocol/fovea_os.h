@@ -45,10 +45,10 @@ static inline void fovea_futex_wait(const uint32_t *word, uint32_t expected, int
     syscall(SYS_futex, word, FUTEX_WAIT, expected, timeout_ns < 0 ? NULL : &ts, NULL, 0);
 }
 
-/* Wakes up to n waiters of word. */
-static inline void fovea_futex_wake(const uint32_t *word, int n)
+/* Wakes up to n waiters of word; returns how many woke (< 0: error). */
+static inline int fovea_futex_wake(const uint32_t *word, int n)
 {
-    syscall(SYS_futex, word, FUTEX_WAKE, n, NULL, NULL, 0);
+    return (int)syscall(SYS_futex, word, FUTEX_WAKE, n, NULL, NULL, 0);
 }
 
 #ifdef __cplusplus

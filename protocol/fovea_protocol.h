@@ -317,6 +317,12 @@ typedef struct fovea_stream_desc {
 
 #define FOVEA_STREAM_ACTIVE 0x1u
 
+/* fovea_shm_header.wait_flags. COUNTED: the daemon FUTEX_WAKEs a notify word
+ * only when some reader announced that it sleeps on it in the wait file
+ * (fovea_wait_counts), and otherwise at most once per interval it chose, for
+ * readers that do not announce (1.0 clients). docs/protocol.md §4.5. */
+#define FOVEA_SHM_WAIT_COUNTED 0x1u
+
 typedef struct fovea_shm_header {
     uint64_t magic;           /* FOVEA_SHM_MAGIC, written last at creation */
     uint32_t version;         /* FOVEA_PROTOCOL_VERSION */
@@ -335,11 +341,33 @@ typedef struct fovea_shm_header {
     uint32_t stream_total;    /* every stream; 0 (1.0): = stream_count */
     uint64_t stream_table_offset; /* descriptors of ids >= stream_count, 64-byte aligned */
     uint32_t stream_desc_size; /* bytes per stream-table entry, >= sizeof(fovea_stream_desc) */
-    uint32_t reserved32;
+    uint32_t wait_flags;      /* FOVEA_SHM_WAIT_*; 1.0: 0 (every publish wakes the notify words) */
     uint64_t reserved;
     /* Inline descriptors of ids 0 .. stream_count-1 (1.1: the classic seven). */
     fovea_stream_desc streams[FOVEA_MAX_STREAMS];
 } fovea_shm_header;
+
+/* The wait file, RUNTIME/FOVEA_WAIT_FILE (1.1, with FOVEA_SHM_WAIT_COUNTED):
+ * the only shared memory readers write. A reader about to FUTEX_WAIT on a
+ * stream's notify word adds 1 to waiters[stream id] (on notify_any: to any)
+ * and takes it back when it wakes; the daemon skips the wake syscall while
+ * the count is 0. Mode 0660: writable by the segment's readers. A reader who
+ * corrupts it can only cost wakes or delay other futex readers by the
+ * daemon's unannounced-wake interval; it never touches records. */
+#define FOVEA_WAIT_FILE "wait"
+/* "FOVWAIT1" read as a little-endian uint64. */
+#define FOVEA_WAIT_MAGIC 0x3154494157564F46ull
+#define FOVEA_WAIT_SLOTS 64u
+
+typedef struct fovea_wait_counts {
+    uint64_t magic;          /* FOVEA_WAIT_MAGIC, written last */
+    uint64_t generation;     /* = fovea_shm_header.generation of its segment */
+    uint32_t size;           /* sizeof(fovea_wait_counts) */
+    uint32_t slots;          /* entries of waiters[] */
+    uint32_t any;            /* atomic: readers asleep (or about to be) on notify_any */
+    uint32_t reserved;
+    uint32_t waiters[FOVEA_WAIT_SLOTS]; /* atomic, by stream id */
+} fovea_wait_counts;
 
 /* Seqlock word at the start of each slot. For record seq n the writer stores
  * 2n+1 before writing and 2n+2 after. A reader that wants record n reads the
@@ -464,6 +492,8 @@ FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, stream_table_offset) == 80, "stre
 FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, stream_desc_size) == 88, "stream desc size");
 FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, streams) == 104, "streams offset");
 FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, heartbeat_ns) == 40, "heartbeat");
+FOVEA_STATIC_ASSERT(offsetof(fovea_shm_header, wait_flags) == 92, "wait flags");
+FOVEA_STATIC_ASSERT(sizeof(fovea_wait_counts) == 32 + 4 * FOVEA_WAIT_SLOTS, "wait counts");
 FOVEA_STATIC_ASSERT(sizeof(fovea_dgram_header) == 40, "dgram header");
 FOVEA_STATIC_ASSERT(offsetof(fovea_dgram_header, kind) == 6, "dgram kind");
 FOVEA_STATIC_ASSERT(sizeof(fovea_dgram_ext) == 8, "dgram ext");

@@ -45,14 +45,27 @@ static inline void fovea_ring_write_slot(fovea_slot_header *slot, uint64_t seq, 
     __atomic_store_n(&slot->lock, 2 * seq + 2, __ATOMIC_RELEASE);
 }
 
-/* Single writer per stream. The record's header.seq must already be seq. */
+/* Single writer per stream. The record's header.seq must already be seq.
+ * The notify increment is sequentially consistent: with counted waits
+ * (§4.5) the writer then reads the stream's waiter count, and a reader adds
+ * itself to that count before it reads notify, so either the writer sees the
+ * reader or the reader sees the record (Dekker). */
 static inline void fovea_ring_write(uint8_t *base, fovea_stream_desc *d, uint64_t seq,
                                     const void *record)
 {
     fovea_ring_write_slot(fovea_ring_slot(base, d, seq), seq, record, d->record_size);
     __atomic_store_n(&d->write_seq, seq + 1, __ATOMIC_RELEASE);
-    __atomic_fetch_add(&d->notify, 1u, __ATOMIC_RELEASE);
+    __atomic_fetch_add(&d->notify, 1u, __ATOMIC_SEQ_CST);
 }
+
+/* Counted waits, the reader's half: announce before the last check of
+ * write_seq and the FUTEX_WAIT, withdraw after waking. count is
+ * fovea_wait_counts.waiters[id] (or .any) in the reader's writable mapping
+ * of the wait file. */
+static inline void fovea_wait_announce(uint32_t *count) { __atomic_fetch_add(count, 1u, __ATOMIC_SEQ_CST); }
+static inline void fovea_wait_withdraw(uint32_t *count) { __atomic_fetch_sub(count, 1u, __ATOMIC_SEQ_CST); }
+/* Whether a woken reader should pass the wake on: someone else still sleeps. */
+static inline int fovea_wait_others(const uint32_t *count) { return __atomic_load_n(count, __ATOMIC_SEQ_CST) != 0; }
 
 /* The seqlock read: copies the first size bytes of record seq from its slot
  * into out. size is the reader's own, validated once against the stream

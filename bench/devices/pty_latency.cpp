@@ -145,7 +145,9 @@ nlohmann::json daemon_pipeline(const std::string& runtime) {
     return out;
 }
 
-nlohmann::json daemon_path(int samples, double rate, const std::string& link, const std::string& bin_dir) {
+// shm_config: the [shm] table of fovead's config ("" = the defaults).
+nlohmann::json daemon_path(int samples, double rate, const std::string& link, const std::string& bin_dir,
+                           const std::string& shm_config) {
     std::string fovead = bin_dir + "/fovead";
     if (!std::filesystem::exists(fovead)) return {{"skipped", "no fovead beside this program"}};
     Writer w(link);
@@ -154,8 +156,8 @@ nlohmann::json daemon_path(int samples, double rate, const std::string& link, co
     std::string cfg = dir + "/fovead.toml";
     std::ofstream(cfg) << fmt::format(
         "[[device]]\nname = \"iscan\"\ndriver = \"iscan\"\npath = \"{}\"\nwords = [\"por_h\", \"por_v\"]\n"
-        "start_byte = -1\nstop_byte = -1\nrate_hz = {}\n",
-        link, rate);
+        "start_byte = -1\nstop_byte = -1\nrate_hz = {}\n{}",
+        link, rate, shm_config);
     pid_t pid = fork();
     if (pid == 0) {
         std::string log = dir + "/fovead.log";
@@ -210,7 +212,11 @@ nlohmann::json pty_latency(int samples, double rate, const std::string& bin_dir)
     out["rate_hz"] = rate;
     out["pty_write_to_read"] = plain_read(samples, rate, link);
     out["adaptor_in_process"] = adaptor_path(samples, rate, link);
-    out["fovead_shm_client"] = daemon_path(samples, rate, link, bin_dir);
+    out["fovead_shm_client"] = daemon_path(samples, rate, link, bin_dir, "");
+    // The same with protocol 1.0's wake rule (a FUTEX_WAKE per publish on
+    // every stream), the "before" of counted waits, in the same run.
+    out["fovead_shm_client_wake_every_publish"] =
+        daemon_path(samples, rate, link, bin_dir, "[shm]\nunannounced_wake_us = 0\n");
     if (out["fovead_shm_client"].contains("p99_us")) {
         auto& d = out["fovead_shm_client"];
         auto& p = out["pty_write_to_read"];

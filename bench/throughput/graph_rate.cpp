@@ -90,6 +90,7 @@ nlohmann::json graph_rate(const GraphRateOptions& o) {
     DaemonConfig cfg = parse_config("", "<bench>");
     cfg.eye_rate_hz = 1e9 / double(kPeriodNs);
     Segment seg(rt.path(), classic_streams());
+    seg.set_unannounced_wake_ns(o.unannounced_wake_ns);
     StageGraph graph(seg);
     graph.add_source(FOVEA_STREAM_GAZE);
     graph.add_source(FOVEA_STREAM_HEAD_POSE);
@@ -130,14 +131,19 @@ nlohmann::json graph_rate(const GraphRateOptions& o) {
         ns_per.push_back(dt / double(o.samples));
     }
     nlohmann::json published;
-    for (StreamId i = 0; i < seg.stream_count(); ++i)
+    uint64_t wakes = 0;
+    for (StreamId i = 0; i < seg.stream_count(); ++i) {
         published[seg.spec(i).name] = __atomic_load_n(&seg.stream(i).write_seq, __ATOMIC_ACQUIRE);
+        wakes += seg.wake_calls(i);
+    }
     auto r1 = [](double x) { return std::round(x * 10) / 10; };
     std::vector<double> rs = rates, ns = ns_per;
     return {{"samples_per_round", o.samples},
             {"rounds", o.rounds},
             {"graph", o.graph},
             {"pinned", o.pin},
+            {"wake_rule", o.unannounced_wake_ns ? "counted (1.1)" : "every publish (1.0)"},
+            {"wake_syscalls_per_sample", std::round(double(wakes) / double(k) * 1000) / 1000},
             {"samples_per_s_p50", std::round(percentile(rs, 50))},
             {"ns_per_sample_p50", r1(percentile(ns, 50))},
             {"published", published}};

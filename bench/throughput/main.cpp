@@ -33,10 +33,15 @@ int main(int argc, char** argv) {
         }
         nlohmann::json out;
         out["bench"] = "throughput";
+        // Each figure twice, 1.1's counted wakes and 1.0's wake per publish,
+        // side by side in one run (this VM's speed drifts between runs).
+        fovea::bench::GraphRateOptions old = g, p = g, p_old = g;
+        old.unannounced_wake_ns = p_old.unannounced_wake_ns = 0;
+        p.graph = p_old.graph = false;
         out["graph"] = fovea::bench::graph_rate(g);
-        fovea::bench::GraphRateOptions p = g;
-        p.graph = false;
+        out["graph_wake_every_publish"] = fovea::bench::graph_rate(old);
         out["publish_only"] = fovea::bench::graph_rate(p);
+        out["publish_only_wake_every_publish"] = fovea::bench::graph_rate(p_old);
         out["writer_cost"] = fovea::bench::writer_cost(w);
         if (!no_callgrind) {
             char self[PATH_MAX] = {};

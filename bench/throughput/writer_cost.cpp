@@ -1,6 +1,10 @@
 // Publish cost on one stream while N readers futex-wait on it, readers
 // passing the wake on as libfovea's do (docs/protocol.md §4.5): the writer
 // wakes at most kWakeFanout, so its cost must not grow with N.
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <cmath>
 #include <thread>
@@ -16,21 +20,34 @@ namespace fovea::bench {
 
 namespace {
 
-// One protocol-level reader: libfovea's fovea_wait + fovea_latest loop.
-void reader_loop(const Segment& seg, const std::atomic<bool>& stop, std::atomic<uint64_t>& got) {
+// dir's wait file, mapped writable as a reader process maps it (§4.5).
+fovea_wait_counts* map_wait_file(const std::string& dir) {
+    int fd = open((dir + "/" FOVEA_WAIT_FILE).c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error("no wait file in " + dir);
+    void* p = mmap(nullptr, sizeof(fovea_wait_counts), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    close(fd);
+    if (p == MAP_FAILED) throw std::runtime_error("cannot map the wait file of " + dir);
+    return static_cast<fovea_wait_counts*>(p);
+}
+
+// One protocol-level reader: libfovea's fovea_wait + fovea_latest loop,
+// announcing its sleeps.
+void reader_loop(const Segment& seg, uint32_t* waiting, const std::atomic<bool>& stop, std::atomic<uint64_t>& got) {
     const fovea_stream_desc& d = seg.stream(FOVEA_STREAM_GAZE);
     uint64_t cursor = fovea_ring_write_seq(&d);
     fovea_gaze_sample s;
     while (!stop.load(std::memory_order_relaxed)) {
-        const uint32_t seen = __atomic_load_n(&d.notify, __ATOMIC_ACQUIRE);
         uint64_t end = fovea_ring_write_seq(&d);
         if (end <= cursor) {
-            fovea_futex_wait(&d.notify, seen, 200'000'000);
+            fovea_wait_announce(waiting);
+            const uint32_t v = __atomic_load_n(&d.notify, __ATOMIC_SEQ_CST);
+            if (fovea_ring_write_seq(&d) <= cursor) fovea_futex_wait(&d.notify, v, 200'000'000);
+            fovea_wait_withdraw(waiting);
             end = fovea_ring_write_seq(&d);
             if (end <= cursor) continue;
             if (fovea_ring_read(seg.base(), &d, end - 1, &s, sizeof s) == FOVEA_RING_OK) got.fetch_add(1, std::memory_order_relaxed);
             cursor = end;
-            futex_wake(const_cast<uint32_t*>(&d.notify), kWakeFanout); // pass the wake on
+            if (fovea_wait_others(waiting)) futex_wake(const_cast<uint32_t*>(&d.notify), kWakeFanout); // pass it on
             continue;
         }
         if (fovea_ring_read(seg.base(), &d, end - 1, &s, sizeof s) == FOVEA_RING_OK) got.fetch_add(1, std::memory_order_relaxed);
@@ -48,7 +65,9 @@ nlohmann::json writer_cost(const WriterCostOptions& o) {
         std::atomic<bool> stop{false};
         std::atomic<uint64_t> got{0};
         std::vector<std::thread> readers;
-        for (int i = 0; i < n; ++i) readers.emplace_back([&] { reader_loop(seg, stop, got); });
+        fovea_wait_counts* waits = map_wait_file(rt.path());
+        uint32_t* waiting = &waits->waiters[FOVEA_STREAM_GAZE];
+        for (int i = 0; i < n; ++i) readers.emplace_back([&] { reader_loop(seg, waiting, stop, got); });
         sleep_for_ns(200'000'000); // every reader asleep on the futex
 
         const int64_t period = int64_t(1e9 / o.rate_hz);
@@ -70,6 +89,7 @@ nlohmann::json writer_cost(const WriterCostOptions& o) {
         stop = true;
         futex_wake_all(&seg.stream(FOVEA_STREAM_GAZE).notify);
         for (auto& t : readers) t.join();
+        munmap(waits, sizeof *waits);
         nlohmann::json row = summary_us(cost_us);
         row["readers"] = n;
         row["reads_per_reader_per_publish"] = std::round(double(got.load()) / double(n) / double(count) * 1000) / 1000;

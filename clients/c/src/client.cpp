@@ -48,6 +48,7 @@ int attach(fovea_client* c) {
     c->size = size_t(st.st_size);
     c->ino = st.st_ino;
     c->generation = c->hdr()->generation;
+    map_waits(c);
     ++c->epoch;
     c->last_check_ns = mono_ns();
     return FOVEA_OK;
@@ -60,6 +61,7 @@ uint32_t known_size(const fovea_stream_desc& d) {
 }
 
 void detach(fovea_client* c) {
+    unmap_waits(c);
     if (c->base) munmap(const_cast<uint8_t*>(c->base), c->size);
     c->base = nullptr;
     c->size = 0;

@@ -23,6 +23,7 @@ struct fovea_client {
     int ctl_fd = -1;
     std::set<std::string> subscribed; // stream names, redeclared after a daemon restart
     bool redeclare_pending = false; // restart seen, needs not yet redeclared
+    fovea_wait_counts* waits = nullptr; // the wait file, when the daemon counts waits (§4.5)
 
     const fovea_shm_header* hdr() const { return reinterpret_cast<const fovea_shm_header*>(base); }
     uint32_t stream_total() const { return fovea_shm_stream_total(hdr()); }
@@ -36,6 +37,11 @@ namespace fovea::client {
 int64_t mono_ns();
 int attach(fovea_client* c);           // map the current segment (validates it)
 void detach(fovea_client* c);
+// Counted waits (wait_file.cpp): map the daemon's wait file if it offers one.
+void map_waits(fovea_client* c);
+void unmap_waits(fovea_client* c);
+// Where a reader of stream announces its sleeps, or nullptr (it does not).
+uint32_t* wait_count(const fovea_client* c, uint32_t stream);
 // Reattaches if the daemon was replaced or closed; cheap, rate-limited to one
 // check per 200 ms unless force. Returns true if the segment changed.
 bool check_restart(fovea_client* c, bool force);

@@ -29,6 +29,7 @@ struct fovea_reader {
     uint32_t slot_size = 0;
     uint32_t copy_size = 0; // min(record_size, what this library knows)
     const fovea_stream_desc* d = nullptr; // for write_seq and notify only
+    uint32_t* waiting = nullptr; // this stream's count in the wait file, or nullptr (§4.5)
     uint64_t cursor = 0;    // next seq to deliver
     bool pass_wake = false; // woken by a publish: wake two more readers once the record is taken
 };
@@ -61,6 +62,7 @@ int bind(fovea_reader* r, uint32_t id) {
     r->mask = uint64_t(d.slot_count) - 1;
     r->slot_size = d.slot_size;
     r->copy_size = copy;
+    r->waiting = wait_count(c, id);
     r->bound = true;
     return FOVEA_OK;
 }
@@ -98,7 +100,22 @@ int follow(fovea_reader* r) {
 void pass_wake_on(fovea_reader* r) {
     if (!r->pass_wake) return;
     r->pass_wake = false;
-    fovea_futex_wake(&r->d->notify, 2);
+    if (!r->waiting || fovea_wait_others(r->waiting)) fovea_futex_wake(&r->d->notify, 2);
+}
+
+// Sleeps on the stream's notify word until a publish after seen or the
+// timeout. Announced in the wait file, so the daemon knows to wake us: the
+// announcement comes before the last look at write_seq (fovea_ring.h).
+void sleep_on(fovea_reader* r, uint32_t seen, int64_t timeout_ns) {
+    const fovea_stream_desc& d = *r->d;
+    if (r->waiting) {
+        fovea_wait_announce(r->waiting);
+        seen = __atomic_load_n(&d.notify, __ATOMIC_SEQ_CST);
+        if (fovea_ring_write_seq(&d) <= r->cursor) fovea_futex_wait(&d.notify, seen, timeout_ns);
+        fovea_wait_withdraw(r->waiting);
+        return;
+    }
+    fovea_futex_wait(&d.notify, seen, timeout_ns);
 }
 
 } // namespace
@@ -189,7 +206,7 @@ int fovea_wait(fovea_reader* r, int timeout_ms) {
         if (now >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", r->name, timeout_ms);
         // Sleep at most 200 ms at a time so a daemon that died without waking
         // us (SIGKILL) is noticed and followed.
-        fovea_futex_wait(&d.notify, seen, std::min<int64_t>(deadline - now, 200'000'000));
+        sleep_on(r, seen, std::min<int64_t>(deadline - now, 200'000'000));
         if (fovea_ring_write_seq(&d) > r->cursor) {
             r->pass_wake = true; // passed on once the caller has taken the record (or waits again)
             return FOVEA_OK;

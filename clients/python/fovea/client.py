@@ -14,6 +14,7 @@ from .control import ControlConnection, parse_answer
 from .errors import ArgumentError, FoveaError, FoveaTimeout, NoDaemonError
 from .names import SHM_DIR, control_path, resolve_runtime_dir, shm_name
 from .segment import Segment
+from .waitfile import WaitFile
 
 CHECK_INTERVAL_NS = 200_000_000  # restart checks at most every 200 ms (unless the segment says CLOSED)
 
@@ -36,6 +37,7 @@ class Client:
         self.runtime_dir = resolve_runtime_dir(runtime_dir)
         self.shm_name = shm_name(self.runtime_dir)
         self._seg = Segment(self.shm_name)
+        self.waits = WaitFile.open(self.runtime_dir, self._seg)
         self._last_check_ns = time.monotonic_ns()
         self._ctl: Optional[ControlConnection] = None
         self._ctl_lock = threading.Lock()
@@ -128,6 +130,7 @@ class Client:
         except FoveaError:
             return False  # new daemon still initialising: try later
         self._seg = seg
+        self.waits = WaitFile.open(self.runtime_dir, seg)
         if seg.generation == old:
             return False
         self._redeclare_pending = True

@@ -53,3 +53,23 @@ def futex_wake(addr: int, count: int) -> int:
     r = _syscall(ctypes.c_long(_nr), ctypes.c_void_p(addr), ctypes.c_long(FUTEX_WAKE), ctypes.c_long(count),
                  ctypes.c_void_p(0), ctypes.c_void_p(0), ctypes.c_long(0))
     return max(0, r)
+
+
+FUTEX_WAKE_OP = 5
+_FUTEX_OP_ADD = 1
+_FUTEX_OP_CMP_EQ = 0
+
+
+def futex_add(addr: int, delta: int) -> None:
+    """Atomically adds delta (-2048..2047) to the u32 at addr, with a full
+    barrier. Pure Python has no atomic read-modify-write; FUTEX_WAKE_OP does
+    one on its second word in the kernel (and wakes nobody here). Used to
+    announce futex sleeps in the daemon's wait file (docs/protocol.md §4.5)."""
+    if _nr is None:
+        raise OSError(errno.ENOSYS, f"futex syscall number unknown for {platform.machine()}")
+    op = (_FUTEX_OP_ADD << 28) | (_FUTEX_OP_CMP_EQ << 24) | ((delta & 0xFFF) << 12)
+    r = _syscall(ctypes.c_long(_nr), ctypes.c_void_p(addr), ctypes.c_long(FUTEX_WAKE_OP), ctypes.c_long(0),
+                 ctypes.c_void_p(0), ctypes.c_void_p(addr), ctypes.c_long(op))
+    if r < 0:
+        e = ctypes.get_errno()
+        raise OSError(e, f"futex wake-op: {os.strerror(e)}")

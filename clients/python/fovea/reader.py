@@ -15,7 +15,7 @@ import numpy as np
 
 from . import protocol as P
 from .errors import NoDataError, ProtocolError
-from .futex import futex_wait, futex_wake
+from .futex import futex_add, futex_wait, futex_wake
 from .segment import known_size
 
 WAIT_SLICE_S = 0.2  # longest futex sleep: a daemon killed without waking us is noticed
@@ -65,6 +65,9 @@ class Reader:
         self._ws = seg.write_seq_index(self.stream_id)
         self._nt = seg.notify_index(self.stream_id)
         self._notify_addr = seg.base_address + self._nt * 4
+        waits = self._c.waits
+        self._waits = waits if waits and waits.address(stream_id) else None
+        self._wait_addr = waits.address(stream_id) if self._waits else None
 
     def _write_seq(self) -> int:
         return self._seg.u64[self._ws]
@@ -169,12 +172,28 @@ class Reader:
             left = WAIT_SLICE_S if deadline is None else deadline - time.monotonic()
             if left <= 0:
                 return False
-            futex_wait(self._notify_addr, seen, min(left, WAIT_SLICE_S))
+            self._sleep(seen, min(left, WAIT_SLICE_S))
             if self._write_seq() > self.cursor:
                 # Pass the wake-up on, as libfovea does: the writer wakes only
                 # WAKE_FANOUT waiters, each woken one wakes as many more.
-                futex_wake(self._notify_addr, WAKE_FANOUT)
+                if not self._waits or self._waits.count(self.stream_id) > 0:
+                    futex_wake(self._notify_addr, WAKE_FANOUT)
                 return True
+
+    def _sleep(self, seen: int, timeout_s: float) -> None:
+        """FUTEX_WAIT on notify, announced in the wait file first (§4.5) so
+        the daemon wakes us; the announcement precedes the last look at
+        write_seq (futex_add is a full barrier)."""
+        if self._wait_addr is None:
+            futex_wait(self._notify_addr, seen, timeout_s)
+            return
+        futex_add(self._wait_addr, 1)
+        try:
+            seen = self._seg.u32[self._nt]
+            if self._write_seq() <= self.cursor:
+                futex_wait(self._notify_addr, seen, timeout_s)
+        finally:
+            futex_add(self._wait_addr, -1)
 
     def wait_spin(self, timeout: Optional[float] = None) -> bool:
         """Same, busy-polling write_seq: lowest latency, burns a core."""

@@ -121,6 +121,10 @@ SHM_STATE_STARTING = 0
 SHM_STATE_RUNNING = 1
 SHM_STATE_CLOSED = 2
 STREAM_ACTIVE = 0x1
+SHM_WAIT_COUNTED = 0x1  # fovea_shm_header.wait_flags: readers announce sleeps in the wait file
+WAIT_FILE = "wait"
+WAIT_MAGIC = 0x3154494157564F46  # "FOVWAIT1" as a little-endian u64
+WAIT_SLOTS = 64
 SLOT_HEADER_SIZE = 8  # fovea_slot_header: one u64 seqlock word
 
 # UDP

@@ -149,8 +149,14 @@ SHM_HEADER = Layout("fovea_shm_header", [
     _f("notify_any", "u4"), _f("daemon_pid", "u4"),
     # 1.1 (zero in 1.0 segments)
     _f("minor_version", "u4"), _f("stream_total", "u4"), _f("stream_table_offset", "u8"),
-    _f("stream_desc_size", "u4"), _f("reserved32", "u4"), _f("reserved", "u8"),
+    _f("stream_desc_size", "u4"), _f("wait_flags", "u4"), _f("reserved", "u8"),
     _f("streams", STREAM_DESC, C.MAX_STREAMS),
+])
+
+# The wait file (RUNTIME/wait): the one mapping readers write (§4.5).
+WAIT_COUNTS = Layout("fovea_wait_counts", [
+    _f("magic", "u8"), _f("generation", "u8"), _f("size", "u4"), _f("slots", "u4"), _f("any", "u4"),
+    _f("reserved", "u4"), _f("waiters", "u4", C.WAIT_SLOTS),
 ])
 
 # 1.0 had u16 version and u16 kind; 1.1 splits each into two bytes.

@@ -1,0 +1,71 @@
+"""Counted waits (docs/protocol.md section 4.5) from the pure-Python client: a
+reader about to sleep announces itself in the daemon's wait file, with an
+atomic add it makes through FUTEX_WAKE_OP, and takes the announcement back
+when it wakes, so the daemon wakes it (and skips wakes nobody needs)."""
+
+import mmap
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import fovea
+import fovea.protocol as P
+from conftest import BUILD
+
+SEGMENT_HOST = BUILD / "bin" / "fovea-test-segment-host"
+
+
+@pytest.fixture
+def host(runtime_dir):
+    if not SEGMENT_HOST.exists():
+        pytest.skip(f"{SEGMENT_HOST} not built (cmake --build build --target {SEGMENT_HOST.name})")
+    proc = subprocess.Popen([str(SEGMENT_HOST), str(runtime_dir)], stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    assert proc.stdout.readline() == b"ready\n"
+    yield runtime_dir
+    proc.stdin.close()
+    proc.wait(5)
+
+
+def gaze_waiters(runtime_dir):
+    with open(runtime_dir / P.WAIT_FILE, "rb") as f:
+        mm = mmap.mmap(f.fileno(), P.WAIT_COUNTS.size, prot=mmap.PROT_READ)
+    w = np.frombuffer(mm, np.uint32, count=P.WAIT_SLOTS, offset=P.WAIT_COUNTS.offset("waiters"))
+    return lambda: int(w[P.STREAM_GAZE])
+
+
+def test_a_python_reader_announces_its_sleep_and_takes_it_back(host):
+    c = fovea.Client(str(host))
+    assert c.waits is not None, "the client did not map the daemon's wait file"
+    r = c.reader("gaze")
+    count = gaze_waiters(host)
+    assert count() == 0
+    result = []
+    t = threading.Thread(target=lambda: result.append(r.wait(timeout=3.0)))
+    t.start()
+    seen = 0
+    for _ in range(3000):  # the whole sleep, polled every millisecond
+        seen = max(seen, count())
+        if seen or not t.is_alive():
+            break
+        threading.Event().wait(0.001)
+    t.join()
+    assert seen == 1, "the reader slept without announcing it"
+    assert result == [False], "nothing was published, the wait must time out"
+    assert count() == 0, "the announcement was not taken back"
+
+
+def test_futex_add_is_an_atomic_add_from_python():
+    from fovea.futex import futex_add
+    mm = mmap.mmap(-1, 4096)
+    addr = np.frombuffer(mm, np.uint8).ctypes.data
+    words = np.frombuffer(mm, np.uint32)
+    threads = [threading.Thread(target=lambda: [futex_add(addr, 1) for _ in range(2000)]) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert words[0] == 8000
+    futex_add(addr, -1)
+    assert words[0] == 7999
