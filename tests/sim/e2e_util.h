@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <fstream>
 #include <mutex>
 #include <string>
@@ -59,6 +60,18 @@ struct Running {
         th = std::thread([this] { lost = sim::run_with_retry(*a, sink, stop); });
     }
     ~Running() { finish(); }
+    // Until n gaze samples arrived or timeout_ms passed (after the device
+    // stopped sending: what is still in flight is not lost).
+    bool wait_for_gaze(size_t n, int timeout_ms) {
+        for (int waited = 0;; waited += 10) {
+            {
+                std::lock_guard<std::mutex> l(m);
+                if (gaze.size() >= n) return true;
+            }
+            if (waited >= timeout_ms) return false;
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+    }
     void finish() {
         stop = true;
         if (th.joinable()) th.join();

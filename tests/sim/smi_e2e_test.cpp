@@ -45,9 +45,10 @@ TEST(SmiE2E, BinocularSamplesMatchTruthWithDeviceTime) {
     Background b([&](std::atomic<bool>& s) { e.run(s); });
     Running r(adaptor(p, ", rate_hz=120"));
     sleep_ms(1000);
-    r.finish();
-    b.finish();
+    b.finish(); // the tracker stops first: every datagram it sent is then owed to the adaptor
     auto truth = read_jsonl(o.truth_path);
+    r.wait_for_gaze(truth.size(), 5000);
+    r.finish();
     ASSERT_GT(r.gaze.size(), 80u);
     EXPECT_LT(r.gaze.size(), 150u) << "ET_STR 120 must lower the output rate";
     EXPECT_GE(r.gaze.size() + 2, truth.size());
