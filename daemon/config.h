@@ -28,7 +28,7 @@ struct UdpConfig {
 // for readers that do not announce their sleeps (1.0 clients) until one is
 // found; 0 = on every publish.
 struct ShmConfig {
-    int64_t unannounced_wake_us = 1000;
+    int64_t unannounced_wake_us = 100'000;
 };
 
 // gaze.filtered (docs/accuracy.md chooses the defaults from the jitter-lag curve).

@@ -102,7 +102,7 @@ private:
     std::unique_ptr<WaitFile> waits_;
     std::unique_ptr<WakeState[]> wake_; // by id
     WakeState wake_any_;
-    int64_t unannounced_wake_ns_ = 1'000'000;
+    int64_t unannounced_wake_ns_ = 100'000'000; // [shm] unannounced_wake_us's default
 };
 
 } // namespace fovea

@@ -20,9 +20,9 @@ struct GraphRateOptions {
     int rounds = 5;
     bool pin = true;
     bool graph = true;          // false: publish only (no stage graph)
-    // Segment::set_unannounced_wake_ns: 1 ms is the daemon's default; 0 is
+    // Segment::set_unannounced_wake_ns: 100 ms is the daemon's default; 0 is
     // protocol 1.0's rule (a FUTEX_WAKE per publish), the "before" figure.
-    int64_t unannounced_wake_ns = 1'000'000;
+    int64_t unannounced_wake_ns = 100'000'000;
 };
 // Runs in a private runtime folder; returns the JSON figures.
 nlohmann::json graph_rate(const GraphRateOptions& o);

@@ -85,10 +85,13 @@ TEST(WaitCounting, TheSegmentOffersTheWaitFileOfItsGeneration) {
 TEST(WaitCounting, NobodyWaitingCostsOneWakePerIntervalNotOnePerRecord) {
     Dir d;
     Segment seg(d.path, classic_streams());
-    for (int k = 0; k < 1000; ++k) publish_at(seg, k * kStepNs); // 100 ms of record time
-    // One wake per 1 ms (the default interval) for readers that do not
-    // announce: 100, where 1.0's rule made 1000.
-    EXPECT_EQ(seg.wake_calls(FOVEA_STREAM_GAZE), 100u);
+    for (int k = 0; k < 2000; ++k) publish_at(seg, k * kStepNs); // 200 ms of record time
+    // One wake per 100 ms (the default interval) for readers that do not
+    // announce: 2, where 1.0's rule made 2000.
+    EXPECT_EQ(seg.wake_calls(FOVEA_STREAM_GAZE), 2u);
+    seg.set_unannounced_wake_ns(1'000'000);
+    for (int k = 2000; k < 3000; ++k) publish_at(seg, k * kStepNs); // 100 ms more, a wake per ms
+    EXPECT_EQ(seg.wake_calls(FOVEA_STREAM_GAZE), 2u + 100u);
 }
 
 TEST(WaitCounting, IntervalZeroIs10sRuleOfAWakePerPublish) {
