@@ -10,7 +10,7 @@ debs=(
   build-essential cmake ninja-build pkg-config git ccache
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
-  libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
+  libexpat1-dev libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
   libglfw3-dev libegl-dev libgl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libpng-dev
   xvfb xauth
   lintian fakeroot file
@@ -43,5 +43,7 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install -q pytest numpy pylsl matplotlib
 # REMoDNaV (Dar, Wagner & Hanke 2021): a baseline row of `fovea bench events`; the bench skips it when absent.
 "$venv/bin/python" -m pip install -q remodnav==1.1.1 || echo "bootstrap: remodnav not installed (the events bench will skip its baseline row)"
+# pyxdf (the XDF reader of the LSL project): the independent reader of the recorder's tests.
+"$venv/bin/python" -m pip install -q pyxdf
 "$venv/bin/python" -m pip install -q -e clients/python
 echo "$want" > "$stamp"
