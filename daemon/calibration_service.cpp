@@ -28,6 +28,20 @@ bool CalibrationMap::read(Maps& out) const {
     return false; // a writer kept us out: publish this sample unmapped
 }
 
+nlohmann::json CalibrationMap::describe() const {
+    nlohmann::json out{{"active", active()}, {"by", "fovea"}};
+    Maps m;
+    if (!active() || !read(m)) return out;
+    const char* names[2] = {"left", "right"};
+    for (int e = 0; e < 2; ++e) {
+        const PolyMap& p = m.eye[e];
+        if (!p.valid) continue;
+        out["eyes"][names[e]] = {{"ax", p.ax}, {"ay", p.ay}, {"cx", p.cx}, {"cy", p.cy}, {"sx", p.sx},
+                                 {"sy", p.sy}, {"degrees", p.degrees}};
+    }
+    return out;
+}
+
 void CalibrationMap::apply(fovea_gaze_sample& s) const {
     if (!active()) return;
     Maps m;

@@ -34,6 +34,9 @@ public:
     void set(const PolyMap& left, const PolyMap& right, const Screen& screen);
     void clear();
     bool active() const { return active_.load(std::memory_order_acquire); }
+    // The installed map (coefficients and normalisation per eye) as JSON, for
+    // the `session` query: what a recording stores as its active calibration.
+    nlohmann::json describe() const;
     // Maps each eye's raw[] to x/y when the eye has a fitted map. Allocation-free.
     void apply(fovea_gaze_sample& s) const;
 

@@ -169,7 +169,9 @@ DaemonConfig parse_config(std::string_view text, const std::string& source) {
     } catch (const toml::parse_error& e) {
         throw ConfigError(fmt::format("{}: {}", where(source, e.source()), e.description()));
     }
-    return parse_config_table(std::move(root), source);
+    DaemonConfig cfg = parse_config_table(std::move(root), source);
+    cfg.text = text;
+    return cfg;
 }
 
 DaemonConfig parse_config_table(std::shared_ptr<toml::table> parsed, const std::string& source) {

@@ -69,6 +69,7 @@ struct DeviceEntry {
 
 struct DaemonConfig {
     std::string source = "<built-in defaults>";
+    std::string text; // the TOML as read (for recordings: the `session` control query)
     Screen screen;
     UdpConfig udp;
     FilterConfig filter;

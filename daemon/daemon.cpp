@@ -232,18 +232,24 @@ std::string Daemon::reload() {
 nlohmann::json Daemon::handle(const nlohmann::json& req, ControlSession& s) {
     const std::string cmd = req["cmd"];
     static const std::set<std::string, std::less<>> kReader{"ping", "status", "devices", "streams", "subscribe",
-                                                            "unsubscribe"};
+                                                            "unsubscribe", "session"};
     static const std::set<std::string, std::less<>> kOperator{"calibrate", "validate", "device", "actuator", "reload"};
     const bool reader_cmd = kReader.count(cmd) != 0, operator_cmd = kOperator.count(cmd) != 0;
     if (!reader_cmd && !operator_cmd)
         return error(fmt::format("unknown cmd \"{}\" (known: ping, status, devices, streams, subscribe, "
-                                 "unsubscribe, calibrate, validate, device, actuator, reload)", cmd));
+                                 "unsubscribe, session, calibrate, validate, device, actuator, reload)", cmd));
     std::string denied = access_.check(cmd, operator_cmd ? Role::Operator : Role::Reader, s.peer);
     if (!denied.empty()) return error(denied);
     if (cmd == "ping") return {{"ok", true}, {"role", role_name(access_.role(s.peer))}};
     if (cmd == "status") return status_json();
     if (cmd == "devices") return {{"ok", true}, {"devices", devices_json()}};
     if (cmd == "streams") return {{"ok", true}, {"streams", streams_json()}};
+    // What a recording keeps of this daemon: its configuration as read and the active calibration.
+    if (cmd == "session")
+        return {{"ok", true},
+                {"config", {{"source", cfg_.source}, {"text", cfg_.text}}},
+                {"calibration", calib_map_.describe()},
+                {"daemon", status_json()["daemon"]}};
     if (cmd == "subscribe") return change_subscription(req, s, true);
     if (cmd == "unsubscribe") return change_subscription(req, s, false);
     if (cmd == "calibrate" || cmd == "validate") return calib_->handle(s.fd, req);

@@ -1,3 +1,6 @@
 # Sessions: what outlives a live stream. xdf/ is the pure XDF 1.0 codec
-# (LabRecorder's file format); the recorder, replay and LSL outlets build on it.
+# (LabRecorder's file format); channels/ maps protocol records to XDF/LSL
+# channels; record/ is `fovea record`.
 add_subdirectory(xdf)
+add_subdirectory(channels)
+add_subdirectory(record)

@@ -18,6 +18,7 @@ int cmd_calibrate(const Args& a);
 int cmd_validate(const Args& a);
 int cmd_decode(const Args& a); // runs fovea-decode
 int cmd_probe(const Args& a);  // runs fovea-probe
+int cmd_record(const Args& a); // XDF recording (docs/sessions.md)
 int cmd_bench_reader(const Args& a); // internal: one reader process of `bench latency`
 
 // Directory of the running executable (to find fovea-bench-*).

@@ -45,7 +45,9 @@ public:
     std::string runtime_dir() const { return value("--runtime-dir").value_or(""); }
 
 private:
-    static bool is_flag(const std::string& s) { return s == "--json" || s == "--clear" || s == "--no-apply"; }
+    static bool is_flag(const std::string& s) {
+        return s == "--json" || s == "--clear" || s == "--no-apply" || s == "--no-sync" || s == "--fast";
+    }
     const Args& a_;
 };
 
