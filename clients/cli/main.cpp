@@ -23,6 +23,7 @@ const Command kCommands[] = {
     {"decode", fovea::cli::cmd_decode, "decode DEVICE [options] < raw: device bytes as JSON (docs/decode.md)"},
     {"probe", fovea::cli::cmd_probe, "probe DEVICE [key=value ...]: capabilities claimed vs delivered"},
     {"record", fovea::cli::cmd_record, "record OUT.xdf [STREAM,...] [--seconds S]: streams to XDF (docs/sessions.md)"},
+    {"replay", fovea::cli::cmd_replay, "replay SESSION.xdf [--speed N|--fast] [--loop] [--keep]: a recording as live streams"},
     {"doctor", fovea::cli::cmd_doctor, "doctor [--config FILE]: daemon, groups, runtime folder, devices, each with the fix"},
     {"bench", fovea::cli::cmd_bench, "bench NAME [--json] ...: runs fovea-bench-NAME (latency, ...)"},
 };

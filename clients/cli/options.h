@@ -46,7 +46,8 @@ public:
 
 private:
     static bool is_flag(const std::string& s) {
-        return s == "--json" || s == "--clear" || s == "--no-apply" || s == "--no-sync" || s == "--fast";
+        return s == "--json" || s == "--clear" || s == "--no-apply" || s == "--no-sync" || s == "--fast" ||
+               s == "--loop" || s == "--paused" || s == "--keep";
     }
     const Args& a_;
 };

@@ -214,7 +214,7 @@ void Parser::samples(Cursor c, uint64_t start)
             continue;
         }
         auto b = c.take(vsize * s.channel_count, "sample values");
-        raw.insert(raw.end(), b.begin(), b.end());
+        if (s.format == Format::int64) raw.insert(raw.end(), b.begin(), b.end());
         for (uint32_t ch = 0; ch < s.channel_count; ++ch) {
             const uint8_t *v = b.data() + ch * vsize;
             double d = 0;

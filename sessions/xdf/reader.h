@@ -28,14 +28,14 @@ struct Stream {
 
     std::vector<double> timestamps;           // one per sample (deduced ones filled in)
     std::vector<double> values;               // numeric streams: samples × channels, row-major
-    std::vector<uint8_t> raw;                 // numeric streams: the same values as stored (little-endian)
+    std::vector<uint8_t> raw;                 // int64 streams only: the values as stored (exact beyond 2^53)
     std::vector<std::string> strings;         // string streams: samples × channels
     std::vector<std::pair<double, double>> clock_offsets; // (collection time, offset)
 
     size_t sample_count() const { return timestamps.size(); }
     double value(size_t sample, size_t channel) const { return values[sample * channel_count + channel]; }
-    // The stored value exactly, for int64 beyond 2^53 (T must match format).
-    template <class T> T typed(size_t sample, size_t channel) const
+    // An int64 stream's stored value exactly (beyond 2^53 the double in values rounds).
+    template <class T = int64_t> T typed(size_t sample, size_t channel) const
     {
         T v;
         std::memcpy(&v, raw.data() + (sample * channel_count + channel) * sizeof(T), sizeof(T));

@@ -123,7 +123,6 @@ TEST(XdfReader, ReadsAHandAssembledFileWithDeducedTimestamps)
     EXPECT_DOUBLE_EQ(s.timestamps[1], 5.1 + 0.1);
     EXPECT_EQ(s.value(0, 0), 192);
     EXPECT_EQ(s.value(1, 2), 32);
-    EXPECT_EQ(s.typed<int16_t>(0, 1), 255);
 }
 
 std::string temp_path(const char *name)

@@ -1,0 +1,136 @@
+#include "xdf_replay.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "adaptor_util.h"
+#include "config_error.h"
+#include "foundation/clock.h"
+#include "xdf_replay/codec.h"
+
+namespace fovea {
+namespace {
+
+struct ReplayOptions {
+    std::string path;
+    double speed = 1; // 0: as fast as possible
+    bool loop = false;
+    bool paused = false; // wait for the text command "play" (control: {"cmd":"device","name":..,"send":"play"})
+};
+
+ReplayOptions parse(const DeviceConfig& cfg) {
+    const toml::table& t = *cfg.table;
+    const std::string& f = cfg.source;
+    reject_unknown_keys(t, f, {"name", "driver", "path", "speed", "loop", "paused"}, "an xdf_replay [[device]]");
+    ReplayOptions o;
+    o.path = get_or<std::string>(t, f, "path", "");
+    if (o.path.empty()) config_fail(f, t.get("path"), "path", "the recording to replay (an .xdf file)");
+    if (o.path[0] != '/' && f.find('/') != std::string::npos) o.path = f.substr(0, f.rfind('/') + 1) + o.path;
+    o.speed = get_or<double>(t, f, "speed", 1.0, 0.0, 1000.0);
+    o.loop = get_or<bool>(t, f, "loop", false);
+    o.paused = get_or<bool>(t, f, "paused", false);
+    return o;
+}
+
+class XdfReplay final : public Adaptor {
+public:
+    XdfReplay(const DeviceConfig& cfg, ReplayOptions o, replay::ReplayScript s)
+        : cfg_(cfg), o_(std::move(o)), s_(std::move(s)) {}
+
+    Capabilities capabilities() const override {
+        Capabilities c;
+        if (!s_.gaze.empty()) {
+            c.roles.bits |= kRoleEye;
+            c.flags |= FOVEA_CAP_GAZE | FOVEA_CAP_BINOCULAR | FOVEA_CAP_PUPIL | FOVEA_CAP_RAW_MEASURE |
+                       FOVEA_CAP_DEVICE_TIME;
+        }
+        if (!s_.head.empty()) {
+            c.roles.bits |= kRoleHead;
+            c.flags |= FOVEA_CAP_HEAD_POSE;
+        }
+        c.nominal_rate_hz = rate();
+        c.model = "XDF replay of " + o_.path;
+        c.text_commands = true; // "play" starts a paused replay
+        return c;
+    }
+
+    void open() override {}
+    void close() noexcept override {}
+
+    // Each record keeps the recording's spacing: t_host_ns = start + (t - t0),
+    // so the derived streams come out the same at every speed; at N× it is
+    // sent when the wall clock reaches start + (t - t0) / N.
+    void run(SampleSink& sink, const std::atomic<bool>& stop) override {
+        if (o_.paused && !wait_for_play(sink, stop)) return;
+        sink.status(FOVEA_DEV_STREAMING, 0, "replaying");
+        do {
+            const int64_t start = mono_ns();
+            replay::Cursor c;
+            while (!c.done(s_) && !stop.load(std::memory_order_relaxed)) {
+                const bool gaze = c.next_is_gaze(s_);
+                const int64_t t = gaze ? s_.gaze[c.gaze].h.t_host_ns : s_.head[c.head].h.t_host_ns;
+                if (o_.speed > 0) {
+                    const int64_t due = start + int64_t(double(t - s_.t0_ns) / o_.speed);
+                    if (due - mono_ns() > 50'000'000) { // a long pause in the recording: keep noticing stop
+                        sleep_until_ns(mono_ns() + 50'000'000);
+                        continue;
+                    }
+                    sleep_until_ns(due);
+                }
+                if (gaze) {
+                    fovea_gaze_sample g = s_.gaze[c.gaze++];
+                    g.h.device_id = cfg_.device_id;
+                    g.h.t_host_ns = start + (g.h.t_host_ns - s_.t0_ns);
+                    sink.gaze(g);
+                } else {
+                    fovea_head_pose p = s_.head[c.head++];
+                    p.h.device_id = cfg_.device_id;
+                    p.h.t_host_ns = start + (p.h.t_host_ns - s_.t0_ns);
+                    sink.head_pose(p);
+                }
+            }
+        } while (o_.loop && !stop.load());
+        if (stop.load()) return;
+        sink.status(FOVEA_DEV_STOPPED, 0, "replay finished");
+        while (!stop.load()) sleep_for_ns(50'000'000); // done: the device loop must not reopen it
+    }
+
+private:
+    bool wait_for_play(SampleSink& sink, const std::atomic<bool>& stop) {
+        sink.status(FOVEA_DEV_STREAMING, 0, "paused: send \"play\"");
+        DeviceCommand c;
+        while (!stop.load()) {
+            while (sink.next_command(c)) {
+                if (c.op == DeviceCommand::Text && std::string_view(c.text) == "play") return true;
+                sink.device_message("unknown command (this replay takes \"play\")");
+            }
+            sleep_for_ns(5'000'000);
+        }
+        return false;
+    }
+
+    double rate() const {
+        const auto& v = s_.gaze;
+        if (v.size() < 2 || v.back().h.t_host_ns <= v.front().h.t_host_ns) return 0;
+        return double(v.size() - 1) * 1e9 / double(v.back().h.t_host_ns - v.front().h.t_host_ns);
+    }
+
+    DeviceConfig cfg_;
+    ReplayOptions o_;
+    replay::ReplayScript s_;
+};
+
+} // namespace
+
+std::unique_ptr<Adaptor> make_xdf_replay(const DeviceConfig& cfg) {
+    ReplayOptions o = parse(cfg);
+    replay::ReplayScript s;
+    try {
+        s = replay::load_replay(o.path);
+    } catch (const std::exception& e) {
+        config_fail(cfg.source, cfg.table->get("path"), "path", e.what());
+    }
+    return std::make_unique<XdfReplay>(cfg, std::move(o), std::move(s));
+}
+
+} // namespace fovea
