@@ -20,6 +20,7 @@ int cmd_decode(const Args& a); // runs fovea-decode
 int cmd_probe(const Args& a);  // runs fovea-probe
 int cmd_record(const Args& a); // XDF recording (docs/sessions.md)
 int cmd_replay(const Args& a); // a recording through a replay daemon
+int cmd_lsl(const Args& a);    // LSL outlets for streams
 int cmd_bench_reader(const Args& a); // internal: one reader process of `bench latency`
 
 // Directory of the running executable (to find fovea-bench-*).

@@ -24,6 +24,7 @@ const Command kCommands[] = {
     {"probe", fovea::cli::cmd_probe, "probe DEVICE [key=value ...]: capabilities claimed vs delivered"},
     {"record", fovea::cli::cmd_record, "record OUT.xdf [STREAM,...] [--seconds S]: streams to XDF (docs/sessions.md)"},
     {"replay", fovea::cli::cmd_replay, "replay SESSION.xdf [--speed N|--fast] [--loop] [--keep]: a recording as live streams"},
+    {"lsl", fovea::cli::cmd_lsl, "lsl STREAM[,STREAM...] [--seconds S]: LSL outlets (docs/sessions.md)"},
     {"doctor", fovea::cli::cmd_doctor, "doctor [--config FILE]: daemon, groups, runtime folder, devices, each with the fix"},
     {"bench", fovea::cli::cmd_bench, "bench NAME [--json] ...: runs fovea-bench-NAME (latency, ...)"},
 };

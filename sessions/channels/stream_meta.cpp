@@ -51,12 +51,25 @@ double nominal_rate(const StreamSource &s, const nlohmann::json &status)
     return 0;
 }
 
-std::string element(const char *tag, const std::string &text)
-{
-    return std::string("\t\t\t<") + tag + ">" + xdf::xml_escape(text) + "</" + tag + ">\n";
-}
-
 } // namespace
+
+std::vector<std::pair<std::string, std::string>> fovea_fields(const StreamSource &s, const nlohmann::json &session,
+                                                             const nlohmann::json &status)
+{
+    const nlohmann::json daemon = session.value("daemon", nlohmann::json::object());
+    const nlohmann::json config = session.value("config", nlohmann::json::object());
+    return {{"stream_id", std::to_string(s.id)},
+            {"record_type", std::to_string(s.record_type)},
+            {"record_size", std::to_string(s.record_size)},
+            {"time_base", "CLOCK_MONOTONIC seconds (the clock of liblsl's local_clock on Linux)"},
+            {"daemon_version", daemon.value("version", "")},
+            {"generation", std::to_string(daemon.value("generation", uint64_t{0}))},
+            {"runtime_dir", daemon.value("runtime_dir", "")},
+            {"device", device_of(s, status)},
+            {"config_source", config.value("source", "")},
+            {"config", config.value("text", "")},
+            {"calibration", session.value("calibration", nlohmann::json::object()).dump()}};
+}
 
 xdf::StreamInfo stream_info(const StreamSource &s, const nlohmann::json &session, const nlohmann::json &status,
                             double created_at)
@@ -78,17 +91,10 @@ xdf::StreamInfo stream_info(const StreamSource &s, const nlohmann::json &session
     i.uid = i.source_id + "/" + std::to_string(daemon.value("generation", uint64_t{0}));
     i.created_at = created_at;
     for (const ChannelDef &c : l->channels) i.channels.push_back({c.label, c.unit, c.type});
-    const nlohmann::json config = session.value("config", nlohmann::json::object());
-    i.desc_xml = "\t\t<fovea>\n" + element("stream_id", std::to_string(s.id)) +
-                 element("record_type", std::to_string(s.record_type)) +
-                 element("record_size", std::to_string(s.record_size)) +
-                 element("time_base", "CLOCK_MONOTONIC seconds (the clock of liblsl's local_clock on Linux)") +
-                 element("daemon_version", daemon.value("version", "")) +
-                 element("generation", std::to_string(daemon.value("generation", uint64_t{0}))) +
-                 element("runtime_dir", runtime_dir) + element("device", device_of(s, status)) +
-                 element("config_source", config.value("source", "")) + element("config", config.value("text", "")) +
-                 element("calibration", session.value("calibration", nlohmann::json::object()).dump()) +
-                 "\t\t</fovea>\n";
+    i.desc_xml = "\t\t<fovea>\n";
+    for (const auto &[tag, text] : fovea_fields(s, session, status))
+        i.desc_xml += "\t\t\t<" + tag + ">" + xdf::xml_escape(text) + "</" + tag + ">\n";
+    i.desc_xml += "\t\t</fovea>\n";
     return i;
 }
 

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace fovea::sessions {
 
@@ -24,6 +26,11 @@ struct StreamSource {
 std::string host_name();
 // "fovea/HOST/RUNTIME_DIR/STREAM": the same for the same daemon and stream after any restart.
 std::string source_id(const std::string &host, const std::string &runtime_dir, const std::string &stream);
+
+// The desc/fovea fields of a stream (tag, text): its id and record type, the
+// daemon, its configuration as read and the active calibration (JSON).
+std::vector<std::pair<std::string, std::string>> fovea_fields(const StreamSource &s, const nlohmann::json &session,
+                                                             const nlohmann::json &status);
 
 // session: the `session` reply ({config, calibration, daemon}); status: the
 // `status` reply (devices for the nominal rates). Throws std::runtime_error for
