@@ -1,6 +1,7 @@
 // The latency bench: starts fovead with a synthetic tracker at the given
 // rate in a private runtime folder, runs reader processes phase by phase, and
-// prints one JSON object with shm_wait, shm_spin, udp, lsl and the writer-cost
+// prints one JSON object with shm_wait, shm_spin, udp, lsl (pylsl to pylsl), lsl_native and
+// lsl_bridge (Fovea's gaze through `fovea lsl` / a Python bridge to a pylsl inlet) and the writer-cost
 // sweep over reader counts.
 #include <pthread.h>
 #include <sched.h>
@@ -183,6 +184,22 @@ int run_latency(const LatencyOptions& o) {
         out["lsl"] = l.is_discarded() ? json{{"error", "lsl bench failed"}} : l;
     } else {
         out["lsl"] = {{"skipped", "pylsl not importable (run scripts/bootstrap.sh)"}};
+    }
+
+    // Fovea's own LSL outlets on this daemon's gaze stream, native (`fovea lsl`)
+    // and the Python bridge it was chosen over (docs/sessions.md).
+    const std::string fovea_script = std::string(FOVEA_SOURCE_DIR) + "/bench/lsl_fovea_latency.py";
+    for (const char* via : {"native", "bridge"}) {
+        const std::string key = std::string("lsl_") + via;
+        if (!out["lsl"].contains("p50_us") || access(fovea_script.c_str(), R_OK) != 0) {
+            out[key] = {{"skipped", "pylsl not importable (run scripts/bootstrap.sh)"}};
+            continue;
+        }
+        KeepAwake awake(o.keep_awake);
+        json l = json::parse(run_capture({py, fovea_script, "--via", via, "--seconds", secs, "--runtime-dir", d.runtime,
+                                          "--fovea", bindir + "/fovea"}),
+                             nullptr, false);
+        out[key] = l.is_discarded() ? json{{"error", "lsl_fovea_latency.py failed"}} : l;
     }
 
     // Writer cost against the number of waiting readers.

@@ -190,8 +190,10 @@ void Recorder::flush()
     }
     last_flush_ = now;
     try {
+        const auto t = std::chrono::steady_clock::now();
         writer_->flush();
         if (opt_.sync) writer_->sync();
+        flush_ms_.push_back(std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - t).count());
         disk_error_.clear();
     } catch (const xdf::Error &e) {
         disk_error_ = e.what();
