@@ -56,6 +56,7 @@ const LibLsl &load_liblsl(const std::string &self_dir)
         bind(h, "lsl_create_outlet", l->create_outlet, p);
         bind(h, "lsl_destroy_outlet", l->destroy_outlet, p);
         bind(h, "lsl_push_sample_dtp", l->push_sample_dtp, p);
+        bind(h, "lsl_push_chunk_dtnp", l->push_chunk_dtnp, p);
         bind(h, "lsl_push_sample_strtp", l->push_sample_strtp, p);
         bind(h, "lsl_have_consumers", l->have_consumers, p);
         bind(h, "lsl_local_clock", l->local_clock, p);

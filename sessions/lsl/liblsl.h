@@ -27,6 +27,8 @@ struct LibLsl {
     lsl_outlet (*create_outlet)(lsl_streaminfo info, int32_t chunk_size, int32_t max_buffered);
     void (*destroy_outlet)(lsl_outlet out);
     int32_t (*push_sample_dtp)(lsl_outlet out, const double *data, double timestamp, int32_t pushthrough);
+    int32_t (*push_chunk_dtnp)(lsl_outlet out, const double *data, unsigned long data_elements,
+                               const double *timestamps, int32_t pushthrough);
     int32_t (*push_sample_strtp)(lsl_outlet out, const char **data, double timestamp, int32_t pushthrough);
     int32_t (*have_consumers)(lsl_outlet out);
     double (*local_clock)();

@@ -17,7 +17,8 @@ struct Outlets::Outlet {
     fovea_reader *reader = nullptr;
     lsl_outlet outlet = nullptr;
     std::vector<uint8_t> batch;
-    std::vector<double> values;       // one sample
+    std::vector<double> values;       // a batch of samples, row-major
+    std::vector<double> stamps;       // their time stamps
     std::vector<std::string> strings; // one sample of a text stream
     std::vector<const char *> cstrs;
     uint64_t pushed = 0, lost = 0;
@@ -66,7 +67,8 @@ Outlets::Outlets(Client &client, const LibLsl &lib, OutletOptions opt) : client_
         client_.subscribe(found->id);
         detail::check(fovea_reader_open(client_.get(), found->id, &o->reader));
         o->batch.resize(kBatch * found->record_size);
-        o->values.resize(o->layout->channels.size());
+        o->values.resize(kBatch * o->layout->channels.size());
+        o->stamps.resize(kBatch);
         o->strings.resize(o->layout->channels.size());
         o->cstrs.resize(o->layout->channels.size());
         outlets_.push_back(std::move(o));
@@ -92,21 +94,22 @@ void Outlets::push(Outlet &o)
         if (r == FOVEA_ERR_RESTARTED) continue; // reattached to a restarted daemon
         detail::check(r);
         o.lost += lost;
+        const size_t nch = o.layout->channels.size();
         for (size_t i = 0; i < n; ++i) {
             const uint8_t *rec = o.batch.data() + i * rs;
             fovea_record_header h;
             std::memcpy(&h, rec, sizeof h);
-            const double ts = double(h.t_host_ns) * 1e-9;
-            const int32_t through = i + 1 == n ? 1 : 0; // one send per batch
-            if (o.layout->text) {
+            o.stamps[i] = double(h.t_host_ns) * 1e-9;
+            if (o.layout->text) { // rare (state changes): one sample at a time
                 sessions::to_strings(*o.layout, rec, o.strings.data());
                 for (size_t c = 0; c < o.strings.size(); ++c) o.cstrs[c] = o.strings[c].c_str();
-                lib_.push_sample_strtp(o.outlet, o.cstrs.data(), ts, through);
+                lib_.push_sample_strtp(o.outlet, o.cstrs.data(), o.stamps[i], 1);
             } else {
-                sessions::to_values(*o.layout, rec, o.values.data());
-                lib_.push_sample_dtp(o.outlet, o.values.data(), ts, through);
+                sessions::to_values(*o.layout, rec, o.values.data() + i * nch);
             }
         }
+        // The batch as one chunk with a time stamp per sample, sent at once.
+        if (n && !o.layout->text) lib_.push_chunk_dtnp(o.outlet, o.values.data(), n * nch, o.stamps.data(), 1);
         o.pushed += n;
         if (n < kBatch) return;
     }
