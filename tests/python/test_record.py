@@ -42,17 +42,21 @@ def column(stream, label):
 def test_recording_holds_every_record_a_live_reader_saw(fovead, runtime_dir, tmp_path):
     fovead(scripted_config(rate_hz=500))
     out = tmp_path / "s.xdf"
-    rec = subprocess.Popen(record_cmd(runtime_dir, out, "gaze,gaze.filtered,events,status", "--seconds", "1.5"),
+    rec = subprocess.Popen(record_cmd(runtime_dir, out, "gaze,gaze.filtered,events,status"),
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = rec.stderr.readline()  # printed once every stream is subscribed and its reader open
+    assert "recording to" in first, first + rec.stderr.read()
     seen = []
     with fovea.Client(str(runtime_dir)) as c:
         c.subscribe("gaze.filtered")
-        r = c.reader("gaze.filtered")
+        r = c.reader("gaze.filtered")  # opened after the recorder's: everything it sees is recorded
         deadline = time.monotonic() + 1.0
         while time.monotonic() < deadline:
             batch, _ = r.read_new()
             seen.append(batch)
             time.sleep(0.01)
+        seen.append(r.read_new()[0])
+    rec.send_signal(signal.SIGINT)
     _, err = rec.communicate(timeout=30)
     assert rec.returncode == 0, err
     assert "on disk" in err  # progress and size on the terminal
@@ -72,7 +76,7 @@ def test_recording_holds_every_record_a_live_reader_saw(fovead, runtime_dir, tmp
     # every record the live reader saw while the recorder ran, field by field
     idx = {int(q): i for i, q in enumerate(seq)}
     common = [k for k, q in enumerate(seen["h"]["seq"]) if int(q) in idx]
-    assert len(common) > 0.8 * len(seen)
+    assert len(common) == len(seen), "records the live reader saw are missing from the file"
     for k in common[:: max(1, len(common) // 50)]:
         i = idx[int(seen["h"]["seq"][k])]
         assert column(g, "t_host_ns")[i] == seen["h"]["t_host_ns"][k]
@@ -96,8 +100,10 @@ def test_recording_holds_every_record_a_live_reader_saw(fovead, runtime_dir, tmp
 def test_sigkill_leaves_a_file_pyxdf_loads(fovead, runtime_dir, tmp_path):
     fovead(scripted_config(rate_hz=1000))
     out = tmp_path / "k.xdf"
-    rec = subprocess.Popen(record_cmd(runtime_dir, out, "gaze,events"), stderr=subprocess.PIPE)
-    time.sleep(1.2)
+    rec = subprocess.Popen(record_cmd(runtime_dir, out, "gaze,events"), stderr=subprocess.PIPE, text=True)
+    first = rec.stderr.readline()
+    assert "recording to" in first, first + rec.stderr.read()
+    time.sleep(0.6)
     with fovea.Client(str(runtime_dir)) as c:
         latest_before_kill = c.reader("gaze").latest()["h"]["t_host_ns"] * 1e-9
     rec.send_signal(signal.SIGKILL)
