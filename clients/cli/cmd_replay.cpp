@@ -102,6 +102,7 @@ int cmd_replay(const Args& a) {
     const bool tty = isatty(STDERR_FILENO);
     pid_t pid = -1;
     int rc = 0;
+    const auto dir = std::filesystem::temp_directory_path() / ("fovea-replay-" + std::to_string(getpid()));
     try {
         const xdf::Recording rec = xdf::read_file(s.path);
         for (const std::string& p : rec.problems)
@@ -118,7 +119,6 @@ int cmd_replay(const Args& a) {
         const uint64_t total = src->sample_count();
         const double span = src->timestamps.back() - src->timestamps.front();
 
-        const auto dir = std::filesystem::temp_directory_path() / ("fovea-replay-" + std::to_string(getpid()));
         std::filesystem::create_directories(dir);
         const std::string config = (dir / "fovead.toml").string();
         std::ofstream(config) << sessions::replay_config(rec, s);
@@ -153,7 +153,6 @@ int cmd_replay(const Args& a) {
             std::this_thread::sleep_for(std::chrono::milliseconds(20));
         }
         if (tty) std::fprintf(stderr, "\n");
-        std::filesystem::remove_all(dir);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "%sfovea replay: %s\n", tty ? "\n" : "", e.what());
         rc = 1;
@@ -163,6 +162,8 @@ int cmd_replay(const Args& a) {
         int st = 0;
         waitpid(pid, &st, 0);
     }
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec); // the replay daemon's configuration
     return rc;
 }
 
