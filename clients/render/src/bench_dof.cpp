@@ -110,6 +110,17 @@ std::vector<Method> methods() {
                  s.packed = true;
                  return s;
              }()},
+            {"seed_k4_adaptive_skip_half", true, [&] {
+                 DofSettings s = seed(4, true, false, true);
+                 s.half_res = true;
+                 return s;
+             }()},
+            {"seed_k4_adaptive_skip_half_2px", true, [&] {
+                 DofSettings s = seed(4, true, false, true);
+                 s.half_res = true;
+                 s.half_spacing_px = 2.0f;
+                 return s;
+             }()},
             {"gather_49tap_packed", true, [&] {
                  DofSettings s = gather(49);
                  s.packed = true;
@@ -145,6 +156,8 @@ int run_bench_dof(const Options& opt) {
     FrameRenderer fr(w, h);
     std::unique_ptr<Scene> scenes[2];
     for (const BenchFrame& bf : kFrames) {
+        if (!opt.bench_frames.empty() && ("," + opt.bench_frames + ",").find(std::string(",") + bf.name + ",") == std::string::npos)
+            continue;
         Options so = opt;
         so.scene = bf.scene;
         auto& scene = scenes[so.scene == "terrain" ? 1 : 0];
@@ -160,7 +173,7 @@ int run_bench_dof(const Options& opt) {
         const Disk fovea{bf.gaze.x * w, bf.gaze.y * h, 5.0 * ppd};
         AccumOptions ao;
         ao.ppd = ppd;
-        ao.max_samples = 1024; // large near-focus blurs converge slowly
+        ao.max_samples = opt.reference_samples; // 1024: large near-focus blurs converge slowly
         AccumResult ref = accumulate_reference(*scene, cam, lens, focus, w, h, ao);
         fr.draw_scene(*scene, cam); // the reference reused GL state; redraw the pinhole frame
         nlohmann::json jf;
@@ -234,7 +247,8 @@ int run_bench_dof(const Options& opt) {
                                            {"fovea_one_minus_ssim", mean_of(m.name, "fovea_one_minus_ssim")}};
     for (const char* seed : {"seed_k8_16tap", "seed_k4_16tap", "seed_k4_16tap_mip", "seed_k4_adaptive", "seed_k4_adaptive_skip",
                              "seed_k4_adaptive2px_skip", "seed_k4_adaptive_skip_packed",
-                             "seed_k4_adaptive2px_skip_packed", "gather_49tap_packed"})
+                             "seed_k4_adaptive2px_skip_packed", "seed_k4_adaptive_skip_half",
+                             "seed_k4_adaptive_skip_half_2px", "gather_49tap_packed"})
         sum["seed_vs_gather49"][seed] = {{"cost_ratio", mean_of(seed, "ms_median") / mean_of("gather_49tap", "ms_median")},
                                          {"flip_ratio", mean_of(seed, "flip") / mean_of("gather_49tap", "flip")},
                                          {"fovea_flip_ratio", mean_of(seed, "fovea_flip") / mean_of("gather_49tap", "fovea_flip")}};

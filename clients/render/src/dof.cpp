@@ -127,9 +127,10 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
     glDisable(GL_BLEND);
     const float max_radius = static_cast<float>(lens.max_radius_frac * h_);
     // 1. CoC (Eq. 1), near and far separately.
-    const Program& cp = s.packed ? coc_pack_prog_ : coc_prog_;
+    const bool packed = s.packed || s.half_res;
+    const Program& cp = packed ? coc_pack_prog_ : coc_prog_;
     const float scale = static_cast<float>(coc_pixel_scale(lens, focus_m, fovy_rad, h_));
-    (s.packed ? coc_pack_fbo_ : coc_fbo_).bind();
+    (packed ? coc_pack_fbo_ : coc_fbo_).bind();
     glUseProgram(cp.id());
     depth.bind(0);
     colour.bind(1);
@@ -178,6 +179,9 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
         tri_.draw();
     }
     st.near_pass = need_near;
+    // Large blurs at half resolution (only when some pixel can use them).
+    const bool half = s.half_res && (!s.tile_skip || st.max_radius >= s.half_from_px);
+    if (half) gather_half(s, need_near, static_cast<float>(focus_m), scale, max_radius);
 
     // 4. Composite with the Poisson gather.
     if (s.prefilter) {
@@ -195,7 +199,11 @@ DofStats DofRenderer::apply(const Texture2D& colour, const Texture2D& depth, con
     glUniform1i(uniform(comp, "u_near_blurred"), 2);
     pack_.bind(3);
     glUniform1i(uniform(comp, "u_pack"), 3);
-    glUniform1i(uniform(comp, "u_packed"), s.packed ? 1 : 0);
+    glUniform1i(uniform(comp, "u_packed"), packed ? 1 : 0);
+    if (half) half_.bind(4);
+    glUniform1i(uniform(comp, "u_half_tex"), 4);
+    glUniform1i(uniform(comp, "u_half"), half ? 1 : 0);
+    glUniform1f(uniform(comp, "u_half_from"), s.half_from_px);
     glUniform1f(uniform(comp, "u_focus"), static_cast<float>(focus_m));
     glUniform1f(uniform(comp, "u_scale"), scale);
     glUniform1i(uniform(comp, "u_use_near"), need_near ? 1 : 0);

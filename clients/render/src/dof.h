@@ -28,6 +28,9 @@ struct DofSettings {
     bool adaptive_taps = false; // taps grow with the radius: `taps` at least, up to 71
     float tap_spacing_px = 1.5f; // adaptive: target distance between taps
     bool packed = false;       // one fetch per tap: colour + signed blur packed in RGBA16F
+    bool half_res = false;     // radii >= half_from_px gathered at half resolution (implies packed)
+    float half_from_px = 3.0f;
+    float half_spacing_px = 0; // tap spacing of the half-res gather (0: tap_spacing_px)
 };
 
 // What the last apply() did, for the bench and tests.
@@ -53,6 +56,8 @@ private:
     void classify_tiles(const DofSettings& s, DofStats& st);
     void ensure_near_targets(int factor);
     void draw_quads(const std::vector<float>& ndc);
+    // Half-resolution gather of the large blurs (dof_half.cpp).
+    void gather_half(const DofSettings& s, bool use_near, float focus_m, float scale, float max_radius);
 
     int w_, h_;
     Texture2D coc_, pack_;
@@ -65,6 +70,9 @@ private:
     Framebuffer tiles_fbo_;
     std::vector<float> tile_data_, tile_nbr_;
     std::vector<float> blur_quads_, copy_quads_;
+    Texture2D half_;
+    Framebuffer half_fbo_;
+    Program half_gather_prog_;
     Program coc_prog_, coc_pack_prog_, tile_prog_, down_prog_, blur_prog_, comp_prog_, comp_tile_prog_, copy_prog_;
     FullscreenTriangle tri_;
     VertexArray quad_vao_;

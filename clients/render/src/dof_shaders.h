@@ -116,7 +116,32 @@ uniform int u_packed;        // 1: taps read colour + signed blur from one textu
 uniform sampler2D u_pack;
 uniform float u_focus, u_scale; // packed: to turn the centre depth into a signed blur
 uniform float u_tap_len[71];    // packed: |tap|, so a tap's distance is r * u_tap_len[i]
+uniform int u_half;             // packed: radii >= u_half_from come from the half-res gather
+uniform float u_half_from;
+uniform sampler2D u_half_tex;   // rgb + radius (full-res px) at half resolution
 out vec4 frag;
+// Bilateral upsample of the half-res gather: bilinear weights times a match
+// of each texel's radius to this pixel's (tolerance 1 px or 30 %); false when
+// no neighbour matches (an edge between blurs), so the caller gathers itself.
+bool half_res(vec2 px, float r, out vec3 c) {
+    ivec2 hs = textureSize(u_half_tex, 0);
+    vec2 hp = 0.5 * px - 0.5;
+    ivec2 i0 = ivec2(floor(hp));
+    vec2 f = hp - floor(hp);
+    float tol = max(1.0, 0.3 * r), wsum = 0.0;
+    c = vec3(0.0);
+    for (int i = 0; i < 4; ++i) {
+        ivec2 o = ivec2(i & 1, i >> 1);
+        vec4 t = texelFetch(u_half_tex, clamp(i0 + o, ivec2(0), hs - 1), 0);
+        float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+        float w = wb * clamp(1.0 - abs(t.a - r) / tol, 0.0, 1.0);
+        c += t.rgb * w;
+        wsum += w;
+    }
+    if (wsum < 0.05) return false;
+    c /= wsum;
+    return true;
+}
 void main() {
     ivec2 size = textureSize(u_colour, 0);
     vec2 px = gl_FragCoord.xy;
@@ -147,6 +172,12 @@ void main() {
     if (u_packed == 1) {
         // Signed blur grows with depth, so "the tap lies in front of the
         // centre" (depth < 0.98 zc) is "its signed blur < that of 0.98 zc".
+        // Large radii: the half-res gather, blended in over 1 px of radius
+        // so the switch leaves no seam.
+        float a = u_half == 1 ? clamp(r - u_half_from, 0.0, 1.0) : 0.0;
+        vec3 hc = vec3(0.0);
+        if (a > 0.0 && !half_res(px, r, hc)) a = 0.0;
+        if (a >= 1.0) { frag = vec4(hc, 1.0); return; }
         float front = 0.5 * u_scale * (1.0 - u_focus / (0.98 * zc));
         vec2 inv = 1.0 / vec2(size), base = px * inv, step = r * inv;
         for (int i = 0; i < n; ++i) {
@@ -156,7 +187,7 @@ void main() {
             sum += t.rgb * w;
             wsum += w;
         }
-        frag = vec4(wsum > 0.0 ? sum / wsum : centre, 1.0);
+        frag = vec4(mix(wsum > 0.0 ? sum / wsum : centre, hc, a), 1.0);
         return;
     }
     for (int i = 0; i < n; ++i) {
