@@ -77,8 +77,9 @@ void parse_vergence(const toml::table& t, const std::string& f, VergenceConfig& 
 }
 
 void parse_events(const toml::table& t, const std::string& f, EventsConfig& c) {
-    reject_unknown_keys(t, f, {"eye", "delay_ms", "metrics_window_s", "metrics_update_hz"}, "[events]");
+    reject_unknown_keys(t, f, {"eye", "stimulus", "delay_ms", "metrics_window_s", "metrics_update_hz"}, "[events]");
     c.eye = one_of(t, f, "eye", c.eye, {"average", "left", "right"});
+    c.stimulus = one_of(t, f, "stimulus", c.stimulus, {"still", "moving"});
     c.delay_ms = get_or<double>(t, f, "delay_ms", c.delay_ms, 20.0, 500.0);
     c.metrics_window_s = get_or<double>(t, f, "metrics_window_s", c.metrics_window_s, 1.0, 600.0);
     c.metrics_update_hz = get_or<double>(t, f, "metrics_update_hz", c.metrics_update_hz, 0.1, 100.0);

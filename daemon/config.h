@@ -45,6 +45,7 @@ struct VergenceConfig {
 // events and metrics.
 struct EventsConfig {
     std::string eye = "average"; // average | left | right
+    std::string stimulus = "still"; // still | moving: EventDetectorParams{} or ::moving_stimuli()
     double delay_ms = 100;       // decision look-ahead
     double metrics_window_s = 10;
     double metrics_update_hz = 2;

@@ -51,7 +51,9 @@ inline VergenceParams vergence_params(const DaemonConfig& c) {
 }
 
 inline EventDetectorParams event_params(const DaemonConfig& c) {
-    EventDetectorParams p;
+    // The setting cross-validated for the stimulus (docs/accuracy.md §4): no
+    // online switch tells moving stimuli from still ones, the experimenter does.
+    EventDetectorParams p = c.events.stimulus == "moving" ? EventDetectorParams::moving_stimuli() : EventDetectorParams{};
     p.geometry = c.screen;
     p.eye = c.events.eye == "left"    ? EventDetectorParams::Eye::Left
             : c.events.eye == "right" ? EventDetectorParams::Eye::Right
