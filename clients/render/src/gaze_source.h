@@ -29,6 +29,11 @@ struct GazeState {
     float pupil_mm = -1.0f;      // mean pupil diameter of the valid eyes, -1 when unknown
     float vergence_m = -1.0f;    // vergence depth (gaze.3d), -1 when unknown
     int event_type = 0;          // current event (FOVEA_EVENT_* values), 0 when unknown
+    // Gaze predicted for the frame's scan-out (daemon source with --predict):
+    // focus, LOD and the gaze effects use it instead of `filtered` when set.
+    glm::vec2 display{0.5f, 0.5f};
+    bool display_predicted = false;
+    glm::vec2 at_display() const { return display_predicted ? display : filtered; }
 };
 
 class GazeSource {
