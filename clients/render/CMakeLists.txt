@@ -16,8 +16,11 @@ add_library(fovea_render STATIC
   src/camera.cpp
   src/dem.cpp
   src/dof.cpp
+  src/dof_half.cpp
   src/dof_math.cpp
+  src/display_gaze.cpp
   src/eye_behaviour.cpp
+  src/eye_window.cpp
   src/font5x7.cpp
   src/frame_renderer.cpp
   src/gaze_daemon.cpp
@@ -42,6 +45,7 @@ add_library(fovea_render STATIC
   src/scene_terrain.cpp
   src/terrain_mesh.cpp
   src/viewer.cpp
+  src/video_frames.cpp
   src/bench_dof.cpp
   src/bench_lod.cpp
   src/bench_effects.cpp

@@ -101,6 +101,29 @@ TEST(DofGl, PackedTapsMatchTheTwoFetchGather) {
     }
 }
 
+TEST(DofGl, HalfResolutionGatherOfLargeBlursMatchesTheFullGather) {
+    // Blurs of 3 px and more gathered at half resolution and upsampled
+    // bilaterally: close to the full-resolution gather where everything
+    // behind the pole blurs (gaze on the pole) and where the pole blurs in
+    // front of the sharp painting; no radius reaching half_from: the same image.
+    context();
+    Rig rig;
+    DofSettings full, half;
+    full.adaptive_taps = half.adaptive_taps = true;
+    full.tile_skip = half.tile_skip = true;
+    full.packed = true;
+    half.half_res = true;
+    for (glm::vec2 g : {kPole, kPainting}) {
+        const Image a = rig.render(g, full), b = rig.render(g, half);
+        const ErrorReport e = compare_images(a, b, 13.6, Disk{g.x * W, g.y * H, 30});
+        EXPECT_LT(e.frame.flip, 0.02) << g.x;
+        EXPECT_LT(e.fovea.flip, 0.01) << g.x;
+    }
+    half.half_from_px = 1000; // never used
+    const Image a = rig.render(kPole, full), b = rig.render(kPole, half);
+    EXPECT_EQ(a.rgb, b.rgb);
+}
+
 TEST(DofGl, SeedPipelineSoftensTheNearSilhouette) {
     // Seed 000 Fig. 4: with focus behind a near occluder, the plain gather
     // keeps the occluder's silhouette hard against the in-focus background;

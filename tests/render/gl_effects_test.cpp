@@ -10,12 +10,14 @@
 #include "scene_room.h"
 #include "png_io.h"
 #include "self_view.h"
+#include "video_frames.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 
 using namespace fovea::render;
 using fovea::render::test::context;
@@ -75,6 +77,116 @@ TEST(ChromaKeyGl, MatteAndSpillAgainstAKnownMatte) {
         std::printf("key %s: matte MAE %.4f, edge MAE %.4f, spill %.4f -> %.4f, colour MAE %.4f\n",
                     key == KeyColour::Blue ? "blue" : "green", q.matte_mae, q.edge_mae, q.spill_in, q.spill_out,
                     q.colour_mae);
+    }
+}
+
+namespace {
+
+// BT.601 limited-range encoder, the inverse of what cameras and ffmpeg's
+// yuv420p do (written here independently of the renderer's decoder).
+void rgb_to_yuv(const float* c, float& y, float& u, float& v) {
+    const float yl = 0.299f * c[0] + 0.587f * c[1] + 0.114f * c[2];
+    y = 16 + 219 * yl;
+    u = 128 + 224 * (c[2] - yl) / 1.772f;
+    v = 128 + 224 * (c[0] - yl) / 1.402f;
+}
+uint8_t byte(float x) { return static_cast<uint8_t>(std::clamp(std::lround(x), 0L, 255L)); }
+
+// Y4M 4:2:0 of one frame (chroma averaged over 2x2), twice, at 10 fps.
+std::string write_y4m(const Image& im, const std::string& path) {
+    const int w = im.width, h = im.height, cw = (w + 1) / 2, ch = (h + 1) / 2;
+    std::string yp(static_cast<size_t>(w) * h, 0), up(static_cast<size_t>(cw) * ch, 0), vp = up;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float Y, U, V;
+            rgb_to_yuv(im.at(x, y), Y, U, V);
+            yp[static_cast<size_t>(y) * w + x] = static_cast<char>(byte(Y));
+        }
+    for (int y = 0; y < ch; ++y)
+        for (int x = 0; x < cw; ++x) {
+            float su = 0, sv = 0;
+            int n = 0;
+            for (int dy = 0; dy < 2; ++dy)
+                for (int dx = 0; dx < 2; ++dx) {
+                    const int px = std::min(2 * x + dx, w - 1), py = std::min(2 * y + dy, h - 1);
+                    float Y, U, V;
+                    rgb_to_yuv(im.at(px, py), Y, U, V);
+                    su += U, sv += V, ++n;
+                }
+            up[static_cast<size_t>(y) * cw + x] = static_cast<char>(byte(su / n));
+            vp[static_cast<size_t>(y) * cw + x] = static_cast<char>(byte(sv / n));
+        }
+    std::ofstream f(path, std::ios::binary);
+    f << "YUV4MPEG2 W" << w << " H" << h << " F10:1 Ip A1:1 C420jpeg\n";
+    for (int k = 0; k < 2; ++k) f << "FRAME\n" << yp << up << vp;
+    return path;
+}
+
+// Packed YUYV (4:2:2) of one frame, as a V4L2 camera delivers it, rows padded to `stride`.
+std::vector<uint8_t> yuyv_of(const Image& im, size_t stride) {
+    std::vector<uint8_t> out(stride * im.height, 0);
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; x += 2) {
+            float Y0, U0, V0, Y1, U1, V1;
+            rgb_to_yuv(im.at(x, y), Y0, U0, V0);
+            rgb_to_yuv(im.at(std::min(x + 1, im.width - 1), y), Y1, U1, V1);
+            uint8_t* p = &out[y * stride + static_cast<size_t>(x) * 2];
+            p[0] = byte(Y0), p[1] = byte((U0 + U1) / 2), p[2] = byte(Y1), p[3] = byte((V0 + V1) / 2);
+        }
+    return out;
+}
+
+} // namespace
+
+TEST(ChromaKeyGl, VideoPathsKeepTheMatte) {
+    // The keyer behind each video source the machine can run: the generated
+    // test sequence as `--video test` delivers it, the same frame through a
+    // Y4M file (4:2:0: chroma at half resolution blurs the key's edges) and
+    // through the YUYV decoder a V4L2 camera's frames take (4:2:2). The V4L2
+    // ioctls themselves need a camera (none here): only their refusals are
+    // tested. Bounds: the 4:4:4 bounds above, relaxed for chroma subsampling.
+    context();
+    const KeyColour key = KeyColour::Blue;
+    const SyntheticKeyFrame truth = make_key_test_frame(320, 400, 0.7, key);
+    auto measure = [&](const Image& frame) {
+        SelfView sv(default_key(key));
+        sv.key(frame);
+        return key_quality(read_rgba(sv.keyed_fb()), truth, key);
+    };
+    Image got;
+    auto test_seq = make_video_source("test", key);
+    ASSERT_TRUE(test_seq->frame(0.7, got));
+    ASSERT_TRUE(got.same_size(truth.frame));
+    EXPECT_EQ(got.rgb, truth.frame.rgb) << "--video test is the generated frame with the known matte";
+    const std::string path = write_y4m(truth.frame, ::testing::TempDir() + "/fovea_key_test.y4m");
+    auto y4m = make_video_source("y4m:" + path, key);
+    ASSERT_TRUE(y4m->frame(0.0, got));
+    ASSERT_TRUE(got.same_size(truth.frame));
+    const KeyQuality qy = measure(got);
+    const std::vector<uint8_t> packed = yuyv_of(truth.frame, 320 * 2 + 64);
+    decode_yuyv(packed.data(), 320, 400, 320 * 2 + 64, got);
+    const KeyQuality qv = measure(got);
+    for (auto [name, q] : {std::pair{"y4m 4:2:0", qy}, {"yuyv 4:2:2", qv}}) {
+        std::printf("%s: matte MAE %.4f, edge MAE %.4f, spill %.4f -> %.4f, colour MAE %.4f\n", name, q.matte_mae,
+                    q.edge_mae, q.spill_in, q.spill_out, q.colour_mae);
+        EXPECT_LT(q.matte_mae, 0.02) << name;
+        EXPECT_LT(q.edge_mae, 0.3) << name;
+        EXPECT_LT(q.spill_out, 0.2 * q.spill_in) << name;
+        EXPECT_LT(q.colour_mae, 0.06) << name;
+    }
+    std::remove(path.c_str());
+    // V4L2 without a camera: a missing device and a device that is no camera are refused by name.
+    try {
+        make_video_source("v4l2:/nonexistent/video9", key);
+        FAIL() << "opened a missing camera";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("cannot open camera /nonexistent/video9"), std::string::npos) << e.what();
+    }
+    try {
+        make_video_source("v4l2:/dev/null", key);
+        FAIL() << "/dev/null accepted as a camera";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("/dev/null: the camera does not offer YUYV"), std::string::npos) << e.what();
     }
 }
 

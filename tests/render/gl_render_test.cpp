@@ -158,6 +158,14 @@ TEST(Cli, BadArgumentsFailClearly) {
     r = run("--headless --scene terrain --dem /nonexistent.dem");
     EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.output.find("cannot open DEM"), std::string::npos) << r.output;
+    r = run("--headless --predict 20"); // prediction comes from the daemon's gaze.predicted
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.output.find("need --gaze daemon"), std::string::npos) << r.output;
+    r = run("--headless --stereo sbs --out-right /tmp/x.png");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.output.find("--stereo windows"), std::string::npos) << r.output;
+    r = run("--headless --stereo quad");
+    EXPECT_NE(r.rc, 0);
 }
 
 TEST(Window, GlfwWindowGivesTheSameImageAsHeadless) {
@@ -177,4 +185,46 @@ TEST(Window, GlfwWindowGivesTheSameImageAsHeadless) {
     EXPECT_LT(compare_images(b, a, 6.8, Disk{}).frame.flip, 1e-3);
     std::filesystem::remove(win);
     std::filesystem::remove(head);
+}
+
+namespace {
+
+// Columns [x0, x0 + w) of an image.
+Image crop_columns(const Image& im, int x0, int w) {
+    Image out(w, im.height);
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c) out.at(x, y)[c] = im.at(x0 + x, y)[c];
+    return out;
+}
+
+} // namespace
+
+TEST(Window, StereoInTwoWindowsShowsEachEyeInItsOwnWindow) {
+    // --stereo windows under Xvfb: the left eye's window and the right eye's
+    // window (read back from each window's own back buffer) show the two
+    // halves of the side-by-side frame of the same head pose; headless, the
+    // two eye images (two FBOs) are those halves too.
+    ASSERT_EQ(std::system("command -v xvfb-run > /dev/null"), 0) << "xvfb-run missing: run scripts/bootstrap.sh";
+    const std::string l = tmp_png("win_left.png"), r = tmp_png("win_right.png"), hl = tmp_png("head_left.png"),
+                      hr = tmp_png("head_right.png"), sbs = tmp_png("sbs.png");
+    const std::string common = " --scene room --no-radiosity --no-glints --frames 3 --gaze fixed:0.5,0.36 "
+                               "--head fixed:6,2,0 --convergence 8.8 ";
+    const RunResult w = run_raw("xvfb-run -a -s '-screen 0 640x480x24' " + std::string(FOVEA_BIN_DIR) + "/fovea-view" +
+                                common + "--size 160x90 --stereo windows --out " + l + " --out-right " + r);
+    ASSERT_EQ(w.rc, 0) << w.output;
+    EXPECT_NE(w.output.find("a window per eye"), std::string::npos) << w.output;
+    const RunResult h = run("--headless" + common + "--size 160x90 --stereo windows --out " + hl + " --out-right " + hr);
+    ASSERT_EQ(h.rc, 0) << h.output;
+    const RunResult s = run("--headless" + common + "--size 320x90 --stereo sbs --out " + sbs);
+    ASSERT_EQ(s.rc, 0) << s.output;
+    const Image side = read_png(sbs), left = crop_columns(side, 0, 160), right = crop_columns(side, 160, 160);
+    for (auto [file, want] : {std::pair{l, &left}, {r, &right}, {hl, &left}, {hr, &right}}) {
+        const Image got = read_png(file);
+        ASSERT_TRUE(got.same_size(*want)) << file;
+        EXPECT_LT(compare_images(*want, got, 6.8, Disk{}).frame.flip, 1e-3) << file;
+    }
+    // And the eyes differ (64 mm apart), so a swapped or duplicated window would fail.
+    EXPECT_GT(compare_images(left, right, 6.8, Disk{}).frame.flip, 0.01);
+    for (const auto& f : {l, r, hl, hr, sbs}) std::filesystem::remove(f);
 }

@@ -49,7 +49,9 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     app.add_option("--afterimage-strength", o.effects.afterimage_strength, "after-image gain")->check(CLI::Range(0.0, 4.0));
     app.add_option("--head", o.head, "none | daemon | script:FILE | fixed:YAW,PITCH,ROLL (degrees)");
     app.add_option("--record-head", o.record_head, "write the head angles used to FILE (head script format)");
-    app.add_option("--stereo", o.stereo, "none | sbs (side by side)")->check(CLI::IsMember({"none", "sbs"}));
+    app.add_option("--stereo", o.stereo, "none | sbs (side by side) | windows (one per eye)")
+        ->check(CLI::IsMember({"none", "sbs", "windows"}));
+    app.add_option("--out-right", o.out_right, "--stereo windows: write the right eye's last frame as PNG");
     app.add_option("--ipd", o.ipd_m, "interpupillary distance, m")->check(CLI::Range(0.0, 0.2));
     app.add_option("--convergence", o.convergence_m, "stereo zero-parallax distance, m (0: focus)")->check(CLI::Range(0.0, 10000.0));
     app.add_option("--video", o.video, "chroma-key self view: test | y4m:FILE | v4l2:/dev/videoN");
@@ -60,6 +62,14 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     app.add_flag("--json", o.json, "bench output as JSON");
     app.add_option("--bench-images", o.bench_images, "folder for the bench's PNG images");
     app.add_option("--repeats", o.bench_repeats, "timed repeats per bench measurement")->check(CLI::Range(1, 100));
+    app.add_option("--predict", o.predict_ms, "daemon gaze: focus and LOD follow the gaze predicted MS ahead")->check(CLI::Range(0.0, 100.0));
+    app.add_option("--display-error", o.display_error, "daemon gaze: write the display-time foveal error (JSON)");
+    app.add_option("--truth-stream", o.truth_stream, "--display-error: the noise-free twin's gaze stream");
+    app.add_option("--bench-frames", o.bench_frames, "--bench dof: only these frames (comma-separated names)");
+    app.add_option("--reference-samples", o.reference_samples, "--bench dof: most accumulation samples")->check(CLI::Range(16, 4096));
+    app.add_flag("--half-res", o.dof_settings.half_res, "gather blurs of --half-from px and more at half resolution");
+    app.add_option("--half-from", o.dof_settings.half_from_px, "half-resolution gather from this radius, px")->check(CLI::Range(1.0, 64.0));
+    app.add_option("--half-spacing", o.dof_settings.half_spacing_px, "tap spacing of the half-resolution gather, px")->check(CLI::Range(0.5, 8.0));
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -83,6 +93,16 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     o.lod.mode = lod_mode == "full" ? LodMode::Full : lod_mode == "distance" ? LodMode::Distance : LodMode::Gaze;
     if (o.headless && o.frames == 0) o.frames = 1;
     if (!o.bench.empty()) o.headless = true;
+    if (!o.out_right.empty() && o.stereo != "windows") {
+        std::fprintf(stderr, "--out-right is the right eye of --stereo windows\n");
+        exit_code = 2;
+        return false;
+    }
+    if ((o.predict_ms > 0 || !o.display_error.empty()) && o.gaze != "daemon") {
+        std::fprintf(stderr, "--predict and --display-error need --gaze daemon (the gaze.predicted stream)\n");
+        exit_code = 2;
+        return false;
+    }
     return true;
 }
 

@@ -35,10 +35,13 @@ struct Options {
     bool json = false;
     std::string bench_images;        // folder for the bench's PNGs
     int bench_repeats = 5;
+    std::string bench_frames;        // --bench dof: only these frames (comma-separated); empty: all
+    int reference_samples = 1024;    // --bench dof: most lens samples of the accumulation reference
     GazeEffectSettings effects;      // --exposure, --afterimages
     std::string head = "none";       // none | fixed:Y,P,R | script:FILE | daemon
     std::string record_head;         // write the head angles used (head script format)
-    std::string stereo = "none";     // none | sbs (left | right halves of the frame)
+    std::string stereo = "none";     // none | sbs (left | right halves of the frame) | windows (one per eye)
+    std::string out_right;           // --stereo windows: PNG of the right eye's last frame
     double ipd_m = 0.064;
     double convergence_m = 0;        // zero-parallax distance; 0: the focus distance
     std::string video;               // chroma-key self view: test | y4m:FILE | v4l2:/dev/videoN
@@ -46,6 +49,9 @@ struct Options {
     bool radiosity = true;           // room lit by the cached radiosity solution
     bool glints = true;              // environment-mapped highlights on glossy surfaces
     std::string cache_dir;           // radiosity cache (default $XDG_CACHE_HOME/fovea-view)
+    double predict_ms = 0;           // --gaze daemon: focus/LOD follow gaze.predicted at poll + this
+    std::string display_error;       // JSON: foveal error at display time vs the truth twin
+    std::string truth_stream = "gaze@truth";
 };
 
 // Throws CLI::ParseError subclasses; returns false when --help was printed.

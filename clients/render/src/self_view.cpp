@@ -1,5 +1,7 @@
 #include "self_view.h"
 
+#include "video_frames.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -16,14 +18,6 @@
 namespace fovea::render {
 
 namespace {
-
-void yuv_to_rgb(float y, float u, float v, float* o) {
-    // BT.601 limited range.
-    const float c = (y - 16) / 219.0f, d = (u - 128) / 224.0f, e = (v - 128) / 224.0f;
-    o[0] = std::clamp(c + 1.402f * e, 0.0f, 1.0f);
-    o[1] = std::clamp(c - 0.344136f * d - 0.714136f * e, 0.0f, 1.0f);
-    o[2] = std::clamp(c + 1.772f * d, 0.0f, 1.0f);
-}
 
 class TestSequence final : public VideoSource {
 public:
@@ -77,13 +71,7 @@ public:
         buf_.resize(ys + 2 * cs);
         if (!in_.read(reinterpret_cast<char*>(buf_.data()), static_cast<std::streamsize>(buf_.size())))
             throw std::runtime_error(path_ + ": truncated frame");
-        out = Image(w_, h_);
-        const int cw = (w_ + 1) / 2;
-        for (int y = 0; y < h_; ++y)
-            for (int x = 0; x < w_; ++x) {
-                const size_t c = static_cast<size_t>(y / 2) * cw + x / 2;
-                yuv_to_rgb(buf_[static_cast<size_t>(y) * w_ + x], buf_[ys + c], buf_[ys + cs + c], out.at(x, y));
-            }
+        decode_i420(buf_.data(), w_, h_, out);
         shown_ = want;
         return true;
     }
@@ -127,13 +115,7 @@ public:
     bool frame(double, Image& out) override {
         const ssize_t n = ::read(fd_, buf_.data(), buf_.size());
         if (n < static_cast<ssize_t>(stride_ * h_)) return false; // no new frame yet (non-blocking)
-        out = Image(w_, h_);
-        for (int y = 0; y < h_; ++y)
-            for (int x = 0; x < w_; x += 2) {
-                const uint8_t* p = &buf_[static_cast<size_t>(y) * stride_ + static_cast<size_t>(x) * 2];
-                yuv_to_rgb(p[0], p[1], p[3], out.at(x, y));
-                if (x + 1 < w_) yuv_to_rgb(p[2], p[1], p[3], out.at(x + 1, y));
-            }
+        decode_yuyv(buf_.data(), w_, h_, stride_, out);
         return true;
     }
     std::string describe() const override { return "v4l2:" + dev_; }

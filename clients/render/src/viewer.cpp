@@ -1,6 +1,9 @@
 #include "viewer.h"
 
+#include "display_gaze.h"
+#include "gaze_daemon.h"
 #include "eye_behaviour.h"
+#include "eye_window.h"
 #include "frame_renderer.h"
 #include "gaze_effects.h"
 #include "gaze_source.h"
@@ -44,11 +47,15 @@ int run_viewer(const Options& o) {
     std::unique_ptr<GlContext> ctx = o.headless ? make_headless_context()
                                                 : make_window_context(o.width, o.height, "fovea-view (subject)");
     const int w = o.width, h = o.height;
-    const bool stereo = o.stereo == "sbs";
-    const int ew = stereo ? w / 2 : w; // one eye's image
+    const bool stereo = o.stereo != "none";
+    const bool sbs = o.stereo == "sbs"; // else "windows": one window (or image) per eye, each w x h
+    const int ew = sbs ? w / 2 : w;     // one eye's image
     auto scene = make_scene(o);
     const Lens lens = scene_lens(o);
-    auto gaze = make_gaze_source(o.gaze);
+    DisplayErrorLog display_log;
+    auto gaze = o.gaze == "daemon" ? make_daemon_gaze_source({o.predict_ms, o.display_error.empty() ? nullptr : &display_log,
+                                                              o.truth_stream})
+                                   : make_gaze_source(o.gaze);
     auto head = make_head_source(o.head);
     std::unique_ptr<SelfView> self_view;
     if (!o.video.empty()) {
@@ -67,12 +74,15 @@ int run_viewer(const Options& o) {
     FrameRenderer& fr = *eyes_fr[0];
     Texture2D sbs_tex;
     Framebuffer sbs_fb;
-    if (stereo) {
+    if (sbs) {
         sbs_tex = Texture2D(w, h, GL_RGBA8);
         sbs_fb = Framebuffer(&sbs_tex, nullptr, nullptr);
     }
-    const Framebuffer& final_fb = stereo ? sbs_fb : fr.output();
-    const Texture2D& final_tex = stereo ? sbs_tex : fr.output_texture();
+    const Framebuffer& final_fb = sbs ? sbs_fb : fr.output(); // --stereo windows: the left eye
+    const Texture2D& final_tex = sbs ? sbs_tex : fr.output_texture();
+    std::unique_ptr<EyeWindow> right_win;
+    if (stereo && !sbs && ctx->windowed()) right_win = std::make_unique<EyeWindow>(*ctx, w, h, "fovea-view (right eye)");
+    Image shown_left, shown_right; // --stereo windows: what the windows showed in the last frame
     const Camera probe = scene->camera_at(0, static_cast<float>(ew) / h);
     const double ppd = fr.px_per_deg(probe);
     EyeBehaviour eyes({static_cast<float>(ew / ppd), static_cast<float>(h / ppd)});
@@ -108,7 +118,8 @@ int run_viewer(const Options& o) {
     std::signal(SIGINT, on_stop_signal);
     std::signal(SIGTERM, on_stop_signal);
     for (int frame = 0; o.frames == 0 || frame < o.frames; ++frame) {
-        if (g_stop || (ctx->windowed() && ctx->should_close())) break;
+        if (g_stop || (ctx->windowed() && ctx->should_close()) || (right_win && right_win->should_close())) break;
+        const bool last = o.frames > 0 && frame == o.frames - 1;
         // Scripted and fixed gaze in a headless run follow a virtual clock
         // (reproducible images); a window or live daemon input follow real time.
         const bool virtual_clock = o.headless && o.gaze != "daemon" && o.head != "daemon";
@@ -117,6 +128,7 @@ int run_viewer(const Options& o) {
                              : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const double dt = t - last_t;
         const GazeState g = gaze->poll(t);
+        const glm::vec2 gd = g.at_display(); // focus, LOD and effects: predicted for scan-out when asked
         const HeadPose hp = head ? head->poll(t) : HeadPose{};
         // The seat's attitude joins here once issue 9 publishes it.
         const Camera cam = couple_head(scene->camera_at(t, static_cast<float>(ew) / h), hp, seat_attitude({}));
@@ -126,7 +138,7 @@ int run_viewer(const Options& o) {
                         << hp.position_m.y << ' ' << hp.position_m.z << '\n';
         }
         if (self_view) self_view->update(t);
-        GazeView gv{cam, cam.ray_through(g.filtered.x, g.filtered.y), ew, h};
+        GazeView gv{cam, cam.ray_through(gd.x, gd.y), ew, h};
         scene->prepare(gv);
         // Zero parallax at the last focus distance (2 m before the first), the same for both eyes.
         const double convergence = o.convergence_m > 0 ? o.convergence_m : focus_m > 0 ? std::max(focus_m, 0.3) : 2.0;
@@ -134,23 +146,23 @@ int run_viewer(const Options& o) {
             FrameRenderer& f = *eyes_fr[e];
             const Camera ec = stereo ? stereo_eye(cam, e == 0 ? -1 : 1, o.ipd_m, convergence) : cam;
             f.draw_scene(*scene, ec);
-            if (o.effects.exposure) f.scale_scene(static_cast<float>(fx[e]->update_exposure(f.scene_colour(), g.filtered, dt, ppd)));
+            if (o.effects.exposure) f.scale_scene(static_cast<float>(fx[e]->update_exposure(f.scene_colour(), gd, dt, ppd)));
             if (o.dof) {
                 if (e == 0) { // both eyes share one focus (accommodation is binocular)
-                    const double target = f.focus_target(ec, g.filtered, o.focus_disk_deg);
+                    const double target = f.focus_target(ec, gd, o.focus_disk_deg);
                     focus_m = focus.update(target, dt, g.events_known && g.in_saccade);
                 }
                 f.apply_dof(ec, lens, focus_m, o.dof_settings);
             } else {
                 f.copy_scene_to_output();
             }
-            fx[e]->apply_afterimages(f.output_texture(), f.output(), g.filtered, dt);
+            fx[e]->apply_afterimages(f.output_texture(), f.output(), gd, dt);
             if (o.markers && g.valid) {
                 f.output().bind();
                 add_gaze_markers(overlay, g.filtered, g.raw, ew, h);
                 overlay.flush(ew, h);
             }
-            if (stereo) {
+            if (sbs) {
                 glBindFramebuffer(GL_READ_FRAMEBUFFER, f.output().id());
                 glBindFramebuffer(GL_DRAW_FRAMEBUFFER, sbs_fb.id());
                 const int x0 = static_cast<int>(e) * ew;
@@ -171,6 +183,10 @@ int run_viewer(const Options& o) {
             glBindFramebuffer(GL_READ_FRAMEBUFFER, final_fb.id());
             glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
             glBlitFramebuffer(0, 0, w, h, 0, 0, fw, fh, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+            if (right_win) {
+                if (last) shown_left = read_back_buffer(fw, fh);
+                right_win->show(eyes_fr[1]->output_texture(), last ? &shown_right : nullptr);
+            }
             if (obs_win.win) {
                 glFlush();
                 glfwMakeContextCurrent(obs_win.win);
@@ -184,7 +200,15 @@ int run_viewer(const Options& o) {
         }
         gl_check("frame");
     }
-    if (!o.out.empty()) write_png(o.out, read_framebuffer(final_fb));
+    if (!o.out.empty()) write_png(o.out, shown_left.width ? shown_left : read_framebuffer(final_fb));
+    if (!o.out_right.empty()) {
+        write_png(o.out_right, shown_right.width ? shown_right : read_framebuffer(eyes_fr[1]->output()));
+    }
+    if (!o.display_error.empty()) {
+        std::ofstream de(o.display_error);
+        de << display_log.report({}, static_cast<int>(o.predict_ms)) << '\n';
+        if (!de) throw std::runtime_error("cannot write " + o.display_error);
+    }
     if (observer) {
         observer->draw(final_tex, observer->framebuffer().id(), w, h, eyes, of);
         write_png(o.observer_out, read_framebuffer(observer->framebuffer()));
@@ -196,7 +220,7 @@ int run_viewer(const Options& o) {
         glfwDestroyWindow(obs_win.win);
     }
     std::fprintf(stderr, "fovea-view: %s, scene %s, %dx%d%s, gaze %s, head %s, focus %.3f m, exposure %.3f, GL errors: none\n",
-                 ctx->describe().c_str(), scene->name().c_str(), w, h, stereo ? " (stereo sbs)" : "",
+                 ctx->describe().c_str(), scene->name().c_str(), w, h, stereo ? (sbs ? " (stereo sbs)" : " (stereo, a window per eye)") : "",
                  gaze->describe().c_str(), head ? head->describe().c_str() : "none", focus_m, fx[0]->exposure());
     return 0;
 }
