@@ -8,6 +8,7 @@
 # prediction, filtered and raw gaze; at exit it scores them against the truth
 # at poll + L for several simulated render latencies L. JSON on stdout.
 #   scripts/bench_display_gaze.sh [SECONDS=60] [PREDICT_MS=20] [NOISE_DEG=0.05] > display_error.json
+# (KEEP_LOG=FILE keeps fovea-view's stderr.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -27,4 +28,4 @@ sleep "$seconds"
 kill -INT $view
 wait $view || { cat "$out.log" >&2; exit 1; }
 cat "$out"
-rm -f "$out" "$out.log"
+[ -n "${KEEP_LOG:-}" ] && cp "$out.log" "$KEEP_LOG"; rm -f "$out" "$out.log"

@@ -41,8 +41,9 @@ TEST(DisplayError, PredictionRemovesTheLagOfAKnownMotion) {
     DisplayErrorLog log;
     for (int64_t t = 0; t <= 2'000'000'000; t += 2'000'000)
         log.add_truth({t, {static_cast<float>(truth_x(t) / kW), 0.5f}});
-    log.add_clock_pair(kOffset + 1'000'000 + 300'000, 1'000'000 + 300'000); // a delayed sample: not the minimum
-    log.add_clock_pair(kOffset + 1'000'000, 1'000'000);
+    log.add_clock_pair(kOffset, 5'000'000); // offset kOffset - 5 ms, before the device restarts: must go
+    log.add_clock_pair(kOffset + 1'000'000, 1'000'000);  // its clock went back: restarted
+    log.add_clock_pair(kOffset + 2'300'000, 2'000'000);  // a delayed sample: not the minimum
     for (int i = 0; i < 100; ++i) {
         const int64_t poll = kOffset + 200'000'000 + i * 10'000'000;
         DisplayFrame f;

@@ -14,7 +14,16 @@ namespace fovea::render {
 
 void DisplayErrorLog::add_clock_pair(int64_t t_host_ns, int64_t t_device_ns) {
     if (t_device_ns == FOVEA_TIME_NONE) return;
+    // A device clock that goes back is a restarted device (its model path
+    // starts over): a new offset, not a smaller one.
+    if (t_device_ns < last_device_ns_) offset_ns_ = INT64_MAX;
+    last_device_ns_ = t_device_ns;
     offset_ns_ = std::min(offset_ns_, t_host_ns - t_device_ns);
+}
+
+void DisplayErrorLog::add_frame(const DisplayFrame& f) {
+    frames_.push_back(f);
+    frames_.back().offset_ns = offset_ns_;
 }
 
 // Linear interpolation between the truth samples around t; false outside
@@ -51,13 +60,16 @@ struct Stats {
 
 } // namespace
 
-std::string DisplayErrorLog::report(const DisplayErrorSettings& st, int configured_latency_ms) const {
+std::string DisplayErrorLog::report(const DisplayErrorSettings& st, int configured_latency_ms) {
 #ifndef FOVEA_VIEW_HAVE_LIBFOVEA
     (void)st;
     (void)configured_latency_ms;
     throw std::runtime_error("--display-error: fovea-view was built without libfovea (fovea_predict_gaze)");
 #else
     if (offset_ns_ == INT64_MAX) throw std::runtime_error("--display-error: no gaze sample carried a device time");
+    // The twin's path is a function of model time, so after a restart of
+    // either device its samples still line up by model time.
+    std::stable_sort(truth_.begin(), truth_.end(), [](const TruthSample& a, const TruthSample& b) { return a.t_model_ns < b.t_model_ns; });
     double w = st.screen_w_px, h = st.screen_h_px, dpp = st.deg_per_px;
     for (const DisplayFrame& f : frames_)
         if (f.have_pred && f.pred.screen_w_px > 0) {
@@ -80,7 +92,7 @@ std::string DisplayErrorLog::report(const DisplayErrorSettings& st, int configur
             const int64_t scanout = f.poll_ns + static_cast<int64_t>(std::llround(lat * 1e6));
             glm::vec2 truth;
             double speed = 0;
-            if (!truth_at(scanout - offset_ns_, truth, speed, w, h)) continue;
+            if (f.offset_ns == INT64_MAX || !truth_at(scanout - f.offset_ns, truth, speed, w, h)) continue;
             glm::vec2 p = f.filtered;
             fovea_gaze_estimate e{};
             if (f.have_pred && fovea_predict_gaze(&f.pred, scanout, &e) == FOVEA_OK && e.valid)

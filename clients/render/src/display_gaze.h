@@ -23,6 +23,7 @@ struct DisplayFrame {
     glm::vec2 filtered{0}, raw{0}; // newest filtered / raw sample (the no-prediction baselines)
     bool have_pred = false;
     fovea_gaze_prediction pred{}; // the newest gaze.predicted record, as read
+    int64_t offset_ns = INT64_MAX; // host - model clock of the primary device then (set by the log)
 };
 
 // Truth: one sample of the noise-free twin device (its own model clock).
@@ -40,23 +41,25 @@ struct DisplayErrorSettings {
 
 class DisplayErrorLog {
 public:
-    void add_frame(const DisplayFrame& f) { frames_.push_back(f); }
+    void add_frame(const DisplayFrame& f);
     void add_truth(const TruthSample& s) { truth_.push_back(s); }
     // The primary device's host-minus-model clock offset, from one of its
     // samples (t_host - t_device); the minimum over samples is kept (the
-    // least-delayed sample is closest to the model clock's start).
+    // least-delayed sample is closest to the model clock's start), until the
+    // device clock goes back (a restarted device). Frames take the offset in
+    // force when they are added.
     void add_clock_pair(int64_t t_host_ns, int64_t t_device_ns);
     size_t frames() const { return frames_.size(); }
     // JSON report (nlohmann dump): per latency, mean / median / p90 error in
     // degrees with prediction (falling back to filtered when the prediction
     // is not valid, as the renderer does), with filtered and with raw gaze.
-    std::string report(const DisplayErrorSettings& s, int configured_latency_ms) const;
+    std::string report(const DisplayErrorSettings& s, int configured_latency_ms);
 
 private:
     bool truth_at(int64_t t_model_ns, glm::vec2& pos, double& speed_px_s, double w, double h) const;
     std::vector<DisplayFrame> frames_;
-    std::vector<TruthSample> truth_; // in model-time order
-    int64_t offset_ns_ = INT64_MAX;
+    std::vector<TruthSample> truth_; // sorted by model time in report()
+    int64_t offset_ns_ = INT64_MAX, last_device_ns_ = INT64_MIN;
 };
 
 } // namespace fovea::render
