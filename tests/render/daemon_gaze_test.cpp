@@ -6,6 +6,7 @@
 #include "head_pose.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -93,4 +94,35 @@ TEST(DaemonHead, CameraFollowsTheFlockThroughTheDaemon) {
     }
     kill(sim, SIGTERM);
     waitpid(sim, nullptr, 0);
+}
+
+// --predict / --display-error end to end: a real fovead with two synthetic
+// trackers on the same observer path (the bench's set-up, scripts/
+// bench_display_gaze.sh, noise-free here), fovea-view reading gaze.predicted
+// and the twin's gaze@truth. At zero latency the renderer's gaze is the
+// newest sample of the same path, so every estimate lies within a saccade's
+// few-ms step of the truth: this checks that the twin lines up in time and
+// that the prediction was used (not the fallback), not how good it is
+// (that is the bench's business).
+TEST(DaemonGaze, DisplayErrorAgainstTheTwinTracker) {
+    std::string cfg = "[udp]\nport = 0\n\n";
+    for (const char* name : {"eye", "truth"})
+        cfg += std::string("[[device]]\nname = \"") + name + "\"\ndriver = \"synthetic\"\nmode = \"random\"\nrate_hz = 500\n"
+               "seed = 7\nnoise_deg = 0\nprimary = " + (name == std::string("eye") ? "true" : "false") + "\n\n";
+    test::DaemonProcess d(cfg);
+    test::TempDir tmp;
+    const std::string out = tmp.path + "/display.json";
+    const std::string cmd = "FOVEA_RUNTIME_DIR=" + d.runtime() + " " + test::bin("fovea-view") +
+                            " --headless --scene room --no-radiosity --no-glints --no-dof --size 96x54 --frames 100000"
+                            " --gaze daemon --predict 20 --display-error " + out + " > " + tmp.path +
+                            "/out.log 2>&1 & VP=$!; sleep 4; kill -INT $VP; wait $VP";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_file(tmp.path + "/out.log");
+    const auto j = nlohmann::json::parse(test::read_file(out));
+    ASSERT_GT(j["frames"].get<int>(), 10) << j.dump();
+    const auto& l0 = j["latencies"][0];
+    ASSERT_EQ(l0["latency_ms"].get<double>(), 0.0);
+    ASSERT_GT(l0["frames_scored"].get<int>(), 10) << j.dump();
+    EXPECT_LT(l0["prediction_fallbacks"].get<int>(), l0["frames_scored"].get<int>() / 2) << j.dump();
+    EXPECT_LT(l0["raw"]["median_deg"].get<double>(), 0.2) << "the twin must line up in time: " << j.dump();
+    EXPECT_LT(l0["predicted"]["median_deg"].get<double>(), 0.3) << j.dump();
 }
