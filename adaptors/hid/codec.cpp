@@ -1,6 +1,8 @@
 #include "codec.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <string_view>
 
 namespace fovea::hid {
 namespace {
@@ -39,7 +41,7 @@ bool Descriptor::parse(std::span<const uint8_t> d, std::string* err) {
     bool have_umin = false;
     uint32_t coll[kMaxDepth]{};
     int depth = 0;
-    auto fail = [&](const char* why, size_t at) {
+    auto fail = [&](std::string_view why, size_t at) {
         if (err) *err = std::string(why) + " at descriptor byte " + std::to_string(at);
         return false;
     };
@@ -88,9 +90,16 @@ bool Descriptor::parse(std::span<const uint8_t> d, std::string* err) {
             } else if (tag == 1) {
                 umin = u, have_umin = true;
             } else if (tag == 2 && have_umin) {
-                if (u < umin || u - umin >= kMaxUsages || usages.size() + (u - umin) >= kMaxUsages)
-                    return fail("usage range too large", at);
-                for (uint32_t x = umin; x <= u; ++x) usages.push_back(x);
+                // Counted, not `for (x = umin; x <= u; ++x)`: with u = 0xFFFFFFFF
+                // that loop wraps and never ends while the vector grows.
+                char range[64];
+                std::snprintf(range, sizeof range, "usage range 0x%X..0x%X", unsigned(umin), unsigned(u));
+                if (u < umin) return fail(std::string(range) + " ends below its start", at);
+                const uint64_t span = uint64_t(u) - umin + 1;
+                if (usages.size() + span > kMaxUsages)
+                    return fail(std::string(range) + " declares " + std::to_string(span) + " usages, more than the " +
+                                    std::to_string(kMaxUsages) + " one main item may use", at);
+                for (uint64_t k = 0; k < span; ++k) usages.push_back(umin + uint32_t(k));
                 have_umin = false;
             }
         } else if (type == 0) { // main

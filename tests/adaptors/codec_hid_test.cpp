@@ -105,3 +105,35 @@ TEST(HidCodec, MalformedDescriptorsAreRefusedAndRandomBytesBounded) {
         }
     }
 }
+
+// Issue 11: a Usage Maximum of 0xFFFFFFFF wrapped the range loop (x <= u is
+// always true), which grew the usage list until bad_alloc (1 GB in 2 s); a
+// 23-byte descriptor did it. Now the range is counted and bounded.
+TEST(HidCodec, UsageRangeEndingAtTheTopIsBoundedNotEndless) {
+    const std::vector<uint8_t> top{0x05, 0x12, 0x09, 0x01, 0xA1, 0x01,       // page 0x12, application
+                                   0x1B, 0x00, 0x00, 0x00, 0x00,             // usage minimum 0x00000000
+                                   0x2B, 0xFF, 0xFF, 0xFF, 0xFF,             // usage maximum 0xFFFFFFFF
+                                   0x75, 0x08, 0x95, 0x01, 0x81, 0x02, 0xC0}; // 1 x 8 bit input, end
+    ASSERT_EQ(top.size(), 23u);
+    Descriptor d;
+    std::string err;
+    EXPECT_FALSE(d.parse(top, &err));
+    EXPECT_NE(err.find("usage range 0x0..0xFFFFFFFF declares 4294967296 usages"), std::string::npos) << err;
+    EXPECT_NE(err.find("at descriptor byte 11"), std::string::npos) << err;
+
+    // A small range that ends at the very top is fine: 16 usages, the last 0xFFFFFFFF.
+    std::vector<uint8_t> small = top;
+    small[7] = 0xF0, small[8] = small[9] = small[10] = 0xFF; // minimum 0xFFFFFFF0
+    small[19] = 0x10;                                        // report count 16
+    ASSERT_TRUE(d.parse(small, &err)) << err;
+    ASSERT_EQ(d.fields().size(), 16u);
+    EXPECT_EQ(d.fields().front().usage, 0xFFFFFFF0u);
+    EXPECT_EQ(d.fields().back().usage, 0xFFFFFFFFu);
+
+    // A maximum below the minimum is refused with both ends named.
+    std::vector<uint8_t> reversed = top;
+    reversed[7] = 0x10;                                                            // minimum 0x10
+    reversed[12] = reversed[13] = reversed[14] = reversed[15] = 0x00;             // maximum 0x0
+    EXPECT_FALSE(d.parse(reversed, &err));
+    EXPECT_NE(err.find("usage range 0x10..0x0 ends below its start"), std::string::npos) << err;
+}
