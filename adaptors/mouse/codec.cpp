@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "fovea_protocol.h"
+
 namespace fovea::mouse {
 
 size_t encode_event(uint16_t type, uint16_t code, int32_t value, int64_t t_ns, std::span<uint8_t> out) {
@@ -17,6 +19,13 @@ size_t encode_event(uint16_t type, uint16_t code, int32_t value, int64_t t_ns, s
     return kEventBytes;
 }
 
+// The bytes are untrusted: a time that does not fit int64 ns (or a usec
+// outside 0..999999) is no time, not a signed overflow.
+int64_t event_time_ns(int64_t sec, int64_t usec) {
+    if (sec < 0 || usec < 0 || usec >= 1000000 || sec > (INT64_MAX - 999999999) / 1000000000) return FOVEA_TIME_NONE;
+    return sec * 1000000000 + usec * 1000;
+}
+
 Decoder::Decoder(double w, double h, AbsRange ax, AbsRange ay, double gain)
     : w_(w), h_(h), ax_(ax), ay_(ay), gain_(gain) {
     p_.x_px = w / 2;
@@ -26,9 +35,10 @@ Decoder::Decoder(double w, double h, AbsRange ax, AbsRange ay, double gain)
 bool Decoder::event() {
     input_event ev;
     std::memcpy(&ev, buf_, kEventBytes);
-    p_.t_event_ns = int64_t(ev.input_event_sec) * 1000000000 + int64_t(ev.input_event_usec) * 1000;
+    p_.t_event_ns = event_time_ns(ev.input_event_sec, ev.input_event_usec);
+    // In double: v - min and max - min overflow int32 for a full-range axis.
     auto scale = [](int32_t v, AbsRange r, double span) {
-        return r.max > r.min ? double(v - r.min) / double(r.max - r.min) * span : double(v);
+        return r.max > r.min ? (double(v) - r.min) / (double(r.max) - r.min) * span : double(v);
     };
     switch (ev.type) {
     case EV_REL:

@@ -21,11 +21,15 @@ struct AbsRange {
 struct Pointer {
     double x_px = 0, y_px = 0;
     bool buttons = false;  // any button held
-    int64_t t_event_ns = 0; // kernel event time (CLOCK_MONOTONIC if set, else realtime)
+    int64_t t_event_ns = 0; // kernel event time (CLOCK_MONOTONIC if set, else realtime);
+                            // FOVEA_TIME_NONE when the event's time is out of range
 };
 
 // Writes one input_event; returns kEventBytes (0 if out is too small).
 size_t encode_event(uint16_t type, uint16_t code, int32_t value, int64_t t_ns, std::span<uint8_t> out);
+
+// sec.usec as ns; FOVEA_TIME_NONE when negative, usec >= 10^6 or past int64.
+int64_t event_time_ns(int64_t sec, int64_t usec);
 
 class Decoder {
 public:
