@@ -1,11 +1,14 @@
 #include "config.h"
 
+#include <arpa/inet.h>
+
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
 
 #include "adaptor.h"
+#include "foundation/escape.h"
 
 namespace fovea {
 namespace {
@@ -30,6 +33,12 @@ void parse_udp(const toml::table& t, const std::string& f, UdpConfig& u) {
     reject_unknown_keys(t, f, {"enabled", "bind", "port", "max_subscribers"}, "[udp]");
     u.enabled = get_or<bool>(t, f, "enabled", u.enabled);
     u.bind = get_or<std::string>(t, f, "bind", u.bind);
+    // Checked here, where fovead and --check-config both pass, so no file
+    // passes the check that the daemon then refuses (IPv6 is not served).
+    in_addr a{};
+    if (inet_pton(AF_INET, u.bind.c_str(), &a) != 1)
+        config_fail(f, t.get("bind"), "bind",
+                    fmt::format("udp bind address \"{}\" is not an IPv4 address", escape_control(u.bind)));
     u.port = uint16_t(get_or<int64_t>(t, f, "port", u.port, 0, 65535));
     u.max_subscribers = uint32_t(get_or<int64_t>(t, f, "max_subscribers", u.max_subscribers, 1, 1024));
 }
@@ -50,9 +59,9 @@ void get_vec3(const toml::table& t, const std::string& f, std::string_view key, 
     const toml::array* a = n->as_array();
     if (!a || a->size() != 3) config_fail(f, n, key, "expected [x, y, z] in metres");
     for (size_t i = 0; i < 3; ++i) {
-        auto v = (*a)[i].value<double>();
-        if (!v || !std::isfinite(*v) || std::fabs(*v) > 10) config_fail(f, n, key, "expected 3 numbers within 10 m");
-        out[i] = *v;
+        double v = finite_number(f, &(*a)[i], key);
+        if (std::fabs(v) > 10) config_fail(f, n, key, "expected 3 numbers within 10 m");
+        out[i] = v;
     }
 }
 
@@ -152,8 +161,10 @@ void parse_devices(toml::table& root, const std::string& f, DaemonConfig& cfg) {
                         fmt::format("unknown driver \"{}\" (known: {})", d.driver, known));
         }
         d.name = get_or<std::string>(*t, f, "name", d.driver + std::to_string(cfg.devices.size()));
-        if (d.name.empty() || d.name.size() >= 32)
-            config_fail(f, t->get("name"), "name", "device names are 1 to 31 characters");
+        if (!valid_device_name(d.name))
+            config_fail(f, t->get("name"), "name",
+                        fmt::format("\"{}\": device names are 1 to 31 letters, digits, '_', '-' or '.'",
+                                    escape_control(d.name)));
         if (!names.insert(d.name).second)
             config_fail(f, t->get("name"), "name", fmt::format("duplicate device name \"{}\"", d.name));
         cfg.devices.push_back(d);
@@ -161,6 +172,17 @@ void parse_devices(toml::table& root, const std::string& f, DaemonConfig& cfg) {
 }
 
 } // namespace
+
+// Names reach log lines, stream names (KIND@NAME) and JSON: nothing that
+// could forge a line, hide in a terminal or split a stream name.
+bool valid_device_name(std::string_view name) {
+    if (name.empty() || name.size() > 31) return false;
+    for (char c : name)
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+              c == '.'))
+            return false;
+    return true;
+}
 
 DaemonConfig parse_config(std::string_view text, const std::string& source) {
     std::shared_ptr<toml::table> root;

@@ -82,6 +82,8 @@ struct DaemonConfig {
 
 // Parses and validates path. Throws ConfigError.
 DaemonConfig load_config(const std::string& path);
+// 1 to 31 ASCII letters, digits, '_', '-' or '.' (docs/configuration.md).
+bool valid_device_name(std::string_view name);
 // Parses TOML text (source names it in errors). Throws ConfigError.
 DaemonConfig parse_config(std::string_view text, const std::string& source);
 // Validates an already parsed document (it becomes DaemonConfig::root and

@@ -11,6 +11,8 @@
 
 #include <fmt/format.h>
 
+#include "foundation/escape.h"
+
 namespace fovea {
 
 enum class LogLevel { Error = 0, Warn = 1, Info = 2, Debug = 3 };
@@ -37,9 +39,13 @@ inline int log_priority(LogLevel l) {
     return kPriority[int(l)];
 }
 
+// One line, always: control characters in s (which often quotes device bytes,
+// configured names or a client's request) are escaped here, in the one place
+// every message passes.
 inline void log_line(LogLevel l, const char* tag, const std::string& s) {
-    if (log_to_journal()) std::fprintf(stderr, "<%d>%s%s\n", log_priority(l), tag, s.c_str());
-    else std::fprintf(stderr, "fovead: %s%s\n", tag, s.c_str());
+    const std::string safe = escape_control(s);
+    if (log_to_journal()) std::fprintf(stderr, "<%d>%s%s\n", log_priority(l), tag, safe.c_str());
+    else std::fprintf(stderr, "fovead: %s%s\n", tag, safe.c_str());
 }
 
 template <typename... A>

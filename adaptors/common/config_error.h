@@ -1,6 +1,7 @@
 // Typed access to TOML tables that fails with the file, line and key at fault.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -36,6 +37,16 @@ inline std::string where(const std::string& file, const toml::source_region& r) 
                       n ? n->source().begin : toml::source_position{});
 }
 
+// A TOML number (integers accepted) that is finite. TOML spells nan and inf,
+// and NaN passes every `v < lo || v > hi` range check (rate_hz = nan ran a
+// device loop flat out), so every number read from a configuration comes here.
+inline double finite_number(const std::string& file, const toml::node* n, std::string_view key) {
+    auto d = n->value<double>();
+    if (!d) config_fail(file, n, key, "expected a number");
+    if (!std::isfinite(*d)) config_fail(file, n, key, fmt::format("{} is not a finite number", *d));
+    return *d;
+}
+
 // Reads an optional value of type T at key, with bounds for numbers. Integers
 // are accepted where a float is asked for.
 template <typename T>
@@ -49,9 +60,7 @@ T get_or(const toml::table& t, const std::string& file, std::string_view key, T 
         if (!b) config_fail(file, n, key, "expected true or false");
         v = *b;
     } else if constexpr (std::is_floating_point_v<T>) {
-        auto d = n->value<double>();
-        if (!d) config_fail(file, n, key, "expected a number");
-        v = static_cast<T>(*d);
+        v = static_cast<T>(finite_number(file, n, key));
     } else if constexpr (std::is_integral_v<T>) {
         auto i = n->value_exact<int64_t>();
         if (!i) config_fail(file, n, key, "expected an integer");

@@ -60,9 +60,8 @@ IscanOptions parse(const DeviceConfig& cfg) {
     for (const char* k : {"por_scale", "por_offset"}) {
         if (const toml::node* n = t.get(k)) {
             const toml::array* a = n->as_array();
-            if (!a || a->size() != 2 || !(*a)[0].value<double>() || !(*a)[1].value<double>())
-                config_fail(f, n, k, "expected [x, y]");
-            double x = *(*a)[0].value<double>(), y = *(*a)[1].value<double>();
+            if (!a || a->size() != 2) config_fail(f, n, k, "expected [x, y]");
+            double x = finite_number(f, &(*a)[0], k), y = finite_number(f, &(*a)[1], k);
             if (std::string(k) == "por_scale") o.scale_x = x, o.scale_y = y;
             else o.offset_x = x, o.offset_y = y;
         }

@@ -1,0 +1,101 @@
+// What the configuration loader refuses (issue 11): numbers that are not
+// finite (NaN passed every range check), a bind address the daemon cannot use
+// (--check-config once accepted it), device names with control characters;
+// and log lines that carry such text escape it.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "config.h"
+#include "config_check.h"
+#include "device_set.h"
+#include "foundation/escape.h"
+#include "log.h"
+
+using namespace fovea;
+using namespace std::literals;
+
+namespace {
+
+// The error parse_config + build_devices raise for text, "" when it passes.
+std::string refusal(const std::string& text) {
+    try {
+        DaemonConfig cfg = parse_config(text, "t.toml");
+        (void)build_devices(cfg);
+        return "";
+    } catch (const ConfigError& e) {
+        return e.what();
+    }
+}
+
+const char* kIscan = "[[device]]\nname = \"eye\"\ndriver = \"iscan\"\npath = \"/dev/null\"\nwords = [\"por_h\", \"por_v\"]\n";
+
+} // namespace
+
+TEST(Config, NumbersThatAreNotFiniteAreRefusedWithTheirKey) {
+    for (const char* v : {"nan", "+nan", "-nan", "inf", "-inf"}) {
+        SCOPED_TRACE(v);
+        EXPECT_NE(refusal(std::string(kIscan) + "rate_hz = " + v + "\n").find("key 'rate_hz': "), std::string::npos);
+        EXPECT_NE(refusal(std::string("[screen]\nwidth_px = ") + v + "\n").find("key 'width_px': "), std::string::npos);
+        EXPECT_NE(refusal(std::string("[filter]\nbeta_per_deg = ") + v + "\n").find("t.toml:2:16: key 'beta_per_deg'"),
+                  std::string::npos);
+        EXPECT_NE(refusal(std::string("[vergence]\ntracker_offset_m = [0, ") + v + ", 0]\n").find("tracker_offset_m"),
+                  std::string::npos);
+        EXPECT_NE(refusal(std::string(kIscan) + "por_scale = [1, " + v + "]\n").find("key 'por_scale'"),
+                  std::string::npos);
+    }
+    EXPECT_NE(refusal(std::string(kIscan) + "rate_hz = nan\n").find("nan is not a finite number"), std::string::npos);
+    // Unbounded keys too: FOB's scale_in has no range, inf was taken.
+    EXPECT_NE(refusal("[[device]]\ndriver = \"fob\"\npath = \"/dev/null\"\nscale_in = inf\n").find("key 'scale_in'"),
+              std::string::npos);
+    EXPECT_EQ(refusal(std::string(kIscan) + "rate_hz = 250\n"), "");
+    EXPECT_EQ(refusal("[screen]\nwidth_px = 2560.0\n"), "");
+}
+
+TEST(Config, BindAddressesTheDaemonRefusesAreRefusedByTheCheckToo) {
+    for (const char* bind : {"::1", "localhost", "127.0.0.1:80", "", "1.2.3"}) {
+        SCOPED_TRACE(bind);
+        const std::string text = std::string("[udp]\nbind = \"") + bind + "\"\n";
+        EXPECT_NE(refusal(text).find("t.toml:2:8: key 'bind': udp bind address"), std::string::npos) << refusal(text);
+        // Even with UDP off: a later reload that turns it on must not meet a bad address.
+        EXPECT_NE(refusal(text + "enabled = false\n").find("is not an IPv4 address"), std::string::npos);
+        char path[] = "/tmp/fovea-config-test-XXXXXX";
+        int fd = mkstemp(path);
+        ASSERT_GE(fd, 0);
+        close(fd);
+        std::ofstream(path) << text << "enabled = false\n";
+        ConfigCheck c = check_config(path, "");
+        unlink(path);
+        ASSERT_EQ(c.errors.size(), 1u);
+        EXPECT_NE(c.errors[0].find("is not an IPv4 address"), std::string::npos) << c.errors[0];
+    }
+    EXPECT_EQ(refusal("[udp]\nbind = \"0.0.0.0\"\n"), "");
+}
+
+TEST(Config, DeviceNamesAreLettersDigitsAndPunctuationOnly) {
+    auto named = [](const std::string& toml_string) {
+        return refusal("[[device]]\ndriver = \"synthetic\"\nname = " + toml_string + "\n");
+    };
+    for (const char* bad : {R"("a\u0000b")", R"("eye\u001b[31m")", R"("two\nlines")", R"("gaze@hmd")", R"("a b")",
+                            R"("")", R"("é")", "\"abcdefghijklmnopqrstuvwxyz012345\""}) {
+        SCOPED_TRACE(bad);
+        const std::string err = named(bad);
+        EXPECT_NE(err.find("key 'name': "), std::string::npos) << err;
+        for (char c : err) EXPECT_FALSE(needs_escape(static_cast<unsigned char>(c))) << err;
+    }
+    EXPECT_NE(named(R"("eye\u001b[31m")").find(R"("eye\x1b[31m": device names are)"), std::string::npos);
+    for (const char* good : {R"("raw-tracker")", R"("flock_a")", R"("eye.2")", "\"abcdefghijklmnopqrstuvwxyz01234\""})
+        EXPECT_EQ(named(good), "") << good;
+}
+
+TEST(Log, ControlCharactersAreEscapedSoALineStaysOneLine) {
+    EXPECT_EQ(escape_control("a\0b\x1b[2J\nfake\r\t\x7f" "\xc3\xa9"sv), "a\\x00b\\x1b[2J\\nfake\\r\\t\\x7f\xc3\xa9");
+    testing::internal::CaptureStderr();
+    log_warn("device said {}", "ok\nfovead: error: forged\x1b]0;x\x07"sv);
+    const std::string got = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(got, "fovead: warning: device said ok\\nfovead: error: forged\\x1b]0;x\\x07\n");
+}
