@@ -6,10 +6,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # C/C++ toolchain and libraries, from Debian 12 only (nothing vendored).
+# clang + libclang-rt-14-dev (libclang_rt.fuzzer, asan, ubsan) build the fuzz targets (make fuzz).
 debs=(
   build-essential cmake ninja-build pkg-config git ccache
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
+  clang libclang-rt-14-dev
   libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
   libglfw3-dev libegl-dev libgl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libpng-dev
   xvfb xauth
