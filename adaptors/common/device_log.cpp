@@ -202,6 +202,15 @@ bool parse_log_line(const std::string& s, LogEntry& e, std::string* err) {
 DeviceLogReader::DeviceLogReader(const std::string& path) : path_(path) {
     f_ = std::fopen(path.c_str(), "r");
     if (!f_) throw std::runtime_error(fmt::format("{}: cannot open log: {}", path, std::strerror(errno)));
+    // A throw below skips the destructor: without this each refused file kept
+    // its FILE and descriptor open (found by fuzz/fuzz_device_log.cpp).
+    struct CloseOnThrow {
+        std::FILE*& f;
+        bool armed = true;
+        ~CloseOnThrow() {
+            if (armed) std::fclose(f), f = nullptr;
+        }
+    } guard{f_};
     std::string line;
     bool first = true;
     while (read_line(line)) {
@@ -230,6 +239,7 @@ DeviceLogReader::DeviceLogReader(const std::string& path) : path_(path) {
     }
     if (first) throw std::runtime_error(fmt::format("{}: empty file, not a Fovea device log", path));
     if (h_.device.empty()) throw std::runtime_error(fmt::format("{}: header has no '# Device:' line", path));
+    guard.armed = false;
 }
 
 DeviceLogReader::~DeviceLogReader() {

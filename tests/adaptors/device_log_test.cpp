@@ -2,6 +2,7 @@
 // header), and clear errors naming file:line for malformed logs.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -98,4 +99,26 @@ TEST(DeviceLog, RandomLinesAreRefusedOrParsedBoundedly) {
         }
     }
     EXPECT_LT(ok, 20000);
+}
+
+// Found by fuzz_device_log (issue 11): a file refused while reading its header
+// kept its FILE and descriptor open (the constructor threw, so the destructor
+// never ran); a process replaying many bad logs ran out of descriptors.
+TEST(DeviceLog, RefusedFilesDoNotKeepTheirDescriptor) {
+    char path[] = "/tmp/fovea-log-test-XXXXXX";
+    int fd = mkstemp(path);
+    ASSERT_GE(fd, 0);
+    close(fd);
+    auto open_fds = [] {
+        int n = 0;
+        for (int f = 0; f < 4096; ++f) n += fcntl(f, F_GETFD) != -1;
+        return n;
+    };
+    const int before = open_fds();
+    for (const char* text : {"not a log\n", "# Fovea-Device-Log: 2\n", "# Fovea-Device-Log: 1\n# Notes: no device\n", ""}) {
+        std::ofstream(path) << text;
+        for (int i = 0; i < 50; ++i) EXPECT_THROW(fovea::DeviceLogReader r(path), std::runtime_error);
+    }
+    EXPECT_EQ(open_fds(), before);
+    unlink(path);
 }
