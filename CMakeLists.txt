@@ -14,6 +14,7 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 option(FOVEA_WERROR "Treat warnings as errors (on in the test build)" ON)
 option(FOVEA_BUILD_TESTS "Build the test suite" ON)
 option(FOVEA_BUILD_RENDERER "Build the OpenGL reference renderer" ON)
+include(cmake/FoveaFuzz.cmake)
 
 # ccache (from the bootstrap) makes rebuilds in fresh clones and worktrees cheap.
 find_program(FOVEA_CCACHE ccache)
@@ -61,6 +62,9 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
 endif()
 # Units, sysusers/tmpfiles/udev, the default configuration, man pages, Python client.
 include(packaging/cmake/FoveaService.cmake)
+if(FOVEA_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(FOVEA_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

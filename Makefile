@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 PREFIX ?= /usr/local
 DESTDIR ?=
 
-.PHONY: all bootstrap build demo view test bench clean install package
+.PHONY: all bootstrap build demo view test bench clean install package fuzz test-asan test-tsan
 
 all: build
 
@@ -42,6 +42,56 @@ install: build
 # libfovea-dev, python3-fovea, fovea-view), checked by lintian in the tests.
 package: build
 	packaging/make_debs.sh $(BUILD_DIR) .
+
+# libFuzzer targets (fuzz/, docs/fuzzing.md): clang + ASan + UBSan in their
+# own build folder, each target run SECONDS seconds (what they find stays in
+# build-fuzz/fuzz/crashes; the corpus grows in build-fuzz/fuzz/corpus).
+FUZZ_DIR ?= build-fuzz
+SECONDS ?= 60
+FUZZ_TARGETS ?=
+fuzz: bootstrap
+	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+	  -DCMAKE_CXX_COMPILER=clang++ -DFOVEA_FUZZ=ON -DFOVEA_WERROR=OFF -DFOVEA_BUILD_TESTS=OFF \
+	  -DFOVEA_BUILD_RENDERER=OFF
+	cmake --build $(FUZZ_DIR) --target fovea_fuzzers
+	scripts/fuzz.sh $(FUZZ_DIR) $(SECONDS) $(FUZZ_TARGETS)
+
+# The whole suite under ASan + UBSan, and the threaded tests under TSan, each
+# in its own build folder (docs/fuzzing.md). Undefined behaviour and data
+# races fail the run; tests/sanitizers/*.supp hold the only suppressions
+# (third-party code, each with its reason). ASAN_TESTS=REGEX / TSAN_TESTS=REGEX
+# pick a subset of ctest's tests; PYTEST=0 skips the Python half of test-asan.
+ASAN_DIR ?= build-asan
+TSAN_DIR ?= build-tsan
+ASAN_TESTS ?=
+PYTEST ?= 1
+# The tests whose code runs threads: every test that starts fovead or
+# fovea-sim (device threads, the UDP publisher, the main loop), the device
+# loop and the segment's reader/writer pairs.
+TSAN_TESTS ?= $(shell cat tests/sanitizers/tsan_tests.txt 2>/dev/null)
+TSAN_TARGETS ?= fovead fovea-sim fovea fovea-decode fovea-probe $(shell cat tests/sanitizers/tsan_targets.txt 2>/dev/null)
+SAN_COMMON = -fno-omit-frame-pointer -g
+test-asan: bootstrap
+	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOVEA_WERROR=OFF \
+	  "-DCMAKE_C_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined $(SAN_COMMON)" \
+	  "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined $(SAN_COMMON)" \
+	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined"
+	cmake --build $(ASAN_DIR)
+	cd $(ASAN_DIR) && ASAN_OPTIONS=$(ASAN_OPTIONS_RUN) UBSAN_OPTIONS=$(UBSAN_OPTIONS_RUN) LSAN_OPTIONS=$(LSAN_OPTIONS_RUN) \
+	  ctest --output-on-failure -j2 --timeout 600 $(if $(ASAN_TESTS),-R '$(ASAN_TESTS)')
+	if [ "$(PYTEST)" = 1 ]; then FOVEA_BUILD_DIR=$(abspath $(ASAN_DIR)) ASAN_OPTIONS=$(ASAN_OPTIONS_RUN):detect_leaks=0 \
+	  UBSAN_OPTIONS=$(UBSAN_OPTIONS_RUN) LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libubsan.so)" \
+	  $(BUILD_DIR)/venv/bin/python -m pytest -q tests/python; fi
+test-tsan: bootstrap
+	cmake -S . -B $(TSAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOVEA_WERROR=OFF \
+	  "-DCMAKE_C_FLAGS=-fsanitize=thread $(SAN_COMMON)" "-DCMAKE_CXX_FLAGS=-fsanitize=thread $(SAN_COMMON)" \
+	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread"
+	cmake --build $(TSAN_DIR) --target $(TSAN_TARGETS)
+	cd $(TSAN_DIR) && TSAN_OPTIONS=$(TSAN_OPTIONS_RUN) ctest --output-on-failure -j2 --timeout 600 -R '$(TSAN_TESTS)'
+ASAN_OPTIONS_RUN = abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1
+UBSAN_OPTIONS_RUN = print_stacktrace=1:halt_on_error=1:suppressions=$(abspath tests/sanitizers/ubsan.supp)
+LSAN_OPTIONS_RUN = suppressions=$(abspath tests/sanitizers/lsan.supp)
+TSAN_OPTIONS_RUN = halt_on_error=1:second_deadlock_stack=1:suppressions=$(abspath tests/sanitizers/tsan.supp)
 
 # Every benchmark, JSON on stdout (minutes; numbers go to docs/).
 bench: build

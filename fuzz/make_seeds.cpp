@@ -1,0 +1,228 @@
+// Writes the seed corpora of every fuzz target into OUT/<target>/, from the
+// regression device logs (tests/data/devices), the protocol's test vectors
+// (protocol/vectors), the shipped configurations and the codecs' own
+// encoders: `make fuzz` runs it before fuzzing. Usage: make_seeds SRC OUT
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dem.h"
+#include "device_log.h"
+#include "fovea_command.h"
+#include "hid/codec.h"
+#include "mouse/codec.h"
+#include "segment.h"
+#include "fovea_names.h"
+
+namespace fs = std::filesystem;
+using namespace fovea;
+using Bytes = std::vector<uint8_t>;
+
+namespace {
+
+fs::path g_out;
+constexpr size_t kMaxSeed = 65536; // a segment; everything else stays under kSmall
+constexpr size_t kSmall = 4096;    // small seeds keep the fuzzers fast
+
+void put(const std::string& target, const std::string& name, const Bytes& b) {
+    fs::create_directories(g_out / target);
+    std::ofstream(g_out / target / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(b.data()), std::streamsize(std::min(b.size(), kMaxSeed)));
+}
+void put(const std::string& target, const std::string& name, const std::string& s) {
+    put(target, name, Bytes(s.begin(), s.end()));
+}
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// The device -> host bytes of a regression log, one entry per element.
+std::vector<Bytes> to_host(const fs::path& log, LogHeader* h) {
+    std::vector<Bytes> out;
+    DeviceLogReader r(log.string());
+    *h = r.header();
+    while (auto e = r.next())
+        if (e->dir == LogDir::ToHost) out.push_back(e->bytes);
+    return out;
+}
+Bytes joined(const std::vector<Bytes>& v, Bytes head) {
+    for (const Bytes& b : v) {
+        head.insert(head.end(), b.begin(), b.end());
+        if (head.size() > kSmall) break;
+    }
+    return head;
+}
+size_t count_words(const std::string& list) {
+    size_t n = list.empty() ? 0 : 1;
+    for (char c : list) n += c == ',';
+    return n;
+}
+std::string smi_format(const LogHeader& h) {
+    auto it = h.fields.find("Fovea-Config");
+    if (it == h.fields.end()) return "%ET %TU %SX %SY %DX %DY %PD";
+    size_t a = it->second.find("format = \"");
+    if (a == std::string::npos) return "%ET %TU %SX %SY %DX %DY %PD";
+    a += 10;
+    return it->second.substr(a, it->second.find('"', a) - a);
+}
+
+void device_logs(const fs::path& src) {
+    for (const auto& e : fs::directory_iterator(src / "tests/data/devices")) {
+        if (e.path().extension() != ".log") continue;
+        const std::string stem = e.path().stem().string(), text = slurp(e.path());
+        put("device_log", stem, text.substr(0, kSmall));
+        LogHeader h;
+        const auto payload = to_host(e.path(), &h);
+        if (h.device == "iscan") {
+            const size_t words = count_words(h.settings["words"]);
+            put("iscan", stem, joined(payload, {uint8_t(words - 1), 1, 16}));
+            put("iscan", stem + "-bytewise", joined(payload, {uint8_t(words - 1), 0, 0}));
+        } else if (h.device == "fob") {
+            const bool group = h.settings["group"] == "1";
+            put("fob", stem, joined(payload, {uint8_t(6 | (group ? 0x10 : 0)), uint8_t(std::stoi(h.settings["birds"]) - 1), 16}));
+        } else if (h.device == "smi") {
+            const std::string f = smi_format(h) + "\n";
+            put("smi", stem, joined(payload, Bytes(f.begin(), f.end())));
+        } else if (h.device == "hid") {
+            for (size_t i = 0; i < payload.size() && i < 8; ++i) {
+                Bytes r{0};
+                r.insert(r.end(), payload[i].begin(), payload[i].end());
+                put("hid_report", stem + "-" + std::to_string(i), r);
+            }
+        }
+    }
+}
+
+void hid_and_mouse() {
+    put("hid_descriptor", "gazehid", hid::gazehid_descriptor(false));
+    put("hid_descriptor", "gazehid-head", hid::gazehid_descriptor(true));
+    hid::Descriptor d;
+    d.parse(hid::gazehid_descriptor(true), nullptr);
+    hid::TrackingData t;
+    t.t_us = 1234567;
+    t.gaze_um[0] = 250000, t.gaze_um[1] = 140000;
+    Bytes r{1};
+    auto rep = hid::encode_tracking(d, t);
+    r.insert(r.end(), rep.begin(), rep.end());
+    put("hid_report", "encoded-tracking", r);
+    auto st = hid::encode_status(d, {1, 90});
+    r.assign(1, 1);
+    r.insert(r.end(), st.begin(), st.end());
+    put("hid_report", "encoded-status", r);
+
+    Bytes m(17, 0);
+    const int32_t ranges[4] = {0, 32767, 0, 32767};
+    std::memcpy(m.data(), ranges, sizeof ranges);
+    m[16] = 24;
+    uint8_t ev[mouse::kEventBytes];
+    auto add = [&](uint16_t type, uint16_t code, int32_t v) {
+        mouse::encode_event(type, code, v, 5'000'000'000, ev);
+        m.insert(m.end(), ev, ev + sizeof ev);
+    };
+    add(EV_REL, REL_X, 12), add(EV_REL, REL_Y, -7), add(EV_SYN, SYN_REPORT, 0);
+    add(EV_ABS, ABS_X, 16000), add(EV_ABS, ABS_Y, 100), add(EV_KEY, BTN_LEFT, 1), add(EV_SYN, SYN_REPORT, 0);
+    add(EV_SYN, SYN_DROPPED, 0), add(EV_REL, REL_X, 3), add(EV_SYN, SYN_REPORT, 0);
+    put("mouse", "rel-abs-key-dropped", m);
+}
+
+void protocol_vectors(const fs::path& src) {
+    for (const auto& e : fs::directory_iterator(src / "protocol/vectors")) {
+        if (e.path().extension() != ".bin" || e.path().stem().string().rfind("dgram_", 0) != 0) continue;
+        const std::string b = slurp(e.path());
+        put("daemon_datagram", e.path().stem().string(), b);
+        put("client_datagram", e.path().stem().string(), b);
+    }
+}
+
+void commands() {
+    auto cmd = [](uint16_t op, uint32_t axes, double target) {
+        fovea_command c{};
+        c.magic = FOVEA_CMD_MAGIC;
+        c.version = FOVEA_CMD_VERSION;
+        c.op = op;
+        c.size = sizeof c;
+        c.axis_count = axes;
+        c.client_seq = 42;
+        std::snprintf(c.device, sizeof c.device, "arm");
+        c.target[0] = target;
+        const auto* p = reinterpret_cast<const uint8_t*>(&c);
+        return Bytes(p, p + sizeof c);
+    };
+    put("command", "set-target", cmd(FOVEA_CMD_SET_TARGET, 1, 10.0));
+    put("command", "set-target-clamped", cmd(FOVEA_CMD_SET_TARGET, 1, 99.0));
+    put("command", "stop", cmd(FOVEA_CMD_STOP, 0, 0));
+    put("command", "neutral", cmd(FOVEA_CMD_NEUTRAL, 0, 0));
+    put("command", "release", cmd(FOVEA_CMD_RELEASE, 0, 0));
+}
+
+void configs(const fs::path& src) {
+    put("config", "example", slurp(src / "config/fovead.example.toml"));
+    put("config", "packaged", slurp(src / "packaging/fovead.toml"));
+    for (const auto& e : fs::directory_iterator(src / "tests/service/data"))
+        if (e.path().extension() == ".toml") put("config", e.path().stem().string(), slurp(e.path()));
+    for (const auto& e : fs::directory_iterator(src / "tests/data/devices")) {
+        // The device table each regression log was recorded with, as a config.
+        if (e.path().extension() != ".log") continue;
+        LogHeader h;
+        (void)to_host(e.path(), &h);
+        auto it = h.fields.find("Fovea-Config");
+        if (it != h.fields.end()) put("config", "device-" + e.path().stem().string(), "device = [" + it->second + "]\n");
+    }
+}
+
+// A real segment as a daemon lays it out (small rings, a few records in
+// each classic stream and one 1.1 stream), copied out of /dev/shm.
+void segment() {
+    char t[] = "/tmp/fovea-seed-seg-XXXXXX";
+    if (!mkdtemp(t)) return;
+    std::vector<StreamSpec> streams = classic_streams();
+    for (auto& s : streams) s.slot_count = 4;
+    streams.push_back({"gaze@hmd", FOVEA_REC_GAZE, sizeof(fovea_gaze_sample), 4});
+    {
+        Segment seg(t, streams);
+        for (StreamId id = 0; id < seg.stream_count(); ++id)
+            for (int k = 0; k < 6; ++k) {
+                alignas(8) uint8_t rec[1024]{};
+                seg.publish(id, rec);
+            }
+        seg.mark_running();
+        char name[FOVEA_SHM_NAME_MAX];
+        fovea_shm_name(t, name);
+        put("segment", "daemon-layout", slurp(std::string("/dev/shm") + name));
+    }
+    fs::remove_all(t);
+}
+
+void render() {
+    put("dem", "mars-33", render::format_dem(render::synthetic_mars_tile(33)));
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 3) {
+        std::fprintf(stderr, "usage: make_seeds SRC OUT\n");
+        return 2;
+    }
+    const fs::path src = argv[1];
+    g_out = argv[2];
+    device_logs(src);
+    hid_and_mouse();
+    protocol_vectors(src);
+    commands();
+    configs(src);
+    render();
+    segment();
+    // Seeds written by hand live in fuzz/seeds/<target>/ and are copied as they are.
+    for (const auto& t : fs::directory_iterator(src / "fuzz/seeds"))
+        for (const auto& f : fs::directory_iterator(t.path())) put(t.path().filename().string(), f.path().filename().string(), slurp(f.path()));
+    std::printf("seeds in %s\n", g_out.c_str());
+    return 0;
+}
