@@ -4,6 +4,10 @@
  *   shared memory: "/fovea." + 16 lowercase hex digits of FNV-1a-64 over the
  *                  runtime folder's absolute path (no trailing slash)
  *   control socket: RUNTIME/control        lock file: RUNTIME/fovead.lock
+ * When another user holds the canonical shared-memory name (anyone may create
+ * names in /dev/shm), the daemon uses the canonical name + "." + 16 hex
+ * digits instead and writes it to RUNTIME/segment; clients read that file
+ * first (only if the runtime folder's owner wrote it).
  */
 #ifndef FOVEA_NAMES_H
 #define FOVEA_NAMES_H
@@ -18,6 +22,7 @@ extern "C" {
 
 #define FOVEA_CONTROL_SOCKET "control"
 #define FOVEA_LOCK_FILE "fovead.lock"
+#define FOVEA_SEGMENT_FILE "segment"
 #define FOVEA_SHM_NAME_MAX 32
 
 static inline uint64_t fovea_fnv1a64(const char *s)
@@ -40,6 +45,19 @@ static inline void fovea_shm_name(const char *runtime_dir, char *out)
     while (n > 1 && dir[n - 1] == '/') --n;
     dir[n] = 0;
     snprintf(out, FOVEA_SHM_NAME_MAX, "/fovea.%016llx", (unsigned long long)fovea_fnv1a64(dir));
+}
+
+/* 1 if name is one RUNTIME/segment may give: canonical, or canonical "."
+ * followed by 16 lowercase hex digits. */
+static inline int fovea_shm_name_valid(const char *name, const char *canonical)
+{
+    size_t n = strlen(canonical);
+    if (strncmp(name, canonical, n) != 0) return 0;
+    if (name[n] == 0) return 1;
+    if (name[n] != '.' || strlen(name + n + 1) != 16) return 0;
+    for (const char *p = name + n + 1; *p; ++p)
+        if (!((*p >= '0' && *p <= '9') || (*p >= 'a' && *p <= 'f'))) return 0;
+    return 1;
 }
 
 #ifdef __cplusplus

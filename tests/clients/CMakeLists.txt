@@ -16,3 +16,7 @@ foreach(_std 17 20)
   target_include_directories(test_cpp_wrapper_cxx${_std} PRIVATE ${PROJECT_SOURCE_DIR}/tests/protocol)
   target_compile_definitions(test_cpp_wrapper_cxx${_std} PRIVATE FOVEA_EXPECT_CXX=20${_std}00L)
 endforeach()
+
+# libfovea against a hostile segment writer (issue 11).
+fovea_gtest(test_hostile_segment SOURCES test_hostile_segment.cpp LIBS fovea::client rt)
+target_include_directories(test_hostile_segment PRIVATE ${PROJECT_SOURCE_DIR}/tests/protocol)

@@ -4,6 +4,7 @@
 import mmap
 import os
 import struct
+import time
 
 import numpy as np
 
@@ -44,6 +45,7 @@ class FakeSegment:
         desc = P.SHM_HEADER.offset("streams")
         self.ws = (desc + P.STREAM_DESC.offset("write_seq")) // 8
         self.nt = (desc + P.STREAM_DESC.offset("notify")) // 4
+        self.hb = P.SHM_HEADER.offset("heartbeat_ns") // 8
         self.notify_addr = np.frombuffer(self.mm, np.uint8).ctypes.data + self.nt * 4
 
     @staticmethod
@@ -68,9 +70,14 @@ class FakeSegment:
         self.u64[li] = 2 * seq + 2
         self.u64[self.ws] = seq + 1
         self.u32[self.nt] = (self.u32[self.nt] + 1) & 0xFFFFFFFF
+        self.beat()
         if wake:
             futex_wake(self.notify_addr, 1 << 30)
         return seq
+
+    def beat(self):
+        """The heartbeat a live daemon keeps moving."""
+        self.u64[self.hb] = time.monotonic_ns()
 
     def set_state(self, state):
         off = P.SHM_HEADER.offset("state")

@@ -9,6 +9,7 @@
 #include "fovea_names.h"
 #include "fovea_os.h"
 #include "fovea_ring.h"
+#include "sigbus_guard.h"
 
 using namespace fovea::client;
 
@@ -108,6 +109,11 @@ int fovea_stream_find(fovea_client* c, const char* name, uint32_t* id) {
     return FOVEA_OK;
 }
 
+int fovea_shm_guard(const void* base, size_t size) { return guard_mapping(base, size); }
+int fovea_shm_guard_tripped(int slot) { return guard_tripped(slot) ? 1 : 0; }
+void fovea_shm_unguard(int slot) { unguard_mapping(slot); }
+void fovea_acquire_fence(void) { __atomic_thread_fence(__ATOMIC_ACQUIRE); }
+
 int fovea_stream_by_name(fovea_client* c, const char* name, uint32_t* id) { return fovea_stream_find(c, name, id); }
 
 uint32_t fovea_stream_count(fovea_client* c) {
@@ -130,8 +136,9 @@ int fovea_stream_info_get(fovea_client* c, uint32_t id, fovea_stream_info* info)
     out.record_size = d.record_size;
     out.known_size = known_size(d);
     out.slot_count = d.slot_count;
-    out.active = (__atomic_load_n(&d.flags, __ATOMIC_ACQUIRE) & FOVEA_STREAM_ACTIVE) ? 1 : 0;
-    out.published = fovea_ring_write_seq(&d);
+    const fovea_stream_desc& live = c->live(id); // its atomics; the rest from the validated copy
+    out.active = (__atomic_load_n(&live.flags, __ATOMIC_ACQUIRE) & FOVEA_STREAM_ACTIVE) ? 1 : 0;
+    out.published = fovea_ring_write_seq(&live);
     std::memcpy(out.name, d.name, sizeof out.name);
     out.name[sizeof out.name - 1] = 0;
     std::memcpy(info, &out, sizeof out); // a caller built against a newer, longer struct keeps its tail

@@ -17,40 +17,124 @@
 #include "error.h"
 #include "fovea_names.h"
 #include "fovea_os.h"
+#include "sigbus_guard.h"
 
 namespace fovea::client {
 
 int64_t mono_ns() { return fovea_mono_ns(); }
 
+namespace {
+
+// The runtime folder's owner is the one uid trusted to run the daemon: a
+// folder others may write to could hold anyone's socket or pointer file.
+int folder_owner(const fovea_client* c, uid_t* owner) {
+    struct stat st;
+    if (stat(c->runtime_dir.c_str(), &st) != 0)
+        return fail(FOVEA_ERR_NO_DAEMON, "no daemon in {}: {}", c->runtime_dir, std::strerror(errno));
+    if (!S_ISDIR(st.st_mode)) return fail(FOVEA_ERR_NO_DAEMON, "runtime folder {} is not a folder", c->runtime_dir);
+    if (st.st_mode & 022)
+        return fail(FOVEA_ERR_PROTOCOL, "runtime folder {} is writable by others (mode {:o}): not trusted",
+                    c->runtime_dir, st.st_mode & 07777);
+    *owner = st.st_uid;
+    return FOVEA_OK;
+}
+
+// A segment is the daemon's only if the folder's owner made it and nobody
+// else may write it (another user could pre-create the predictable name).
+int check_owner(const fovea_client* c, const struct stat& st, const std::string& what) {
+    if (!S_ISREG(st.st_mode)) return fail(FOVEA_ERR_PROTOCOL, "{} is not a regular file", what);
+    if (st.st_uid != c->owner)
+        return fail(FOVEA_ERR_PROTOCOL, "{} belongs to uid {}, not to uid {} who owns {}: not the daemon's (spoofed or "
+                    "squatted name)", what, st.st_uid, c->owner, c->runtime_dir);
+    if (st.st_mode & 022)
+        return fail(FOVEA_ERR_PROTOCOL, "{} is writable by others (mode {:o}): not trusted", what, st.st_mode & 07777);
+    return FOVEA_OK;
+}
+
+// The segment's name: the canonical one, unless the daemon found it squatted
+// and named another in RUNTIME/segment (owned by the folder's owner).
+std::string segment_name(const fovea_client* c) {
+    char canonical[FOVEA_SHM_NAME_MAX];
+    fovea_shm_name(c->runtime_dir.c_str(), canonical);
+    std::string path = c->runtime_dir + "/" FOVEA_SEGMENT_FILE;
+    int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) return canonical;
+    char buf[64] = {}; // canonical + "." + 16 hex digits, a newline
+    struct stat st;
+    ssize_t n = fstat(fd, &st) == 0 && check_owner(c, st, path) == FOVEA_OK ? read(fd, buf, sizeof buf - 1) : -1;
+    close(fd);
+    std::string name(buf, n > 0 ? size_t(n) : 0);
+    while (!name.empty() && name.back() == '\n') name.pop_back();
+    return fovea_shm_name_valid(name.c_str(), canonical) ? name : std::string(canonical);
+}
+
+} // namespace
+
 int attach(fovea_client* c) {
+    if (int r = folder_owner(c, &c->owner); r != FOVEA_OK) return r;
+    c->shm_name = segment_name(c);
     int fd = shm_open(c->shm_name.c_str(), O_RDONLY | O_CLOEXEC, 0);
     if (fd < 0)
         return fail(FOVEA_ERR_NO_DAEMON, "no daemon in {} (shm {}: {})", c->runtime_dir, c->shm_name,
                     std::strerror(errno));
     struct stat st;
-    if (fstat(fd, &st) != 0 || size_t(st.st_size) < sizeof(fovea_shm_header)) {
+    if (fstat(fd, &st) != 0) {
+        int e = errno;
+        close(fd);
+        return fail(FOVEA_ERR_SYSTEM, "fstat shm {}: {}", c->shm_name, std::strerror(e));
+    }
+    if (int r = check_owner(c, st, "shm " + c->shm_name); r != FOVEA_OK) {
+        close(fd);
+        return r;
+    }
+    if (size_t(st.st_size) < sizeof(fovea_shm_header)) {
         close(fd);
         return fail(FOVEA_ERR_PROTOCOL, "shm {} is too small to be a Fovea segment", c->shm_name);
     }
-    void* p = mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_SHARED, fd, 0);
+    const size_t size = size_t(st.st_size);
+    void* p = mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
     close(fd);
     if (p == MAP_FAILED) return fail(FOVEA_ERR_SYSTEM, "mmap {}: {}", c->shm_name, std::strerror(errno));
-    int r = fovea_check_header(static_cast<const fovea_shm_header*>(p), size_t(st.st_size));
+    const int guard = guard_mapping(p, size); // from here a truncation reads zeros instead of SIGBUS
+    Layout layout;
+    int r = read_layout(p, size, layout);
+    if (guard_tripped(guard)) r = fail(FOVEA_ERR_PROTOCOL, "shm {} was truncated while being read", c->shm_name);
     if (r == FOVEA_OK &&
         __atomic_load_n(&static_cast<const fovea_shm_header*>(p)->state, __ATOMIC_ACQUIRE) == FOVEA_SHM_STATE_STARTING)
         r = fail(FOVEA_ERR_NO_DAEMON, "daemon in {} is still starting", c->runtime_dir);
     if (r != FOVEA_OK) {
-        munmap(p, size_t(st.st_size));
+        unguard_mapping(guard);
+        munmap(p, size);
         return r;
     }
     detach(c);
     c->base = static_cast<const uint8_t*>(p);
-    c->size = size_t(st.st_size);
+    c->size = size;
+    c->guard = guard;
     c->ino = st.st_ino;
-    c->generation = c->hdr()->generation;
+    c->layout = std::move(layout);
+    c->generation = c->layout.head.generation;
     ++c->epoch;
     c->last_check_ns = mono_ns();
+    c->hb_seen = __atomic_load_n(&c->hdr()->heartbeat_ns, __ATOMIC_ACQUIRE);
+    c->hb_changed_ns = c->last_check_ns;
     return FOVEA_OK;
+}
+
+int check_stale(fovea_client* c) {
+    const int64_t now = mono_ns();
+    const int64_t hb = __atomic_load_n(&c->hdr()->heartbeat_ns, __ATOMIC_ACQUIRE);
+    if (hb != c->hb_seen) {
+        c->hb_seen = hb;
+        c->hb_changed_ns = now;
+        return FOVEA_OK;
+    }
+    if (now - c->hb_changed_ns < int64_t(FOVEA_STALE_MS) * 1'000'000) return FOVEA_OK;
+    const int64_t still = (now - c->hb_changed_ns) / 1'000'000;
+    c->hb_changed_ns = now; // the next report comes after another FOVEA_STALE_MS
+    const uint32_t pid = __atomic_load_n(&c->hdr()->daemon_pid, __ATOMIC_RELAXED);
+    return fail(FOVEA_ERR_STALE, "daemon (pid {}) in {} is stale: its heartbeat has not moved for {} ms (stopped or "
+                "hung?)", pid, c->runtime_dir, still);
 }
 
 uint32_t known_size(const fovea_stream_desc& d) {
@@ -60,6 +144,8 @@ uint32_t known_size(const fovea_stream_desc& d) {
 }
 
 void detach(fovea_client* c) {
+    unguard_mapping(c->guard);
+    c->guard = -1;
     if (c->base) munmap(const_cast<uint8_t*>(c->base), c->size);
     c->base = nullptr;
     c->size = 0;
@@ -71,10 +157,11 @@ bool check_restart(fovea_client* c, bool force) {
     if (!force && !closed && now - c->last_check_ns < 200'000'000) return false;
     c->last_check_ns = now;
     if (c->redeclare_pending) redeclare(c); // an earlier attempt found no control socket yet
-    int fd = shm_open(c->shm_name.c_str(), O_RDONLY | O_CLOEXEC, 0);
+    if (guard_tripped(c->guard)) c->ino = 0; // truncated under us (reads zeros now): map it afresh
+    int fd = shm_open(segment_name(c).c_str(), O_RDONLY | O_CLOEXEC, 0);
     if (fd < 0) return false; // gone and not back yet: keep the old mapping for now
     struct stat st;
-    bool same = fstat(fd, &st) == 0 && st.st_ino == c->ino;
+    bool same = fstat(fd, &st) == 0 && st.st_ino == c->ino && size_t(st.st_size) >= c->size;
     close(fd);
     if (same) return false;
     uint64_t old = c->generation;
@@ -99,6 +186,15 @@ int connect_control(fovea_client* c) {
         int e = errno;
         close(fd);
         return fail(FOVEA_ERR_NO_DAEMON, "control socket {}: {}", path, std::strerror(e));
+    }
+    // The daemon is whoever owns the runtime folder: a socket served by
+    // another uid (a fake daemon) is refused.
+    ucred peer{};
+    socklen_t len = sizeof peer;
+    if (getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &peer, &len) != 0 || peer.uid != c->owner) {
+        close(fd);
+        return fail(FOVEA_ERR_PROTOCOL, "control socket {} is served by uid {} (pid {}), not by uid {} who owns {}",
+                    path, peer.uid, peer.pid, c->owner, c->runtime_dir);
     }
     c->ctl_fd = fd;
     return FOVEA_OK;

@@ -4,6 +4,7 @@
 
 #include "error.h"
 #include "fovea/fovea.h"
+#include "layout.h"
 
 using fovea::client::fail;
 
@@ -56,16 +57,6 @@ int check_subscribe(const fovea_dgram_header* hdr, const uint8_t* body, size_t b
     return FOVEA_OK;
 }
 
-bool pow2(uint32_t n) { return n && !(n & (n - 1)); }
-
-// One descriptor: its ring must lie inside the mapping; its record must at
-// least hold a record header. An unknown type is fine (readers skip it).
-bool desc_ok(const fovea_stream_desc& d, uint32_t id, size_t size) {
-    return d.stream_id == id && d.record_size >= sizeof(fovea_record_header) && pow2(d.slot_count) &&
-           d.slot_size >= d.record_size + sizeof(fovea_slot_header) && d.slot_size % 8 == 0 && d.ring_offset % 8 == 0 &&
-           d.ring_offset <= size && uint64_t(d.slot_size) * d.slot_count <= size - d.ring_offset;
-}
-
 } // namespace
 
 extern "C" {
@@ -99,34 +90,11 @@ int fovea_decode_datagram(const void* buf, size_t len, fovea_dgram_header* hdr, 
 }
 
 // The segment is untrusted input too: every descriptor must fit the mapping.
+// Validated as a copy (read_layout), so that the answer holds for what a
+// caller then uses from that copy.
 int fovea_check_header(const fovea_shm_header* h, size_t size) {
-    if (!h) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
-    if (size < sizeof *h) return fail(FOVEA_ERR_PROTOCOL, "segment of {} bytes is smaller than its header", size);
-    if (__atomic_load_n(&h->magic, __ATOMIC_ACQUIRE) != FOVEA_SHM_MAGIC)
-        return fail(FOVEA_ERR_PROTOCOL, "shared memory has no Fovea magic (daemon still starting?)");
-    if (h->version != FOVEA_PROTOCOL_VERSION)
-        return fail(FOVEA_ERR_PROTOCOL, "daemon speaks protocol {}, this library {}", h->version,
-                    FOVEA_PROTOCOL_VERSION);
-    // Headers may grow: a longer one is read up to what this library knows.
-    if (h->header_size < sizeof(fovea_shm_header) || h->header_size % 8 || h->header_size > size ||
-        h->segment_size != size || h->stream_count > FOVEA_MAX_STREAMS)
-        return fail(FOVEA_ERR_PROTOCOL, "shared memory header is inconsistent (header {} bytes, size {} vs {})",
-                    h->header_size, h->segment_size, size);
-    for (uint32_t i = 0; i < h->stream_count; ++i)
-        if (!desc_ok(h->streams[i], i, size)) return fail(FOVEA_ERR_PROTOCOL, "stream {} descriptor is inconsistent", i);
-    const uint32_t total = fovea_shm_stream_total(h);
-    if (total < h->stream_count) return fail(FOVEA_ERR_PROTOCOL, "stream_total {} < stream_count {}", total, h->stream_count);
-    if (total == h->stream_count) return FOVEA_OK;
-    const uint64_t n = total - h->stream_count;
-    if (h->stream_desc_size < sizeof(fovea_stream_desc) || h->stream_desc_size % 8 ||
-        h->stream_table_offset < h->header_size || h->stream_table_offset % 8 || h->stream_table_offset > size ||
-        n > (size - h->stream_table_offset) / h->stream_desc_size)
-        return fail(FOVEA_ERR_PROTOCOL, "stream table of {} entries of {} bytes at {} does not fit {} bytes", n,
-                    h->stream_desc_size, h->stream_table_offset, size);
-    for (uint32_t i = h->stream_count; i < total; ++i)
-        if (!desc_ok(*fovea_shm_stream(h, i), i, size))
-            return fail(FOVEA_ERR_PROTOCOL, "stream {} descriptor is inconsistent", i);
-    return FOVEA_OK;
+    fovea::client::Layout layout;
+    return fovea::client::read_layout(h, size, layout);
 }
 
 } // extern "C"

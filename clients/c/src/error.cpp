@@ -28,6 +28,7 @@ const char* fovea_result_name(int r) {
     case FOVEA_ERR_SYSTEM: return "system error";
     case FOVEA_ERR_DAEMON: return "daemon error";
     case FOVEA_ERR_RESTARTED: return "daemon restarted";
+    case FOVEA_ERR_STALE: return "daemon stale";
     default: return "unknown result";
     }
 }

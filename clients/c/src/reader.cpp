@@ -56,7 +56,7 @@ int bind(fovea_reader* r, uint32_t id) {
                     "library's {}", id, d.name, d.record_size, d.record_type, fovea_record_size(d.record_type));
     r->stream = id;
     r->name.assign(d.name, strnlen(d.name, FOVEA_STREAM_NAME_MAX));
-    r->d = &d;
+    r->d = &c->live(id); // its atomics only: the sizes below come from the validated copy
     r->slots = c->base + d.ring_offset;
     r->mask = uint64_t(d.slot_count) - 1;
     r->slot_size = d.slot_size;
@@ -187,6 +187,7 @@ int fovea_wait(fovea_reader* r, int timeout_ms) {
         uint32_t seen = __atomic_load_n(&d.notify, __ATOMIC_ACQUIRE);
         if (fovea_ring_write_seq(&d) > r->cursor) return FOVEA_OK;
         if (now >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", r->name, timeout_ms);
+        if (int stale = check_stale(r->c); stale != FOVEA_OK) return stale;
         // Sleep at most 200 ms at a time so a daemon that died without waking
         // us (SIGKILL) is noticed and followed.
         fovea_futex_wait(&d.notify, seen, std::min<int64_t>(deadline - now, 200'000'000));
@@ -208,6 +209,7 @@ int fovea_wait_spin(fovea_reader* r, int timeout_ms) {
                 if (fovea_ring_write_seq(d) > r->cursor) return FOVEA_OK;
                 cpu_relax();
             }
+            if (int stale = check_stale(r->c); stale != FOVEA_OK) return stale;
         }
         if (mono_ns() >= deadline)
             return res != FOVEA_OK ? res : fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", r->name, timeout_ms);

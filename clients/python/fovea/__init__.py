@@ -15,7 +15,7 @@ from . import protocol  # noqa: F401
 from .client import Client  # noqa: F401
 from .command import CommandChannel, CommandReply  # noqa: F401
 from .errors import (ArgumentError, DaemonError, FoveaError, FoveaTimeout, NoDaemonError,  # noqa: F401
-                     NoDataError, ProtocolError)
+                     NoDataError, ProtocolError, DaemonStaleError)
 from .names import default_runtime_dir, shm_name  # noqa: F401
 from .predict import GazeEstimate, predict_gaze  # noqa: F401
 from .reader import Reader  # noqa: F401

@@ -11,11 +11,12 @@ from typing import Any, Dict, List, Optional, Union
 
 from . import protocol as P
 from .control import ControlConnection, parse_answer
-from .errors import ArgumentError, FoveaError, FoveaTimeout, NoDaemonError
-from .names import SHM_DIR, control_path, resolve_runtime_dir, shm_name
+from .errors import ArgumentError, DaemonStaleError, FoveaError, FoveaTimeout, NoDaemonError
+from .names import SHM_DIR, control_path, folder_owner, resolve_runtime_dir, segment_name
 from .segment import Segment
 
 CHECK_INTERVAL_NS = 200_000_000  # restart checks at most every 200 ms (unless the segment says CLOSED)
+STALE_S = 1.0  # a heartbeat (every 100 ms) that stands still this long: the daemon is stale (FOVEA_STALE_MS)
 
 Stream = Union[int, str]
 
@@ -34,13 +35,15 @@ class Client:
 
     def __init__(self, runtime_dir: Optional[str] = None):
         self.runtime_dir = resolve_runtime_dir(runtime_dir)
-        self.shm_name = shm_name(self.runtime_dir)
-        self._seg = Segment(self.shm_name)
+        self.owner = folder_owner(self.runtime_dir)  # the one uid trusted for segment and socket
+        self.shm_name = segment_name(self.runtime_dir, self.owner)
+        self._seg = Segment(self.shm_name, self.owner, self.runtime_dir)
         self._last_check_ns = time.monotonic_ns()
         self._ctl: Optional[ControlConnection] = None
         self._ctl_lock = threading.Lock()
         self._subscribed = set()  # stream names, redeclared (by name) after a daemon restart
         self._redeclare_pending = False
+        self._hb = (None, 0, 0.0)  # (segment, heartbeat last seen, monotonic time it last changed)
 
     # ------------------------------------------------------------ lifecycle
     def close(self) -> None:
@@ -117,14 +120,16 @@ class Client:
         if self._redeclare_pending:
             self._redeclare()
         try:
+            self.owner = folder_owner(self.runtime_dir)
+            self.shm_name = segment_name(self.runtime_dir, self.owner)
             st = os.stat(SHM_DIR + self.shm_name)
-        except OSError:
+        except (OSError, FoveaError):
             return False  # gone and not back yet: keep the old mapping for now
-        if st.st_ino == self._seg.ino:
+        if st.st_ino == self._seg.ino and st.st_size >= self._seg.size and not self._seg.truncated():
             return False
         old = self._seg.generation
         try:
-            seg = Segment(self.shm_name)
+            seg = Segment(self.shm_name, self.owner, self.runtime_dir)
         except FoveaError:
             return False  # new daemon still initialising: try later
         self._seg = seg
@@ -133,6 +138,20 @@ class Client:
         self._redeclare_pending = True
         self._redeclare()
         return True
+
+    def check_stale(self) -> None:
+        """Raises DaemonStaleError when the heartbeat has not moved for STALE_S
+        (a stopped or hung daemon); the next report comes STALE_S later."""
+        seg, seen, changed = self._hb
+        hb, now = self._seg.heartbeat_ns(), time.monotonic()
+        if seg is not self._seg or hb != seen:
+            self._hb = (self._seg, hb, now)
+            return
+        if now - changed >= STALE_S:
+            self._hb = (seg, hb, now)
+            pid = self._seg.live_header()["daemon_pid"]
+            raise DaemonStaleError(f"daemon (pid {pid}) in {self.runtime_dir} is stale: its heartbeat has not moved "
+                                   f"for {(now - changed) * 1000:.0f} ms (stopped or hung?)")
 
     # ------------------------------------------------------------- control
     def control(self, request: Dict[str, Any]) -> Dict[str, Any]:
@@ -170,7 +189,7 @@ class Client:
         return json.dumps({"cmd": "subscribe", "streams": sorted(self._subscribed)}, separators=(",", ":"))
 
     def _connect(self) -> ControlConnection:
-        ctl = ControlConnection(control_path(self.runtime_dir))
+        ctl = ControlConnection(control_path(self.runtime_dir), self.owner)
         if self._subscribed:
             try:
                 parse_answer(ctl.roundtrip(self._resubscribe_line()))

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import json
 import socket
+import struct
 import time
-from typing import Any, Dict
+from typing import Any, Dict, Optional
 
 from .errors import DaemonError, FoveaTimeout, NoDaemonError, ProtocolError
 
@@ -18,7 +19,8 @@ ANSWER_TIMEOUT_S = 5.0
 
 
 class ControlConnection:
-    def __init__(self, path: str):
+    def __init__(self, path: str, owner: Optional[int] = None):
+        """owner: the uid that must serve the socket (the runtime folder's owner)."""
         self.path = path
         self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         try:
@@ -26,6 +28,12 @@ class ControlConnection:
         except OSError as e:
             self.sock.close()
             raise NoDaemonError(f"control socket {path}: {e.strerror or e}") from None
+        if owner is not None:
+            pid, uid, _ = struct.unpack("iII", self.sock.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, 12))
+            if uid != owner:
+                self.sock.close()
+                raise ProtocolError(f"control socket {path} is served by uid {uid} (pid {pid}), not by uid {owner} "
+                                    "who owns the runtime folder")
 
     def close(self) -> None:
         self.sock.close()

@@ -31,3 +31,7 @@ class DaemonError(FoveaError):
 
 class ArgumentError(FoveaError, ValueError):
     """A bad argument: unknown stream, wrong type (FOVEA_ERR_ARGUMENT)."""
+
+
+class DaemonStaleError(FoveaError):
+    """The daemon's heartbeat stopped: stopped (SIGSTOP) or hung (FOVEA_ERR_STALE)."""

@@ -13,6 +13,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from . import native
 from . import protocol as P
 from .errors import NoDataError, ProtocolError
 from .futex import futex_wait, futex_wake
@@ -20,6 +21,10 @@ from .segment import known_size
 
 WAIT_SLICE_S = 0.2  # longest futex sleep: a daemon killed without waking us is noticed
 WAKE_FANOUT = 2  # a woken reader wakes this many more (the writer wakes only a few)
+
+
+def _no_fence() -> None:
+    """x86 keeps loads in order: the seqlock needs no fence there."""
 
 
 class Reader:
@@ -37,6 +42,11 @@ class Reader:
         path reads only lock words and records from shared memory."""
         seg = self._c.segment
         d = seg.desc(stream_id)
+        # The seqlock needs its loads in order: free on x86, fences elsewhere.
+        self._fence = native.fence if native.NEEDS_FENCE else _no_fence
+        if native.NEEDS_FENCE and not native.available():
+            raise ProtocolError("this CPU reorders loads: the seqlock read needs libfovea's fences "
+                                "(set FOVEA_LIBRARY to libfovea.so)")
         size = known_size(d)
         if size == 0:
             raise ProtocolError(f"stream {stream_id} ({d['name']!r}) has {d['record_size']}-byte records of type "
@@ -95,7 +105,9 @@ class Reader:
             want = 2 * end  # 2 * (end - 1) + 2
             if u64[off // 8] != want:
                 continue  # already overwritten by a newer record: take that one
+            self._fence()
             raw = mm[off + 8: off + 8 + size]
+            self._fence()
             if u64[off // 8] == want:
                 self.cursor = end
                 rec = np.frombuffer(raw, self.dtype)[0]
@@ -123,7 +135,9 @@ class Reader:
             return self._read_one(lost)
         first = self.cursor & self._mask
         l1 = self._take(self._locks, first, n)
+        self._fence()
         recs = self._take(self._recs, first, n)
+        self._fence()
         l2 = self._take(self._locks, first, n)
         want = np.arange(2 * self.cursor + 2, 2 * (self.cursor + n) + 2, 2, dtype=np.uint64)
         good = (l1 == want) & (l2 == want)
@@ -143,7 +157,9 @@ class Reader:
         u64, want = self._seg.u64, 2 * seq + 2
         self.cursor = seq + 1
         if u64[off // 8] == want:
+            self._fence()
             raw = self._seg.mm[off + 8: off + 8 + self.record_size]
+            self._fence()
             if u64[off // 8] == want:
                 self.lost += lost
                 return np.frombuffer(raw, self.dtype), lost
@@ -169,6 +185,7 @@ class Reader:
             left = WAIT_SLICE_S if deadline is None else deadline - time.monotonic()
             if left <= 0:
                 return False
+            self._c.check_stale()  # DaemonStaleError: the heartbeat stopped
             futex_wait(self._notify_addr, seen, min(left, WAIT_SLICE_S))
             if self._write_seq() > self.cursor:
                 # Pass the wake-up on, as libfovea does: the writer wakes only
@@ -185,5 +202,6 @@ class Reader:
             for _ in range(4096):
                 if u64[ws] > cursor:
                     return True
+            self._c.check_stale()
             if deadline is not None and time.monotonic() >= deadline:
                 return False

@@ -4,8 +4,11 @@ libfovea's fovea_check_header, with single-load reads of its atomic words.
 Atomic words are read through memoryview casts in native order: each index is
 one aligned 8- or 4-byte load (struct's "<Q" assembles bytes one by one and
 could tear). The protocol is little-endian, so this client needs a
-little-endian host; it also relies on x86-64's load ordering (TSO) for the
-seqlock, since pure Python cannot issue an acquire fence.
+little-endian host. Pure Python cannot issue the seqlock's acquire fences:
+on CPUs other than x86 the readers take them from libfovea (fovea.native).
+The segment is untrusted: it must belong to the runtime folder's owner, its
+header is decoded once into a dict and validated as that copy, and the
+mapping is guarded against SIGBUS when libfovea is there.
 """
 
 from __future__ import annotations
@@ -13,13 +16,15 @@ from __future__ import annotations
 import mmap
 import os
 import sys
+import weakref
 from typing import Optional
 
 import numpy as np
 
+from . import native
 from . import protocol as P
 from .errors import NoDaemonError, ProtocolError
-from .names import SHM_DIR
+from .names import SHM_DIR, check_owner
 
 if sys.byteorder != "little":  # pragma: no cover
     raise ImportError("fovea reads the little-endian protocol with native loads: big-endian hosts are unsupported")
@@ -101,7 +106,8 @@ def known_size(d: dict) -> int:
 class Segment:
     """One attachment: the mapping, its inode (identity) and its header."""
 
-    def __init__(self, name: str):
+    def __init__(self, name: str, owner: Optional[int] = None, runtime_dir: str = ""):
+        """owner: the uid the segment must belong to (None: not checked, for tools)."""
         path = SHM_DIR + name
         try:
             fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
@@ -111,6 +117,8 @@ class Segment:
             raise NoDaemonError(f"shared memory {path}: {e.strerror}") from None
         try:
             st = os.fstat(fd)
+            if owner is not None:
+                check_owner(st, owner, "shm " + name, runtime_dir)
             if st.st_size < HEADER_SIZE:
                 raise ProtocolError(f"shm {name} is {st.st_size} bytes, too small to be a Fovea segment")
             self.mm = mmap.mmap(fd, st.st_size, flags=mmap.MAP_SHARED, prot=mmap.PROT_READ)
@@ -119,6 +127,10 @@ class Segment:
         self.name = name
         self.size = st.st_size
         self.ino = st.st_ino
+        self.base_address = np.frombuffer(self.mm, np.uint8).ctypes.data
+        # From here a truncation reads zeros instead of SIGBUS (libfovea's guard).
+        self.guard = native.guard(self.base_address, self.size)
+        weakref.finalize(self, native.unguard, self.guard)
         whole = memoryview(self.mm)
         self.u64 = whole[: self.size - self.size % 8].cast("Q")
         self.u32 = whole[: self.size - self.size % 4].cast("I")
@@ -135,7 +147,12 @@ class Segment:
         self.generation = h["generation"]
         self.minor = h["minor_version"]
         self.stream_count = stream_total(h)  # every stream, classic and not
-        self.base_address = np.frombuffer(self.mm, np.uint8).ctypes.data
+        if native.tripped(self.guard):
+            raise ProtocolError(f"shm {name} was truncated while being read")
+
+    def truncated(self) -> bool:
+        """True once the segment's file was cut under this mapping (it reads zeros now)."""
+        return native.tripped(self.guard)
 
     # Atomic words, re-read on every call.
     def state(self) -> int:

@@ -55,8 +55,13 @@ typedef enum fovea_result {
     FOVEA_ERR_ARGUMENT = -5,    /* bad argument (NULL, unknown stream, small buffer) */
     FOVEA_ERR_SYSTEM = -6,      /* a system call failed; message has errno text */
     FOVEA_ERR_DAEMON = -7,      /* the daemon answered with an error */
-    FOVEA_ERR_RESTARTED = -8    /* daemon restarted; reader reattached, cursor reset */
+    FOVEA_ERR_RESTARTED = -8,   /* daemon restarted; reader reattached, cursor reset */
+    FOVEA_ERR_STALE = -9        /* the daemon's heartbeat stopped (stopped or hung daemon) */
 } fovea_result;
+
+/* A wait reports FOVEA_ERR_STALE when no record came and the segment's
+ * heartbeat (updated every 100 ms) has not moved for this long. */
+#define FOVEA_STALE_MS 1000
 
 /* Message of the last failed call on this thread ("" if none). */
 FOVEA_API const char *fovea_last_error(void);
@@ -125,9 +130,12 @@ FOVEA_API int fovea_latest(fovea_reader *r, void *record, size_t cap);
 FOVEA_API int fovea_read_new(fovea_reader *r, void *records, size_t cap, size_t *n, uint64_t *lost);
 
 /* Block until a record newer than the cursor exists, up to timeout_ms
- * (-1 = forever) without spinning (futex). Returns FOVEA_OK or FOVEA_ERR_TIMEOUT. */
+ * (-1 = forever) without spinning (futex). Returns FOVEA_OK, FOVEA_ERR_TIMEOUT,
+ * or FOVEA_ERR_STALE once the daemon's heartbeat has stood still for
+ * FOVEA_STALE_MS with no record (a SIGSTOPped or hung daemon; waiting again
+ * waits another FOVEA_STALE_MS). */
 FOVEA_API int fovea_wait(fovea_reader *r, int timeout_ms);
-/* Same, busy-polling: lowest latency, burns a core. */
+/* Same, busy-polling: lowest latency, burns a core. Reports staleness too. */
 FOVEA_API int fovea_wait_spin(fovea_reader *r, int timeout_ms);
 
 /* ------------------------------------------------------------------ UDP */
@@ -185,6 +193,18 @@ FOVEA_API int fovea_decode_datagram(const void *buf, size_t len, fovea_dgram_hea
  * it). h points at the start of the whole mapping of mapping_size bytes.
  * Streams of unknown record types are valid (readers skip them). */
 FOVEA_API int fovea_check_header(const fovea_shm_header *h, size_t mapping_size);
+
+/* For other readers of a segment mapping (the pure-Python client): guards
+ * [base, base + size) against SIGBUS when the segment's file is truncated
+ * under it (the pages then read as zeros). Returns a slot, or -1. */
+FOVEA_API int fovea_shm_guard(const void *base, size_t size);
+/* 1 once a truncation hit the guarded mapping; unguard before munmap. */
+FOVEA_API int fovea_shm_guard_tripped(int slot);
+FOVEA_API void fovea_shm_unguard(int slot);
+/* An acquire fence (orders earlier loads before later ones): the seqlock
+ * read's fences for a reader that copies with plain loads (the pure-Python
+ * client on a weakly ordered CPU such as aarch64). */
+FOVEA_API void fovea_acquire_fence(void);
 
 /* ------------------------------------------------------------- control */
 
