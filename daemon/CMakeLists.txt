@@ -25,13 +25,17 @@ add_library(fovead_core STATIC
   graph/stage_graph.cpp
   runtime_dir.cpp
   segment.cpp
+  segment_name.cpp
   systemd_notify.cpp
+  udp_cookie.cpp
   udp_publisher.cpp
   unix_listener.cpp)
 target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fovead_core PRIVATE FOVEA_VERSION="${PROJECT_VERSION}")
+# libcrypto: the HMAC of the UDP return-routability cookies (udp_cookie.cpp).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(fovead_core PUBLIC fovea::stages fovea::adaptors fovea::adaptor_api fovea::device_loop
-  Threads::Threads rt)
+  Threads::Threads rt PRIVATE OpenSSL::Crypto)
 
 add_executable(fovead main.cpp)
 target_link_libraries(fovead PRIVATE fovead_core CLI11::CLI11)

@@ -9,9 +9,11 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <vector>
 
 #include <fmt/format.h>
 
+#include "foundation/clock.h"
 #include "log.h"
 #include "systemd_notify.h"
 #include "unix_listener.h"
@@ -19,17 +21,22 @@
 namespace fovea {
 
 namespace {
+
 nlohmann::json error_reply(std::string msg) { return {{"ok", false}, {"error", std::move(msg)}}; }
 
-void send_all(int fd, const std::string& s) {
-    size_t off = 0;
-    while (off < s.size()) {
-        ssize_t n = send(fd, s.data() + off, s.size() - off, MSG_NOSIGNAL);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) return; // peer gone or not reading: it loses its answer, nobody else does
-        off += size_t(n);
-    }
+// One answer line, "ok" first: minimal clients test the prefix {"ok":true or
+// {"ok":false (docs/protocol.md §6), refusals included.
+std::string reply_line(const nlohmann::json& reply) {
+    nlohmann::ordered_json out;
+    out["ok"] = reply.is_object() && reply.value("ok", false);
+    if (reply.is_object())
+        for (auto& [k, v] : reply.items())
+            if (k != "ok") out[k] = v;
+    return out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
+
+constexpr uint32_t kReadEvents = EPOLLIN | EPOLLRDHUP;
+
 } // namespace
 
 ControlServer::ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close,
@@ -53,20 +60,96 @@ ControlServer::~ControlServer() {
     if (!activated_) unlink(path_.c_str()); // an activated socket belongs to its .socket unit
 }
 
+// Refuses a connection over the total or the per-uid cap, with a reason. The
+// socket is new and its buffer empty: the short line always fits.
+bool ControlServer::refuse(int fd, const Peer& peer) {
+    size_t same_uid = 0;
+    for (const auto& [f, o] : sessions_) same_uid += o->peer.uid == peer.uid;
+    std::string why;
+    if (sessions_.size() >= kMaxSessions) why = fmt::format("too many control connections ({})", kMaxSessions);
+    else if (same_uid >= kMaxPerUid)
+        why = fmt::format("too many control connections from uid {} ({} at most per uid)", peer.uid, kMaxPerUid);
+    if (why.empty()) return false;
+    const std::string line = reply_line(error_reply(why));
+    (void)!send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    return true;
+}
+
 void ControlServer::accept_one() {
     int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (fd < 0) return;
-    if (sessions_.size() >= kMaxSessions) {
-        send_all(fd, error_reply("too many control connections").dump() + "\n");
+    Peer peer = read_peer(fd);
+    if (refuse(fd, peer)) {
         close(fd);
         return;
     }
     auto s = std::make_unique<ControlSession>();
     s->fd = fd;
     s->id = ++next_session_;
-    s->peer = read_peer(fd);
+    s->peer = std::move(peer);
     sessions_[fd] = std::move(s);
-    loop_.add(fd, EPOLLIN | EPOLLRDHUP, [this, fd](uint32_t) { on_data(fd); });
+    loop_.add(fd, kReadEvents, [this, fd](uint32_t ev) {
+        if (ev & EPOLLOUT) flush(fd);
+        if ((ev & ~uint32_t(EPOLLOUT)) && sessions_.count(fd)) on_data(fd);
+    });
+}
+
+void ControlServer::expire(int64_t now) {
+    std::vector<int> stalled;
+    for (const auto& [fd, s] : sessions_) {
+        const bool half_request = (!s->in.empty() || s->discarding) && now - s->in_since_ns > kStallNs;
+        const bool unread = !s->out.empty() && now - s->out_since_ns > kStallNs;
+        if (half_request || unread) stalled.push_back(fd);
+    }
+    for (int fd : stalled) {
+        const ControlSession& s = *sessions_[fd];
+        log_warn("control connection of {} closed: {} for {} s", s.peer.describe(),
+                 s.out.empty() ? "request left unfinished" : "answers not read", kStallNs / 1'000'000'000);
+        drop(fd);
+    }
+}
+
+// Answers go out whole and in order: what the socket does not take now waits
+// in s.out for EPOLLOUT (never dropped, never spliced into another line).
+void ControlServer::queue(ControlSession& s, const std::string& line) {
+    size_t off = 0;
+    while (s.out.empty() && off < line.size()) {
+        ssize_t n = send(s.fd, line.data() + off, line.size() - off, MSG_NOSIGNAL | MSG_DONTWAIT);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+        if (n <= 0) return; // peer gone: EPOLLRDHUP/recv() drops the session
+        off += size_t(n);
+    }
+    if (off == line.size()) return;
+    if (s.out.empty()) {
+        s.out_since_ns = mono_ns();
+        loop_.modify(s.fd, kReadEvents | EPOLLOUT);
+    }
+    s.out.append(line, off, std::string::npos);
+    if (s.out.size() > kMaxPending) {
+        log_warn("control connection of {} closed: {} bytes of answers not read", s.peer.describe(), s.out.size());
+        drop(s.fd);
+    }
+}
+
+void ControlServer::flush(int fd) {
+    auto it = sessions_.find(fd);
+    if (it == sessions_.end()) return;
+    ControlSession& s = *it->second;
+    size_t off = 0;
+    while (off < s.out.size()) {
+        ssize_t n = send(fd, s.out.data() + off, s.out.size() - off, MSG_NOSIGNAL | MSG_DONTWAIT);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+        if (n <= 0) {
+            drop(fd);
+            return;
+        }
+        off += size_t(n);
+    }
+    s.out.erase(0, off);
+    if (off) s.out_since_ns = mono_ns(); // progress: the stall clock restarts
+    if (s.out.empty()) loop_.modify(fd, kReadEvents);
 }
 
 void ControlServer::drop(int fd) {
@@ -96,7 +179,8 @@ void ControlServer::on_data(int fd) {
             if (c == '\n') {
                 if (s.discarding) {
                     s.discarding = false;
-                    send_all(fd, error_reply(fmt::format("request longer than {} bytes", kMaxLine)).dump() + "\n");
+                    queue(s, reply_line(error_reply(fmt::format("request longer than {} bytes", kMaxLine))));
+                    if (sessions_.find(fd) == sessions_.end()) return;
                 } else {
                     std::string line;
                     line.swap(s.in);
@@ -104,6 +188,7 @@ void ControlServer::on_data(int fd) {
                     if (sessions_.find(fd) == sessions_.end()) return;
                 }
             } else if (!s.discarding) {
+                if (s.in.empty()) s.in_since_ns = mono_ns();
                 s.in.push_back(c);
                 if (s.in.size() > kMaxLine) {
                     s.in.clear();
@@ -131,13 +216,7 @@ void ControlServer::answer(ControlSession& s, std::string line) {
             reply = error_reply(e.what());
         }
     }
-    // "ok" goes first: minimal clients may test the prefix {"ok":true.
-    nlohmann::ordered_json out;
-    out["ok"] = reply.is_object() && reply.value("ok", false);
-    if (reply.is_object())
-        for (auto& [k, v] : reply.items())
-            if (k != "ok") out[k] = v;
-    send_all(s.fd, out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    queue(s, reply_line(reply));
 }
 
 } // namespace fovea

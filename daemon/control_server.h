@@ -24,6 +24,9 @@ struct ControlSession {
     Peer peer;              // SO_PEERCRED at accept
     std::string in;         // bytes received, not yet a full line
     bool discarding = false; // inside an oversized line: drop until newline
+    std::string out;        // answer bytes the socket did not take yet (sent on EPOLLOUT, in order)
+    int64_t in_since_ns = 0;  // when the unfinished request in `in` began
+    int64_t out_since_ns = 0; // when `out` last became non-empty
     std::set<uint32_t> subscribed; // streams this connection declared
 };
 
@@ -31,6 +34,14 @@ class ControlServer {
 public:
     static constexpr size_t kMaxLine = 64 * 1024;
     static constexpr size_t kMaxSessions = 128;
+    // One uid cannot take every slot (idle connections are legitimate:
+    // subscriptions last as long as their connection).
+    static constexpr size_t kMaxPerUid = 32;
+    // A request begun but not finished, or an answer not taken, for this
+    // long: the connection is closed (a half-written request holds a slot).
+    static constexpr int64_t kStallNs = 10'000'000'000;
+    // Unsent answers beyond this: a client that never reads is dropped.
+    static constexpr size_t kMaxPending = 16u << 20;
     using Handler = std::function<nlohmann::json(const nlohmann::json& req, ControlSession& s)>;
     using CloseHandler = std::function<void(ControlSession& s)>;
 
@@ -43,12 +54,18 @@ public:
     void for_each_session(const std::function<void(ControlSession&)>& f) {
         for (auto& [fd, s] : sessions_) f(*s);
     }
+    // Closes connections stalled for kStallNs (called from the daemon's tick).
+    void expire(int64_t now_ns);
+    size_t sessions() const { return sessions_.size(); }
 
 private:
     void accept_one();
     void on_data(int fd);
     void drop(int fd);
     void answer(ControlSession& s, std::string line);
+    void queue(ControlSession& s, const std::string& line); // may drop the session
+    void flush(int fd);
+    bool refuse(int fd, const Peer& peer);
 
     EventLoop& loop_;
     std::string path_;

@@ -146,6 +146,7 @@ void Daemon::tick() {
     int64_t now = mono_ns();
     seg_->heartbeat(now);
     notify_.watchdog_tick(now);
+    control_->expire(now); // half-written requests and unread answers do not hold slots forever
     if (now - last_tick_ >= 1'000'000'000) {
         last_tick_ = now;
         for (auto& d : devices_) d->tick(now);

@@ -25,6 +25,14 @@ void EventLoop::add(int fd, uint32_t events, Handler h) {
     handlers_[fd] = std::move(h);
 }
 
+void EventLoop::modify(int fd, uint32_t events) {
+    epoll_event ev{};
+    ev.events = events;
+    ev.data.fd = fd;
+    if (epoll_ctl(ep_, EPOLL_CTL_MOD, fd, &ev) != 0)
+        throw std::runtime_error(std::string("epoll_ctl(MOD): ") + std::strerror(errno));
+}
+
 void EventLoop::remove(int fd) {
     epoll_ctl(ep_, EPOLL_CTL_DEL, fd, nullptr);
     handlers_.erase(fd);

@@ -18,6 +18,8 @@ public:
 
     void add(int fd, uint32_t events, Handler h);
     void remove(int fd);
+    // Changes the events fd is watched for (its handler stays).
+    void modify(int fd, uint32_t events);
     // Runs handlers for ready fds, waiting at most timeout_ms.
     void run_once(int timeout_ms);
 

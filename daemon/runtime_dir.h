@@ -8,7 +8,8 @@
 namespace fovea {
 
 std::string resolve_runtime_dir(const std::string& flag);
-// Creates the folder (0750) if needed and returns its absolute path.
+// Creates the folder (0750) if needed and returns its absolute path. An
+// existing one must be this uid's; a mode beyond 0750 is narrowed to it.
 std::string prepare_runtime_dir(const std::string& dir);
 
 // Holds RUNTIME/fovead.lock with flock: one daemon per runtime folder.

@@ -17,6 +17,7 @@
 #include "foundation/futex.h"
 #include "fovea_names.h"
 #include "fovea_ring.h"
+#include "segment_name.h"
 
 namespace fovea {
 
@@ -108,10 +109,6 @@ Segment::Segment(const std::string& runtime_dir, std::vector<StreamSpec> streams
 // Layout (docs/protocol.md §4.2): header with the classic descriptors inline,
 // the stream table of the others (64-byte aligned), then every ring.
 void Segment::lay_out(const std::string& runtime_dir) {
-    char name[FOVEA_SHM_NAME_MAX];
-    fovea_shm_name(runtime_dir.c_str(), name);
-    name_ = name;
-
     const uint32_t n_inline = FOVEA_STREAM_COUNT;
     const uint32_t n_table = uint32_t(specs_.size()) - n_inline;
     const size_t table_off = align64(sizeof(fovea_shm_header));
@@ -120,10 +117,8 @@ void Segment::lay_out(const std::string& runtime_dir) {
     for (const auto& s : specs_) total += size_t(slot_size_for(s.record_size)) * s.slot_count;
     size_ = total;
 
-    shm_unlink(name); // a stale segment from a crashed daemon goes away
-    int fd = shm_open(name, O_CREAT | O_EXCL | O_RDWR, 0640);
-    if (fd < 0) throw std::runtime_error(fmt::format("shm_open({}): {}", name, std::strerror(errno)));
-    fchmod(fd, 0640); // owner + group, whatever the umask
+    int fd = create_segment_object(runtime_dir, name_); // the canonical name, or another if it is squatted
+    const char* name = name_.c_str();
     if (ftruncate(fd, off_t(size_)) != 0) {
         int e = errno;
         close(fd);

@@ -118,30 +118,74 @@ void UdpPublisher::on_datagram(const uint8_t* p, size_t n, const sockaddr_in& fr
         return;
     }
     const uint8_t minor = std::min<uint8_t>(h.minor, FOVEA_PROTOCOL_MINOR); // answer in what both speak
-    if (h.kind == FOVEA_DGRAM_SUBSCRIBE) {
-        fovea_subscribe_body b;
-        const size_t body = n - hsize;
-        // 1.0: exactly the body; 1.1 and later: the body, then the id list.
-        if (minor == 0 ? body != sizeof b : body < sizeof b) {
-            bad_.fetch_add(1);
-            reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+    const uint8_t* body = p + hsize;
+    const size_t body_len = n - hsize;
+    const bool local = UdpCookies::exempt(from);
+    if (h.kind == FOVEA_DGRAM_SUBSCRIBE && local) {
+        on_subscribe(h, minor, body, body_len, from);
+    } else if (h.kind == FOVEA_DGRAM_SUBSCRIBE) {
+        // From another host: prove the address first (§5.1). The challenge is
+        // no bigger than the request: nothing to amplify.
+        fovea_subscribe_body b{};
+        if (body_len >= sizeof b) std::memcpy(&b, body, sizeof b);
+        challenge(from, minor, b.client_nonce);
+    } else if (h.kind == FOVEA_DGRAM_SUBSCRIBE_COOKIE) {
+        if (!cookie_ok(body, body_len, from)) { // stale (older than its epochs) or forged: a fresh one
+            fovea_subscribe_body b{};
+            if (body_len >= sizeof(fovea_cookie_body) + sizeof b)
+                std::memcpy(&b, body + sizeof(fovea_cookie_body), sizeof b);
+            challenge(from, minor, b.client_nonce);
             return;
         }
-        std::memcpy(&b, p + hsize, sizeof b);
-        Request req = parse_streams(h, b, p + hsize + sizeof b, body - sizeof b);
-        req.minor = minor;
-        if (req.status != FOVEA_DGRAM_OK) {
-            if (req.status == FOVEA_DGRAM_EBADREQUEST) bad_.fetch_add(1);
-            reply(from, minor, FOVEA_DGRAM_ERROR, b.client_nonce, 0, req.status);
-            return;
-        }
-        subscribe(req, b, from);
+        on_subscribe(h, minor, body + sizeof(fovea_cookie_body), body_len - sizeof(fovea_cookie_body), from);
     } else if (h.kind == FOVEA_DGRAM_UNSUBSCRIBE) {
-        unsubscribe(from);
+        if (local || cookie_ok(body, body_len, from)) unsubscribe(from);
+        else bad_.fetch_add(1); // a forged unsubscribe kicks nobody
     } else {
         bad_.fetch_add(1);
         reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
     }
+}
+
+bool UdpPublisher::cookie_ok(const uint8_t* body, size_t len, const sockaddr_in& from) const {
+    fovea_cookie_body c;
+    if (len < sizeof c) return false;
+    std::memcpy(&c, body, sizeof c);
+    return cookies_.check(c.cookie, from, mono_ns());
+}
+
+void UdpPublisher::challenge(const sockaddr_in& to, uint8_t minor, uint64_t nonce) {
+    struct {
+        fovea_dgram_header h;
+        fovea_challenge_body b;
+    } m{};
+    m.h = minor ? fovea_dgram_header_make_1_1(FOVEA_DGRAM_CHALLENGE) : fovea_dgram_header_make(FOVEA_DGRAM_CHALLENGE);
+    m.h.generation = seg_.header().generation;
+    m.b.client_nonce = nonce;
+    m.b.cookie = cookies_.make(to, mono_ns());
+    m.b.valid_ms = uint32_t(UdpCookies::kEpochNs / 1'000'000);
+    sendto(sock_, &m, sizeof m, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    challenges_.fetch_add(1);
+}
+
+void UdpPublisher::on_subscribe(const fovea_dgram_header& h, uint8_t minor, const uint8_t* body, size_t len,
+                                const sockaddr_in& from) {
+    fovea_subscribe_body b;
+    // 1.0: exactly the body; 1.1 and later: the body, then the id list.
+    if (minor == 0 ? len != sizeof b : len < sizeof b) {
+        bad_.fetch_add(1);
+        reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+        return;
+    }
+    std::memcpy(&b, body, sizeof b);
+    Request req = parse_streams(h, b, body + sizeof b, len - sizeof b);
+    req.minor = minor;
+    if (req.status != FOVEA_DGRAM_OK) {
+        if (req.status == FOVEA_DGRAM_EBADREQUEST) bad_.fetch_add(1);
+        reply(from, minor, FOVEA_DGRAM_ERROR, b.client_nonce, 0, req.status);
+        return;
+    }
+    subscribe(req, b, from);
 }
 
 // A 1.0 subscriber names classic streams by mask only (a 1.0 client could not
@@ -365,6 +409,7 @@ nlohmann::json UdpPublisher::describe() const {
             {"datagrams_sent", sent_.load()},
             {"datagrams_dropped", dropped_.load()},
             {"bad_datagrams", bad_.load()},
+            {"challenges_sent", challenges_.load()},
             {"records_lost", lost_.load()}};
 }
 

@@ -16,6 +16,7 @@
 #include "config.h"
 #include "fovea_protocol.h"
 #include "segment.h"
+#include "udp_cookie.h"
 
 namespace fovea {
 
@@ -57,6 +58,13 @@ private:
 
     void loop();
     void on_datagram(const uint8_t* p, size_t n, const sockaddr_in& from);
+    // A SUBSCRIBE body (kind 2, or kind 7 after its cookie) from a source
+    // entitled to it.
+    void on_subscribe(const fovea_dgram_header& h, uint8_t minor, const uint8_t* body, size_t len,
+                      const sockaddr_in& from);
+    // Kind 7's cookie, or a remote UNSUBSCRIBE's: true if from's own.
+    bool cookie_ok(const uint8_t* body, size_t len, const sockaddr_in& from) const;
+    void challenge(const sockaddr_in& to, uint8_t minor, uint64_t nonce);
     Request parse_streams(const fovea_dgram_header& h, const fovea_subscribe_body& b, const uint8_t* rest,
                           size_t rest_len) const;
     void subscribe(const Request& req, const fovea_subscribe_body& b, const sockaddr_in& from);
@@ -81,6 +89,8 @@ private:
     std::vector<int> watchers_;      // subscribers, by stream id
     std::atomic<uint64_t> sent_{0}, dropped_{0}, bad_{0}, lost_{0};
     std::atomic<uint32_t> n_subs_{0};
+    std::atomic<uint64_t> challenges_{0}; // CHALLENGEs sent (subscribes from other hosts without a good cookie)
+    UdpCookies cookies_;
 };
 
 } // namespace fovea

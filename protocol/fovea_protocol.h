@@ -359,7 +359,12 @@ typedef enum fovea_dgram_kind {
     FOVEA_DGRAM_SUBSCRIBE = 2,   /* client -> daemon: fovea_subscribe_body */
     FOVEA_DGRAM_UNSUBSCRIBE = 3, /* client -> daemon: no body */
     FOVEA_DGRAM_ACK = 4,         /* daemon -> client: fovea_ack_body */
-    FOVEA_DGRAM_ERROR = 5        /* daemon -> client: fovea_ack_body with status != 0 */
+    FOVEA_DGRAM_ERROR = 5,       /* daemon -> client: fovea_ack_body with status != 0 */
+    /* 1.1 return-routability (docs/protocol.md §5.1): a subscriber that is not
+     * on the daemon's host proves it receives at its address before it gets data. */
+    FOVEA_DGRAM_CHALLENGE = 6,   /* daemon -> client: fovea_challenge_body */
+    FOVEA_DGRAM_SUBSCRIBE_COOKIE = 7 /* client -> daemon: fovea_cookie_body, then a SUBSCRIBE body */
+    /* 8 and 9 are taken by clock sync. */
 } fovea_dgram_kind;
 
 /* Header of every datagram (40 bytes). 1.0 had u16 version and u16 kind; 1.1
@@ -422,6 +427,23 @@ typedef struct fovea_ack_body {
     uint32_t status;       /* 0 ok, else fovea_dgram_error */
 } fovea_ack_body;
 
+/* CHALLENGE body (24 bytes): the cookie of the subscriber's address and port,
+ * valid for at least valid_ms; the nonce of the SUBSCRIBE it answers. */
+typedef struct fovea_challenge_body {
+    uint64_t client_nonce;
+    uint64_t cookie;
+    uint32_t valid_ms;
+    uint32_t reserved;
+} fovea_challenge_body;
+
+/* SUBSCRIBE_COOKIE starts its body with this (16 bytes), then the SUBSCRIBE
+ * body of the header's minor; an UNSUBSCRIBE from another host carries it as
+ * its whole body. */
+typedef struct fovea_cookie_body {
+    uint64_t cookie;
+    uint64_t reserved;
+} fovea_cookie_body;
+
 typedef enum fovea_dgram_error {
     FOVEA_DGRAM_OK = 0,
     FOVEA_DGRAM_EBADSTREAM = 1,  /* mask names no known stream */
@@ -470,6 +492,8 @@ FOVEA_STATIC_ASSERT(sizeof(fovea_dgram_ext) == 8, "dgram ext");
 FOVEA_STATIC_ASSERT(sizeof(fovea_subscribe_ext) == 8, "subscribe ext");
 FOVEA_STATIC_ASSERT(sizeof(fovea_subscribe_body) == 24, "subscribe body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_ack_body) == 16, "ack body");
+FOVEA_STATIC_ASSERT(sizeof(fovea_challenge_body) == 24, "challenge body");
+FOVEA_STATIC_ASSERT(sizeof(fovea_cookie_body) == 16, "cookie body");
 
 /* Record size by type; 0 for an unknown type. */
 static inline uint32_t fovea_record_size(uint32_t type)

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 # C/C++ toolchain and libraries, from Debian 12 only (nothing vendored).
 debs=(
   build-essential cmake ninja-build pkg-config git ccache
-  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
+  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
   libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
   libglfw3-dev libegl-dev libgl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libpng-dev

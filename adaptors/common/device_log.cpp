@@ -1,5 +1,8 @@
 #include "device_log.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cinttypes>
 #include <cstring>
@@ -104,8 +107,31 @@ DeviceLogWriter::DeviceLogWriter(const std::string& path, const LogHeader& h, bo
     if (!h.fields.count("Date")) fmt::print(f_, "# Date: {}\n", date);
     for (auto& [k, v] : h.fields) fmt::print(f_, "# {}: {}\n", k, v);
     fmt::print(f_, "# Monotonic-Start-ns: {}\n", start_);
-    std::fflush(f_);
+    if (std::fflush(f_) != 0)
+        throw std::runtime_error(fmt::format("{}: cannot write log header: {}", path, std::strerror(errno)));
+    good_ = std::ftell(f_);
+    ends_[n_ends_++] = good_;
     line_.reserve(4096);
+}
+
+// The disk is full (or the file system failed): the log ends at its last
+// whole line with one line saying why; the device streams on without it.
+void DeviceLogWriter::stop(int64_t t, int err) {
+    failed_ = true;
+    failure_ = fmt::format("write failed at byte {}: {}", good_, std::strerror(err));
+    const int fd = fileno(f_);
+    const std::string why = fmt::format("# Stopped: {} ns after start, {}; the log ends here, the device kept "
+                                        "streaming\n", t - start_, failure_);
+    // A partial line goes; if even the reason does not fit after the last
+    // whole line, the last few lines make room for it (the reason matters
+    // more than they do): the newest line end where it fits.
+    auto fits = [&](off_t end) {
+        return ftruncate(fd, end) == 0 && pwrite(fd, why.data(), why.size(), end) == ssize_t(why.size());
+    };
+    bool done = fits(good_);
+    for (size_t k = 1; !done && k <= std::min(n_ends_, ends_.size()); ++k) done = fits(ends_[(n_ends_ - k) % ends_.size()]);
+    if (!done) (void)!ftruncate(fd, good_); // not even that: the log ends at its last whole line
+    std::fprintf(stderr, "fovead: device log %s: %s (the device keeps streaming)\n", path_.c_str(), failure_.c_str());
 }
 
 DeviceLogWriter::~DeviceLogWriter() {
@@ -143,8 +169,17 @@ void DeviceLogWriter::write(int64_t t, LogDir dir, std::span<const uint8_t> b) {
         }
     }
     line_ += '\n';
-    std::fwrite(line_.data(), 1, line_.size(), f_);
-    std::fflush(f_);
+    if (failed_) return;
+    // Unbuffered (the header was flushed): a short write is seen at once.
+    size_t off = 0;
+    while (off < line_.size()) {
+        ssize_t n = ::pwrite(fileno(f_), line_.data() + off, line_.size() - off, good_ + off_t(off));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return stop(t, n < 0 ? errno : ENOSPC);
+        off += size_t(n);
+    }
+    ends_[n_ends_++ % ends_.size()] = good_; // where the line before this one ended
+    good_ += off_t(line_.size());
 }
 
 void DeviceLogWriter::event(int64_t t, const char* word) {

@@ -18,6 +18,9 @@
 // Times are seconds since Monotonic-Start-ns. See docs/devices.md.
 #pragma once
 
+#include <sys/types.h>
+
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <map>
@@ -63,10 +66,21 @@ public:
     void write(int64_t t_mono_ns, LogDir dir, std::span<const uint8_t> bytes);
     void event(int64_t t_mono_ns, const char* word);
     const std::string& path() const { return path_; }
+    // A write failed (disk full): nothing more is written; the log's last
+    // line ("# Stopped: ...") and failure() say why.
+    bool failed() const { return failed_; }
+    const std::string& failure() const { return failure_; }
 
 private:
+    void stop(int64_t t_mono_ns, int err);
+
     std::string path_;
     std::FILE* f_ = nullptr;
+    off_t good_ = 0;      // end of the last whole line written
+    std::array<off_t, 64> ends_{}; // ends of the lines before it (room for the reason on a full disk)
+    size_t n_ends_ = 0;
+    bool failed_ = false;
+    std::string failure_;
     int64_t start_ = 0;
     bool text_;
     std::string line_;

@@ -43,8 +43,8 @@ UdpLink::UdpLink(const std::string& local_host, uint16_t local_port, const std::
     peer_ = resolve_ipv4(peer_host, peer_port);
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd_ < 0) throw DeviceError(fmt::format("udp socket: {}", std::strerror(errno)), errno);
-    int one = 1;
-    (void)setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    // No SO_REUSEADDR: on Linux it would let any process bind the same UDP
+    // port too and take the tracker's datagrams (the last one bound gets them).
     if (::bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof local) != 0) {
         int e = errno;
         ::close(fd_);
@@ -75,8 +75,17 @@ size_t UdpLink::recv(std::span<uint8_t> buf, int timeout_ms, int64_t* t_ns) {
         throw DeviceError(fmt::format("{}: poll: {}", desc_, std::strerror(errno)), errno);
     }
     if (r == 0) return 0;
-    ssize_t n = ::recv(fd_, buf.data(), buf.size(), MSG_DONTWAIT);
+    sockaddr_in from{};
+    socklen_t from_len = sizeof from;
+    ssize_t n = ::recvfrom(fd_, buf.data(), buf.size(), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &from_len);
     if (t_ns) *t_ns = mono_ns();
+    // Only the configured tracker host speaks on this port (any source port:
+    // the tracker's data port need not be its command port). A datagram from
+    // elsewhere (forged gaze, an injected ET_CAL) is dropped and counted.
+    if (n >= 0 && from.sin_addr.s_addr != peer_.sin_addr.s_addr) {
+        ++foreign_;
+        return 0;
+    }
     if (n >= 0) return size_t(n);
     // ECONNREFUSED: an ICMP port-unreachable for an earlier send (the tracker
     // is not there yet); that is not fatal for a connectionless link.

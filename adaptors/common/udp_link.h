@@ -1,6 +1,7 @@
 // UDP datagram link: bound to a local address/port, sending to one peer.
 // The SMI iView X model: commands go to the tracker's port (4444), samples
-// arrive on our port (5555); both are configuration.
+// arrive on our port (5555); both are configuration. Only datagrams from the
+// peer's address are delivered: others are dropped and counted.
 #pragma once
 
 #include <netinet/in.h>
@@ -28,9 +29,12 @@ public:
     void send(std::span<const uint8_t> datagram) override;
     std::string describe() const override;
     uint16_t local_port() const;
+    // Datagrams dropped because they came from another host than the peer.
+    uint64_t foreign() const { return foreign_; }
 
 private:
     int fd_ = -1;
+    uint64_t foreign_ = 0;
     sockaddr_in peer_{};
     std::string desc_;
 };

@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
+#include <vector>
 #include <fstream>
 #include <random>
 
@@ -98,4 +100,48 @@ TEST(DeviceLog, RandomLinesAreRefusedOrParsedBoundedly) {
         }
     }
     EXPECT_LT(ok, 20000);
+}
+
+// Disk full while recording (issue 11): a real 16 KiB tmpfs. The writer stops
+// at its last whole line, the log's last line says why, every line before it
+// still reads back, and writes after that are no-ops (the device streams on).
+TEST(DeviceLog, DiskFullEndsTheLogWithTheReason) {
+    if (geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+    char dir[] = "/tmp/fovea_full_XXXXXX";
+    ASSERT_TRUE(mkdtemp(dir));
+    if (std::system((std::string("mount -t tmpfs -o size=16k tmpfs ") + dir).c_str()) != 0) {
+        rmdir(dir);
+        GTEST_SKIP() << "cannot mount tmpfs here";
+    }
+    const std::string p = std::string(dir) + "/full.log";
+    LogHeader h;
+    h.device = "iscan";
+    h.transport = "serial";
+    h.mono_start_ns = 0;
+    int written = 0;
+    std::string failure;
+    {
+        DeviceLogWriter w(p, h, false);
+        const std::vector<uint8_t> sample(40, 0xab); // 40 bytes -> a 130-byte hex line
+        for (int i = 0; i < 1000 && !w.failed(); ++i, ++written) w.write(int64_t(i) * 1'000'000, LogDir::ToHost, sample);
+        ASSERT_TRUE(w.failed()) << "16 KiB held 1000 lines?";
+        failure = w.failure();
+        w.write(2'000'000'000, LogDir::ToHost, sample); // after the failure: ignored, no crash
+    }
+    EXPECT_NE(failure.find("No space left on device"), std::string::npos) << failure;
+    std::ifstream in(p);
+    std::string line, last;
+    while (std::getline(in, line)) last = line;
+    EXPECT_EQ(last.rfind("# Stopped: ", 0), 0u) << last;
+    EXPECT_NE(last.find("No space left on device"), std::string::npos) << last;
+    DeviceLogReader r(p);
+    int read = 0;
+    while (auto e = r.next()) {
+        EXPECT_EQ(e->bytes.size(), 40u);
+        ++read;
+    }
+    EXPECT_GT(read, 50);
+    EXPECT_LE(read, written);
+    std::system((std::string("umount ") + dir).c_str());
+    rmdir(dir);
 }

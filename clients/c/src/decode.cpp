@@ -85,6 +85,12 @@ int fovea_decode_datagram(const void* buf, size_t len, fovea_dgram_header* hdr, 
     case FOVEA_DGRAM_UNSUBSCRIBE: return check_body(hdr, *body_len, 0, "unsubscribe");
     case FOVEA_DGRAM_ACK:
     case FOVEA_DGRAM_ERROR: return check_body(hdr, *body_len, sizeof(fovea_ack_body), "ack");
+    case FOVEA_DGRAM_CHALLENGE: return check_body(hdr, *body_len, sizeof(fovea_challenge_body), "challenge");
+    case FOVEA_DGRAM_SUBSCRIBE_COOKIE:
+        if (*body_len < sizeof(fovea_cookie_body))
+            return fail(FOVEA_ERR_PROTOCOL, "subscribe-cookie body of {} bytes (needs {})", *body_len,
+                        sizeof(fovea_cookie_body));
+        return check_subscribe(hdr, bytes + hsize + sizeof(fovea_cookie_body), *body_len - sizeof(fovea_cookie_body));
     default: return fail(FOVEA_ERR_PROTOCOL, "unknown datagram kind {}", hdr->kind);
     }
 }

@@ -30,6 +30,8 @@ struct fovea_udp {
     uint64_t generation = 0;
     std::vector<uint64_t> expect; // by stream id, up to the largest wanted
     std::vector<bool> seen;
+    uint64_t cookie = 0;        // from the daemon's CHALLENGE (§5.1): a daemon on another host wants it
+    bool have_cookie = false;
 };
 
 namespace {
@@ -38,8 +40,9 @@ namespace {
 // the id list after the body.
 int send_subscribe(fovea_udp* u) {
     alignas(8) uint8_t m[FOVEA_DGRAM_MAX];
-    fovea_dgram_header h = u->minor1 ? fovea_dgram_header_make_1_1(FOVEA_DGRAM_SUBSCRIBE)
-                                     : fovea_dgram_header_make(FOVEA_DGRAM_SUBSCRIBE);
+    // With a cookie: SUBSCRIBE_COOKIE, the same body after the cookie, in the same minor.
+    const uint8_t kind = u->have_cookie ? FOVEA_DGRAM_SUBSCRIBE_COOKIE : FOVEA_DGRAM_SUBSCRIBE;
+    fovea_dgram_header h = u->minor1 ? fovea_dgram_header_make_1_1(kind) : fovea_dgram_header_make(kind);
     fovea_subscribe_body b{};
     for (uint32_t id : u->ids)
         if (id < 32) b.stream_mask |= 1u << id;
@@ -50,6 +53,11 @@ int send_subscribe(fovea_udp* u) {
     size_t len = 0;
     std::memcpy(m, &h, sizeof h);
     len += sizeof h;
+    if (u->have_cookie) {
+        fovea_cookie_body c{u->cookie, 0};
+        std::memcpy(m + len, &c, sizeof c);
+        len += sizeof c;
+    }
     std::memcpy(m + len, &b, sizeof b);
     len += sizeof b;
     if (u->minor1) {
@@ -64,6 +72,17 @@ int send_subscribe(fovea_udp* u) {
     // Renew at half the lease we asked for until an ACK tells us the granted one.
     u->next_renew_ns = mono_ns() + int64_t(u->lease_ms) * 500'000;
     return FOVEA_OK;
+}
+
+// A CHALLENGE of ours: keep its cookie and subscribe again with it at once.
+// false if it is not for this subscription.
+bool take_challenge(fovea_udp* u, const void* body) {
+    fovea_challenge_body c;
+    std::memcpy(&c, body, sizeof c);
+    if (c.client_nonce != u->nonce) return false;
+    u->cookie = c.cookie;
+    u->have_cookie = true;
+    return send_subscribe(u) == FOVEA_OK;
 }
 
 } // namespace
@@ -151,6 +170,10 @@ int fovea_udp_open_config(fovea_udp** out, const fovea_udp_config* given) {
             const void* body;
             size_t body_len;
             if (n < 0 || fovea_decode_datagram(buf, size_t(n), &h, &body, &body_len) != FOVEA_OK) continue;
+            if (h.kind == FOVEA_DGRAM_CHALLENGE) { // a daemon on another host: prove our address, then the ACK
+                if (take_challenge(u, body)) until = mono_ns() + 300'000'000;
+                continue;
+            }
             if (h.kind != FOVEA_DGRAM_ACK && h.kind != FOVEA_DGRAM_ERROR) continue;
             fovea_ack_body b;
             std::memcpy(&b, body, sizeof b);
@@ -175,8 +198,16 @@ int fovea_udp_open_config(fovea_udp** out, const fovea_udp_config* given) {
 void fovea_udp_close(fovea_udp* u) {
     if (!u) return;
     if (u->fd >= 0) {
-        fovea_dgram_header h = fovea_dgram_header_make(FOVEA_DGRAM_UNSUBSCRIBE);
-        send(u->fd, &h, sizeof h, MSG_DONTWAIT);
+        if (u->have_cookie) { // a daemon on another host drops only an unsubscribe that proves the address
+            struct {
+                fovea_dgram_header h;
+                fovea_cookie_body c;
+            } m{fovea_dgram_header_make_1_1(FOVEA_DGRAM_UNSUBSCRIBE), {u->cookie, 0}};
+            send(u->fd, &m, sizeof m, MSG_DONTWAIT);
+        } else {
+            fovea_dgram_header h = fovea_dgram_header_make(FOVEA_DGRAM_UNSUBSCRIBE);
+            send(u->fd, &h, sizeof h, MSG_DONTWAIT);
+        }
         close(u->fd);
     }
     delete u;
@@ -209,11 +240,15 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
         if (size_t(len) >= sizeof h) { // kinds of a later minor are skipped, not errors
             std::memcpy(&h, buf, sizeof h);
             if (h.magic == FOVEA_DGRAM_MAGIC && h.version == FOVEA_PROTOCOL_VERSION && h.minor > FOVEA_PROTOCOL_MINOR &&
-                h.kind > FOVEA_DGRAM_ERROR)
+                h.kind > FOVEA_DGRAM_SUBSCRIBE_COOKIE)
                 continue;
         }
         int r = fovea_decode_datagram(buf, size_t(len), &h, &payload, &body);
         if (r != FOVEA_OK) return r; // the message names what was wrong; the next call goes on
+        if (h.kind == FOVEA_DGRAM_CHALLENGE) { // the cookie's epochs ran out: renew with the new one
+            take_challenge(u, payload);
+            continue;
+        }
         if (h.kind == FOVEA_DGRAM_ACK) {
             fovea_ack_body b;
             std::memcpy(&b, payload, sizeof b);

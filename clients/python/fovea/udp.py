@@ -24,6 +24,8 @@ _SUB = struct.Struct(P.SUBSCRIBE_BODY.fmt)
 _SUB_EXT = struct.Struct(P.SUBSCRIBE_EXT.fmt)
 _EXT = struct.Struct(P.DGRAM_EXT.fmt)
 _ACK = struct.Struct(P.ACK_BODY.fmt)
+_CHALLENGE = struct.Struct(P.CHALLENGE_BODY.fmt)
+_COOKIE = struct.Struct(P.COOKIE_BODY.fmt)
 _HSZ = _HDR.size
 # Per record type: (record size, opaque-bytes dtype, record dtype).
 _TYPES = {rt: (lay.size, np.dtype((np.void, lay.size)), lay.dtype) for rt, lay in P.RECORD_LAYOUTS.items()}
@@ -80,6 +82,7 @@ class UdpSubscriber:
         self.requested_lease_ms = lease_ms or 5000
         self.lease_ms = self.requested_lease_ms
         self.nonce = secrets.randbits(64)
+        self.cookie = None  # from the daemon's CHALLENGE (protocol §5.1): a daemon on another host wants it
         self.generation = 0
         self.lost = 0  # datagrams missed (gaps in dgram_seq), over all streams
         self._expect = {}  # stream id -> next dgram_seq
@@ -101,8 +104,11 @@ class UdpSubscriber:
 
     def _send_subscribe(self) -> None:
         words = 5 if self.minor else 0
-        hdr = _HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, self.minor, P.DGRAM_SUBSCRIBE, words, 0, 0, 0, 0, 0, 0)
+        kind = P.DGRAM_SUBSCRIBE if self.cookie is None else P.DGRAM_SUBSCRIBE_COOKIE
+        hdr = _HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, self.minor, kind, words, 0, 0, 0, 0, 0, 0)
         body = _SUB.pack(self.mask, self.max_rate_hz, self.batch, self.requested_lease_ms, self.nonce)
+        if self.cookie is not None:  # the same body after the cookie
+            body = _COOKIE.pack(self.cookie, 0) + body
         if self.minor:
             body += _SUB_EXT.pack(len(self.stream_ids), 0) + struct.pack(f"<{len(self.stream_ids)}I", *self.stream_ids)
         self.sock.send(hdr + body)
@@ -127,6 +133,10 @@ class UdpSubscriber:
                 hsize = words * 8 if words else _HSZ
                 if magic != P.DGRAM_MAGIC or n < hsize + _ACK.size:
                     continue
+                if kind == P.DGRAM_CHALLENGE:  # a daemon on another host: prove our address, then the ACK
+                    if self._take_challenge(hsize, n):
+                        until = time.monotonic() + ACK_WAIT_S
+                    continue
                 nonce, lease, status = _ACK.unpack_from(self._buf, hsize)
                 if nonce != self.nonce:
                     continue
@@ -140,15 +150,30 @@ class UdpSubscriber:
                     return
         raise NoDaemonError(f"no answer from a Fovea daemon at {self.host}:{self.port}")
 
+    def _take_challenge(self, hsize: int, n: int) -> bool:
+        """Keeps a CHALLENGE's cookie and subscribes again with it at once."""
+        if n < hsize + _CHALLENGE.size:
+            raise ProtocolError(f"challenge body of {n - hsize} bytes (expected {_CHALLENGE.size})")
+        nonce, cookie, _valid, _ = _CHALLENGE.unpack_from(self._buf, hsize)
+        if nonce != self.nonce:
+            return False
+        self.cookie = cookie
+        self._send_subscribe()
+        return True
+
     def fileno(self) -> int:
         return self.sock.fileno()
 
     def close(self) -> None:
         if self.sock.fileno() >= 0:
             try:
-                words = 5 if self.minor else 0
-                self.sock.send(_HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, self.minor, P.DGRAM_UNSUBSCRIBE, words,
-                                         0, 0, 0, 0, 0, 0))
+                if self.cookie is None:
+                    words = 5 if self.minor else 0
+                    self.sock.send(_HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, self.minor, P.DGRAM_UNSUBSCRIBE,
+                                             words, 0, 0, 0, 0, 0, 0))
+                else:  # a daemon on another host drops only an unsubscribe that proves the address
+                    self.sock.send(_HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, 1, P.DGRAM_UNSUBSCRIBE, 5,
+                                             0, 0, 0, 0, 0, 0) + _COOKIE.pack(self.cookie, 0))
             except OSError:
                 pass
             self.sock.close()
@@ -207,8 +232,11 @@ class UdpSubscriber:
                 self.lease_ms = lease
                 self._next_renew = time.monotonic() + lease / 2000
             return sid, None
+        if kind == P.DGRAM_CHALLENGE:  # the cookie's epochs ran out: renew with the new one
+            self._take_challenge(hsize, n)
+            return sid, None
         if kind != P.DGRAM_DATA:
-            if minor > P.PROTOCOL_MINOR and kind > P.DGRAM_ERROR:
+            if minor > P.PROTOCOL_MINOR and kind > P.DGRAM_SUBSCRIBE_COOKIE:
                 return sid, None  # a kind of a later minor: skipped
             raise ProtocolError(f"unexpected datagram kind {kind} from the daemon")
         if minor == 0:

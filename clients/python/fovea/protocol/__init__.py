@@ -7,7 +7,7 @@ decode/encode functions. Layout sizes and offsets are checked at import.
 """
 
 from .constants import *  # noqa: F401,F403
-from .layout import (ACK_BODY, DEVICE_STATUS, DGRAM_EXT, DGRAM_HEADER, DGRAM_HEADER_1_1, EVENT, EYE,  # noqa: F401
+from .layout import (ACK_BODY, CHALLENGE_BODY, COOKIE_BODY, DEVICE_STATUS, DGRAM_EXT, DGRAM_HEADER, DGRAM_HEADER_1_1, EVENT, EYE,  # noqa: F401
                      GAZE3D, GAZE_SAMPLE, HEAD_POSE, METRICS, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
                      STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, Field, Layout, ack_body_dtype,
                      dgram_header_size, device_status_dtype,

@@ -13,7 +13,7 @@ import struct
 from typing import Any, Dict, Iterator, List
 
 from . import constants as C
-from .layout import (ACK_BODY, DGRAM_EXT, DGRAM_HEADER, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
+from .layout import (ACK_BODY, CHALLENGE_BODY, COOKIE_BODY, DGRAM_EXT, DGRAM_HEADER, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
                      STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, Field, Layout, dgram_header_size)
 
 from ..errors import ProtocolError
@@ -185,6 +185,13 @@ def decode_datagram(data) -> Dict[str, Any]:
         out["stream_ids"] = ids
     elif kind in (C.DGRAM_ACK, C.DGRAM_ERROR):
         out["ack"] = body(ACK_BODY, "ACK/ERROR")
+    elif kind == C.DGRAM_CHALLENGE:
+        out["challenge"] = body(CHALLENGE_BODY, "CHALLENGE")
+    elif kind == C.DGRAM_SUBSCRIBE_COOKIE:
+        if n < COOKIE_BODY.size + SUBSCRIBE_BODY.size:
+            raise ProtocolError(f"SUBSCRIBE_COOKIE body is {n} bytes (needs {COOKIE_BODY.size + SUBSCRIBE_BODY.size})")
+        out["cookie"] = decode(COOKIE_BODY, data, hsize)
+        out["subscribe"] = decode(SUBSCRIBE_BODY, data, hsize + COOKIE_BODY.size)
     elif kind == C.DGRAM_UNSUBSCRIBE:
         if n != 0 and minor == 0:
             raise ProtocolError(f"UNSUBSCRIBE carries {n} body bytes, protocol 1.0 has none")

@@ -1,0 +1,72 @@
+// libfovea's UDP subscriber against a real fovead bound to every address,
+// from this machine's non-loopback address (issue 11, protocol §5.1): it
+// answers the CHALLENGE with the cookie and gets data; the daemon keeps no
+// entry for an address that never answered.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <string>
+
+#include "daemon_process.h"
+#include "fovea/fovea.h"
+#include "scripted.h"
+
+using namespace fovea::test;
+
+namespace {
+
+// This host's address on a non-loopback interface ("" if none): the source a
+// lab PC's datagrams would have.
+std::string lan_address() {
+    int s = socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in probe{};
+    probe.sin_family = AF_INET;
+    probe.sin_port = htons(9);
+    inet_pton(AF_INET, "192.0.2.1", &probe.sin_addr);
+    std::string out;
+    if (connect(s, reinterpret_cast<sockaddr*>(&probe), sizeof probe) == 0) {
+        sockaddr_in me{};
+        socklen_t len = sizeof me;
+        getsockname(s, reinterpret_cast<sockaddr*>(&me), &len);
+        char buf[INET_ADDRSTRLEN];
+        inet_ntop(AF_INET, &me.sin_addr, buf, sizeof buf);
+        if ((ntohl(me.sin_addr.s_addr) >> 24) != 127) out = buf;
+    }
+    close(s);
+    return out;
+}
+
+} // namespace
+
+TEST(UdpCookie, SubscriberOffTheHostAnswersTheChallengeAndGetsData) {
+    const std::string lan = lan_address();
+    if (lan.empty()) GTEST_SKIP() << "no non-loopback IPv4 address on this machine";
+    std::string cfg = scripted_config(500);
+    cfg.replace(cfg.find("port = 0"), 8, "port = 0\nbind = \"0.0.0.0\"");
+    DaemonProcess d(cfg);
+    const uint32_t ids[] = {FOVEA_STREAM_GAZE};
+    fovea_udp_config c{};
+    c.size = sizeof c;
+    c.host = lan.c_str();
+    c.port = uint16_t(d.udp_port());
+    c.stream_ids = ids;
+    c.stream_id_count = 1;
+    fovea_udp* u = nullptr;
+    ASSERT_EQ(fovea_udp_open_config(&u, &c), FOVEA_OK) << fovea_last_error();
+    fovea_gaze_sample buf[8];
+    uint32_t sid = 99;
+    size_t n = 0;
+    ASSERT_EQ(fovea_udp_recv(u, buf, sizeof buf, &sid, &n, nullptr, 2000), FOVEA_OK) << fovea_last_error();
+    EXPECT_EQ(sid, uint32_t(FOVEA_STREAM_GAZE));
+    EXPECT_GE(n, 1u);
+    auto udp = d.status()["udp"];
+    EXPECT_EQ(udp["subscribers"].get<int>(), 1);
+    EXPECT_GE(udp["challenges_sent"].get<int>(), 1);
+    fovea_udp_close(u); // its unsubscribe carries the cookie: honoured
+    bool gone = eventually([&] { return d.status()["udp"]["subscribers"].get<int>() == 0; }, std::chrono::seconds(2));
+    EXPECT_TRUE(gone);
+}
