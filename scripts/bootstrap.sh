@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 # clang + libclang-rt-14-dev (libclang_rt.fuzzer, asan, ubsan) build the fuzz targets (make fuzz).
 debs=(
   build-essential cmake ninja-build pkg-config git ccache
-  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
+  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
   clang libclang-rt-14-dev
   libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
