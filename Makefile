@@ -50,7 +50,7 @@ FUZZ_DIR ?= build-fuzz
 SECONDS ?= 60
 FUZZ_TARGETS ?=
 fuzz: bootstrap
-	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_C_COMPILER=clang \
 	  -DCMAKE_CXX_COMPILER=clang++ -DFOVEA_FUZZ=ON -DFOVEA_WERROR=OFF -DFOVEA_BUILD_TESTS=OFF \
 	  -DFOVEA_BUILD_RENDERER=OFF
 	cmake --build $(FUZZ_DIR) --target fovea_fuzzers

@@ -13,4 +13,8 @@ if(FOVEA_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # CMAKE_BUILD_TYPE=Fuzz (make fuzz): -O1 with line tables, what libFuzzer
+  # suggests; about half the compile time of -O2 -g, and stacks still name lines.
+  set(CMAKE_C_FLAGS_FUZZ "-O1 -gline-tables-only")
+  set(CMAKE_CXX_FLAGS_FUZZ "-O1 -gline-tables-only")
 endif()

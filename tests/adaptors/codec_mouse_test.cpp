@@ -76,7 +76,7 @@ TEST(MouseCodec, FullRangeAbsoluteAxisScalesWithoutOverflow) {
 
 // Issue 11 (UBSan): an event time past int64 nanoseconds overflowed; it is no time now.
 TEST(MouseCodec, EventTimesOutOfRangeAreNoTime) {
-    EXPECT_EQ(event_time_ns(1, 500000), 1'000'500'000);
+    EXPECT_EQ(event_time_ns(1, 500000), 1'500'000'000);
     EXPECT_EQ(event_time_ns(INT64_MAX / 1'000'000'000 - 1, 999999), (INT64_MAX / 1'000'000'000 - 1) * 1'000'000'000 + 999'999'000);
     EXPECT_EQ(event_time_ns(INT64_MAX, 0), FOVEA_TIME_NONE);
     EXPECT_EQ(event_time_ns(-1, 0), FOVEA_TIME_NONE);
