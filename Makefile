@@ -53,7 +53,7 @@ fuzz: bootstrap
 	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_C_COMPILER=clang \
 	  -DCMAKE_CXX_COMPILER=clang++ -DFOVEA_FUZZ=ON -DFOVEA_WERROR=OFF -DFOVEA_BUILD_TESTS=OFF \
 	  -DFOVEA_BUILD_RENDERER=OFF
-	cmake --build $(FUZZ_DIR) --target fovea_fuzzers
+	cmake --build $(FUZZ_DIR) --target $(if $(FUZZ_TARGETS),fuzz_make_seeds $(addprefix fuzz_,$(FUZZ_TARGETS)),fovea_fuzzers)
 	scripts/fuzz.sh $(FUZZ_DIR) $(SECONDS) $(FUZZ_TARGETS)
 
 # The whole suite under ASan + UBSan, and the threaded tests under TSan, each
@@ -68,8 +68,8 @@ PYTEST ?= 1
 # The tests whose code runs threads: every test that starts fovead or
 # fovea-sim (device threads, the UDP publisher, the main loop), the device
 # loop and the segment's reader/writer pairs.
-TSAN_TESTS ?= $(shell cat tests/sanitizers/tsan_tests.txt 2>/dev/null)
-TSAN_TARGETS ?= fovead fovea-sim fovea fovea-decode fovea-probe $(shell cat tests/sanitizers/tsan_targets.txt 2>/dev/null)
+TSAN_TESTS ?= $(shell grep -v '^#' tests/sanitizers/tsan_tests.txt)
+TSAN_TARGETS ?= fovead fovea-sim fovea_cli fovea-decode fovea-probe $(shell grep -v '^#' tests/sanitizers/tsan_targets.txt)
 SAN_COMMON = -fno-omit-frame-pointer -g
 test-asan: bootstrap
 	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOVEA_WERROR=OFF \

@@ -44,9 +44,14 @@ target_include_directories(fuzz_dem PRIVATE ${_render})
 # The seed corpora (a plain program; the flags above instrument it harmlessly).
 add_executable(fuzz_make_seeds make_seeds.cpp ${_render}/dem.cpp)
 target_include_directories(fuzz_make_seeds PRIVATE ${_render})
-target_link_libraries(fuzz_make_seeds PRIVATE fovead_core fovea::transport fovea::codec_hid fovea::codec_mouse)
+target_link_libraries(fuzz_make_seeds PRIVATE fovea::transport fovea::codec_hid fovea::codec_mouse)
 set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz/bin)
 add_dependencies(fovea_fuzzers fuzz_make_seeds)
 
-# A segment with a hostile layout, read through libfovea.
+# A segment with a hostile layout, read through libfovea; its seed is laid
+# out by the daemon's own Segment.
 fovea_fuzzer(segment SOURCES fuzz_segment.cpp LIBS fovea::client)
+add_executable(fuzz_make_segment_seed make_segment_seed.cpp)
+target_link_libraries(fuzz_make_segment_seed PRIVATE fovead_core)
+set_target_properties(fuzz_make_segment_seed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz/bin)
+add_dependencies(fuzz_segment fuzz_make_segment_seed)

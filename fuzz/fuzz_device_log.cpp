@@ -1,6 +1,7 @@
 // Fovea device logs (adaptors/common/device_log.*), what `fovea-sim replay`
 // and `fovea decode` read: any file either reads to its end or stops with an
 // error naming file:line.
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <cstddef>
@@ -15,11 +16,12 @@
 using namespace fovea;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    static const std::string path = "/tmp/fovea-fuzz-device-log-" + std::to_string(getpid()) + ".log";
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    FUZZ_CHECK(f);
-    FUZZ_CHECK(std::fwrite(data, 1, size, f) == size);
-    std::fclose(f);
+    // A memfd, not a file in /tmp: rewriting a file on ext4 forces writeback
+    // at close (auto_da_alloc), which held the fuzzer to 20 runs a second.
+    static const int fd = memfd_create("fovea-fuzz-device-log", MFD_CLOEXEC);
+    static const std::string path = "/proc/self/fd/" + std::to_string(fd);
+    FUZZ_CHECK(fd >= 0 && ftruncate(fd, 0) == 0);
+    FUZZ_CHECK(size == 0 || pwrite(fd, data, size, 0) == ssize_t(size));
     try {
         DeviceLogReader r(path);
         FUZZ_CHECK(!r.header().device.empty());

@@ -17,8 +17,6 @@
 #include "fovea_command.h"
 #include "hid/codec.h"
 #include "mouse/codec.h"
-#include "segment.h"
-#include "fovea_names.h"
 
 namespace fs = std::filesystem;
 using namespace fovea;
@@ -177,29 +175,6 @@ void configs(const fs::path& src) {
     }
 }
 
-// A real segment as a daemon lays it out (small rings, a few records in
-// each classic stream and one 1.1 stream), copied out of /dev/shm.
-void segment() {
-    char t[] = "/tmp/fovea-seed-seg-XXXXXX";
-    if (!mkdtemp(t)) return;
-    std::vector<StreamSpec> streams = classic_streams();
-    for (auto& s : streams) s.slot_count = 4;
-    streams.push_back({"gaze@hmd", FOVEA_REC_GAZE, sizeof(fovea_gaze_sample), 4});
-    {
-        Segment seg(t, streams);
-        for (StreamId id = 0; id < seg.stream_count(); ++id)
-            for (int k = 0; k < 6; ++k) {
-                alignas(8) uint8_t rec[1024]{};
-                seg.publish(id, rec);
-            }
-        seg.mark_running();
-        char name[FOVEA_SHM_NAME_MAX];
-        fovea_shm_name(t, name);
-        put("segment", "daemon-layout", slurp(std::string("/dev/shm") + name));
-    }
-    fs::remove_all(t);
-}
-
 void render() {
     put("dem", "mars-33", render::format_dem(render::synthetic_mars_tile(33)));
 }
@@ -219,7 +194,6 @@ int main(int argc, char** argv) {
     commands();
     configs(src);
     render();
-    segment();
     // Seeds written by hand live in fuzz/seeds/<target>/ and are copied as they are.
     for (const auto& t : fs::directory_iterator(src / "fuzz/seeds"))
         for (const auto& f : fs::directory_iterator(t.path())) put(t.path().filename().string(), f.path().filename().string(), slurp(f.path()));

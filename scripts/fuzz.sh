@@ -13,13 +13,16 @@ seeds=$dir/fuzz/seeds corpus=$dir/fuzz/corpus crashes=$dir/fuzz/crashes logs=$di
 rm -rf "$seeds"
 mkdir -p "$corpus" "$crashes" "$logs"
 "$bin/fuzz_make_seeds" . "$seeds" > /dev/null || { echo "fuzz: seed generation failed" >&2; exit 1; }
+if [ -x "$bin/fuzz_make_segment_seed" ]; then
+  "$bin/fuzz_make_segment_seed" "$seeds/segment" || { echo "fuzz: segment seed failed" >&2; exit 1; }
+fi
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   for f in "$bin"/fuzz_*; do
-    n=${f##*/fuzz_}; [ "$n" = make_seeds ] || targets+=("$n")
+    n=${f##*/fuzz_}; case $n in make_seeds|make_segment_seed) ;; *) targets+=("$n") ;; esac
   done
 fi
-failed=0
+failed=0 passed=0 nfailed=0
 printf '%-16s %9s %8s %7s %7s  %s\n' target runs exec/s cov ft result
 for t in "${targets[@]}"; do
   mkdir -p "$corpus/$t" "$seeds/$t"
@@ -34,11 +37,13 @@ for t in "${targets[@]}"; do
   cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | cut -d' ' -f2)
   ft=$(grep -oE 'ft: [0-9]+' "$log" | tail -1 | cut -d' ' -f2)
   res=ok
+  if [ $rc -eq 0 ]; then passed=$((passed + 1)); else nfailed=$((nfailed + 1)); fi
   if [ $rc -ne 0 ]; then
     res="FOUND (rc $rc): $(grep -m1 -E 'ERROR:|fuzz check failed|runtime error|Test unit written' "$log" | cut -c1-120)"
     failed=1
   fi
   printf '%-16s %9s %8s %7s %7s  %s\n' "$t" "${runs:--}" "${eps:--}" "${cov:--}" "${ft:--}" "$res"
 done
+echo "fuzz: $passed passed, $nfailed failed"
 [ $failed -eq 0 ] || echo "fuzz: inputs that failed are in $crashes, logs in $logs" >&2
 exit $failed
