@@ -175,7 +175,7 @@ void configs(const fs::path& src) {
     }
 }
 
-void render() {
+void renderer_seeds() {
     put("dem", "mars-33", render::format_dem(render::synthetic_mars_tile(33)));
 }
 
@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
     protocol_vectors(src);
     commands();
     configs(src);
-    render();
+    renderer_seeds();
     // Seeds written by hand live in fuzz/seeds/<target>/ and are copied as they are.
     for (const auto& t : fs::directory_iterator(src / "fuzz/seeds"))
         for (const auto& f : fs::directory_iterator(t.path())) put(t.path().filename().string(), f.path().filename().string(), slurp(f.path()));

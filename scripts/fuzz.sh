@@ -4,7 +4,8 @@
 # found (kept in DIR/fuzz/corpus), then prints one line per target: runs,
 # exec/s, coverage (edges) and features. A crash, leak, timeout or failed
 # fuzz check stops that target, keeps its input in DIR/fuzz/crashes/ and
-# makes the script exit 1. Usage: scripts/fuzz.sh DIR SECONDS [TARGET...]
+# makes the script exit 1. FUZZ_SEED=N fixes libFuzzer's random seed (CI).
+# Usage: scripts/fuzz.sh DIR SECONDS [TARGET...]
 set -uo pipefail
 dir=$1 secs=$2; shift 2
 cd "$(dirname "$0")/.."
@@ -30,7 +31,7 @@ for t in "${targets[@]}"; do
   # -timeout: one input taking 10 s is a hang; -rss_limit_mb: one using 2 GB a leak or a blow-up.
   max_len=8192; [ "$t" = segment ] && max_len=65536
   "$bin/fuzz_$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=$max_len \
-      -print_final_stats=1 -artifact_prefix="$crashes/$t-" "$corpus/$t" "$seeds/$t" > "$log" 2>&1
+      ${FUZZ_SEED:+-seed=$FUZZ_SEED} -print_final_stats=1 -artifact_prefix="$crashes/$t-" "$corpus/$t" "$seeds/$t" > "$log" 2>&1
   rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   eps=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
