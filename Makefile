@@ -60,10 +60,12 @@ fuzz: bootstrap
 # in its own build folder (docs/fuzzing.md). Undefined behaviour and data
 # races fail the run; tests/sanitizers/*.supp hold the only suppressions
 # (third-party code, each with its reason). ASAN_TESTS=REGEX / TSAN_TESTS=REGEX
-# pick a subset of ctest's tests; PYTEST=0 skips the Python half of test-asan.
+# pick a subset of ctest's tests (ASAN_TARGETS= the targets to build for it);
+# PYTEST=0 skips the Python half of test-asan.
 ASAN_DIR ?= build-asan
 TSAN_DIR ?= build-tsan
 ASAN_TESTS ?=
+ASAN_TARGETS ?=
 PYTEST ?= 1
 # The tests whose code runs threads: every test that starts fovead or
 # fovea-sim (device threads, the UDP publisher, the main loop), the device
@@ -76,7 +78,7 @@ test-asan: bootstrap
 	  "-DCMAKE_C_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined $(SAN_COMMON)" \
 	  "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined $(SAN_COMMON)" \
 	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined"
-	cmake --build $(ASAN_DIR)
+	cmake --build $(ASAN_DIR) $(if $(ASAN_TARGETS),--target $(ASAN_TARGETS))
 	cd $(ASAN_DIR) && ASAN_OPTIONS=$(ASAN_OPTIONS_RUN) UBSAN_OPTIONS=$(UBSAN_OPTIONS_RUN) LSAN_OPTIONS=$(LSAN_OPTIONS_RUN) \
 	  ctest --output-on-failure -j2 --timeout 600 $(if $(ASAN_TESTS),-R '$(ASAN_TESTS)')
 	if [ "$(PYTEST)" = 1 ]; then FOVEA_BUILD_DIR=$(abspath $(ASAN_DIR)) ASAN_OPTIONS=$(ASAN_OPTIONS_RUN):detect_leaks=0 \
