@@ -89,7 +89,8 @@ private:
         daemon_ = std::make_unique<Daemon>(DaemonOptions{cfg, runtime_});
         thread_ = std::thread([this] { daemon_->run(); });
         thread_.detach();
-        const std::string st = control_exchange("{\"cmd\":\"status\"}\n", 16);
+        const std::string req = "{\"cmd\":\"status\"}\n";
+        const std::string st = control_exchange(req.data(), req.size());
         auto j = nlohmann::json::parse(st, nullptr, false);
         FUZZ_CHECK(!j.is_discarded() && j.value("ok", false));
         udp_port_ = j["udp"]["port"].get<uint16_t>();
