@@ -205,6 +205,12 @@ bool parse_log_line(const std::string& s, LogEntry& e, std::string* err) {
     while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])) && digits < 9)
         ns = ns * 10 + (s[i++] - '0'), ++digits;
     while (digits < 9) ns *= 10, ++digits;
+    // Up to 12 digits are read, but only about 9.2e9 s fit int64 ns: refuse
+    // the rest instead of overflowing (undefined behaviour on a log's bytes).
+    if (sec > (INT64_MAX - ns) / 1000000000) {
+        if (err) *err = "time does not fit in 64-bit nanoseconds";
+        return false;
+    }
     e.t_ns = (neg ? -1 : 1) * (sec * 1000000000 + ns);
     if (i + 2 >= s.size() || s[i] != ' ' || (s[i + 1] != '<' && s[i + 1] != '>' && s[i + 1] != '!') ||
         s[i + 2] != ' ') {

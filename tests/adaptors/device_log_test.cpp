@@ -168,3 +168,17 @@ TEST(DeviceLog, DiskFullEndsTheLogWithTheReason) {
     std::system((std::string("umount ") + dir).c_str());
     rmdir(dir);
 }
+
+// Issue 11 (UBSan): twelve digits of seconds overflowed int64 nanoseconds; such
+// a time is refused with a reason, the largest one that fits still reads.
+TEST(DeviceLog, TimesPastInt64NanosecondsAreRefused) {
+    fovea::LogEntry e;
+    std::string err;
+    EXPECT_FALSE(fovea::parse_log_line("999999999999.000000000 < 44", e, &err));
+    EXPECT_EQ(err, "time does not fit in 64-bit nanoseconds");
+    EXPECT_FALSE(fovea::parse_log_line("9223372037.000000000 < 44", e, &err));
+    ASSERT_TRUE(fovea::parse_log_line("9223372036.854775807 < 44", e, &err)) << err;
+    EXPECT_EQ(e.t_ns, INT64_MAX);
+    ASSERT_TRUE(fovea::parse_log_line("-9223372036.854775807 > 44", e, &err)) << err;
+    EXPECT_EQ(e.t_ns, -INT64_MAX);
+}
