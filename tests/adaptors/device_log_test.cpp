@@ -2,8 +2,11 @@
 // header), and clear errors naming file:line for malformed logs.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <vector>
 #include <fstream>
 #include <random>
 
@@ -98,4 +101,84 @@ TEST(DeviceLog, RandomLinesAreRefusedOrParsedBoundedly) {
         }
     }
     EXPECT_LT(ok, 20000);
+}
+
+// Found by fuzz_device_log (issue 11): a file refused while reading its header
+// kept its FILE and descriptor open (the constructor threw, so the destructor
+// never ran); a process replaying many bad logs ran out of descriptors.
+TEST(DeviceLog, RefusedFilesDoNotKeepTheirDescriptor) {
+    char path[] = "/tmp/fovea-log-test-XXXXXX";
+    int fd = mkstemp(path);
+    ASSERT_GE(fd, 0);
+    close(fd);
+    auto open_fds = [] {
+        int n = 0;
+        for (int f = 0; f < 4096; ++f) n += fcntl(f, F_GETFD) != -1;
+        return n;
+    };
+    const int before = open_fds();
+    for (const char* text : {"not a log\n", "# Fovea-Device-Log: 2\n", "# Fovea-Device-Log: 1\n# Notes: no device\n", ""}) {
+        std::ofstream(path) << text;
+        for (int i = 0; i < 50; ++i) EXPECT_THROW(fovea::DeviceLogReader r(path), std::runtime_error);
+    }
+    EXPECT_EQ(open_fds(), before);
+    unlink(path);
+}
+
+// Disk full while recording (issue 11): a real 16 KiB tmpfs. The writer stops
+// at its last whole line, the log's last line says why, every line before it
+// still reads back, and writes after that are no-ops (the device streams on).
+TEST(DeviceLog, DiskFullEndsTheLogWithTheReason) {
+    if (geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+    char dir[] = "/tmp/fovea_full_XXXXXX";
+    ASSERT_TRUE(mkdtemp(dir));
+    if (std::system((std::string("mount -t tmpfs -o size=16k tmpfs ") + dir).c_str()) != 0) {
+        rmdir(dir);
+        GTEST_SKIP() << "cannot mount tmpfs here";
+    }
+    const std::string p = std::string(dir) + "/full.log";
+    LogHeader h;
+    h.device = "iscan";
+    h.transport = "serial";
+    h.mono_start_ns = 0;
+    int written = 0;
+    std::string failure;
+    {
+        DeviceLogWriter w(p, h, false);
+        const std::vector<uint8_t> sample(40, 0xab); // 40 bytes -> a 130-byte hex line
+        for (int i = 0; i < 1000 && !w.failed(); ++i, ++written) w.write(int64_t(i) * 1'000'000, LogDir::ToHost, sample);
+        ASSERT_TRUE(w.failed()) << "16 KiB held 1000 lines?";
+        failure = w.failure();
+        w.write(2'000'000'000, LogDir::ToHost, sample); // after the failure: ignored, no crash
+    }
+    EXPECT_NE(failure.find("No space left on device"), std::string::npos) << failure;
+    std::ifstream in(p);
+    std::string line, last;
+    while (std::getline(in, line)) last = line;
+    EXPECT_EQ(last.rfind("# Stopped: ", 0), 0u) << last;
+    EXPECT_NE(last.find("No space left on device"), std::string::npos) << last;
+    DeviceLogReader r(p);
+    int read = 0;
+    while (auto e = r.next()) {
+        EXPECT_EQ(e->bytes.size(), 40u);
+        ++read;
+    }
+    EXPECT_GT(read, 50);
+    EXPECT_LE(read, written);
+    std::system((std::string("umount ") + dir).c_str());
+    rmdir(dir);
+}
+
+// Issue 11 (UBSan): twelve digits of seconds overflowed int64 nanoseconds; such
+// a time is refused with a reason, the largest one that fits still reads.
+TEST(DeviceLog, TimesPastInt64NanosecondsAreRefused) {
+    fovea::LogEntry e;
+    std::string err;
+    EXPECT_FALSE(fovea::parse_log_line("999999999999.000000000 < 44", e, &err));
+    EXPECT_EQ(err, "time does not fit in 64-bit nanoseconds");
+    EXPECT_FALSE(fovea::parse_log_line("9223372037.000000000 < 44", e, &err));
+    ASSERT_TRUE(fovea::parse_log_line("9223372036.854775807 < 44", e, &err)) << err;
+    EXPECT_EQ(e.t_ns, INT64_MAX);
+    ASSERT_TRUE(fovea::parse_log_line("-9223372036.854775807 > 44", e, &err)) << err;
+    EXPECT_EQ(e.t_ns, -INT64_MAX);
 }

@@ -10,17 +10,19 @@
 
 namespace fovea::client {
 
-// Without the file (a 1.0 daemon, no write permission, a stale file) the
+// Without the file (a 1.0 daemon, no write permission, a stale file or one
+// not owned by the daemon's uid) the
 // client simply does not announce: the daemon still wakes it, later.
 void map_waits(fovea_client* c) {
     unmap_waits(c);
-    if (!(c->hdr()->wait_flags & FOVEA_SHM_WAIT_COUNTED)) return;
+    if (!(c->layout.head.wait_flags & FOVEA_SHM_WAIT_COUNTED)) return; // the validated copy
     const std::string path = c->runtime_dir + "/" FOVEA_WAIT_FILE;
     int fd = open(path.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC);
     if (fd < 0) return;
     struct stat st;
     void* p = MAP_FAILED;
-    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && size_t(st.st_size) >= sizeof(fovea_wait_counts))
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_uid == c->owner &&
+        size_t(st.st_size) >= sizeof(fovea_wait_counts))
         p = mmap(nullptr, sizeof(fovea_wait_counts), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
     close(fd);
     if (p == MAP_FAILED) return;

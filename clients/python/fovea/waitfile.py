@@ -25,7 +25,7 @@ class WaitFile:
         self._base = np.frombuffer(mm, np.uint8).ctypes.data
 
     @staticmethod
-    def open(runtime_dir: str, segment) -> Optional["WaitFile"]:
+    def open(runtime_dir: str, segment, owner: Optional[int] = None) -> Optional["WaitFile"]:
         if not segment.header.get("wait_flags", 0) & P.SHM_WAIT_COUNTED:
             return None
         try:
@@ -33,8 +33,9 @@ class WaitFile:
         except OSError:
             return None
         try:
-            if os.fstat(fd).st_size < _SIZE:
-                return None
+            st = os.fstat(fd)
+            if st.st_size < _SIZE or (owner is not None and st.st_uid != owner):
+                return None  # not the daemon's: do not announce there
             mm = mmap.mmap(fd, _SIZE, flags=mmap.MAP_SHARED, prot=mmap.PROT_READ | mmap.PROT_WRITE)
         finally:
             os.close(fd)
