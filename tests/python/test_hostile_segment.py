@@ -6,6 +6,8 @@ CPUs that reorder loads and never returns a torn record."""
 
 import multiprocessing as mp
 import os
+import shutil
+import tempfile
 import socket
 import subprocess
 import sys
@@ -62,21 +64,29 @@ def test_runtime_folder_writable_by_others_is_refused(seg, runtime_dir):
         fovea.Client(str(runtime_dir))
 
 
-def test_control_socket_of_another_uid_is_refused(seg, runtime_dir):
+def test_control_socket_of_another_uid_is_refused(seg, runtime_dir, tmp_path):
     if os.geteuid() != 0:
-        pytest.skip("needs root to give the folder to another uid")
-    s = seg()
-    os.chown(runtime_dir, 65534, 65534)  # the daemon would be uid 65534 ...
-    os.chown(s.path, 65534, 65534)
-    fake = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)  # ... but root serves this socket
-    fake.bind(str(runtime_dir / "control"))
-    fake.listen(1)
+        pytest.skip("needs root to act as two other uids")
+    seg()
+    # uid 1000 serves a fake control socket; root moves it into a folder of
+    # ours (SO_PEERCRED stays the listener's uid).
+    other = tempfile.mkdtemp(prefix="fovea-fake-")  # reachable by uid 1000 (tmp_path's parents are not)
+    os.chmod(other, 0o777)
+    sock = os.path.join(other, "fake.sock")
+    fake = subprocess.Popen(["setpriv", "--reuid=1000", "--regid=1000", "--clear-groups", sys.executable, "-c",
+                             "import socket, time, sys; s = socket.socket(socket.AF_UNIX); "
+                             f"s.bind({str(sock)!r}); s.listen(1); print('up', flush=True); time.sleep(30)"],
+                            stdout=subprocess.PIPE, text=True)
     try:
+        assert fake.stdout.readline().strip() == "up"
+        os.rename(sock, runtime_dir / "control")
         c = fovea.Client(str(runtime_dir))
-        with pytest.raises(fovea.ProtocolError, match="served by uid 0"):
+        with pytest.raises(fovea.ProtocolError, match="served by uid 1000"):
             c.control({"cmd": "status"})
     finally:
-        fake.close()
+        fake.kill()
+        fake.wait()
+        shutil.rmtree(other, ignore_errors=True)
 
 
 def test_a_stopped_heartbeat_is_reported_stale(seg, runtime_dir):

@@ -43,7 +43,7 @@ int folder_owner(const fovea_client* c, uid_t* owner) {
 // else may write it (another user could pre-create the predictable name).
 int check_owner(const fovea_client* c, const struct stat& st, const std::string& what) {
     if (!S_ISREG(st.st_mode)) return fail(FOVEA_ERR_PROTOCOL, "{} is not a regular file", what);
-    if (st.st_uid != c->owner)
+    if (st.st_uid != c->owner && st.st_uid != 0) // root may hold anything anyway
         return fail(FOVEA_ERR_PROTOCOL, "{} belongs to uid {}, not to uid {} who owns {}: not the daemon's (spoofed or "
                     "squatted name)", what, st.st_uid, c->owner, c->runtime_dir);
     if (st.st_mode & 022)
@@ -188,10 +188,11 @@ int connect_control(fovea_client* c) {
         return fail(FOVEA_ERR_NO_DAEMON, "control socket {}: {}", path, std::strerror(e));
     }
     // The daemon is whoever owns the runtime folder: a socket served by
-    // another uid (a fake daemon) is refused.
+    // another uid (a fake daemon) is refused. Root is trusted too: with
+    // socket activation the peer is the listener's creator, systemd.
     ucred peer{};
     socklen_t len = sizeof peer;
-    if (getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &peer, &len) != 0 || peer.uid != c->owner) {
+    if (getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &peer, &len) != 0 || (peer.uid != c->owner && peer.uid != 0)) {
         close(fd);
         return fail(FOVEA_ERR_PROTOCOL, "control socket {} is served by uid {} (pid {}), not by uid {} who owns {}",
                     path, peer.uid, peer.pid, c->owner, c->runtime_dir);

@@ -30,7 +30,7 @@ class ControlConnection:
             raise NoDaemonError(f"control socket {path}: {e.strerror or e}") from None
         if owner is not None:
             pid, uid, _ = struct.unpack("iII", self.sock.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, 12))
-            if uid != owner:
+            if uid not in (owner, 0):  # root: the listener's creator under socket activation (systemd)
                 self.sock.close()
                 raise ProtocolError(f"control socket {path} is served by uid {uid} (pid {pid}), not by uid {owner} "
                                     "who owns the runtime folder")

@@ -76,7 +76,7 @@ def check_owner(st: os.stat_result, owner: int, what: str, runtime_dir: str) -> 
     """Raises ProtocolError unless st is a regular file of owner that nobody else may write."""
     if not stat.S_ISREG(st.st_mode):
         raise ProtocolError(f"{what} is not a regular file")
-    if st.st_uid != owner:
+    if st.st_uid not in (owner, 0):  # root may hold anything anyway
         raise ProtocolError(f"{what} belongs to uid {st.st_uid}, not to uid {owner} who owns {runtime_dir}: "
                             "not the daemon's (spoofed or squatted name)")
     if st.st_mode & 0o022:
