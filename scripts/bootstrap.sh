@@ -41,6 +41,9 @@ mkdir -p build
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install -q --upgrade pip
 "$venv/bin/python" -m pip install -q pytest numpy pylsl matplotlib
+# Scanpaths (docs/sessions.md): pyxdf reads recordings for `fovea plot` / `fovea compare`; multimatch-gaze
+# (the reference MultiMatch of Wagner et al.) is the oracle of the comparison tests.
+"$venv/bin/python" -m pip install -q pyxdf multimatch-gaze==0.1.3
 # REMoDNaV (Dar, Wagner & Hanke 2021): a baseline row of `fovea bench events`; the bench skips it when absent.
 "$venv/bin/python" -m pip install -q remodnav==1.1.1 || echo "bootstrap: remodnav not installed (the events bench will skip its baseline row)"
 "$venv/bin/python" -m pip install -q -e clients/python
