@@ -49,6 +49,7 @@ bench: build
 	$(BUILD_DIR)/bin/fovea bench throughput --json
 	$(BUILD_DIR)/bin/fovea bench devices --json
 	$(BUILD_DIR)/bin/fovea bench command --json
+	$(BUILD_DIR)/bin/fovea bench clock --json
 	$(BUILD_DIR)/bin/fovea bench filter --json
 	$(BUILD_DIR)/bin/fovea bench vergence --json
 	$(BUILD_DIR)/bin/fovea bench events --json --data ../shared/data/andersson2017

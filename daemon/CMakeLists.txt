@@ -27,6 +27,7 @@ add_library(fovead_core STATIC
   segment.cpp
   systemd_notify.cpp
   udp_publisher.cpp
+  udp_time.cpp
   unix_listener.cpp)
 target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fovead_core PRIVATE FOVEA_VERSION="${PROJECT_VERSION}")

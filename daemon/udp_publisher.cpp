@@ -18,6 +18,7 @@
 #include "graph/stage_graph.h"
 #include "log.h"
 #include "segment.h"
+#include "udp_time.h"
 
 namespace fovea {
 
@@ -138,6 +139,14 @@ void UdpPublisher::on_datagram(const uint8_t* p, size_t n, const sockaddr_in& fr
         subscribe(req, b, from);
     } else if (h.kind == FOVEA_DGRAM_UNSUBSCRIBE) {
         unsubscribe(from);
+    } else if (h.kind == FOVEA_DGRAM_TIME_REQUEST) { // clock sync: answered at once (udp_time.h)
+        const int64_t t1 = mono_ns();
+        if (answer_time_request(sock_, h, p + hsize, n - hsize, from, seg_.header().generation, t1)) {
+            time_replies_.fetch_add(1);
+        } else {
+            bad_.fetch_add(1);
+            reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+        }
     } else {
         bad_.fetch_add(1);
         reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
@@ -365,6 +374,7 @@ nlohmann::json UdpPublisher::describe() const {
             {"datagrams_sent", sent_.load()},
             {"datagrams_dropped", dropped_.load()},
             {"bad_datagrams", bad_.load()},
+            {"time_replies", time_replies_.load()},
             {"records_lost", lost_.load()}};
 }
 

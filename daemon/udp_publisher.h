@@ -80,6 +80,7 @@ private:
     std::vector<uint64_t> cursor_;   // next seq to send, by stream id
     std::vector<int> watchers_;      // subscribers, by stream id
     std::atomic<uint64_t> sent_{0}, dropped_{0}, bad_{0}, lost_{0};
+    std::atomic<uint64_t> time_replies_{0}; // clock-sync exchanges answered
     std::atomic<uint32_t> n_subs_{0};
 };
 

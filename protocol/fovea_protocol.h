@@ -359,7 +359,10 @@ typedef enum fovea_dgram_kind {
     FOVEA_DGRAM_SUBSCRIBE = 2,   /* client -> daemon: fovea_subscribe_body */
     FOVEA_DGRAM_UNSUBSCRIBE = 3, /* client -> daemon: no body */
     FOVEA_DGRAM_ACK = 4,         /* daemon -> client: fovea_ack_body */
-    FOVEA_DGRAM_ERROR = 5        /* daemon -> client: fovea_ack_body with status != 0 */
+    FOVEA_DGRAM_ERROR = 5,       /* daemon -> client: fovea_ack_body with status != 0 */
+    /* 6, 7: reserved (subscribe cookies) */
+    FOVEA_DGRAM_TIME_REQUEST = 8, /* 1.1, client -> daemon: fovea_time_body (t0 set) */
+    FOVEA_DGRAM_TIME_REPLY = 9    /* 1.1, daemon -> client: the request's body with t1, t2 */
 } fovea_dgram_kind;
 
 /* Header of every datagram (40 bytes). 1.0 had u16 version and u16 kind; 1.1
@@ -422,6 +425,20 @@ typedef struct fovea_ack_body {
     uint32_t status;       /* 0 ok, else fovea_dgram_error */
 } fovea_ack_body;
 
+/* TIME_REQUEST / TIME_REPLY body (32 bytes): one NTP-style exchange for a
+ * client that maps daemon timestamps (CLOCK_MONOTONIC of the daemon's host)
+ * to its own clock. The client sends nonce and t0 (its clock at send; t1, t2
+ * zero); the daemon answers at once, needing no subscription, with the same
+ * bytes plus t1 (its CLOCK_MONOTONIC at receive) and t2 (at send). With t3 the
+ * client's clock at receive: offset (daemon - client) = ((t1 - t0) + (t2 - t3))
+ * / 2, within +-((t3 - t0) - (t2 - t1)) / 2 of the truth (docs/protocol.md §5.1). */
+typedef struct fovea_time_body {
+    uint64_t client_nonce; /* echoed */
+    int64_t t0_client_ns;  /* echoed: the client's clock when it sent the request */
+    int64_t t1_daemon_ns;  /* REPLY: daemon CLOCK_MONOTONIC when the request arrived */
+    int64_t t2_daemon_ns;  /* REPLY: daemon CLOCK_MONOTONIC when the reply left */
+} fovea_time_body;
+
 typedef enum fovea_dgram_error {
     FOVEA_DGRAM_OK = 0,
     FOVEA_DGRAM_EBADSTREAM = 1,  /* mask names no known stream */
@@ -470,6 +487,7 @@ FOVEA_STATIC_ASSERT(sizeof(fovea_dgram_ext) == 8, "dgram ext");
 FOVEA_STATIC_ASSERT(sizeof(fovea_subscribe_ext) == 8, "subscribe ext");
 FOVEA_STATIC_ASSERT(sizeof(fovea_subscribe_body) == 24, "subscribe body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_ack_body) == 16, "ack body");
+FOVEA_STATIC_ASSERT(sizeof(fovea_time_body) == 32, "time body");
 
 /* Record size by type; 0 for an unknown type. */
 static inline uint32_t fovea_record_size(uint32_t type)

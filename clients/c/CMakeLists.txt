@@ -9,7 +9,7 @@ if(NOT FOVEA_ABI_VERSION MATCHES "^[0-9]+$")
 endif()
 add_library(fovea_client SHARED
   src/api.cpp src/client.cpp src/command.cpp src/decode.cpp src/error.cpp src/predict.cpp src/reader.cpp
-  src/udp.cpp)
+  src/udp.cpp src/clock_fit.cpp src/clock_sync.cpp)
 add_library(fovea::client ALIAS fovea_client)
 set_target_properties(fovea_client PROPERTIES
   OUTPUT_NAME fovea

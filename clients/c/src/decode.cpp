@@ -94,6 +94,10 @@ int fovea_decode_datagram(const void* buf, size_t len, fovea_dgram_header* hdr, 
     case FOVEA_DGRAM_UNSUBSCRIBE: return check_body(hdr, *body_len, 0, "unsubscribe");
     case FOVEA_DGRAM_ACK:
     case FOVEA_DGRAM_ERROR: return check_body(hdr, *body_len, sizeof(fovea_ack_body), "ack");
+    case FOVEA_DGRAM_TIME_REQUEST:
+    case FOVEA_DGRAM_TIME_REPLY:
+        if (hdr->minor == 0) return fail(FOVEA_ERR_PROTOCOL, "1.0 datagram of kind {} (a 1.1 kind)", hdr->kind);
+        return check_body(hdr, *body_len, sizeof(fovea_time_body), "time");
     default: return fail(FOVEA_ERR_PROTOCOL, "unknown datagram kind {}", hdr->kind);
     }
 }

@@ -13,6 +13,7 @@ Pure Python over mmap, struct and numpy; no compiled extension.
 
 from . import protocol  # noqa: F401
 from .client import Client  # noqa: F401
+from .clock import ClockEstimate, ClockSync  # noqa: F401
 from .command import CommandChannel, CommandReply  # noqa: F401
 from .errors import (ArgumentError, DaemonError, FoveaError, FoveaTimeout, NoDaemonError,  # noqa: F401
                      NoDataError, ProtocolError)

@@ -171,6 +171,66 @@ FOVEA_API int fovea_udp_recv(fovea_udp *u, void *records, size_t cap, uint32_t *
                              size_t *n, uint64_t *lost, int timeout_ms);
 FOVEA_API int fovea_udp_fd(const fovea_udp *u);
 
+/* ----------------------------------------------------------- clock sync */
+
+/* Maps the daemon's timestamps (t_host_ns etc.: CLOCK_MONOTONIC of the
+ * daemon's host) to this client's clock, for a client on another host, by
+ * NTP-style exchanges over UDP (docs/protocol.md §5.1, docs/sessions.md
+ * "Clock sync"). Each fovea_clock_sync_run sends `probes` requests and keeps
+ * the one with the smallest round trip: offset = daemon - local, true within
+ * +-uncertainty (half that round trip). Runs spread over time also give the
+ * drift (the offset's rate of change) by a weighted line fit, with a
+ * worst-case bound derived from each run's uncertainty. Rerun every few
+ * seconds to minutes, as LSL's time correction does. One thread at a time. */
+typedef struct fovea_clock_sync fovea_clock_sync;
+
+typedef struct fovea_clock_config {
+    size_t size;               /* sizeof(fovea_clock_config) as the caller was compiled */
+    const char *host;          /* daemon address, NULL = 127.0.0.1 */
+    uint16_t port;             /* 0 = FOVEA_UDP_DEFAULT_PORT */
+    uint32_t probes;           /* exchanges per run, 0 = 8 */
+    uint32_t interval_ms;      /* gap between the exchanges of a run, 0 = 2 */
+    uint32_t timeout_ms;       /* wait for one reply, 0 = 200 */
+    uint32_t history;          /* runs kept for the drift fit, 0 = 32 */
+    /* The clock to map to: NULL = CLOCK_MONOTONIC (ns). Any monotonic ns clock
+     * works (a game engine's, CLOCK_REALTIME if it does not step). */
+    int64_t (*clock)(void *ctx);
+    void *clock_ctx;
+} fovea_clock_config;
+
+typedef struct fovea_clock_estimate {
+    size_t size;              /* caller sets sizeof(fovea_clock_estimate) */
+    int64_t offset_ns;        /* daemon - local at ref_daemon_ns */
+    int64_t uncertainty_ns;   /* |true offset - offset_ns| <= this at ref_daemon_ns */
+    int64_t rtt_ns;           /* round trip of the exchange used (daemon's own time excluded) */
+    int64_t ref_daemon_ns;    /* daemon time the offset refers to (midpoint of that exchange) */
+    double drift_ppm;         /* d(offset)/dt in 1e-6; 0 until two runs lie 100 ms apart */
+    double drift_bound_ppm;   /* worst-case |true drift - drift_ppm| (0 while drift is unknown) */
+    uint32_t runs;            /* runs in the drift fit */
+    uint32_t answered;        /* replies of the last run */
+    uint32_t drift_valid;     /* 1 once drift_ppm is estimated */
+    uint32_t reserved;
+} fovea_clock_estimate;
+
+FOVEA_API int fovea_clock_sync_open(fovea_clock_sync **out, const fovea_clock_config *cfg);
+FOVEA_API void fovea_clock_sync_close(fovea_clock_sync *s);
+/* One run of exchanges; updates the estimate and copies it to *out (may be
+ * NULL). FOVEA_ERR_NO_DAEMON when no reply came, FOVEA_ERR_DAEMON when the
+ * daemon does not know the request (a daemon before clock sync). */
+FOVEA_API int fovea_clock_sync_run(fovea_clock_sync *s, fovea_clock_estimate *out);
+/* The current estimate; FOVEA_ERR_NO_DATA before the first successful run. */
+FOVEA_API int fovea_clock_sync_estimate(const fovea_clock_sync *s, fovea_clock_estimate *out);
+/* The client's clock (the configured one) now. */
+FOVEA_API int64_t fovea_clock_sync_now(const fovea_clock_sync *s);
+/* Daemon time -> local time and back, with the drift applied. */
+FOVEA_API int64_t fovea_clock_to_local(const fovea_clock_estimate *e, int64_t t_daemon_ns);
+FOVEA_API int64_t fovea_clock_to_daemon(const fovea_clock_estimate *e, int64_t t_local_ns);
+/* The bound on fovea_clock_to_local's error for daemon time t:
+ * uncertainty + drift bound * |t - ref| (+ the drift itself while unknown,
+ * assumed below 0.1 %: FOVEA_CLOCK_DRIFT_MAX_PPM). */
+FOVEA_API int64_t fovea_clock_bound(const fovea_clock_estimate *e, int64_t t_daemon_ns);
+#define FOVEA_CLOCK_DRIFT_MAX_PPM 1000.0
+
 /* ------------------------------------------------------------- decoding */
 
 /* Validates one datagram of buf[0..len): magic, major version, header size,

@@ -230,4 +230,35 @@ private:
     std::unique_ptr<fovea_commander, Deleter> c_;
 };
 
+// Maps the daemon's timestamps to this host's clock (fovea_clock_sync):
+// run() now and then (every few seconds), to_local() per record.
+class ClockSync {
+public:
+    // cfg.size is set here; cfg.clock = nullptr maps to CLOCK_MONOTONIC.
+    explicit ClockSync(fovea_clock_config cfg = {}) {
+        cfg.size = sizeof cfg;
+        fovea_clock_sync* s = nullptr;
+        detail::check(fovea_clock_sync_open(&s, &cfg));
+        s_.reset(s);
+    }
+    // One run of exchanges; the updated estimate.
+    fovea_clock_estimate run() {
+        fovea_clock_estimate e{};
+        e.size = sizeof e;
+        detail::check(fovea_clock_sync_run(s_.get(), &e));
+        est_ = e;
+        return e;
+    }
+    const fovea_clock_estimate& estimate() const { return est_; }
+    int64_t to_local(int64_t t_daemon_ns) const { return fovea_clock_to_local(&est_, t_daemon_ns); }
+    int64_t to_daemon(int64_t t_local_ns) const { return fovea_clock_to_daemon(&est_, t_local_ns); }
+    int64_t bound(int64_t t_daemon_ns) const { return fovea_clock_bound(&est_, t_daemon_ns); }
+    int64_t now() const { return fovea_clock_sync_now(s_.get()); }
+
+private:
+    struct Deleter { void operator()(fovea_clock_sync* s) const { fovea_clock_sync_close(s); } };
+    std::unique_ptr<fovea_clock_sync, Deleter> s_;
+    fovea_clock_estimate est_{};
+};
+
 } // namespace fovea

@@ -9,7 +9,7 @@ decode/encode functions. Layout sizes and offsets are checked at import.
 from .constants import *  # noqa: F401,F403
 from .layout import (ACK_BODY, DEVICE_STATUS, DGRAM_EXT, DGRAM_HEADER, DGRAM_HEADER_1_1, EVENT, EYE,  # noqa: F401
                      GAZE3D, GAZE_SAMPLE, HEAD_POSE, METRICS, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
-                     STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, Field, Layout, ack_body_dtype,
+                     STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, TIME_BODY, Field, Layout, ack_body_dtype,
                      dgram_header_size, device_status_dtype,
                      dgram_header_dtype, eye_dtype, event_dtype, gaze3d_dtype, gaze_sample_dtype,
                      head_pose_dtype, metrics_dtype, record_header_dtype, record_size, shm_header_dtype,

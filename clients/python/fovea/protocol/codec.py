@@ -14,7 +14,7 @@ from typing import Any, Dict, Iterator, List
 
 from . import constants as C
 from .layout import (ACK_BODY, DGRAM_EXT, DGRAM_HEADER, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
-                     STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, Field, Layout, dgram_header_size)
+                     STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, TIME_BODY, Field, Layout, dgram_header_size)
 
 from ..errors import ProtocolError
 
@@ -131,7 +131,7 @@ def decode_datagram(data) -> Dict[str, Any]:
     """Decodes a whole datagram of any minor of major 1: {"header": {...}} plus
     "ext" (1.1 DATA), "records" (DATA; None for a record type this client does
     not know; each the known prefix of a longer record), "subscribe" and
-    "stream_ids" (SUBSCRIBE) or "ack" (ACK / ERROR). Checks magic, major
+    "stream_ids" (SUBSCRIBE), "ack" (ACK / ERROR) or "time" (TIME_*). Checks magic, major
     version, the header's own size and that the length matches the header."""
     h = decode(DGRAM_HEADER, data)
     if h["magic"] != C.DGRAM_MAGIC:
@@ -185,6 +185,10 @@ def decode_datagram(data) -> Dict[str, Any]:
         out["stream_ids"] = ids
     elif kind in (C.DGRAM_ACK, C.DGRAM_ERROR):
         out["ack"] = body(ACK_BODY, "ACK/ERROR")
+    elif kind in (C.DGRAM_TIME_REQUEST, C.DGRAM_TIME_REPLY):
+        if minor == 0:
+            raise ProtocolError(f"1.0 datagram of kind {kind} (a 1.1 kind)")
+        out["time"] = body(TIME_BODY, "TIME")
     elif kind == C.DGRAM_UNSUBSCRIBE:
         if n != 0 and minor == 0:
             raise ProtocolError(f"UNSUBSCRIBE carries {n} body bytes, protocol 1.0 has none")
@@ -212,4 +216,6 @@ def encode_datagram(d: Dict[str, Any]) -> bytes:
             out.append(struct.pack(f"<{len(ids)}I", *ids))
     elif "ack" in d:
         out.append(encode(ACK_BODY, d["ack"]))
+    elif "time" in d:
+        out.append(encode(TIME_BODY, d["time"]))
     return b"".join(out)

@@ -131,6 +131,10 @@ DGRAM_SUBSCRIBE = 2
 DGRAM_UNSUBSCRIBE = 3
 DGRAM_ACK = 4
 DGRAM_ERROR = 5
+# 6, 7: reserved (subscribe cookies)
+DGRAM_TIME_REQUEST = 8  # 1.1, client -> daemon: TIME_BODY with t0
+DGRAM_TIME_REPLY = 9  # 1.1, daemon -> client: the body with t1, t2
+CLOCK_DRIFT_MAX_PPM = 1000.0  # clock rates assumed to differ by less than 0.1 % (fovea.h)
 DGRAM_OK = 0
 DGRAM_EBADSTREAM = 1
 DGRAM_ETOOMANY = 2

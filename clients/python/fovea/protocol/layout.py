@@ -175,6 +175,11 @@ ACK_BODY = Layout("fovea_ack_body", [
     _f("client_nonce", "u8"), _f("lease_ms", "u4"), _f("status", "u4"),
 ])
 
+# TIME_REQUEST / TIME_REPLY body (clock sync, docs/protocol.md section 5.1).
+TIME_BODY = Layout("fovea_time_body", [
+    _f("client_nonce", "u8"), _f("t0_client_ns", "i8"), _f("t1_daemon_ns", "i8"), _f("t2_daemon_ns", "i8"),
+])
+
 # Layout of each record type (fovea_record_size's table).
 RECORD_LAYOUTS: Dict[int, Layout] = {
     C.REC_GAZE: GAZE_SAMPLE,
@@ -232,6 +237,7 @@ _PINNED_SIZES = [
     (RECORD_HEADER, 32), (EYE, 48), (GAZE_SAMPLE, 136), (GAZE3D, 136), (HEAD_POSE, 64), (EVENT, 88),
     (METRICS, 88), (DEVICE_STATUS, 152), (GAZE_PREDICTION, 136), (STREAM_DESC, 96), (SHM_HEADER, 104 + 16 * 96),
     (DGRAM_HEADER, 40), (SUBSCRIBE_BODY, 24), (ACK_BODY, 16), (DGRAM_EXT, 8), (SUBSCRIBE_EXT, 8),
+    (TIME_BODY, 32),
 ]
 _PINNED_OFFSETS = [
     (GAZE_SAMPLE, "eye", 32), (GAZE_SAMPLE, "source_seq", 128), (GAZE3D, "source_seq", 128),
