@@ -18,6 +18,8 @@ int cmd_calibrate(const Args& a);
 int cmd_validate(const Args& a);
 int cmd_decode(const Args& a); // runs fovea-decode
 int cmd_probe(const Args& a);  // runs fovea-probe
+int cmd_plot(const Args& a);    // runs fovea-plot (Python): scanpath figures of a recording
+int cmd_compare(const Args& a); // runs fovea-compare (Python): MultiMatch of two recordings
 int cmd_bench_reader(const Args& a); // internal: one reader process of `bench latency`
 
 // Directory of the running executable (to find fovea-bench-*).

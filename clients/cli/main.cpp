@@ -23,6 +23,8 @@ const Command kCommands[] = {
     {"decode", fovea::cli::cmd_decode, "decode DEVICE [options] < raw: device bytes as JSON (docs/decode.md)"},
     {"probe", fovea::cli::cmd_probe, "probe DEVICE [key=value ...]: capabilities claimed vs delivered"},
     {"doctor", fovea::cli::cmd_doctor, "doctor [--config FILE]: daemon, groups, runtime folder, devices, each with the fix"},
+    {"plot", fovea::cli::cmd_plot, "plot scanpath|scanpath2d|heatmap SESSION.xdf -o PNG [--image IMG]: figures (Python)"},
+    {"compare", fovea::cli::cmd_compare, "compare A.xdf B.xdf [--json]: MultiMatch and string-edit similarity (Python)"},
     {"bench", fovea::cli::cmd_bench, "bench NAME [--json] ...: runs fovea-bench-NAME (latency, ...)"},
 };
 

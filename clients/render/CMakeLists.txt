@@ -38,6 +38,7 @@ add_library(fovea_render STATIC
   src/poisson_disk.cpp
   src/radiosity.cpp
   src/readback.cpp
+  src/scanpath.cpp
   src/scene_room.cpp
   src/scene_terrain.cpp
   src/terrain_mesh.cpp
