@@ -10,7 +10,7 @@ debs=(
   build-essential cmake ninja-build pkg-config git ccache
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
-  libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
+  libexpat1-dev libglm-dev libgeographiclib-dev libmodbus-dev libhidapi-dev libusb-1.0-0-dev
   libglfw3-dev libegl-dev libgl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libpng-dev
   xvfb xauth
   lintian fakeroot file
@@ -41,10 +41,12 @@ mkdir -p build
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install -q --upgrade pip
 "$venv/bin/python" -m pip install -q pytest numpy pylsl matplotlib
-# Scanpaths (docs/sessions.md): pyxdf reads recordings for `fovea plot` / `fovea compare`; multimatch-gaze
-# (the reference MultiMatch of Wagner et al.) is the oracle of the comparison tests.
-"$venv/bin/python" -m pip install -q pyxdf multimatch-gaze==0.1.3
+# multimatch-gaze (the reference MultiMatch of Wagner et al.): the oracle of `fovea compare`'s tests.
+"$venv/bin/python" -m pip install -q multimatch-gaze==0.1.3
 # REMoDNaV (Dar, Wagner & Hanke 2021): a baseline row of `fovea bench events`; the bench skips it when absent.
 "$venv/bin/python" -m pip install -q remodnav==1.1.1 || echo "bootstrap: remodnav not installed (the events bench will skip its baseline row)"
+# pyxdf (the XDF reader of the LSL project): the independent reader of the recorder's tests, and the
+# reader of `fovea plot` / `fovea compare` (fovea.scanpath).
+"$venv/bin/python" -m pip install -q pyxdf
 "$venv/bin/python" -m pip install -q -e clients/python
 echo "$want" > "$stamp"

@@ -22,6 +22,8 @@ const Command kCommands[] = {
     {"validate", fovea::cli::cmd_validate, "validate [--points 5|9|13] [--dwell-ms N] [--settle-ms N]: accuracy and precision"},
     {"decode", fovea::cli::cmd_decode, "decode DEVICE [options] < raw: device bytes as JSON (docs/decode.md)"},
     {"probe", fovea::cli::cmd_probe, "probe DEVICE [key=value ...]: capabilities claimed vs delivered"},
+    {"record", fovea::cli::cmd_record, "record OUT.xdf [STREAM,...] [--seconds S]: streams to XDF (docs/sessions.md)"},
+    {"replay", fovea::cli::cmd_replay, "replay SESSION.xdf [--speed N|--fast] [--loop] [--keep]: a recording as live streams"},
     {"doctor", fovea::cli::cmd_doctor, "doctor [--config FILE]: daemon, groups, runtime folder, devices, each with the fix"},
     {"plot", fovea::cli::cmd_plot, "plot scanpath|scanpath2d|heatmap SESSION.xdf -o PNG [--image IMG]: figures (Python)"},
     {"compare", fovea::cli::cmd_compare, "compare A.xdf B.xdf [--json]: MultiMatch and string-edit similarity (Python)"},
