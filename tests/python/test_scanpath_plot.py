@@ -136,3 +136,28 @@ def test_fovea_plot_runs_fovea_plot_and_says_when_it_is_missing(session, tmp_pat
     r = subprocess.run([str(FOVEA), "plot", "scanpath", str(session), "-o", str(out)], env=env,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "fovea-plot" in r.stderr and "pip install" in r.stderr, r.stderr
+
+
+def test_a_recording_made_by_fovea_record_plots_and_compares(fovead, runtime_dir, tmp_path, capsys):
+    """The real recorder's format: scripted gaze between two targets, recorded
+    with `fovea record`; its fixations sit on the targets. No head tracker, so
+    the 3D scanpath refuses with a reason."""
+    if not FOVEA.exists():
+        pytest.skip(f"{FOVEA} not built")
+    from conftest import TARGETS, scripted_config
+    fovead(scripted_config(rate_hz=250, dwell_ms=400))
+    out = tmp_path / "rec.xdf"
+    r = subprocess.run([str(FOVEA), "record", str(out), "events,gaze.3d", "--seconds", "2.5", "--runtime-dir",
+                        str(runtime_dir)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    f = Session(out).fixations()
+    assert len(f) >= 3, f"{len(f)} fixations recorded"
+    for xn, yn in zip(f.x_norm, f.y_norm):
+        assert min(np.hypot(xn - tx, yn - ty) for tx, ty in TARGETS) < 0.02, (xn, yn)
+    assert cli.plot_main(["scanpath2d", str(out), "-o", str(tmp_path / "2d.png")]) == 0
+    assert cli.compare_main([str(out), str(out), "--json"]) == 0
+    import json
+    same = json.loads(capsys.readouterr().out)["multimatch"]
+    assert all(v == pytest.approx(1.0) for v in same.values()), same
+    assert cli.plot_main(["scanpath", str(out), "-o", str(tmp_path / "3d.png")]) == 2
+    assert "no fixation has a valid world point" in capsys.readouterr().err

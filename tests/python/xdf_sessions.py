@@ -1,9 +1,9 @@
 """Test recordings: a minimal XDF 1.0 writer (file header, stream headers with
 channel labels, one samples chunk per stream, double64 values; the layout of
 the XDF specification, read back by pyxdf) and synthetic sessions of known
-fixations, with the streams `fovea record` writes: events (fovea_event
-fields), gaze.3d (fovea_gaze3d fields) and head (fovea_head_pose fields),
-channels labelled by the records' field names."""
+fixations, with the streams and channel labels `fovea record` writes
+(sessions/channels/record_channels.cpp): events, gaze.3d and head, a subset
+of their channels (readers find channels by label)."""
 
 import struct
 
@@ -39,11 +39,12 @@ def write_xdf(path, streams):
         f.write(b"".join(out))
 
 
-EVENT_LABELS = ["h.seq", "h.t_host_ns", "event_type", "phase", "eye", "onset_ns", "offset_ns", "amplitude_deg",
+EVENT_LABELS = ["seq", "t_host_ns", "event_type", "phase", "eye", "onset_ns", "offset_ns", "amplitude_deg",
                 "peak_velocity_dps", "duration_ms", "centroid_x_norm", "centroid_y_norm", "centroid_x_px",
                 "centroid_y_px"]
-G3D_LABELS = ["h.seq", "h.t_host_ns", "h.flags"] + [f"point_world[{i}]" for i in range(3)] + ["depth_m"]
-HEAD_LABELS = ["h.seq", "h.t_host_ns"] + [f"position_m[{i}]" for i in range(3)] + [f"orientation[{i}]" for i in range(4)]
+G3D_LABELS = ["seq", "t_host_ns", "flags", "world_x", "world_y", "world_z", "depth_m"]
+HEAD_LABELS = ["seq", "t_host_ns", "position_x", "position_y", "position_z", "orientation_w", "orientation_x",
+               "orientation_y", "orientation_z"]
 
 
 def fixation_session(path, fixations, screen=(1280, 720), head=None, t0_ns=1_000_000_000_000, gap_ms=40,

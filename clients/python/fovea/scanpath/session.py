@@ -2,8 +2,9 @@
 what scanpath work needs: fixations (from the `events` stream's final
 fixation records), the 3D gaze (`gaze.3d`, world points) and the head path
 (`head`). Channels are found by their labels, the record's field names
-(`centroid_x_px`, `point_world[0]`, `h.t_host_ns`, ...), so the order of
-channels does not matter."""
+as `fovea record` labels them (`centroid_x_px`, `world_x`, `t_host_ns`, ...;
+the flat names `point_world[0]`, `h.t_host_ns` are accepted too), so the
+order of channels does not matter."""
 
 from __future__ import annotations
 
@@ -39,8 +40,9 @@ class Stream:
     def __post_init__(self):
         self._index = {_key(l): i for i, l in enumerate(self.labels) if l}
 
-    def has(self, *labels: str) -> bool:
-        return all(_key(l) in self._index for l in labels)
+    def has(self, *aliases: str) -> bool:
+        """Whether any of the aliases names a channel."""
+        return any(_key(l) in self._index for l in aliases)
 
     def col(self, *aliases: str, path: str = "") -> np.ndarray:
         for a in aliases:
@@ -52,8 +54,8 @@ class Stream:
 
     def t_host_ns(self) -> np.ndarray:
         """Host time of each record: its t_host_ns channel, else the XDF time stamp."""
-        if self.has("h.t_host_ns"):
-            return self.col("h.t_host_ns")
+        if self.has("t_host_ns", "h.t_host_ns"):
+            return self.col("t_host_ns", "h.t_host_ns")
         return self.stamps_s * 1e9
 
 
@@ -144,10 +146,10 @@ class Session:
         g = self.stream("gaze.3d", "holds the 3D gaze")
         c = lambda *a: g.col(*a, path=self.path)
         t = g.t_host_ns()
-        pw = np.column_stack([c("point_world[0]"), c("point_world[1]"), c("point_world[2]")])
+        pw = np.column_stack([c(f"world_{a}", f"point_world[{i}]") for i, a in enumerate("xyz")])
         ok = np.isfinite(pw).all(axis=1)
-        if g.has("h.flags"):
-            fl = c("h.flags").astype(np.int64)
+        if g.has("flags", "h.flags"):
+            fl = c("flags", "h.flags").astype(np.int64)
             ok &= (fl & P.G3D_VALID).astype(bool) & (fl & P.G3D_WORLD).astype(bool)
         world = np.full((len(f), 3), np.nan)
         for k in range(len(f)):
@@ -163,5 +165,5 @@ class Session:
         if h is None or len(h.data) == 0:
             return None
         c = lambda *a: h.col(*a, path=self.path)
-        p = np.column_stack([c("position_m[0]"), c("position_m[1]"), c("position_m[2]")])
+        p = np.column_stack([c(f"position_{a}", f"position_m[{i}]") for i, a in enumerate("xyz")])
         return p[np.isfinite(p).all(axis=1)]
