@@ -39,6 +39,7 @@ add_library(fovea_render STATIC
   src/radiosity.cpp
   src/readback.cpp
   src/scanpath.cpp
+  src/scanpath_xdf.cpp
   src/scene_room.cpp
   src/scene_terrain.cpp
   src/terrain_mesh.cpp
@@ -52,7 +53,7 @@ add_library(fovea_render STATIC
 target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fovea_render PUBLIC
   OpenGL::OpenGL OpenGL::EGL glfw glm::glm PNG::PNG PkgConfig::GEOGRAPHICLIB
-  nlohmann_json::nlohmann_json fovea::protocol)
+  nlohmann_json::nlohmann_json fovea::protocol fovea::xdf)
 # GLM's headers trip -Wextra in places; treat them as system headers.
 target_compile_definitions(fovea_render PUBLIC GLM_FORCE_CTOR_INIT)
 if(TARGET fovea::client)

@@ -11,6 +11,7 @@ fovea_gtest(render_lod_test SOURCES lod_test.cpp LIBS fovea_render)
 fovea_gtest(render_effects_test SOURCES effects_test.cpp radiosity_test.cpp LIBS fovea_render)
 fovea_gtest(render_gl_test SOURCES gl_render_test.cpp gl_dof_test.cpp gl_terrain_test.cpp gl_effects_test.cpp LIBS fovea_render)
 fovea_gtest(render_scanpath_test SOURCES gl_scanpath_test.cpp LIBS fovea_render)
+add_dependencies(render_scanpath_test fovea-view)
 # The golden test runs the real binary, so make sure it is built first.
 add_dependencies(render_gl_test fovea-view)
 

@@ -1,14 +1,22 @@
 // The 3D scanpath in the room (seed 001 Figure 4), rendered for real on Mesa
 // (headless): each fixation's sphere covers the pixel its centre projects to,
-// a longer fixation's sphere covers more pixels, a saccade segment shows
-// between two spheres, and the room shows where nothing was drawn.
+// a longer fixation's sphere covers more pixels, one behind a pillar is hidden,
+// a saccade segment shows between two spheres, and the room shows where nothing
+// was drawn; then the same from a recording, through fovea-view --scanpath.
+#include "fovea_protocol.h"
 #include "frame_renderer.h"
 #include "gl_test_util.h"
+#include "png_io.h"
 #include "readback.h"
 #include "scanpath.h"
 #include "scenes.h"
+#include "sessions/xdf/writer.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
 
 using namespace fovea::render;
 
@@ -109,4 +117,95 @@ TEST(Scanpath, RadiusGrowsWithTheSquareRootOfDuration) {
     EXPECT_FLOAT_EQ(scanpath_radius_m(0.0f, 1.0f), 0.03f);
     EXPECT_FLOAT_EQ(scanpath_radius_m(1.0f, 1.0f), 0.12f);
     EXPECT_FLOAT_EQ(scanpath_radius_m(0.25f, 1.0f), 0.03f + 0.09f * 0.5f);
+}
+
+// ---- from a recording: load_scanpath and fovea-view --scanpath ----
+
+namespace {
+
+fovea::xdf::StreamInfo info(const char* name, std::vector<std::string> labels) {
+    fovea::xdf::StreamInfo i;
+    i.name = name;
+    i.type = "Test";
+    i.channel_count = uint32_t(labels.size());
+    for (auto& l : labels) i.channels.push_back({l, "", ""});
+    return i;
+}
+
+// kPath as `fovea record` would store it (its channel labels): onset and offset
+// event records per fixation, 100 Hz gaze.3d on each fixation's world point
+// (plus invalid samples that must be ignored), the head positions.
+std::string write_recording(bool with_gaze3d) {
+    const std::string path = std::filesystem::temp_directory_path() / ("scanpath_" + std::to_string(getpid()) + ".xdf");
+    fovea::xdf::Writer w(path);
+    const uint32_t ev = w.add_stream(info("events", {"t_host_ns", "event_type", "phase", "onset_ns", "offset_ns",
+                                                     "duration_ms"}));
+    const uint32_t g3 = with_gaze3d ? w.add_stream(info("gaze.3d", {"t_host_ns", "flags", "world_x", "world_y", "world_z"})) : 0;
+    const uint32_t hd = w.add_stream(info("head", {"t_host_ns", "position_x", "position_y", "position_z"}));
+    std::vector<double> et, evv, gt, gv, ht, hv;
+    double t = 1e12;
+    for (const auto& f : kPath.fixations) {
+        const double on = t, off = t + f.duration_s * 1e9;
+        for (double phase : {double(FOVEA_PHASE_ONSET), double(FOVEA_PHASE_OFFSET)}) {
+            et.push_back((phase == double(FOVEA_PHASE_ONSET) ? on : off) / 1e9);
+            evv.insert(evv.end(), {phase == double(FOVEA_PHASE_ONSET) ? on : off, double(FOVEA_EVENT_FIXATION), phase, on,
+                                   phase == double(FOVEA_PHASE_ONSET) ? double(INT64_MIN) : off, f.duration_s * 1000.0});
+        }
+        for (double s = on; s <= off; s += 1e7) {
+            gt.push_back(s / 1e9);
+            gv.insert(gv.end(), {s, double(FOVEA_G3D_VALID | FOVEA_G3D_WORLD), f.world.x, f.world.y, f.world.z});
+            gt.push_back(s / 1e9); // a sample without a world point: ignored
+            gv.insert(gv.end(), {s, double(FOVEA_G3D_VALID), 9.0, 9.0, 9.0});
+        }
+        t = off + 5e7;
+    }
+    for (size_t k = 0; k < kPath.head.size(); ++k) {
+        ht.push_back(1e3 + double(k) * 0.1);
+        hv.insert(hv.end(), {1e12 + double(k) * 1e8, kPath.head[k].x, kPath.head[k].y, kPath.head[k].z});
+    }
+    w.samples(ev, et, evv);
+    if (with_gaze3d) w.samples(g3, gt, gv);
+    w.samples(hd, ht, hv);
+    w.close();
+    return path;
+}
+
+} // namespace
+
+TEST(Scanpath, LoadsTheFixationsAndHeadPathOfARecording) {
+    const std::string path = write_recording(true);
+    const ScanpathData d = load_scanpath(path);
+    ASSERT_EQ(d.fixations.size(), kPath.fixations.size());
+    for (size_t k = 0; k < d.fixations.size(); ++k) {
+        EXPECT_NEAR(glm::length(d.fixations[k].world - kPath.fixations[k].world), 0.0f, 1e-5f) << k;
+        EXPECT_NEAR(d.fixations[k].duration_s, kPath.fixations[k].duration_s, 1e-6f) << k;
+    }
+    ASSERT_EQ(d.head.size(), kPath.head.size());
+    std::filesystem::remove(path);
+    const std::string no3d = write_recording(false);
+    try {
+        load_scanpath(no3d);
+        ADD_FAILURE() << "a recording without gaze.3d was accepted";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("no 'gaze.3d' stream"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("events, head"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove(no3d);
+}
+
+TEST(Scanpath, FoveaViewDrawsTheRecordedScanpath) {
+    const std::string path = write_recording(true);
+    const std::string png = path + ".png";
+    const std::string cmd = std::string(FOVEA_BIN_DIR) + "/fovea-view --headless --size " + std::to_string(kW) + "x" +
+                            std::to_string(kH) + " --no-dof --no-markers --no-radiosity --no-glints --scanpath " +
+                            path + " --out " + png + " 2>/dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const Image im = read_png(png);
+    const Rendered ref = render(&kPath); // the same camera
+    for (size_t k = 0; k < kVisible; ++k) {
+        const glm::vec2 px = project(ref.cam, kPath.fixations[k].world);
+        EXPECT_TRUE(is_fixation_red(im.at(int(px.x), int(px.y)))) << k;
+    }
+    std::filesystem::remove(path);
+    std::filesystem::remove(png);
 }

@@ -56,6 +56,7 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     app.add_option("--key", o.key_colour, "drape colour: blue | green")->check(CLI::IsMember({"blue", "green"}));
     app.add_flag("!--no-radiosity", o.radiosity, "room: direct light only (no radiosity solution)");
     app.add_flag("!--no-glints", o.glints, "room: no environment-mapped highlights");
+    app.add_option("--scanpath", o.scanpath, "draw the 3D scanpath of a recording (XDF: events, gaze.3d, head)");
     app.add_option("--cache-dir", o.cache_dir, "radiosity cache folder (default $XDG_CACHE_HOME/fovea-view)");
     app.add_flag("--json", o.json, "bench output as JSON");
     app.add_option("--bench-images", o.bench_images, "folder for the bench's PNG images");

@@ -46,6 +46,7 @@ struct Options {
     bool radiosity = true;           // room lit by the cached radiosity solution
     bool glints = true;              // environment-mapped highlights on glossy surfaces
     std::string cache_dir;           // radiosity cache (default $XDG_CACHE_HOME/fovea-view)
+    std::string scanpath;            // recording (XDF) whose 3D scanpath is drawn in the scene
 };
 
 // Throws CLI::ParseError subclasses; returns false when --help was printed.

@@ -11,6 +11,7 @@
 #include "overlay.h"
 #include "png_io.h"
 #include "readback.h"
+#include "scanpath.h"
 #include "scenes.h"
 
 #define GLFW_INCLUDE_NONE
@@ -56,6 +57,8 @@ int run_viewer(const Options& o) {
         self_view = std::make_unique<SelfView>(o.video, o.key_colour == "green" ? KeyColour::Green : KeyColour::Blue);
         scene->set_self_view(self_view.get());
     }
+    std::unique_ptr<ScanpathOverlay> scanpath; // --scanpath: seed 001 Figure 4
+    if (!o.scanpath.empty()) scanpath = std::make_unique<ScanpathOverlay>(load_scanpath(o.scanpath));
     FocusFilter focus(o.focus_tau_s);
     // One renderer (and one set of gaze effects) per eye.
     std::vector<std::unique_ptr<FrameRenderer>> eyes_fr;
@@ -134,6 +137,10 @@ int run_viewer(const Options& o) {
             FrameRenderer& f = *eyes_fr[e];
             const Camera ec = stereo ? stereo_eye(cam, e == 0 ? -1 : 1, o.ipd_m, convergence) : cam;
             f.draw_scene(*scene, ec);
+            if (scanpath) {
+                f.scene_fb().bind();
+                scanpath->draw(ec);
+            }
             if (o.effects.exposure) f.scale_scene(static_cast<float>(fx[e]->update_exposure(f.scene_colour(), g.filtered, dt, ppd)));
             if (o.dof) {
                 if (e == 0) { // both eyes share one focus (accommodation is binocular)
