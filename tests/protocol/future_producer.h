@@ -200,9 +200,9 @@ inline std::vector<uint8_t> ack_dgram(uint64_t nonce, uint32_t lease_ms) {
     return b;
 }
 
-// A kind 1.1 does not know (say, 1.7's "time sync").
+// A kind 1.1 does not know (64: far past the kinds taken so far, 1..9).
 inline std::vector<uint8_t> unknown_kind_dgram() {
-    std::vector<uint8_t> b = dgram(9, 0, 0, 0, 5);
+    std::vector<uint8_t> b = dgram(64, 0, 0, 0, 5);
     b.resize(b.size() + 24, kTail);
     return b;
 }

@@ -125,7 +125,7 @@ def test_17_datagrams_decode_at_their_own_header_size(dgrams):
     assert [r["eye"][0]["x_norm"] for r in d["records"]] == [gaze_x(HMD, s) for s in (10, 11, 12)]
     assert P.decode_datagram(dgrams["data_unknown"])["records"] is None  # unknown type: skipped
     assert P.decode_datagram(dgrams["ack"])["ack"]["client_nonce"] == 42  # 8 body bytes more than 1.1's
-    with pytest.raises(fovea.ProtocolError, match="unknown datagram kind 9"):
+    with pytest.raises(fovea.ProtocolError, match="unknown datagram kind 64"):
         P.decode_datagram(dgrams["unknown_kind"])
 
 

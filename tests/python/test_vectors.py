@@ -111,7 +111,7 @@ def _mutate(data, offset, fmt, value):
     (lambda d: d[:39], "need 40 bytes"),
     (lambda d: _mutate(d, 0, "<I", 0xDEADBEEF), "magic"),
     (lambda d: _mutate(d, 4, "<H", 2), "version 2"),
-    (lambda d: _mutate(d, 6, "<H", 9), "unknown datagram kind 9"),
+    (lambda d: _mutate(d, 6, "<H", 64), "unknown datagram kind 64"),
     (lambda d: _mutate(d, 8, "<I", 3), "records are 64"),     # head-pose stream, gaze-size records
     (lambda d: _mutate(d, 8, "<I", 99), "unknown stream 99"),
     (lambda d: _mutate(d, 14, "<H", 2), "does not hold 2"),
