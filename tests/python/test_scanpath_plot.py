@@ -155,6 +155,7 @@ def test_a_recording_made_by_fovea_record_plots_and_compares(fovead, runtime_dir
     for xn, yn in zip(f.x_norm, f.y_norm):
         assert min(np.hypot(xn - tx, yn - ty) for tx, ty in TARGETS) < 0.02, (xn, yn)
     assert cli.plot_main(["scanpath2d", str(out), "-o", str(tmp_path / "2d.png")]) == 0
+    assert "scanpath2d" in capsys.readouterr().out
     assert cli.compare_main([str(out), str(out), "--json"]) == 0
     import json
     same = json.loads(capsys.readouterr().out)["multimatch"]
