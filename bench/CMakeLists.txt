@@ -5,6 +5,7 @@ add_subdirectory(latency)
 add_subdirectory(devices)
 add_subdirectory(throughput)
 add_subdirectory(command)
+add_subdirectory(clock)
 add_subdirectory(sessions)
 # Science benches (filter, vergence, events, stability) live in science.cmake;
 # any further bench family can add its own .cmake file here.

@@ -391,8 +391,9 @@ typedef enum fovea_dgram_kind {
     /* 1.1 return-routability (docs/protocol.md §5.1): a subscriber that is not
      * on the daemon's host proves it receives at its address before it gets data. */
     FOVEA_DGRAM_CHALLENGE = 6,   /* daemon -> client: fovea_challenge_body */
-    FOVEA_DGRAM_SUBSCRIBE_COOKIE = 7 /* client -> daemon: fovea_cookie_body, then a SUBSCRIBE body */
-    /* 8 and 9 are taken by clock sync. */
+    FOVEA_DGRAM_SUBSCRIBE_COOKIE = 7, /* client -> daemon: fovea_cookie_body, then a SUBSCRIBE body */
+    FOVEA_DGRAM_TIME_REQUEST = 8, /* 1.1, client -> daemon: fovea_time_body (t0 set) */
+    FOVEA_DGRAM_TIME_REPLY = 9    /* 1.1, daemon -> client: the request's body with t1, t2 */
 } fovea_dgram_kind;
 
 /* Header of every datagram (40 bytes). 1.0 had u16 version and u16 kind; 1.1
@@ -472,6 +473,20 @@ typedef struct fovea_cookie_body {
     uint64_t reserved;
 } fovea_cookie_body;
 
+/* TIME_REQUEST / TIME_REPLY body (32 bytes): one NTP-style exchange for a
+ * client that maps daemon timestamps (CLOCK_MONOTONIC of the daemon's host)
+ * to its own clock. The client sends nonce and t0 (its clock at send; t1, t2
+ * zero); the daemon answers at once, needing no subscription, with the same
+ * bytes plus t1 (its CLOCK_MONOTONIC at receive) and t2 (at send). With t3 the
+ * client's clock at receive: offset (daemon - client) = ((t1 - t0) + (t2 - t3))
+ * / 2, within +-((t3 - t0) - (t2 - t1)) / 2 of the truth (docs/protocol.md §5.2). */
+typedef struct fovea_time_body {
+    uint64_t client_nonce; /* echoed */
+    int64_t t0_client_ns;  /* echoed: the client's clock when it sent the request */
+    int64_t t1_daemon_ns;  /* REPLY: daemon CLOCK_MONOTONIC when the request arrived */
+    int64_t t2_daemon_ns;  /* REPLY: daemon CLOCK_MONOTONIC when the reply left */
+} fovea_time_body;
+
 typedef enum fovea_dgram_error {
     FOVEA_DGRAM_OK = 0,
     FOVEA_DGRAM_EBADSTREAM = 1,  /* mask names no known stream */
@@ -524,6 +539,8 @@ FOVEA_STATIC_ASSERT(sizeof(fovea_subscribe_body) == 24, "subscribe body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_ack_body) == 16, "ack body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_challenge_body) == 24, "challenge body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_cookie_body) == 16, "cookie body");
+
+FOVEA_STATIC_ASSERT(sizeof(fovea_time_body) == 32, "time body");
 
 /* Record size by type; 0 for an unknown type. */
 static inline uint32_t fovea_record_size(uint32_t type)

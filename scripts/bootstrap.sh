@@ -43,9 +43,12 @@ mkdir -p build
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install -q --upgrade pip
 "$venv/bin/python" -m pip install -q pytest numpy pylsl matplotlib
+# multimatch-gaze (the reference MultiMatch of Wagner et al.): the oracle of `fovea compare`'s tests.
+"$venv/bin/python" -m pip install -q multimatch-gaze==0.1.3
 # REMoDNaV (Dar, Wagner & Hanke 2021): a baseline row of `fovea bench events`; the bench skips it when absent.
 "$venv/bin/python" -m pip install -q remodnav==1.1.1 || echo "bootstrap: remodnav not installed (the events bench will skip its baseline row)"
-# pyxdf (the XDF reader of the LSL project): the independent reader of the recorder's tests.
+# pyxdf (the XDF reader of the LSL project): the independent reader of the recorder's tests, and the
+# reader of `fovea plot` / `fovea compare` (fovea.scanpath).
 "$venv/bin/python" -m pip install -q pyxdf
 "$venv/bin/python" -m pip install -q -e clients/python
 echo "$want" > "$stamp"

@@ -91,6 +91,10 @@ int fovea_decode_datagram(const void* buf, size_t len, fovea_dgram_header* hdr, 
             return fail(FOVEA_ERR_PROTOCOL, "subscribe-cookie body of {} bytes (needs {})", *body_len,
                         sizeof(fovea_cookie_body));
         return check_subscribe(hdr, bytes + hsize + sizeof(fovea_cookie_body), *body_len - sizeof(fovea_cookie_body));
+    case FOVEA_DGRAM_TIME_REQUEST:
+    case FOVEA_DGRAM_TIME_REPLY:
+        if (hdr->minor == 0) return fail(FOVEA_ERR_PROTOCOL, "1.0 datagram of kind {} (a 1.1 kind)", hdr->kind);
+        return check_body(hdr, *body_len, sizeof(fovea_time_body), "time");
     default: return fail(FOVEA_ERR_PROTOCOL, "unknown datagram kind {}", hdr->kind);
     }
 }

@@ -52,6 +52,7 @@ struct Options {
     double predict_ms = 0;           // --gaze daemon: focus/LOD follow gaze.predicted at poll + this
     std::string display_error;       // JSON: foveal error at display time vs the truth twin
     std::string truth_stream = "gaze@truth";
+    std::string scanpath;            // recording (XDF) whose 3D scanpath is drawn in the scene
 };
 
 // Throws CLI::ParseError subclasses; returns false when --help was printed.
