@@ -9,6 +9,7 @@ add_subdirectory(smi)
 add_subdirectory(hid)
 add_subdirectory(mouse)
 add_subdirectory(skeleton)
+add_subdirectory(seat)
 add_subdirectory(decode)
 
 get_property(_drivers GLOBAL PROPERTY FOVEA_DRIVER_TARGETS)

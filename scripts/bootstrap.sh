@@ -15,6 +15,7 @@ debs=(
   xvfb xauth
   lintian fakeroot file
   python3 python3-venv
+  mbpoll
 )
 
 missing=()
@@ -43,5 +44,7 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install -q pytest numpy pylsl matplotlib
 # REMoDNaV (Dar, Wagner & Hanke 2021): a baseline row of `fovea bench events`; the bench skips it when absent.
 "$venv/bin/python" -m pip install -q remodnav==1.1.1 || echo "bootstrap: remodnav not installed (the events bench will skip its baseline row)"
+# Independent Modbus and CANopen stacks: the seat drivers' interop peers (docs/seat.md).
+"$venv/bin/python" -m pip install -q pymodbus==3.16.1 python-can==4.6.1 canopen==2.4.1
 "$venv/bin/python" -m pip install -q -e clients/python
 echo "$want" > "$stamp"

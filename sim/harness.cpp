@@ -14,6 +14,7 @@
 
 #include "config_error.h"
 #include "device_loop.h"
+#include "fovea_seat.h"
 
 namespace fovea::sim {
 
@@ -70,6 +71,25 @@ std::string pose_json(const fovea_head_pose& p) {
     return fmt::format("{{\"type\":\"head\",\"sensor\":{},\"flags\":{},\"position_m\":[{},{},{}],\"orientation\":[{},{},{},{}]}}",
                        p.sensor, p.h.flags, num(p.position_m[0]), num(p.position_m[1]), num(p.position_m[2]),
                        num(p.orientation[0]), num(p.orientation[1]), num(p.orientation[2]), num(p.orientation[3]));
+}
+
+std::string seat_json(const fovea_seat_state& s) {
+    return fmt::format("{{\"type\":\"seat\",\"flags\":{},\"fault_code\":{},\"command_seq\":{},\"pitch_deg\":{},"
+                       "\"roll_deg\":{},\"pitch_rate_dps\":{},\"roll_rate_dps\":{},\"cmd_pitch_deg\":{},"
+                       "\"cmd_roll_deg\":{}}}",
+                       s.flags, s.fault_code, s.command_seq, num(s.pitch_deg), num(s.roll_deg), num(s.pitch_rate_dps),
+                       num(s.roll_rate_dps), num(s.cmd_pitch_deg), num(s.cmd_roll_deg));
+}
+
+void JsonSink::publish(uint32_t, void* record) {
+    ++published_;
+    const auto* h = static_cast<const fovea_record_header*>(record);
+    if (h->type != FOVEA_REC_SEAT_STATE) return;
+    const auto& s = *static_cast<const fovea_seat_state*>(record);
+    if (on_seat) on_seat(s);
+    if (!record_lines) return;
+    std::lock_guard<std::mutex> l(m_);
+    lines_.push_back(seat_json(s));
 }
 
 void JsonSink::gaze(fovea_gaze_sample& s) {
@@ -137,7 +157,7 @@ int run_with_retry(Adaptor& a, JsonSink& sink, const std::atomic<bool>& stop) {
     struct Observer final : DeviceLoopObserver {
         JsonSink& s;
         explicit Observer(JsonSink& x) : s(x) {}
-        uint64_t delivered() const override { return s.gazes() + s.poses(); }
+        uint64_t delivered() const override { return s.gazes() + s.poses() + s.published(); }
         void retrying(Failure f, uint32_t, std::string_view what, int64_t delay) override {
             if (std::getenv("FOVEA_SIM_DEBUG"))
                 std::fprintf(stderr, "%s: %.*s\n", f == Failure::Device ? "lost" : "bug", int(what.size()), what.data());

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "adaptor.h"
+#include "fovea_seat.h"
 
 namespace fovea::sim {
 
@@ -27,6 +28,8 @@ std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen
 // JSON line per record, without host times (deterministic under replay).
 std::string gaze_json(const fovea_gaze_sample& s);
 std::string pose_json(const fovea_head_pose& p);
+// A seat.state record (fovea_seat.h); without host times.
+std::string seat_json(const fovea_seat_state& s);
 
 // Collects records as JSON lines, and counts.
 class JsonSink final : public SampleSink {
@@ -34,6 +37,8 @@ public:
     void gaze(fovea_gaze_sample& s) override;
     void head_pose(fovea_head_pose& p) override;
     void status(fovea_device_state st, uint32_t code, std::string_view msg) override;
+    // Seat state records become lines; other outputs are counted.
+    void publish(uint32_t output, void* record) override;
     void retry(int64_t delay_ns); // the device loop waits this long before the next open
     std::vector<std::string> lines() const;
     // Commands for the adaptor (as fovead's command path would queue them)
@@ -44,8 +49,10 @@ public:
     void device_message(std::string_view line) override;
     uint64_t gazes() const { return gazes_; }
     uint64_t poses() const { return poses_; }
+    uint64_t published() const { return published_; }
     std::function<void(const fovea_gaze_sample&)> on_gaze;   // optional taps (tests, probe)
     std::function<void(const fovea_head_pose&)> on_pose;
+    std::function<void(const fovea_seat_state&)> on_seat;
     bool record_lines = true;
 
 private:
@@ -53,7 +60,7 @@ private:
     std::vector<std::string> lines_;
     std::deque<DeviceCommand> commands_;
     std::vector<std::string> messages_;
-    std::atomic<uint64_t> gazes_{0}, poses_{0};
+    std::atomic<uint64_t> gazes_{0}, poses_{0}, published_{0};
 };
 
 // fovead's device loop (adaptors/common/device_loop.h) until stop: status

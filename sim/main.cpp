@@ -1,4 +1,4 @@
-// fovea-sim: device emulators (iscan, fob, smi), `replay LOG`, `regress LOG`
+// fovea-sim: device emulators (iscan, fob, smi, hid, seat), `replay LOG`, `regress LOG`
 // (replay through the adaptor, compare with .chk) and `decode` (the same
 // function as `fovea decode`). Emulators print the pty path or UDP port on
 // stdout's first line, then run until SIGINT/SIGTERM or --seconds.
@@ -23,6 +23,7 @@
 #include "iscan_emulator.h"
 #include "foundation/clock.h"
 #include "replay.h"
+#include "seat_cli.h"
 #include "smi_emulator.h"
 
 using namespace fovea;
@@ -326,9 +327,12 @@ int main(int argc, char** argv) {
     reg->add_flag("--update", rupdate, "write the output to --chk");
     reg->add_option("--speed", rspeed);
 
+    SeatCli seat(app);
+
     CLI11_PARSE(app, argc, argv);
     try {
         if (reg->parsed()) return regress(rlog, rchk, rupdate, rspeed);
+        if (seat.parsed()) return seat.run(g_stop);
         JsonSink sink;
         sink.record_lines = false;
         std::atomic<bool> astop{false};
