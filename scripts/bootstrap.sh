@@ -45,6 +45,7 @@ python3 -m venv "$venv"
 # REMoDNaV (Dar, Wagner & Hanke 2021): a baseline row of `fovea bench events`; the bench skips it when absent.
 "$venv/bin/python" -m pip install -q remodnav==1.1.1 || echo "bootstrap: remodnav not installed (the events bench will skip its baseline row)"
 # Independent Modbus and CANopen stacks: the seat drivers' interop peers (docs/seat.md).
-"$venv/bin/python" -m pip install -q pymodbus==3.16.1 python-can==4.6.1 canopen==2.4.1
+# pymodbus stays on 3.6: in 3.16 the datastore is mid-rewrite (the server context API answers DEVICE_BUSY).
+"$venv/bin/python" -m pip install -q pymodbus==3.6.9 pyserial==3.5 python-can==4.6.1 canopen==2.4.1
 "$venv/bin/python" -m pip install -q -e clients/python
 echo "$want" > "$stamp"
