@@ -10,6 +10,7 @@
 #include "foundation/clock.h"
 #include "fovea_seat.h"
 #include "harness.h"
+#include "seat_canopen_emulator.h"
 #include "seat_modbus_emulator.h"
 #include "seat_serial_emulator.h"
 
@@ -207,7 +208,14 @@ int SeatCli::run(const std::atomic<bool>& stop) {
         else std::cout << e.path() << std::endl;
         return o.tcp ? serve(e, p, "", "", e.port(), stop) : serve(e, p, "path", e.path(), 0, stop);
     }
-    throw std::runtime_error("--transport canopen: not built yet");
+    SeatCanopenEmuOptions o;
+    o.seat = p.emu;
+    o.bus = p.bus.empty() ? fmt::format("unix:/tmp/fovea-seat-can-{}.sock", getpid()) : p.bus;
+    o.node = p.node;
+    SeatCanopenEmulator e(o);
+    e.start();
+    std::cout << "can " << o.bus << std::endl;
+    return serve(e, p, "bus", o.bus, 0, stop);
 }
 
 } // namespace fovea::sim

@@ -61,6 +61,7 @@ public:
     bool garbage_now(int64_t now_ns);        // garbage_every: replace this answer
     void set_device_watchdog_ms(int ms) { watchdog_ms_ = ms; }
     SeatModel& model() { return m_; }
+    const SeatModel& model() const { return m_; }
     const SeatEmuOptions& options() const { return o_; }
     std::mt19937_64& rng() { return rng_; }
     uint64_t requests() const { return requests_; }
