@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "canopen/codec.h"
 #include "common/seat_axes.h"
 #include "config_error.h"
 #include "fovea_seat.h"
@@ -238,4 +239,118 @@ TEST(SeatSetpoint, CommandsMoveHoldAndReturn) {
     sp.apply(c, NAN, NAN);
     EXPECT_DOUBLE_EQ(sp.pitch(), 0);
     EXPECT_DOUBLE_EQ(sp.roll(), 2);
+}
+
+// ---- CANopen / CiA 402 ----
+
+namespace co = fovea::seat_canopen;
+
+TEST(SeatCanopenCodec, ExpeditedSdoBytesAreCia301s) {
+    auto f = co::sdo_download(5, 0x6060, 0, 8, 1);
+    EXPECT_EQ(f.id, 0x605u);
+    EXPECT_EQ(f.len, 8);
+    EXPECT_EQ(f.data[0], 0x2F);
+    EXPECT_EQ(f.data[1], 0x60);
+    EXPECT_EQ(f.data[2], 0x60);
+    EXPECT_EQ(f.data[3], 0x00);
+    EXPECT_EQ(f.data[4], 0x08);
+    EXPECT_EQ(co::sdo_download(5, 0x1017, 0, 100, 2).data[0], 0x2B);
+    auto w = co::sdo_download(5, 0x1016, 1, 0x007F012C, 4);
+    EXPECT_EQ(w.data[0], 0x23);
+    EXPECT_EQ(w.data[4], 0x2C);
+    EXPECT_EQ(w.data[7], 0x00);
+    EXPECT_EQ(w.data[6], 0x7F);
+    EXPECT_EQ(co::sdo_upload(5, 0x6041, 0).data[0], 0x40);
+    EXPECT_EQ(co::sdo_download_ack(5, 0x6060, 0).data[0], 0x60);
+    EXPECT_EQ(co::sdo_upload_reply(5, 0x6041, 0, 0x0237, 2).data[0], 0x4B);
+    auto r = co::parse_sdo(co::sdo_upload_reply(5, 0x6064, 0, uint32_t(-1234), 4));
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->kind, co::Sdo::UploadReply);
+    EXPECT_EQ(r->node, 5);
+    EXPECT_EQ(r->index, 0x6064);
+    EXPECT_EQ(int32_t(r->value), -1234);
+    auto a = co::parse_sdo(co::sdo_abort(5, 0x6060, 0, 0x06090030, true));
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->kind, co::Sdo::Abort);
+    EXPECT_EQ(a->value, 0x06090030u);
+    co::CanFrame seg = co::sdo_upload_reply(5, 0x1008, 0, 0, 4);
+    seg.data[0] = 0x41; // segmented upload initiate: not the seat's
+    EXPECT_FALSE(co::parse_sdo(seg));
+    co::CanFrame shortf = co::sdo_upload(5, 0x6041, 0);
+    shortf.len = 4;
+    EXPECT_FALSE(co::parse_sdo(shortf));
+}
+
+TEST(SeatCanopenCodec, NmtHeartbeatEmcyAndPdos) {
+    auto n = co::nmt(co::kNmtStart, 3);
+    EXPECT_EQ(n.id, 0u);
+    EXPECT_EQ(n.len, 2);
+    EXPECT_EQ(n.data[0], 0x01);
+    EXPECT_EQ(n.data[1], 3);
+    auto hb = co::parse_heartbeat(co::heartbeat(3, co::kOperational));
+    ASSERT_TRUE(hb);
+    EXPECT_EQ(hb->node, 3);
+    EXPECT_EQ(hb->state, co::kOperational);
+    co::CanFrame bad = co::heartbeat(3, co::kOperational);
+    bad.data[0] = 0x33;
+    EXPECT_FALSE(co::parse_heartbeat(bad));
+    auto e = co::parse_emcy(co::emcy(2, 0x8130, 0x11));
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->node, 2);
+    EXPECT_EQ(e->code, 0x8130);
+    EXPECT_FALSE(co::parse_emcy(co::sync())); // 0x080 itself is SYNC, not node 0's EMCY
+    auto p = co::rpdo1(2, {0x000F, -45000});
+    EXPECT_EQ(p.id, 0x202u);
+    EXPECT_EQ(p.len, 6);
+    auto pp = co::parse_rpdo1(p, 2);
+    ASSERT_TRUE(pp);
+    EXPECT_EQ(pp->controlword, 0x000F);
+    EXPECT_EQ(pp->target, -45000);
+    EXPECT_FALSE(co::parse_rpdo1(p, 1));
+    auto t = co::tpdo1(1, {0x0237, 123456});
+    EXPECT_EQ(t.id, 0x181u);
+    t.len = 3;
+    EXPECT_FALSE(co::parse_tpdo1(t, 1)); // wrong length: rejected, not misread
+}
+
+TEST(SeatCanopenCodec, StatuswordDecodeFollowsTheCia402Table) {
+    EXPECT_EQ(co::decode_statusword(0x0000), co::State402::NotReady);
+    EXPECT_EQ(co::decode_statusword(0x0040), co::State402::SwitchOnDisabled);
+    EXPECT_EQ(co::decode_statusword(0x0060), co::State402::SwitchOnDisabled); // q ignored
+    EXPECT_EQ(co::decode_statusword(0x0021), co::State402::ReadyToSwitchOn);
+    EXPECT_EQ(co::decode_statusword(0x0023), co::State402::SwitchedOn);
+    EXPECT_EQ(co::decode_statusword(0x0027), co::State402::OperationEnabled);
+    EXPECT_EQ(co::decode_statusword(0x8637), co::State402::OperationEnabled); // other bits do not matter
+    EXPECT_EQ(co::decode_statusword(0x0007), co::State402::QuickStopActive);
+    EXPECT_EQ(co::decode_statusword(0x000F), co::State402::FaultReactionActive);
+    EXPECT_EQ(co::decode_statusword(0x0008), co::State402::Fault);
+    EXPECT_EQ(co::decode_statusword(0x0028), co::State402::Fault);
+    for (auto s : {co::State402::SwitchOnDisabled, co::State402::ReadyToSwitchOn, co::State402::SwitchedOn,
+                   co::State402::OperationEnabled, co::State402::QuickStopActive, co::State402::Fault})
+        EXPECT_EQ(co::decode_statusword(co::statusword_bits(s)), s);
+}
+
+TEST(SeatCanopenCodec, TheControlwordWalkReachesOperationEnabledFromAnyState) {
+    for (auto start : {co::State402::SwitchOnDisabled, co::State402::ReadyToSwitchOn, co::State402::SwitchedOn,
+                       co::State402::QuickStopActive, co::State402::Fault}) {
+        co::State402 s = start;
+        bool reset = false;
+        std::vector<uint16_t> words;
+        for (int i = 0; i < 8 && s != co::State402::OperationEnabled; ++i) {
+            const uint16_t cw = co::controlword_toward_enabled(s, reset);
+            reset = cw == co::kCwFaultReset;
+            words.push_back(cw);
+            s = co::next_state(s, cw);
+        }
+        EXPECT_EQ(s, co::State402::OperationEnabled) << co::state_name(start);
+        if (start == co::State402::SwitchOnDisabled) {
+            EXPECT_EQ(words, (std::vector<uint16_t>{0x0006, 0x0007, 0x000F}));
+        }
+        if (start == co::State402::Fault) {
+            EXPECT_EQ(words.front(), 0x0080);
+        }
+    }
+    EXPECT_EQ(co::next_state(co::State402::OperationEnabled, co::kCwQuickStop), co::State402::QuickStopActive);
+    EXPECT_EQ(co::next_state(co::State402::OperationEnabled, co::kCwShutdown), co::State402::ReadyToSwitchOn);
+    EXPECT_EQ(co::next_state(co::State402::Fault, co::kCwEnableOperation), co::State402::Fault); // only bit 7 leaves it
 }
