@@ -73,12 +73,16 @@ std::string pose_json(const fovea_head_pose& p) {
                        num(p.orientation[0]), num(p.orientation[1]), num(p.orientation[2]), num(p.orientation[3]));
 }
 
-std::string seat_json(const fovea_seat_state& s) {
+std::string seat_json(const fovea_seat_state& s, bool rates) {
+    // Rates come from host read times: a .chk leaves them out, as gaze_json
+    // leaves out host times.
+    const std::string r = rates ? fmt::format(",\"pitch_rate_dps\":{},\"roll_rate_dps\":{}", num(s.pitch_rate_dps),
+                                              num(s.roll_rate_dps))
+                                : std::string();
     return fmt::format("{{\"type\":\"seat\",\"flags\":{},\"fault_code\":{},\"command_seq\":{},\"pitch_deg\":{},"
-                       "\"roll_deg\":{},\"pitch_rate_dps\":{},\"roll_rate_dps\":{},\"cmd_pitch_deg\":{},"
-                       "\"cmd_roll_deg\":{}}}",
-                       s.flags, s.fault_code, s.command_seq, num(s.pitch_deg), num(s.roll_deg), num(s.pitch_rate_dps),
-                       num(s.roll_rate_dps), num(s.cmd_pitch_deg), num(s.cmd_roll_deg));
+                       "\"roll_deg\":{}{},\"cmd_pitch_deg\":{},\"cmd_roll_deg\":{}}}",
+                       s.flags, s.fault_code, s.command_seq, num(s.pitch_deg), num(s.roll_deg), r, num(s.cmd_pitch_deg),
+                       num(s.cmd_roll_deg));
 }
 
 void JsonSink::publish(uint32_t, void* record) {

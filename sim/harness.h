@@ -28,8 +28,9 @@ std::unique_ptr<Adaptor> make_adaptor(const toml::table& t, const Screen& screen
 // JSON line per record, without host times (deterministic under replay).
 std::string gaze_json(const fovea_gaze_sample& s);
 std::string pose_json(const fovea_head_pose& p);
-// A seat.state record (fovea_seat.h); without host times.
-std::string seat_json(const fovea_seat_state& s);
+// A seat.state record (fovea_seat.h); without host times, and without the
+// rates (derived from host read times) unless asked.
+std::string seat_json(const fovea_seat_state& s, bool rates = false);
 
 // Collects records as JSON lines, and counts.
 class JsonSink final : public SampleSink {

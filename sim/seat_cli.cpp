@@ -135,7 +135,7 @@ int drive(SeatCli::Impl& p, const std::atomic<bool>& gstop) {
     std::mutex out_m;
     sink.on_seat = [&](const fovea_seat_state& s) {
         std::lock_guard<std::mutex> l(out_m);
-        std::printf("{\"t_ns\":%lld,%s\n", (long long)s.h.t_host_ns, seat_json(s).c_str() + 1);
+        std::printf("{\"t_ns\":%lld,%s\n", (long long)s.h.t_host_ns, seat_json(s, true).c_str() + 1);
     };
     std::atomic<bool> stop{false};
     std::thread th([&] { run_with_retry(*a, sink, stop); });

@@ -393,6 +393,7 @@ private:
         if (!missing) {
             s.pitch_deg = float(deg(0)), s.roll_deg = float(deg(1));
             s.pitch_rate_dps = float(r.pitch_rate()), s.roll_rate_dps = float(r.roll_rate());
+            if (r.moving()) s.flags |= FOVEA_SEAT_MOVING;
         } else {
             s.flags |= FOVEA_SEAT_COMM_LOSS;
         }
@@ -410,7 +411,6 @@ private:
         if (enabled) s.flags |= FOVEA_SEAT_ENABLED;
         if (homed) s.flags |= FOVEA_SEAT_HOMED;
         sp_.fill(s);
-        if (std::fabs(s.pitch_rate_dps) > 0.05f || std::fabs(s.roll_rate_dps) > 0.05f) s.flags |= FOVEA_SEAT_MOVING;
         for (Drive& d : drive_) d.fresh = false;
         sink.publish(0, &s);
     }

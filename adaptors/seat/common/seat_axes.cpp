@@ -87,7 +87,9 @@ void RateEstimator::update(int64_t t_ns, double pitch, double roll) {
     const double v[2] = {pitch, roll};
     const double dt = double(t_ns - t_) * 1e-9;
     if (t_ != 0 && dt < 1e-4) return; // same read: no new interval to differentiate over
+    moving_ = false;
     for (int i = 0; i < 2; ++i) {
+        if (std::isfinite(p_[i]) && std::isfinite(v[i]) && std::fabs(v[i] - p_[i]) > 1e-6) moving_ = true;
         if (std::isfinite(p_[i]) && std::isfinite(v[i])) r_[i] = (v[i] - p_[i]) / dt;
         else if (!std::isfinite(v[i])) r_[i] = NAN;
         p_[i] = v[i];

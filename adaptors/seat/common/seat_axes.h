@@ -71,10 +71,14 @@ public:
     void update(int64_t t_ns, double pitch, double roll);
     double pitch_rate() const { return r_[0]; }
     double roll_rate() const { return r_[1]; }
+    // The last update changed the attitude (FOVEA_SEAT_MOVING): from the
+    // positions alone, so a replayed log flags the same records.
+    bool moving() const { return moving_; }
 
 private:
     int64_t t_ = 0;
     double p_[2] = {NAN, NAN}, r_[2] = {NAN, NAN};
+    bool moving_ = false;
 };
 
 } // namespace fovea::seat

@@ -233,7 +233,7 @@ public:
                 const seat_modbus::Feedback fb = seat_modbus::decode_feedback(o_.map, block_, regs);
                 meas[0] = fb.pitch, meas[1] = fb.roll;
                 rates.update(t, meas[0], meas[1]);
-                s.flags = fb.flags, s.fault_code = fb.alarm;
+                s.flags = fb.flags | (rates.moving() ? FOVEA_SEAT_MOVING : 0), s.fault_code = fb.alarm;
                 s.pitch_deg = float(meas[0]), s.roll_deg = float(meas[1]);
                 s.pitch_rate_dps = float(rates.pitch_rate()), s.roll_rate_dps = float(rates.roll_rate());
             }
@@ -241,8 +241,7 @@ public:
             else s.flags |= FOVEA_SEAT_COMM_LOSS;
             s.h.t_host_ns = t;
             sp_.fill(s);
-            if (std::fabs(s.pitch_rate_dps) > 0.05f || std::fabs(s.roll_rate_dps) > 0.05f) s.flags |= FOVEA_SEAT_MOVING;
-            sink.publish(0, &s);
+                sink.publish(0, &s);
             if (stop.load(std::memory_order_relaxed)) break;
             if (t - last_ok > int64_t(o_.lost_after_ms) * 1'000'000)
                 throw DeviceError(fmt::format("{}: no good reply for {} ms (last: {})", where(), o_.lost_after_ms,

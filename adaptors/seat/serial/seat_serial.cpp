@@ -188,10 +188,9 @@ private:
         s.h.t_host_ns = t;
         s.pitch_deg = float(meas[0]), s.roll_deg = float(meas[1]);
         s.pitch_rate_dps = float(r.pitch_rate()), s.roll_rate_dps = float(r.roll_rate());
-        s.flags = flags;
+        s.flags = flags | (r.moving() ? FOVEA_SEAT_MOVING : 0);
         s.fault_code = fault;
         sp_.fill(s);
-        if (std::fabs(s.pitch_rate_dps) > 0.05f || std::fabs(s.roll_rate_dps) > 0.05f) s.flags |= FOVEA_SEAT_MOVING;
         sink.publish(0, &s);
     }
     void send(const std::vector<Token>& tpl) {
