@@ -35,3 +35,4 @@ add_test(NAME decode.cli-hid-emulator COMMAND sh -c
   "$<TARGET_FILE:fovea-sim> hid --seconds 0.3 | $<TARGET_FILE:fovea_cli> decode hid | grep -c gaze_x_um | awk '{exit !($1 >= 15)}'")
 fovea_gtest(seat_e2e_test SOURCES seat_e2e_test.cpp LIBS ${_e2e_libs} PkgConfig::MODBUS)
 fovea_gtest(seat_canopen_e2e_test SOURCES seat_canopen_e2e_test.cpp LIBS ${_e2e_libs} fovea::seat_can_bus)
+fovea_gtest(seat_model_test SOURCES seat_model_test.cpp LIBS ${_e2e_libs})
