@@ -73,7 +73,8 @@ SeatCli::SeatCli(CLI::App& app) : p_(std::make_unique<Impl>()) {
     s->add_option("--stall-ms", f.stall_ms, "... for this long (0 = for good)");
     s->add_option("--comm-loss-at", f.comm_loss_at_s, "neither read nor answer from S seconds ...");
     s->add_option("--comm-loss-ms", f.comm_loss_ms, "... for this long");
-    s->add_option("--estop-at", f.estop_at_s, "e-stop pressed at S seconds");
+    s->add_option("--estop-at", f.estop_at_s, "e-stop pressed at S seconds ...");
+    s->add_option("--estop-ms", f.estop_ms, "... and released after this long (0 = for good)");
     s->add_option("--fault-at", f.fault_at_s, "drive fault at S seconds ...");
     s->add_option("--fault-code", f.fault_code, "... with this code");
     s->add_option("--reply-delay-ms", f.reply_delay_ms, "answer every request this late");

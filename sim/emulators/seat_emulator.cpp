@@ -21,7 +21,10 @@ bool SeatDevice::tick(int64_t now) {
     if (o_.duration_s > 0 && ts >= o_.duration_s) return false;
     if (f.stall_at_s >= 0)
         m_.stall(ts >= f.stall_at_s && (f.stall_ms == 0 || ts < f.stall_at_s + f.stall_ms / 1000.0));
-    if (f.estop_at_s >= 0 && ts >= f.estop_at_s && !m_.state().estop) m_.estop(true);
+    if (f.estop_at_s >= 0) {
+        const bool pressed = ts >= f.estop_at_s && (f.estop_ms == 0 || ts < f.estop_at_s + f.estop_ms / 1000.0);
+        if (pressed != m_.state().estop) m_.estop(pressed);
+    }
     if (f.fault_at_s >= 0 && ts >= f.fault_at_s && !m_.state().fault) m_.fault(f.fault_code);
     if (watchdog_ms_ > 0 && !m_.state().watchdog && now - last_host_ > int64_t(watchdog_ms_) * 1'000'000) m_.watchdog_trip();
     m_.step(double(now - last_) * 1e-9);

@@ -25,7 +25,8 @@ struct SeatFaults {
     int stall_ms = 0;            // ... for this long (0 = for good)
     double comm_loss_at_s = -1;  // the device neither reads nor answers from this time ...
     int comm_loss_ms = 500;      // ... for this long
-    double estop_at_s = -1;      // e-stop pressed (for good)
+    double estop_at_s = -1;      // e-stop pressed at this time ...
+    int estop_ms = 0;            // ... and released after this long (0 = for good)
     double fault_at_s = -1;      // drive fault with fault_code (for good)
     uint32_t fault_code = 0x7310; // CiA 402-style "speed/position" error by default
     int reply_delay_ms = 0;      // every answer this late

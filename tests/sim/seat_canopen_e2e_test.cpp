@@ -146,6 +146,24 @@ TEST(SeatCanopenE2E, DriveFaultIsLatchedWithItsEmcyCodeUntilNeutral) {
         3000));
 }
 
+TEST(SeatCanopenE2E, AReleasedEstopDoesNotRestartTheSeatUntilNeutral) {
+    auto o = emu_opts("co-estop");
+    o.seat.faults.estop_at_s = 0.5;
+    o.seat.faults.estop_ms = 200;
+    sim::SeatCanopenEmulator emu(o);
+    emu.start();
+    Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
+    Seat seat(table(o));
+    ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_ESTOP; }, 4000));
+    EXPECT_FALSE(seat.last().flags & FOVEA_SEAT_ENABLED);
+    sleep_ms(700); // the button was released 0.2 s after it was pressed: the drives stay in quick stop
+    EXPECT_FALSE(seat.last().flags & FOVEA_SEAT_ENABLED);
+    EXPECT_TRUE(seat.last().flags & FOVEA_SEAT_ESTOP);
+    seat.command(DeviceCommand::Neutral, 0, 0, 4);
+    ASSERT_TRUE(seat.wait_for(
+        [](const fovea_seat_state& s) { return (s.flags & FOVEA_SEAT_ENABLED) && !(s.flags & FOVEA_SEAT_ESTOP); }, 3000));
+}
+
 TEST(SeatCanopenE2E, CommLossIsFlaggedAndMalformedFramesIgnored) {
     auto o = emu_opts("co-loss");
     o.seat.faults.comm_loss_at_s = 0.8;

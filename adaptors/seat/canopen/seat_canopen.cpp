@@ -12,8 +12,9 @@
 //   run:   every tick RPDO1 (controlword, target) per drive, then SYNC (CSP)
 //          or the new-set-point handshake (PP); the host heartbeat; TPDO1
 //          gives statusword + position; EMCY frames give the fault code.
-//          A fault is latched (the drive holds): only a Neutral command
-//          sends the fault-reset edge. No TPDO or heartbeat for
+//          A fault, an e-stop or any other drop out of Operation enabled is
+//          latched (the drives stay down): only a Neutral command re-arms
+//          them, holding where they stand. No TPDO or heartbeat for
 //          lost_after_ms -> DeviceError.
 //   close: controlword shutdown, heartbeat consumer off, NMT pre-operational.
 #include "canopen/seat_canopen.h"
@@ -148,10 +149,8 @@ public:
             const int64_t now = mono_ns();
             if (now >= next) {
                 while (sink.next_command(cmd)) {
-                    if (cmd.op == DeviceCommand::Neutral)
-                        for (Drive& d : drive_) d.fault_reset_sent = false; // a neutral request may clear a latched fault
-                    neutral_requested_ = neutral_requested_ || cmd.op == DeviceCommand::Neutral;
                     sp_.apply(cmd, deg(0), deg(1));
+                    if (cmd.op == DeviceCommand::Neutral && !both_enabled()) rearm();
                 }
                 sp_.tick(double(now - last_tick) * 1e-9);
                 last_tick = now;
@@ -332,18 +331,36 @@ private:
         if (o_.csp) send(sync()); // PP: the drives answer on their event timer
     }
 
+    bool both_enabled() const {
+        return drive_[0].state == State402::OperationEnabled && drive_[1].state == State402::OperationEnabled;
+    }
+
+    // After a fault, an e-stop or any drop out of Operation enabled the
+    // drives stay down (a released e-stop must not restart the seat by
+    // itself); a Neutral command re-arms them, holding where they stand.
+    void rearm() {
+        rearm_ = true;
+        for (Drive& d : drive_) d.fault_reset_sent = false;
+        DeviceCommand hold;
+        hold.op = DeviceCommand::Stop;
+        hold.seq = sp_.seq();
+        sp_.apply(hold, deg(0), deg(1));
+    }
+
     // One control cycle: each drive's RPDO, then SYNC.
     void cycle() {
+        if (rearm_ && both_enabled()) rearm_ = false;
         for (int i = 0; i < 2; ++i) {
             Drive& d = drive_[i];
             const int32_t target = int32_t(scale_.encode(i == 0 ? sp_.pitch() : sp_.roll()));
             uint16_t cw = kCwEnableOperation;
-            if (d.state == State402::Fault || d.state == State402::FaultReactionActive) {
-                // Latched: only a Neutral request sends the reset edge (once).
-                cw = neutral_requested_ && !d.fault_reset_sent ? kCwFaultReset : 0x0000;
-                if (cw == kCwFaultReset) d.fault_reset_sent = true;
+            if (d.state != State402::OperationEnabled && rearm_) {
+                cw = controlword_toward_enabled(d.state, d.fault_reset_sent);
+                d.fault_reset_sent = cw == kCwFaultReset;
             } else if (d.state != State402::OperationEnabled) {
-                cw = controlword_toward_enabled(d.state, false);
+                // Latched: quick stop stays quick stop, anything else stays off
+                // (0 also prepares the fault-reset edge).
+                cw = d.state == State402::QuickStopActive ? kCwQuickStop : 0x0000;
             } else if (!o_.csp) {
                 if (!d.pp_pending && target != d.pp_target) {
                     d.pp_pending = true, d.pp_target = target;
@@ -358,7 +375,6 @@ private:
             }
             send(rpdo1(o_.node[i], {cw, target}));
         }
-        if (drive_[0].state != State402::Fault && drive_[1].state != State402::Fault) neutral_requested_ = false;
         if (o_.csp) send(sync());
     }
 
@@ -421,7 +437,7 @@ private:
     std::unique_ptr<CanBus> bus_;
     std::array<Drive, 2> drive_;
     seat::Setpoint sp_{o_.axes};
-    bool neutral_requested_ = false;
+    bool rearm_ = false; // a Neutral command asked to bring the drives back up
 };
 
 } // namespace
