@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "canopen/can_bus.h"
 #include "canopen/codec.h"
@@ -32,15 +33,16 @@ struct Seat {
         c.op = op, c.axis_count = 2, c.seq = seq, c.target[0] = p, c.target[1] = roll;
         r.sink.push_command(c);
     }
-    template <typename F> bool wait_for(F f, int ms) {
+    // Waits up to ms for the newest record to satisfy f; that record.
+    template <typename F> std::optional<fovea_seat_state> wait_for(F f, int ms) {
         for (int i = 0; i < ms / 10; ++i) {
             {
                 std::lock_guard<std::mutex> l(r.m);
-                if (!states.empty() && f(states.back())) return true;
+                if (!states.empty() && f(states.back())) return states.back();
             }
             sleep_ms(10);
         }
-        return false;
+        return std::nullopt;
     }
     fovea_seat_state last() {
         std::lock_guard<std::mutex> l(r.m);
@@ -77,12 +79,13 @@ void move_and_check(bool csp) {
         Seat seat(table(o, csp ? "" : ", mode=\"pp\""));
         ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_ENABLED; }, 3000));
         seat.command(DeviceCommand::SetTarget, 14, -9, 3);
-        ASSERT_TRUE(seat.wait_for(
+        auto there = seat.wait_for(
             [](const fovea_seat_state& s) {
                 return s.command_seq == 3 && std::fabs(s.pitch_deg - 14) < 0.2 && std::fabs(s.roll_deg + 9) < 0.2;
             },
-            4000));
-        const fovea_seat_state s = seat.last();
+            4000);
+        ASSERT_TRUE(there);
+        const fovea_seat_state s = *there;
         EXPECT_TRUE(s.flags & FOVEA_SEAT_HOMED);
         EXPECT_FALSE(s.flags & (FOVEA_SEAT_FAULT | FOVEA_SEAT_COMM_LOSS | FOVEA_SEAT_ESTOP));
         auto tr = read_jsonl(o.seat.truth_path);
@@ -154,8 +157,9 @@ TEST(SeatCanopenE2E, AReleasedEstopDoesNotRestartTheSeatUntilNeutral) {
     emu.start();
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     Seat seat(table(o));
-    ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_ESTOP; }, 4000));
-    EXPECT_FALSE(seat.last().flags & FOVEA_SEAT_ENABLED);
+    auto pressed = seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_ESTOP; }, 4000);
+    ASSERT_TRUE(pressed);
+    EXPECT_FALSE(pressed->flags & FOVEA_SEAT_ENABLED);
     sleep_ms(700); // the button was released 0.2 s after it was pressed: the drives stay in quick stop
     EXPECT_FALSE(seat.last().flags & FOVEA_SEAT_ENABLED);
     EXPECT_TRUE(seat.last().flags & FOVEA_SEAT_ESTOP);
@@ -173,8 +177,9 @@ TEST(SeatCanopenE2E, CommLossIsFlaggedAndMalformedFramesIgnored) {
     emu.start();
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     Seat seat(table(o));
-    ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_COMM_LOSS; }, 4000));
-    EXPECT_TRUE(std::isnan(seat.last().pitch_deg));
+    auto lost = seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_COMM_LOSS; }, 4000);
+    ASSERT_TRUE(lost);
+    EXPECT_TRUE(std::isnan(lost->pitch_deg));
     ASSERT_TRUE(seat.wait_for(
         [](const fovea_seat_state& s) { return !(s.flags & FOVEA_SEAT_COMM_LOSS) && std::isfinite(s.pitch_deg); },
         3000));

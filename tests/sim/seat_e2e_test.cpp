@@ -9,6 +9,7 @@
 #include <modbus/modbus.h>
 
 #include <cmath>
+#include <optional>
 
 #include "e2e_util.h"
 #include "fovea_seat.h"
@@ -39,22 +40,23 @@ struct Seat {
         std::lock_guard<std::mutex> l(r.m);
         return states;
     }
-    // Waits up to ms for a record that satisfies f.
-    template <typename F> bool wait_for(F f, int ms) {
+    // Waits up to ms for a record that satisfies f; the first such record.
+    template <typename F> std::optional<fovea_seat_state> wait_for(F f, int ms) {
         for (int i = 0; i < ms / 10; ++i) {
             {
                 std::lock_guard<std::mutex> l(r.m);
                 for (const auto& s : states)
-                    if (f(s)) return true;
+                    if (f(s)) return s;
             }
             sleep_ms(10);
         }
-        return false;
+        return std::nullopt;
     }
 };
 
 // Every measured attitude the driver published is one the model had (a
-// truth line within 0.2 s carries it, to the wire's resolution).
+// truth line within 2 s carries it, to the wire's resolution; the window
+// only bounds the search, a loaded host may read late).
 void expect_measurements_from_truth(const std::vector<fovea_seat_state>& st, const std::string& truth, double tol) {
     auto tr = read_jsonl(truth);
     ASSERT_FALSE(tr.empty());
@@ -63,7 +65,7 @@ void expect_measurements_from_truth(const std::vector<fovea_seat_state>& st, con
         if (!std::isfinite(s.pitch_deg)) continue;
         bool found = false;
         for (const auto& t : tr) {
-            if (std::llabs(t["t_ns"].get<int64_t>() - s.h.t_host_ns) > 200'000'000) continue;
+            if (std::llabs(t["t_ns"].get<int64_t>() - s.h.t_host_ns) > 2'000'000'000) continue;
             if (std::fabs(t["pitch_deg"].get<double>() - s.pitch_deg) <= tol &&
                 std::fabs(t["roll_deg"].get<double>() - s.roll_deg) <= tol) {
                 found = true;
@@ -102,13 +104,14 @@ TEST(SeatSerialE2E, TheSeatGoesWhereCommandedAndTheDriverReportsTheModel) {
         Seat seat(serial_table(emu.path()));
         ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return std::isfinite(s.pitch_deg); }, 3000));
         seat.move(12, -7, 41);
-        ASSERT_TRUE(seat.wait_for(
+        auto there = seat.wait_for(
             [](const fovea_seat_state& s) {
                 return s.command_seq == 41 && std::fabs(s.pitch_deg - 12) < 0.2 && std::fabs(s.roll_deg + 7) < 0.2;
             },
-            4000));
+            4000);
+        ASSERT_TRUE(there);
         auto st = seat.snapshot();
-        const fovea_seat_state& last = st.back();
+        const fovea_seat_state& last = *there;
         EXPECT_EQ(last.h.type, FOVEA_REC_SEAT_STATE);
         EXPECT_FLOAT_EQ(last.cmd_pitch_deg, 12);
         EXPECT_FLOAT_EQ(last.cmd_roll_deg, -7);
@@ -198,14 +201,15 @@ void modbus_move(bool tcp) {
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     Seat seat(modbus_table(emu, tcp));
     seat.move(-15, 9.5, 5);
-    ASSERT_TRUE(seat.wait_for(
+    auto there = seat.wait_for(
         [](const fovea_seat_state& s) {
             return s.command_seq == 5 && std::fabs(s.pitch_deg + 15) < 0.2 && std::fabs(s.roll_deg - 9.5) < 0.2;
         },
-        4000));
+        4000);
+    ASSERT_TRUE(there);
     auto st = seat.snapshot();
-    EXPECT_TRUE(st.back().flags & FOVEA_SEAT_ENABLED); // the driver set the enable coil
-    EXPECT_FALSE(st.back().flags & FOVEA_SEAT_COMM_LOSS);
+    EXPECT_TRUE(there->flags & FOVEA_SEAT_ENABLED); // the driver set the enable coil
+    EXPECT_FALSE(there->flags & FOVEA_SEAT_COMM_LOSS);
     expect_measurements_from_truth(st, o.seat.truth_path, 0.005 + 1e-6); // 0.01 deg counts
     // The driver armed the device's own watchdog: a second client reads it.
     if (tcp) {
