@@ -1,5 +1,5 @@
 // Clock sync for UDP clients on other hosts: the daemon's half of the
-// NTP-style exchange (TIME_REQUEST -> TIME_REPLY, docs/protocol.md §5.1).
+// NTP-style exchange (TIME_REQUEST -> TIME_REPLY, docs/protocol.md §5.2).
 // Stateless: a request needs no subscription and the reply is no larger than
 // the request, so answering cannot amplify traffic.
 #pragma once

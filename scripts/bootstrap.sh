@@ -17,6 +17,7 @@ debs=(
   xvfb xauth
   lintian fakeroot file
   python3 python3-venv
+  mbpoll
 )
 
 missing=()
@@ -49,6 +50,9 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install -q remodnav==1.1.1 || echo "bootstrap: remodnav not installed (the events bench will skip its baseline row)"
 # pyxdf (the XDF reader of the LSL project): the independent reader of the recorder's tests, and the
 # reader of `fovea plot` / `fovea compare` (fovea.scanpath).
-"$venv/bin/python" -m pip install -q pyxdf
+"$venv/bin/python" -m pip install -q pyxdf==1.17.5
+# Independent Modbus and CANopen stacks: the seat drivers' interop peers (docs/seat.md).
+# pymodbus stays on 3.6: in 3.16 the datastore is mid-rewrite (the server context API answers DEVICE_BUSY).
+"$venv/bin/python" -m pip install -q pymodbus==3.6.9 pyserial==3.5 python-can==4.6.1 canopen==2.4.1
 "$venv/bin/python" -m pip install -q -e clients/python
 echo "$want" > "$stamp"

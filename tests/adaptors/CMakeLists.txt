@@ -8,3 +8,4 @@ fovea_gtest(decode_test SOURCES decode_test.cpp LIBS fovea::decode nlohmann_json
 fovea_gtest(device_loop_test SOURCES device_loop_test.cpp LIBS fovea::device_loop)
 fovea_gtest(codec_skeleton_test SOURCES codec_skeleton_test.cpp LIBS fovea::codec_skeleton)
 fovea_gtest(udp_link_test SOURCES udp_link_test.cpp LIBS fovea::transport)
+fovea_gtest(codec_seat_test SOURCES codec_seat_test.cpp LIBS fovea::codec_seat_serial fovea::codec_seat_modbus fovea::codec_seat_canopen)

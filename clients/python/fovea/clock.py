@@ -1,6 +1,6 @@
 """fovea.ClockSync: map the daemon's timestamps (CLOCK_MONOTONIC ns of its
 host, in every record header) to this client's clock, for a client on another
-host, by NTP-style exchanges over UDP (docs/protocol.md section 5.1, as LSL's
+host, by NTP-style exchanges over UDP (docs/protocol.md section 5.2, as LSL's
 time correction does). The same method as libfovea's fovea_clock_sync,
 implemented independently:
 

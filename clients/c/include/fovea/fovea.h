@@ -183,7 +183,7 @@ FOVEA_API int fovea_udp_fd(const fovea_udp *u);
 
 /* Maps the daemon's timestamps (t_host_ns etc.: CLOCK_MONOTONIC of the
  * daemon's host) to this client's clock, for a client on another host, by
- * NTP-style exchanges over UDP (docs/protocol.md §5.1, docs/sessions.md
+ * NTP-style exchanges over UDP (docs/protocol.md §5.2, docs/sessions.md
  * "Clock sync"). Each fovea_clock_sync_run sends `probes` requests and keeps
  * the one with the smallest round trip: offset = daemon - local, true within
  * +-uncertainty (half that round trip). Runs spread over time also give the
