@@ -5,6 +5,7 @@ add_subdirectory(latency)
 add_subdirectory(devices)
 add_subdirectory(throughput)
 add_subdirectory(command)
+add_subdirectory(seat)
 # Science benches (filter, vergence, events, stability) live in science.cmake;
 # any further bench family can add its own .cmake file here.
 file(GLOB _fovea_bench_parts ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)

@@ -5,6 +5,18 @@ add_library(fovea::stages ALIAS fovea_stages)
 target_include_directories(fovea_stages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fovea_stages PUBLIC fovea::protocol fovea::foundation)
 
+# The seat's envelope, trajectory shaper and washout filter: pure, no I/O
+# (seat/seat_service.cpp, the lease and watchdog, is part of the daemon).
+add_library(fovea_seat STATIC
+  seat/burst_profile.cpp
+  seat/envelope.cpp
+  seat/seat_config.cpp
+  seat/seat_shaper.cpp
+  seat/washout.cpp)
+add_library(fovea::seat ALIAS fovea_seat)
+target_include_directories(fovea_seat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fovea_seat PUBLIC fovea::protocol fovea::foundation fovea::adaptor_api)
+
 # The daemon as a library (tests drive it in-process too) plus its main.
 add_library(fovead_core STATIC
   access.cpp
@@ -24,13 +36,14 @@ add_library(fovead_core STATIC
   graph/predict_node.cpp
   graph/stage_graph.cpp
   runtime_dir.cpp
+  seat/seat_service.cpp
   segment.cpp
   systemd_notify.cpp
   udp_publisher.cpp
   unix_listener.cpp)
 target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fovead_core PRIVATE FOVEA_VERSION="${PROJECT_VERSION}")
-target_link_libraries(fovead_core PUBLIC fovea::stages fovea::adaptors fovea::adaptor_api fovea::device_loop
+target_link_libraries(fovead_core PUBLIC fovea::stages fovea::seat fovea::adaptors fovea::adaptor_api fovea::device_loop
   Threads::Threads rt)
 
 add_executable(fovead main.cpp)

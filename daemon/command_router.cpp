@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 
 #include "log.h"
+#include "seat/seat_link.h"
+#include "seat/seat_service.h"
 
 namespace fovea {
 
@@ -62,7 +64,10 @@ const char* command_op_name(uint32_t op) {
     case FOVEA_CMD_STOP: return "stop";
     case FOVEA_CMD_NEUTRAL: return "neutral";
     case FOVEA_CMD_RELEASE: return "release";
-    default: return "unknown";
+    default: {
+        const char* n = seat_op_name(op);
+        return n ? n : "unknown";
+    }
     }
 }
 
@@ -82,9 +87,9 @@ fovea_command_reply CommandRouter::refuse(const fovea_command& c, uint32_t err, 
 
 fovea_command_reply CommandRouter::execute(const fovea_command& c, const Peer& peer, uint64_t session) {
     const char* op = command_op_name(c.op);
-    if (c.op < FOVEA_CMD_SET_TARGET || c.op > FOVEA_CMD_RELEASE)
+    if (c.op < FOVEA_CMD_SET_TARGET || c.op > FOVEA_CMD_CUE)
         return refuse(c, FOVEA_CMD_EMALFORMED, fmt::format("unknown op {} (known: 1 set_target, 2 stop, 3 neutral, "
-                                                            "4 release)", c.op));
+                                                            "4 release; seats: 5 acquire, 6 burst, 7 cue)", c.op));
     std::string denied = access_->check(op, Role::Operator, peer);
     if (!denied.empty()) return refuse(c, FOVEA_CMD_EPERMISSION, denied);
     if (!std::memchr(c.device, 0, sizeof c.device)) return refuse(c, FOVEA_CMD_EMALFORMED, "device name is not NUL-terminated");
@@ -95,6 +100,13 @@ fovea_command_reply CommandRouter::execute(const fovea_command& c, const Peer& p
     if (!caps.roles.has(kRoleActuator))
         return refuse(c, FOVEA_CMD_EUNSUPPORTED, fmt::format("device \"{}\" is not an actuator (roles: {})", name,
                                                               role_names(caps.roles)));
+    if (dev->seat() && seats_) {
+        if (!dev->streaming() || !dev->seat()->shaping.load())
+            return refuse(c, FOVEA_CMD_EDEVICE, fmt::format("seat \"{}\" is not streaming: {} not sent", name, op));
+        return seats_->execute(c, *dev, peer, session, blank_reply(c));
+    }
+    if (c.op > FOVEA_CMD_RELEASE)
+        return refuse(c, FOVEA_CMD_EUNSUPPORTED, fmt::format("device \"{}\" is not a seat: it does not take {}", name, op));
     const auto& axes = caps.axes;
     DeviceCommand cmd;
     cmd.op = DeviceCommand::Op(c.op);
@@ -154,14 +166,48 @@ nlohmann::json CommandRouter::actuator_json(const nlohmann::json& req, const Pee
     if (dev.empty() || dev.size() >= sizeof c.device) return error(fmt::format("no device named \"{}\"", dev));
     std::memcpy(c.device, dev.data(), dev.size());
     if (!req.contains("op") || !req["op"].is_string())
-        return error("\"op\" must be one of \"set_target\", \"stop\", \"neutral\", \"release\"");
+        return error("\"op\" must be one of \"set_target\", \"stop\", \"neutral\", \"release\", \"acquire\", "
+                     "\"burst\", \"cue\"");
     const std::string op = req["op"];
-    c.op = op == "set_target" ? FOVEA_CMD_SET_TARGET
-           : op == "stop"     ? FOVEA_CMD_STOP
-           : op == "neutral"  ? FOVEA_CMD_NEUTRAL
-           : op == "release"  ? FOVEA_CMD_RELEASE
+    c.op = op == "set_target" ? uint16_t(FOVEA_CMD_SET_TARGET)
+           : op == "stop"     ? uint16_t(FOVEA_CMD_STOP)
+           : op == "neutral"  ? uint16_t(FOVEA_CMD_NEUTRAL)
+           : op == "release"  ? uint16_t(FOVEA_CMD_RELEASE)
+           : op == "acquire"  ? FOVEA_CMD_ACQUIRE
+           : op == "burst"    ? FOVEA_CMD_BURST
+           : op == "cue"      ? FOVEA_CMD_CUE
                               : 0;
-    if (!c.op) return error(fmt::format("unknown op \"{}\" (known: set_target, stop, neutral, release)", op));
+    if (!c.op)
+        return error(fmt::format("unknown op \"{}\" (known: set_target, stop, neutral, release, acquire, burst, cue)", op));
+    // Numbers from JSON: fixed-length arrays of finite numbers.
+    auto numbers = [&](const char* key, size_t n, double* out, bool required) -> std::string {
+        if (!req.contains(key)) return required ? fmt::format("\"{}\" is required", key) : "";
+        const auto& a = req[key];
+        if (!a.is_array() || a.size() != n) return fmt::format("\"{}\" must be an array of {} numbers", key, n);
+        for (size_t i = 0; i < n; ++i) {
+            if (!a[i].is_number()) return fmt::format("\"{}\"[{}] is not a number", key, i);
+            out[i] = a[i].get<double>();
+        }
+        return "";
+    };
+    auto number = [&](const char* key, double& out) -> std::string {
+        if (!req.contains(key)) return "";
+        if (!req[key].is_number()) return fmt::format("\"{}\" must be a number", key);
+        out = req[key].get<double>();
+        return "";
+    };
+    if (c.op == FOVEA_CMD_BURST) {
+        std::string bad = numbers("target", 2, c.target, true);
+        if (bad.empty()) bad = number("peak_accel", c.target[2]);
+        if (bad.empty()) bad = number("duration", c.target[3]);
+        if (!bad.empty()) return error(bad);
+        c.axis_count = 4;
+    } else if (c.op == FOVEA_CMD_CUE) {
+        std::string bad = numbers("specific_force", 3, c.target, true);
+        if (bad.empty()) bad = numbers("angular_velocity", 3, c.target + 3, false);
+        if (!bad.empty()) return error(bad);
+        c.axis_count = 6;
+    }
     if (c.op == FOVEA_CMD_SET_TARGET) {
         const auto& t = req.contains("target") ? req["target"] : nlohmann::json();
         if (!t.is_array() || t.empty() || t.size() > FOVEA_CMD_MAX_AXES)

@@ -20,16 +20,22 @@
 
 namespace fovea {
 
+class SeatService;
+
 class CommandRouter {
 public:
     CommandRouter(std::vector<std::unique_ptr<DeviceRunner>>& devices, const Access& access)
         : devices_(devices), access_(&access) {}
     void set_access(const Access& a) { access_ = &a; }
+    // Seats' commands go through their envelope and lease (seat/seat_service.h).
+    void set_seats(SeatService* s) { seats_ = s; }
 
     // session: the connection's id (control or command socket), for control
     // ownership. who: the peer, for the refusal naming the controller.
     fovea_command_reply execute(const fovea_command& c, const Peer& peer, uint64_t session);
     // {"cmd":"actuator","device":N,"op":"set_target"|"stop"|"neutral"|"release","target":[..]}
+    // Seats also take "acquire", "burst" ({"target":[pitch,roll],"peak_accel":..,"duration":..})
+    // and "cue" ({"specific_force":[x,y,z],"angular_velocity":[x,y,z]}).
     nlohmann::json actuator_json(const nlohmann::json& req, const Peer& peer, uint64_t session);
     // {"cmd":"device","name":N,"send":LINE} / {...,"receive":true}: a device's
     // own text command channel (SMI calibration), on the same queue.
@@ -50,6 +56,7 @@ private:
 
     std::vector<std::unique_ptr<DeviceRunner>>& devices_;
     const Access* access_;
+    SeatService* seats_ = nullptr;
     std::map<std::string, Owner, std::less<>> owners_; // actuator name -> controller
 };
 

@@ -69,7 +69,10 @@ void parse_filter(const toml::table& t, const std::string& f, FilterConfig& c) {
 }
 
 void parse_vergence(const toml::table& t, const std::string& f, VergenceConfig& c) {
-    reject_unknown_keys(t, f, {"method", "ipd_m", "tracker_offset_m", "eyes_in_sensor_m"}, "[vergence]");
+    reject_unknown_keys(t, f, {"method", "ipd_m", "tracker_offset_m", "eyes_in_sensor_m", "transmitter", "seat_pivot_m"},
+                        "[vergence]");
+    c.transmitter = one_of(t, f, "transmitter", c.transmitter, {"room", "seat"});
+    get_vec3(t, f, "seat_pivot_m", c.seat_pivot_m);
     c.method = one_of(t, f, "method", c.method, {"filtered", "ray_midpoint", "screen_disparity"});
     c.ipd_m = get_or<double>(t, f, "ipd_m", c.ipd_m, 0.0, 0.1);
     get_vec3(t, f, "tracker_offset_m", c.tracker_offset_m);
@@ -126,7 +129,12 @@ void take_daemon_keys(toml::table& t, const std::string& f, DeviceEntry& d) {
         }
         d.derived_at = n->source();
     }
+    if (const toml::node* n = t.get("seat")) {
+        if (!n->is_table()) config_fail(f, n, "seat", "expected a table [device.seat] (the seat's envelope)");
+        d.seat = std::make_shared<toml::table>(*n->as_table());
+    }
     // The driver, which rejects keys it does not know, never sees these.
+    t.erase("seat");
     t.erase("primary");
     t.erase("derived");
 }

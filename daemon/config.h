@@ -39,6 +39,11 @@ struct VergenceConfig {
     std::string method = "filtered"; // filtered | ray_midpoint | screen_disparity
     double ipd_m = 0.063;
     double tracker_offset_m[3] = {0, 0, 0};  // tracker frame -> head frame
+    // Where the head tracker's transmitter sits: "room" (head poses are world
+    // poses) or "seat" (they are relative to the primary seat, whose attitude
+    // the world transform composes; docs/seat.md "Gaze on a moving seat").
+    std::string transmitter = "room";
+    double seat_pivot_m[3] = {0, 0, 0}; // the seat's rotation centre in the transmitter's frame
     double eyes_in_sensor_m[3] = {0, 0, 0};  // head frame in the head sensor's frame
 };
 
@@ -64,6 +69,7 @@ struct DeviceEntry {
     // Daemon keys of a [[device]] table (the driver never sees them):
     std::optional<bool> primary;        // primary = true/false: overrides the first-of-its-role rule
     std::vector<std::string> derived;   // derived streams of a non-primary eye source
+    std::shared_ptr<toml::table> seat;  // [device.seat]: a seat's envelope, washout and lease (docs/seat.md)
     toml::source_region primary_at, derived_at; // for error messages
 };
 

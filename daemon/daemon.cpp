@@ -49,6 +49,8 @@ Daemon::Daemon(DaemonOptions opt)
     sigaddset(&set, SIGHUP);
     signal_fd_ = signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
     loop_.add(signal_fd_, EPOLLIN, [this](uint32_t) { on_signal(); });
+    seats_ = std::make_unique<SeatService>(loop_);
+    router_.set_seats(seats_.get());
     control_ = std::make_unique<ControlServer>(
         loop_, opt_.runtime_dir + "/" FOVEA_CONTROL_SOCKET,
         [this](const nlohmann::json& r, ControlSession& s) { return handle(r, s); },
@@ -56,17 +58,23 @@ Daemon::Daemon(DaemonOptions opt)
             drop_subscriptions(s);
             calib_->drop_session(s.fd);
             router_.session_closed(s.id);
+            seats_->session_closed(s.id);
         },
         next_session_);
     command_ = std::make_unique<CommandServer>(
         loop_, opt_.runtime_dir + "/" FOVEA_COMMAND_SOCKET,
         [this](const fovea_command& c, const Peer& p, uint64_t session) { return router_.execute(c, p, session); },
-        [this](uint64_t session) { router_.session_closed(session); }, next_session_);
+        [this](uint64_t session) {
+            router_.session_closed(session);
+            seats_->session_closed(session);
+        },
+        next_session_);
 }
 
 Daemon::~Daemon() {
     command_.reset();
     control_.reset();
+    seats_->all_to_neutral(devices_, "stopping"); // no-op after run() did it
     if (udp_) udp_->stop();
     stop_devices();
     udp_.reset();
@@ -86,7 +94,8 @@ std::unique_ptr<StageGraph> Daemon::make_graph(const DaemonConfig& cfg, const De
         const std::string at = r.gaze == FOVEA_STREAM_GAZE ? "" : "@" + r.source;
         if (r.filtered != kNoStream) g->add(std::make_unique<FilterNode>(cfg, r.gaze, r.filtered, "filter" + at, r.rate_hz));
         if (r.gaze3d != kNoStream)
-            g->add(std::make_unique<Gaze3DNode>(cfg, seg, r.gaze, r.head, r.gaze3d, "vergence" + at, r.rate_hz));
+            g->add(std::make_unique<Gaze3DNode>(cfg, seg, r.gaze, r.head, r.gaze3d, "vergence" + at, r.rate_hz,
+                                                r.seat));
         if (r.events != kNoStream || r.metrics != kNoStream)
             g->add(std::make_unique<EventsNode>(cfg, r.gaze, r.events, r.metrics, "events" + at, r.rate_hz));
         if (r.predicted != kNoStream)
@@ -139,6 +148,7 @@ int Daemon::run() {
     }
     notify_.stopping();
     log_info("stopping");
+    seats_->all_to_neutral(devices_, "stopping"); // SIGTERM: every seat rests at neutral before exit
     return 0;
 }
 
@@ -195,6 +205,8 @@ std::string Daemon::reload() {
     if (!same_set) udp_changed = true; // the publisher refers to the old segment's streams
     std::unique_ptr<UdpPublisher> fresh_udp;
     if (udp_changed && udp_) udp_->stop(); // frees the port; its subscribers must resubscribe
+    seats_->all_to_neutral(devices_, "reload");
+    seats_->devices_replaced();
     stop_devices();
     router_.devices_replaced();
     access_ = Access(cfg_.access);
@@ -301,7 +313,10 @@ nlohmann::json Daemon::streams_json() const {
 
 nlohmann::json Daemon::devices_json() const {
     nlohmann::json out = nlohmann::json::array();
-    for (const auto& d : devices_) out.push_back(d->describe());
+    for (const auto& d : devices_) {
+        out.push_back(d->describe());
+        if (d->seat()) out.back()["seat"] = seats_->describe(*d);
+    }
     return out;
 }
 

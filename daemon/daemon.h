@@ -19,6 +19,7 @@
 #include "event_loop.h"
 #include "graph/stage_graph.h"
 #include "runtime_dir.h"
+#include "seat/seat_service.h"
 #include "segment.h"
 #include "systemd_notify.h"
 #include "udp_publisher.h"
@@ -76,6 +77,7 @@ private:
     uint64_t next_session_ = 0;
     std::unique_ptr<ControlServer> control_;
     std::unique_ptr<CommandServer> command_;
+    std::unique_ptr<SeatService> seats_; // leases and watchdogs of the seats
     int signal_fd_ = -1;
     SystemdNotifier notify_; // readiness and the watchdog (no-op outside systemd)
     bool running_ = true;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <atomic>
 #include <deque>
 #include <memory>
@@ -23,6 +24,8 @@
 namespace fovea {
 
 class CalibrationMap;
+class SeatShaper;
+struct SeatLink;
 class Segment;
 class StageGraph;
 
@@ -66,6 +69,9 @@ public:
     std::vector<std::string> take_messages(size_t max);
     uint64_t messages_dropped() const { return messages_dropped_.load(); }
     uint64_t next_command_seq() { return ++command_seq_; }
+    // A seat (seat/seat_config.h is_seat): its envelope, lease flags and
+    // intent queue; nullptr for every other device.
+    SeatLink* seat() const { return seat_.get(); }
     void unuse_command_seq() { --command_seq_; } // the command was not queued
 
 private:
@@ -77,6 +83,8 @@ private:
     bool next_command(DeviceCommand& c) override;
     void device_message(std::string_view line) override;
     void mark_streams(bool active);
+    bool seat_next(DeviceCommand& c); // the shaper's setpoint for this device tick
+    void seat_overlay(void* record);  // the daemon's flags and setpoint on the device's seat.state
 
     std::string name_, driver_;
     uint16_t id_;
@@ -104,6 +112,14 @@ private:
     int64_t last_tick_ = 0;
 
     SpscQueue<DeviceCommand, 16> commands_;
+    // Seat (device thread, but seat_ is shared with the main thread).
+    std::unique_ptr<SeatLink> seat_;
+    std::unique_ptr<SeatShaper> shaper_;
+    bool seat_emitted_ = false;      // a setpoint went out since the driver last heard "no more"
+    bool seat_started_ = false;      // the shaper starts from the first measured attitude
+    int64_t seat_last_ns_ = 0, seat_wait_since_ns_ = 0;
+    uint64_t seat_epoch_ = 0, seat_latest_seen_ = 0;
+    double measured_[2] = {NAN, NAN};
     uint64_t command_seq_ = 0; // main thread
     mutable std::mutex msg_mu_; // device messages: rare, never on the sample path
     std::deque<std::string> messages_;

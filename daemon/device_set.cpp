@@ -57,8 +57,14 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
         dc.table = d.table;
         dc.source = cfg.source;
         dc.screen = cfg.screen;
-        BuiltDevice b{&d, id++, find_driver(d.driver)->create(dc), {}, {}};
+        BuiltDevice b{&d, id++, find_driver(d.driver)->create(dc), {}, {}, nullptr};
         b.caps = b.adaptor->capabilities();
+        if (is_seat(b.caps))
+            b.seat = std::make_shared<SeatConfig>(parse_seat_config(d.seat.get(), cfg.source, d.name, b.caps));
+        else if (d.seat)
+            throw ConfigError(fmt::format("{}: device \"{}\": [device.seat] given, but driver \"{}\" is not a seat "
+                                          "(no pitch/roll axes and seat.state output)",
+                                          cfg.source, d.name, d.driver));
         if (b.caps.roles.bits == 0 && b.caps.outputs.empty())
             throw ConfigError(fmt::format("{}: device \"{}\": driver \"{}\" declares no role and no output", cfg.source,
                                           d.name, d.driver));
@@ -69,6 +75,13 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
     const BuiltDevice* head = pick_primary(cfg, plan.devices, kRoleHead, "head");
     plan.primary_eye = eye ? eye->entry->name : "";
     plan.primary_head = head ? head->entry->name : "";
+    // The primary seat: primary = true, else the first seat not marked false.
+    const BuiltDevice* seat = nullptr;
+    for (const BuiltDevice& d : plan.devices)
+        if (d.seat && d.entry->primary.value_or(false) && !seat) seat = &d;
+    for (const BuiltDevice& d : plan.devices)
+        if (d.seat && d.entry->primary.value_or(true) && !seat) seat = &d;
+    plan.primary_seat = seat ? seat->entry->name : "";
     if (eye) plan.eye_rate_hz = eye->caps.nominal_rate_hz;
 
     plan.streams = classic_streams();
@@ -140,13 +153,25 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
         if (b.caps.roles.has(kRoleHead))
             r.head = r.primary_head ? StreamId(FOVEA_STREAM_HEAD_POSE)
                                     : add(like(FOVEA_STREAM_HEAD_POSE, stream_name("head_pose", n, cfg, e)));
+        r.primary_seat = &b == seat;
         for (const OutputDecl& o : b.caps.outputs) {
-            std::string sn = stream_name(o.kind, n, cfg, e);
+            const bool seat_state = b.seat && o.kind == "seat.state" && r.seat_output < 0;
+            std::string sn = seat_state && r.primary_seat ? o.kind : stream_name(o.kind, n, cfg, e);
             for (const StreamSpec& s : plan.streams)
                 if (s.name == sn)
                     throw ConfigError(fmt::format("{}: device \"{}\" declares stream \"{}\" twice", cfg.source, n, sn));
             r.outputs.push_back(add({sn, o.record_type, o.record_size, o.slot_count}));
+            if (seat_state) {
+                r.seat_output = int(r.outputs.size() - 1);
+                if (r.primary_seat) plan.primary_seat_stream = r.outputs.back();
+            }
         }
+    }
+    if (cfg.vergence.transmitter == "seat") {
+        if (plan.primary_seat_stream == kNoStream)
+            throw ConfigError(fmt::format("{}: [vergence] transmitter = \"seat\" needs a seat device (none is configured)",
+                                          cfg.source));
+        for (DerivedRoute& dr : plan.derived) dr.seat = plan.primary_seat_stream;
     }
     return plan;
 }

@@ -2,7 +2,8 @@
 // decides which eye and which head source is primary, and lays out the
 // stream table: the seven classic streams (fed by the primaries), then
 // "KIND@DEVICE" for every other source, its configured derived streams and
-// every output a device declares. The one place roles are read.
+// every output a device declares; the primary seat's state is plain
+// "seat.state". The one place roles are read.
 #pragma once
 
 #include <memory>
@@ -11,6 +12,7 @@
 
 #include "adaptor.h"
 #include "config.h"
+#include "seat/seat_config.h"
 #include "segment.h"
 #include "stream_route.h"
 
@@ -22,6 +24,8 @@ struct DeviceRoute {
     StreamId head = kNoStream; // head role: head pose
     std::vector<StreamId> outputs; // one per Capabilities::outputs entry
     bool primary_eye = false, primary_head = false;
+    bool primary_seat = false; // its seat.state is "seat.state", not "seat.state@NAME"
+    int seat_output = -1;      // index into outputs of its seat.state (seats only)
 };
 
 // Derived streams of one eye source, computed by its graph nodes (kNoStream:
@@ -31,6 +35,7 @@ struct DerivedRoute {
     StreamId filtered = kNoStream, gaze3d = kNoStream, events = kNoStream, metrics = kNoStream;
     StreamId predicted = kNoStream; // gaze.predicted (not a classic stream: an id >= 7 even for the primary)
     StreamId head = kNoStream; // the head pose its 3D node takes as a side input
+    StreamId seat = kNoStream; // the seat.state it composes when the transmitter rides the seat
     std::string source;        // device name
     double rate_hz = 0;        // its nominal rate: sizes the nodes
 };
@@ -41,6 +46,7 @@ struct BuiltDevice {
     std::unique_ptr<Adaptor> adaptor;
     Capabilities caps; // as built (before open)
     DeviceRoute route;
+    std::shared_ptr<const SeatConfig> seat; // seats: the daemon's envelope ([device.seat])
 };
 
 struct DevicePlan {
@@ -48,6 +54,8 @@ struct DevicePlan {
     std::vector<StreamSpec> streams;   // classic first
     std::vector<DerivedRoute> derived; // one per eye source with derived streams, primary first
     std::string primary_eye, primary_head; // device names, "" = none
+    std::string primary_seat;              // "" = none
+    StreamId primary_seat_stream = kNoStream; // its seat.state
     double eye_rate_hz = 0;                // the primary eye's nominal rate (0 = none)
 };
 

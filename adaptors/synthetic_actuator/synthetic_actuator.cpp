@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "config_error.h"
+#include "fovea_seat.h"
 #include "foundation/clock.h"
 #include "plant.h"
 
@@ -13,6 +14,7 @@ struct Options {
     std::vector<AxisSpec> axes;
     double rate_hz = 250;
     double tolerance = 1e-3;
+    bool seat = false; // a motion seat: axes pitch/roll, output seat.state (docs/seat.md)
 };
 
 AxisSpec parse_axis(const toml::table& t, const std::string& f) {
@@ -32,8 +34,11 @@ AxisSpec parse_axis(const toml::table& t, const std::string& f) {
 Options parse(const DeviceConfig& cfg) {
     const toml::table& t = *cfg.table;
     const std::string& f = cfg.source;
-    reject_unknown_keys(t, f, {"name", "driver", "axes", "rate_hz", "tolerance"}, "a synthetic_actuator [[device]]");
+    reject_unknown_keys(t, f, {"name", "driver", "axes", "rate_hz", "tolerance", "kind"}, "a synthetic_actuator [[device]]");
     Options o;
+    o.seat = get_or<std::string>(t, f, "kind", "actuator") == "seat";
+    if (const toml::node* k = t.get("kind"); k && !o.seat && k->value_or(std::string()) != "actuator")
+        config_fail(f, k, "kind", "expected \"actuator\" or \"seat\"");
     o.rate_hz = get_or<double>(t, f, "rate_hz", 250.0, 1.0, 5000.0);
     o.tolerance = get_or<double>(t, f, "tolerance", 1e-3, 0.0, 1e6);
     if (const toml::node* n = t.get("axes")) {
@@ -45,9 +50,13 @@ Options parse(const DeviceConfig& cfg) {
             if (!at) config_fail(f, &e, "axes", "each axis is an inline table {name=.., unit=.., min=.., max=..}");
             o.axes.push_back(parse_axis(*at, f));
         }
+    } else if (o.seat) {
+        o.axes = {AxisSpec{"pitch", "deg", -60, 60, 90, 0}, AxisSpec{"roll", "deg", -60, 60, 90, 0}};
     } else {
         o.axes.push_back(AxisSpec{"position", "deg", -30, 30, 60, 0});
     }
+    if (o.seat && (o.axes.size() != 2 || o.axes[0].name != "pitch" || o.axes[1].name != "roll"))
+        config_fail(f, t.get("axes"), "axes", "a synthetic seat has exactly the axes \"pitch\" and \"roll\"");
     return o;
 }
 
@@ -62,6 +71,10 @@ public:
         c.nominal_rate_hz = o_.rate_hz;
         c.model = fmt::format("synthetic actuator, {} axis/axes", o_.axes.size());
         c.outputs = {{"actuator.state", FOVEA_REC_ACTUATOR_STATE, sizeof(fovea_actuator_state), 2048}};
+        if (o_.seat) {
+            c.model = "synthetic motion seat (pitch, roll)";
+            c.outputs = {{"seat.state", FOVEA_REC_SEAT_STATE, sizeof(fovea_seat_state), 2048}};
+        }
         c.axes = o_.axes;
         return c;
     }
@@ -87,11 +100,29 @@ public:
             s.h.t_host_ns = now;
             s.h.t_device_ns = now - start; // plant time: the dt the rate limit applied to
             plant.state(s);
-            sink.publish(0, &s);
+            if (o_.seat) publish_seat(sink, s);
+            else sink.publish(0, &s);
         }
     }
 
 private:
+    // The plant's truth as a seat's state; the daemon adds its own flags and
+    // the commanded setpoint.
+    static void publish_seat(SampleSink& sink, const fovea_actuator_state& a) {
+        fovea_seat_state st{};
+        st.h.t_host_ns = a.h.t_host_ns;
+        st.h.t_device_ns = a.h.t_device_ns;
+        st.flags = FOVEA_SEAT_ENABLED | FOVEA_SEAT_HOMED | ((a.h.flags & FOVEA_ACT_MOVING) ? FOVEA_SEAT_MOVING : 0);
+        st.command_seq = a.command_seq;
+        st.pitch_deg = a.position[0];
+        st.roll_deg = a.position[1];
+        st.pitch_rate_dps = a.velocity[0];
+        st.roll_rate_dps = a.velocity[1];
+        st.cmd_pitch_deg = a.target[0];
+        st.cmd_roll_deg = a.target[1];
+        sink.publish(0, &st);
+    }
+
     Options o_;
 };
 

@@ -8,7 +8,7 @@ if(NOT FOVEA_ABI_VERSION MATCHES "^[0-9]+$")
   message(FATAL_ERROR "clients/c/include/fovea/fovea.h has no '#define FOVEA_ABI_VERSION N' line")
 endif()
 add_library(fovea_client SHARED
-  src/api.cpp src/client.cpp src/command.cpp src/decode.cpp src/error.cpp src/predict.cpp src/reader.cpp
+  src/api.cpp src/client.cpp src/command.cpp src/decode.cpp src/error.cpp src/predict.cpp src/reader.cpp src/seat.cpp
   src/udp.cpp)
 add_library(fovea::client ALIAS fovea_client)
 set_target_properties(fovea_client PROPERTIES

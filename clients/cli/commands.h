@@ -16,6 +16,7 @@ int cmd_bench(const Args& a);
 int cmd_doctor(const Args& a); // what stands between this user and a working setup
 int cmd_calibrate(const Args& a);
 int cmd_validate(const Args& a);
+int cmd_seat(const Args& a); // the motion seat: status, lease, moves, watch
 int cmd_decode(const Args& a); // runs fovea-decode
 int cmd_probe(const Args& a);  // runs fovea-probe
 int cmd_bench_reader(const Args& a); // internal: one reader process of `bench latency`

@@ -20,6 +20,7 @@ const Command kCommands[] = {
     {"tail", fovea::cli::cmd_tail, "tail STREAM [--json] [--count N] [--seconds S]: live records"},
     {"calibrate", fovea::cli::cmd_calibrate, "calibrate [--points 5|9|13] [--dwell-ms N] [--settle-ms N] [--no-apply] | --clear"},
     {"validate", fovea::cli::cmd_validate, "validate [--points 5|9|13] [--dwell-ms N] [--settle-ms N]: accuracy and precision"},
+    {"seat", fovea::cli::cmd_seat, "seat status|acquire|move P R|burst P R|neutral|stop|watch [--seat NAME] [--hold S]: the motion seat"},
     {"decode", fovea::cli::cmd_decode, "decode DEVICE [options] < raw: device bytes as JSON (docs/decode.md)"},
     {"probe", fovea::cli::cmd_probe, "probe DEVICE [key=value ...]: capabilities claimed vs delivered"},
     {"doctor", fovea::cli::cmd_doctor, "doctor [--config FILE]: daemon, groups, runtime folder, devices, each with the fix"},

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "fovea_seat.h"
+
 namespace fovea::cli {
 
 namespace {
@@ -33,6 +35,17 @@ std::string eye_text(const fovea_eye& e) {
 }
 
 } // namespace
+
+std::string seat_flag_names(uint32_t f) {
+    static const std::pair<uint32_t, const char*> names[] = {
+        {FOVEA_SEAT_ENABLED, "enabled"}, {FOVEA_SEAT_HOMED, "homed"}, {FOVEA_SEAT_FAULT, "fault"},
+        {FOVEA_SEAT_LIMIT, "limit"}, {FOVEA_SEAT_WATCHDOG, "watchdog"}, {FOVEA_SEAT_ESTOP, "estop"},
+        {FOVEA_SEAT_CONTROLLED, "controlled"}, {FOVEA_SEAT_MOVING, "moving"}, {FOVEA_SEAT_COMM_LOSS, "comm_loss"}};
+    std::string out;
+    for (auto& [bit, n] : names)
+        if (f & bit) out += (out.empty() ? "" : "|") + std::string(n);
+    return out.empty() ? "-" : out;
+}
 
 nlohmann::json record_json(uint32_t, const void* rec) {
     auto& h = *static_cast<const fovea_record_header*>(rec);
@@ -125,6 +138,22 @@ nlohmann::json record_json(uint32_t, const void* rec) {
         j["confidence"] = num(p.confidence);
         break;
     }
+    case FOVEA_REC_SEAT_STATE: {
+        auto& s = *static_cast<const fovea_seat_state*>(rec);
+        j["flags"] = s.flags;
+        j["flag_names"] = seat_flag_names(s.flags);
+        j["fault_code"] = s.fault_code;
+        j["command_seq"] = s.command_seq;
+        j["pitch_deg"] = num(s.pitch_deg);
+        j["roll_deg"] = num(s.roll_deg);
+        j["pitch_rate_dps"] = num(s.pitch_rate_dps);
+        j["roll_rate_dps"] = num(s.roll_rate_dps);
+        j["cmd_pitch_deg"] = num(s.cmd_pitch_deg);
+        j["cmd_roll_deg"] = num(s.cmd_roll_deg);
+        j["cmd_pitch_rate_dps"] = num(s.cmd_pitch_rate_dps);
+        j["cmd_roll_rate_dps"] = num(s.cmd_roll_rate_dps);
+        break;
+    }
     default: return nullptr;
     }
     return j;
@@ -144,6 +173,13 @@ std::string record_line(uint32_t stream, const void* rec) {
     case FOVEA_REC_DEVICE_STATUS: {
         auto& s = *static_cast<const fovea_device_status*>(rec);
         return fmt::format("{} device {} state {} {}", head, s.name, s.state, s.message);
+    }
+    case FOVEA_REC_SEAT_STATE: {
+        auto& s = *static_cast<const fovea_seat_state*>(rec);
+        return fmt::format("{} seat pitch {:6.2f} roll {:6.2f} deg (cmd {:6.2f} {:6.2f}, {:6.1f} {:6.1f} deg/s) {}{}",
+                           head, s.pitch_deg, s.roll_deg, s.cmd_pitch_deg, s.cmd_roll_deg, s.cmd_pitch_rate_dps,
+                           s.cmd_roll_rate_dps, seat_flag_names(s.flags),
+                           s.fault_code ? fmt::format(" fault {:#x}", s.fault_code) : std::string());
     }
     default: {
         json j = record_json(stream, rec);

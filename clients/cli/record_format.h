@@ -13,5 +13,7 @@ namespace fovea::cli {
 // type, null JSON for a type this build does not know.
 nlohmann::json record_json(uint32_t stream, const void* rec);
 std::string record_line(uint32_t stream, const void* rec);
+// "enabled|homed|controlled" for fovea_seat_state.flags.
+std::string seat_flag_names(uint32_t flags);
 
 } // namespace fovea::cli

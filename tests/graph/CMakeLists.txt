@@ -1,1 +1,2 @@
 fovea_gtest(test_stage_graph SOURCES test_stage_graph.cpp LIBS fovead_core)
+fovea_gtest(test_seat_gaze SOURCES test_seat_gaze.cpp LIBS fovead_core)

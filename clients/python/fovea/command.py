@@ -24,6 +24,7 @@ MAGIC = 0x444D4346
 VERSION = 1
 MAX_AXES = 8
 SET_TARGET, STOP, NEUTRAL, RELEASE = 1, 2, 3, 4
+ACQUIRE, BURST, CUE = 5, 6, 7                        # seat ops (protocol/fovea_seat.h)
 ACCEPTED, CLAMPED, REFUSED = 0, 1, 2
 ERRORS = {0: "ok", 1: "malformed", 2: "unknown_device", 3: "unsupported", 4: "permission", 5: "busy",
           6: "device_down", 7: "queue_full"}
@@ -104,6 +105,23 @@ class CommandChannel:
 
     def release(self, device):
         return self.send(device, RELEASE)
+
+    # The motion seat (docs/seat.md). The lease is this channel's connection:
+    # keep sending within the seat's watchdog (acquire() again is a keepalive
+    # that moves nothing) or the seat returns to neutral.
+    def acquire(self, seat):
+        return self.send(seat, ACQUIRE)
+
+    def move(self, seat, pitch_deg, roll_deg):
+        return self.send(seat, SET_TARGET, (pitch_deg, roll_deg))
+
+    def burst(self, seat, pitch_deg, roll_deg, peak_accel_dps2=0.0, duration_s=0.0):
+        """A shaped burst toward (pitch, roll); reply.applied[2] is the planned duration (s)."""
+        return self.send(seat, BURST, (pitch_deg, roll_deg, peak_accel_dps2, duration_s))
+
+    def cue(self, seat, specific_force, angular_velocity=(0.0, 0.0, 0.0)):
+        """Motion cueing: specific force m/s^2 (x fwd, y left, z up), angular velocity rad/s."""
+        return self.send(seat, CUE, tuple(specific_force) + tuple(angular_velocity))
 
     def close(self):
         self._sock.close()

@@ -28,6 +28,7 @@
 
 #include "fovea_command.h"
 #include "fovea_protocol.h"
+#include "fovea_seat.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -209,6 +210,28 @@ FOVEA_API int fovea_actuator_set_target(fovea_commander *c, const char *device, 
                                         uint32_t axis_count, fovea_command_reply *reply);
 FOVEA_API int fovea_actuator_stop(fovea_commander *c, const char *device, fovea_command_reply *reply);
 FOVEA_API int fovea_actuator_neutral(fovea_commander *c, const char *device, fovea_command_reply *reply);
+
+/* ---- the motion seat (docs/seat.md) ----
+ * The daemon's envelope shapes every target; these only ask. The lease is
+ * the connection's: acquire it (or send a motion command while the seat is
+ * free), then keep sending within the seat's watchdog_ms (default 100 ms;
+ * fovea_seat_acquire again is a keepalive that moves nothing), else the seat
+ * returns to neutral and the lease ends. Closing the commander ends it too.
+ * Angles in degrees: pitch positive nose up, roll positive right side down. */
+FOVEA_API int fovea_seat_acquire(fovea_commander *c, const char *seat, fovea_command_reply *reply);
+FOVEA_API int fovea_seat_release(fovea_commander *c, const char *seat, fovea_command_reply *reply);
+FOVEA_API int fovea_seat_move(fovea_commander *c, const char *seat, double pitch_deg, double roll_deg,
+                              fovea_command_reply *reply);
+/* A burst toward (pitch, roll): peak_accel_dps2 and duration_s 0 = as fast
+ * as the envelope allows; reply->applied[2] is the planned duration. */
+FOVEA_API int fovea_seat_burst(fovea_commander *c, const char *seat, double pitch_deg, double roll_deg,
+                               double peak_accel_dps2, double duration_s, fovea_command_reply *reply);
+/* Motion cueing: vehicle specific force (m/s^2, x fwd, y left, z up) and
+ * angular velocity (rad/s); angular_velocity may be NULL (zero). */
+FOVEA_API int fovea_seat_cue(fovea_commander *c, const char *seat, const double specific_force[3],
+                             const double angular_velocity[3], fovea_command_reply *reply);
+FOVEA_API int fovea_seat_neutral(fovea_commander *c, const char *seat, fovea_command_reply *reply);
+FOVEA_API int fovea_seat_stop(fovea_commander *c, const char *seat, fovea_command_reply *reply);
 
 /* ---- gaze at display time (stream gaze.predicted) ----
  * Evaluates a fovea_gaze_prediction at t_ns (same clock as its t0_ns, e.g.

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <array>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -224,6 +225,26 @@ public:
     }
     fovea_command_reply stop(const std::string& device) { return send(device, FOVEA_CMD_STOP); }
     fovea_command_reply neutral(const std::string& device) { return send(device, FOVEA_CMD_NEUTRAL); }
+
+    // The motion seat (docs/seat.md): the lease is this Commander's
+    // connection; keep sending within the seat's watchdog (acquire() again is
+    // a keepalive) or the seat returns to neutral.
+    fovea_command_reply acquire(const std::string& seat) { return send(seat, FOVEA_CMD_ACQUIRE); }
+    fovea_command_reply release(const std::string& seat) { return send(seat, FOVEA_CMD_RELEASE); }
+    fovea_command_reply move(const std::string& seat, double pitch_deg, double roll_deg) {
+        return send(seat, FOVEA_CMD_SET_TARGET, {pitch_deg, roll_deg});
+    }
+    // peak_accel_dps2 / duration_s 0: as fast as the envelope allows.
+    fovea_command_reply burst(const std::string& seat, double pitch_deg, double roll_deg, double peak_accel_dps2 = 0,
+                              double duration_s = 0) {
+        return send(seat, FOVEA_CMD_BURST, {pitch_deg, roll_deg, peak_accel_dps2, duration_s});
+    }
+    // Specific force m/s^2 (x fwd, y left, z up), angular velocity rad/s.
+    fovea_command_reply cue(const std::string& seat, const std::array<double, 3>& specific_force,
+                            const std::array<double, 3>& angular_velocity = {0, 0, 0}) {
+        return send(seat, FOVEA_CMD_CUE, {specific_force[0], specific_force[1], specific_force[2],
+                                          angular_velocity[0], angular_velocity[1], angular_velocity[2]});
+    }
 
 private:
     struct Deleter { void operator()(fovea_commander* c) const { fovea_command_close(c); } };

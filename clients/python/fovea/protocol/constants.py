@@ -20,6 +20,18 @@ REC_EVENT = 5
 REC_METRICS = 6
 REC_DEVICE_STATUS = 7
 REC_GAZE_PREDICTION = 8
+REC_SEAT_STATE = 17  # protocol/fovea_seat.h
+
+# fovea_seat_state.flags
+SEAT_ENABLED = 0x1
+SEAT_HOMED = 0x2
+SEAT_FAULT = 0x4
+SEAT_LIMIT = 0x8
+SEAT_WATCHDOG = 0x10
+SEAT_ESTOP = 0x20
+SEAT_CONTROLLED = 0x40
+SEAT_MOVING = 0x80
+SEAT_COMM_LOSS = 0x100
 
 # The classic stream ids of protocol 1.0 (fovea_stream_id): in every segment.
 STREAM_GAZE = 0

@@ -136,6 +136,14 @@ GAZE_PREDICTION = Layout("fovea_gaze_prediction", [
     _f("source_seq", "u8"),
 ])
 
+# protocol/fovea_seat.h: the motion seat's state (stream "seat.state").
+SEAT_STATE = Layout("fovea_seat_state", [
+    _f("h", RECORD_HEADER), _f("flags", "u4"), _f("fault_code", "u4"), _f("command_seq", "u8"),
+    _f("pitch_deg", "f4"), _f("roll_deg", "f4"), _f("pitch_rate_dps", "f4"), _f("roll_rate_dps", "f4"),
+    _f("cmd_pitch_deg", "f4"), _f("cmd_roll_deg", "f4"), _f("cmd_pitch_rate_dps", "f4"),
+    _f("cmd_roll_rate_dps", "f4"),
+])
+
 STREAM_DESC = Layout("fovea_stream_desc", [
     _f("stream_id", "u4"), _f("record_type", "u4"), _f("record_size", "u4"), _f("slot_size", "u4"),
     _f("slot_count", "u4"), _f("flags", "u4"), _f("ring_offset", "u8"), _f("write_seq", "u8"),
@@ -185,6 +193,7 @@ RECORD_LAYOUTS: Dict[int, Layout] = {
     C.REC_METRICS: METRICS,
     C.REC_DEVICE_STATUS: DEVICE_STATUS,
     C.REC_GAZE_PREDICTION: GAZE_PREDICTION,
+    C.REC_SEAT_STATE: SEAT_STATE,
 }
 
 # numpy dtypes under the names users reach for.
@@ -197,6 +206,7 @@ event_dtype = EVENT.dtype
 metrics_dtype = METRICS.dtype
 device_status_dtype = DEVICE_STATUS.dtype
 gaze_prediction_dtype = GAZE_PREDICTION.dtype
+seat_state_dtype = SEAT_STATE.dtype
 stream_desc_dtype = STREAM_DESC.dtype
 shm_header_dtype = SHM_HEADER.dtype
 dgram_header_dtype = DGRAM_HEADER.dtype
@@ -230,7 +240,7 @@ def udp_max_records(rec_size: int) -> int:
 # the dtypes and the struct formats: a layout drift fails at import.
 _PINNED_SIZES = [
     (RECORD_HEADER, 32), (EYE, 48), (GAZE_SAMPLE, 136), (GAZE3D, 136), (HEAD_POSE, 64), (EVENT, 88),
-    (METRICS, 88), (DEVICE_STATUS, 152), (GAZE_PREDICTION, 136), (STREAM_DESC, 96), (SHM_HEADER, 104 + 16 * 96),
+    (METRICS, 88), (DEVICE_STATUS, 152), (GAZE_PREDICTION, 136), (SEAT_STATE, 80), (STREAM_DESC, 96), (SHM_HEADER, 104 + 16 * 96),
     (DGRAM_HEADER, 40), (SUBSCRIBE_BODY, 24), (ACK_BODY, 16), (DGRAM_EXT, 8), (SUBSCRIBE_EXT, 8),
 ]
 _PINNED_OFFSETS = [
@@ -238,6 +248,7 @@ _PINNED_OFFSETS = [
     (EVENT, "onset_ns", 40), (DEVICE_STATUS, "name", 64), (STREAM_DESC, "write_seq", 32),
     (STREAM_DESC, "notify", 40), (GAZE_PREDICTION, "x_px", 56), (GAZE_PREDICTION, "phase", 108),
     (GAZE_PREDICTION, "profile_exp", 120), (GAZE_PREDICTION, "source_seq", 128),
+    (SEAT_STATE, "command_seq", 40), (SEAT_STATE, "cmd_roll_rate_dps", 76),
     (SHM_HEADER, "streams", 104), (SHM_HEADER, "heartbeat_ns", 40),
     (SHM_HEADER, "minor_version", 72), (SHM_HEADER, "stream_table_offset", 80),
     (SHM_HEADER, "stream_desc_size", 88), (DGRAM_HEADER, "kind", 6),
