@@ -151,23 +151,45 @@ void settle(Seat& s, double t_s) {
     }
 }
 
-// First record after t_event whose setpoint and measured attitude both head
-// toward neutral from +pitch: ms after t_event.
-double toward_neutral_ms(Seat& s, int64_t t_event, double from_pitch) {
+// After t_event: ms to the first record whose setpoint heads toward neutral
+// (from +pitch), and to the first whose measured attitude has moved 0.01 deg
+// that way (the emulator's / plant's truth).
+std::pair<double, double> toward_neutral_ms(Seat& s, int64_t t_event, double from_pitch) {
     const int64_t until = t_event + 2'000'000'000;
+    double setpoint = NAN;
     while (mono_ns() < until) {
         fovea_wait(s.r, 50);
-        for (const auto& st : s.fresh())
-            if (st.h.t_host_ns >= t_event && st.cmd_pitch_rate_dps < -1e-3 &&
-                (!std::isfinite(st.pitch_deg) || st.pitch_deg < from_pitch - 0.01))
-                return double(st.h.t_host_ns - t_event) * 1e-6;
+        for (const auto& st : s.fresh()) {
+            if (st.h.t_host_ns < t_event) continue;
+            const double ms = double(st.h.t_host_ns - t_event) * 1e-6;
+            if (std::isnan(setpoint) && st.cmd_pitch_rate_dps < -1e-3) setpoint = ms;
+            if (!std::isfinite(st.pitch_deg)) return {setpoint, setpoint}; // no feedback: the setpoint is all we know
+            if (st.pitch_deg < from_pitch - 0.01) return {setpoint, ms};
+        }
     }
-    return NAN;
+    return {setpoint, NAN};
+}
+
+// Until the seat rests at +p (setpoint and measured).
+bool rest_at(Seat& s, double p, double t_s) {
+    const int64_t end = mono_ns() + int64_t(t_s * 1e9);
+    while (mono_ns() < end) {
+        auto st = s.latest();
+        if (std::fabs(st.cmd_pitch_deg - p) < 1e-3 && std::fabs(st.cmd_pitch_rate_dps) < 1e-3 &&
+            std::fabs(st.pitch_deg - p) < 1e-3)
+            return true;
+        sleep_ms(5);
+    }
+    return false;
+}
+
+nlohmann::json turn_summary(std::vector<double>& sp, std::vector<double>& meas) {
+    return {{"setpoint_turns", ms_summary(sp)}, {"measured_moves", ms_summary(meas)}};
 }
 
 // kill -9 of a client that holds the lease (a child process streaming moves).
 nlohmann::json kill9(Seat& s, const std::string& run, const char* name, int reps) {
-    std::vector<double> ms;
+    std::vector<double> sp, meas;
     for (int k = 0; k < reps; ++k) {
         settle(s, 3);
         pid_t child = fork();
@@ -177,31 +199,34 @@ nlohmann::json kill9(Seat& s, const std::string& run, const char* name, int reps
             hold_at(cmd, name, 12, 0, 30);
             _exit(0);
         }
-        const int64_t until = mono_ns() + 3'000'000'000;
-        while (mono_ns() < until && !(s.latest().pitch_deg > 11.95)) sleep_ms(5);
+        rest_at(s, 12, 3);
         const double at = s.latest().pitch_deg;
         s.fresh();
         const int64_t t_kill = mono_ns();
         kill(child, SIGKILL);
         waitpid(child, nullptr, 0);
-        const double t = toward_neutral_ms(s, t_kill, at);
-        if (std::isfinite(t)) ms.push_back(t);
+        auto [a, b] = toward_neutral_ms(s, t_kill, at);
+        if (std::isfinite(a)) sp.push_back(a);
+        if (std::isfinite(b)) meas.push_back(b);
     }
-    return ms_summary(ms);
+    return turn_summary(sp, meas);
 }
 
 // A controller that stops sending but stays connected: the watchdog's time.
 nlohmann::json silence(Seat& s, fovea_commander* cmd, const char* name, int reps) {
-    std::vector<double> ms;
+    std::vector<double> sp, meas;
     for (int k = 0; k < reps; ++k) {
         settle(s, 3);
-        hold_at(cmd, name, 12, 0, 0.6);
+        hold_at(cmd, name, 12, 0, 0.8); // at rest at 12 deg by the end (0.2 s at 60 deg/s)
+        fovea_command_reply rep;
+        fovea_seat_acquire(cmd, name, &rep); // the last word; then silence
         s.fresh();
-        const int64_t t_last = mono_ns(); // the last move went out just before
-        const double t = toward_neutral_ms(s, t_last, s.latest().pitch_deg);
-        if (std::isfinite(t)) ms.push_back(t);
+        const int64_t t_last = mono_ns();
+        auto [a, b] = toward_neutral_ms(s, t_last, s.latest().pitch_deg);
+        if (std::isfinite(a)) sp.push_back(a);
+        if (std::isfinite(b)) meas.push_back(b);
     }
-    return ms_summary(ms);
+    return turn_summary(sp, meas);
 }
 
 } // namespace

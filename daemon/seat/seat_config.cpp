@@ -70,7 +70,7 @@ SeatConfig parse_seat_config(const toml::table* t, const std::string& f, const s
         const toml::table* w = n->as_table();
         if (!w) config_fail(f, n, "washout", "expected a table [device.seat.washout]");
         reject_unknown_keys(*w, f,
-                            {"g", "tilt_omega", "tilt_zeta", "tilt_rate_limit_dps", "tilt_max_deg", "hp_omega",
+                            {"g", "tilt_omega", "tilt_zeta", "tilt_rate_limit_dps", "tilt_accel_dps2", "tilt_max_deg", "hp_omega",
                              "hp_zeta", "force_gain", "rate_gain"},
                             "[device.seat.washout]");
         WashoutParams& p = c.washout;
@@ -78,6 +78,7 @@ SeatConfig parse_seat_config(const toml::table* t, const std::string& f, const s
         p.tilt_omega = get_or<double>(*w, f, "tilt_omega", p.tilt_omega, 0.01, 100.0);
         p.tilt_zeta = get_or<double>(*w, f, "tilt_zeta", p.tilt_zeta, 0.1, 10.0);
         p.tilt_rate_limit_dps = get_or<double>(*w, f, "tilt_rate_limit_dps", p.tilt_rate_limit_dps, 0.1, 100.0);
+        p.tilt_accel_dps2 = get_or<double>(*w, f, "tilt_accel_dps2", p.tilt_accel_dps2, 0.1, 1000.0);
         p.tilt_max_deg = get_or<double>(*w, f, "tilt_max_deg", p.tilt_max_deg, 0.0, kSeatHardLimitDeg);
         p.hp_omega = get_or<double>(*w, f, "hp_omega", p.hp_omega, 0.01, 100.0);
         p.hp_zeta = get_or<double>(*w, f, "hp_zeta", p.hp_zeta, 0.1, 10.0);

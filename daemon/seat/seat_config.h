@@ -29,6 +29,7 @@ struct WashoutParams {
     double tilt_omega = 2.0;        // rad/s: 2nd-order low-pass on specific force (tilt coordination)
     double tilt_zeta = 1.0;
     double tilt_rate_limit_dps = 3.0; // perceptual threshold of tilt rate
+    double tilt_accel_dps2 = 20.0;  // how fast the tilt rate itself may change (smooth onsets, no overshoot)
     double tilt_max_deg = 20.0;     // tilt-coordination share of the envelope
     double hp_omega = 1.0;          // rad/s: 2nd-order high-pass on attitude from angular velocity
     double hp_zeta = 1.0;

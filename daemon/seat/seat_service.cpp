@@ -272,7 +272,8 @@ nlohmann::json SeatService::describe(const DeviceRunner& dev) const {
             {"out_of_envelope", link->cfg.out_of_envelope == OutOfEnvelope::Clamp ? "clamp" : "refuse"},
             {"envelope", env},
             {"setpoint_deg", {link->setpoint[0].load(), link->setpoint[1].load()}},
-            {"at_neutral", link->at_neutral.load()}};
+            {"at_neutral", link->at_neutral.load()},
+            {"shaping", link->shaping.load()}}; // taking setpoints (false until its first measured attitude)
 }
 
 } // namespace fovea

@@ -35,7 +35,10 @@ void SeatShaper::apply(const SeatIntent& in) {
         mode_ = Mode::Hold;
         break;
     case SeatIntent::Cue:
-        if (mode_ != Mode::Cue) washout_.reset(); // a cue stream starts from a quiet filter
+        if (mode_ != Mode::Cue) { // a cue stream starts from a quiet filter, around neutral
+            washout_.reset();
+            x_[0] = cfg_.axis[0].neutral, x_[1] = cfg_.axis[1].neutral;
+        }
         std::copy(in.v, in.v + 3, cue_f_);
         std::copy(in.v + 3, in.v + 6, cue_w_);
         mode_ = Mode::Cue;
@@ -56,15 +59,20 @@ void SeatShaper::apply(const SeatIntent& in) {
     }
 }
 
-// Velocity toward the target along the braking curve v = sqrt(2 a e),
-// at most the rate limit, changed by at most a dt per step.
-void SeatShaper::track(double dt) {
+// Velocity toward the target along the braking curve v = sqrt(2 a e), plus
+// the target's own rate (a moving cue target is followed without lag or
+// overshoot), at most the rate limit, changed by at most a dt per step.
+void SeatShaper::track(double dt, const double ff[2]) {
     for (int i = 0; i < 2; ++i) {
         const SeatAxisLimit& a = cfg_.axis[i];
         double want = 0;
         if (mode_ != Mode::Hold) {
-            const double e = x_[i] - p_[i];
-            want = std::copysign(std::min({a.max_rate, std::sqrt(2 * a.max_accel * std::fabs(e)), std::fabs(e) / dt}), e);
+            const double e = x_[i] - p_[i], land = e / dt;
+            if (std::fabs(land) <= a.max_rate && std::fabs(land - v_[i]) <= a.max_accel * dt)
+                want = land; // reachable this tick within the limits: land on it
+            else
+                want = std::clamp(ff[i] + std::copysign(std::min(a.max_rate, std::sqrt(2 * a.max_accel * std::fabs(e))), e),
+                                  -a.max_rate, a.max_rate);
         }
         const double prev = v_[i];
         v_[i] += std::clamp(want - v_[i], -a.max_accel * dt, a.max_accel * dt);
@@ -97,14 +105,21 @@ void SeatShaper::step(double dt) {
         if (burst_t_ >= burst_[0].duration()) mode_ = Mode::Track; // holds the target, at rest
         return;
     }
-    case Mode::Cue:
+    case Mode::Cue: {
         washout_.step(cue_f_, cue_w_, dt);
-        x_[0] = std::clamp(washout_.pitch_deg(), cfg_.axis[0].min, cfg_.axis[0].max);
-        x_[1] = std::clamp(washout_.roll_deg(), cfg_.axis[1].min, cfg_.axis[1].max);
-        track(dt);
+        const double prev[2] = {x_[0], x_[1]};
+        x_[0] = std::clamp(cfg_.axis[0].neutral + washout_.pitch_deg(), cfg_.axis[0].min, cfg_.axis[0].max);
+        x_[1] = std::clamp(cfg_.axis[1].neutral + washout_.roll_deg(), cfg_.axis[1].min, cfg_.axis[1].max);
+        const double ff[2] = {(x_[0] - prev[0]) / dt, (x_[1] - prev[1]) / dt};
+        track(dt, ff);
         return;
+    }
     case Mode::Track:
-    case Mode::Hold: track(dt); return;
+    case Mode::Hold: {
+        const double none[2] = {0, 0};
+        track(dt, none);
+        return;
+    }
     }
 }
 

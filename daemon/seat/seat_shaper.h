@@ -41,7 +41,7 @@ public:
     const SeatConfig& config() const { return cfg_; }
 
 private:
-    void track(double dt);
+    void track(double dt, const double ff[2]); // ff: the target's own rate (feed-forward), deg/s
     void enforce(int axis, double dt, double prev_v);
 
     SeatConfig cfg_;

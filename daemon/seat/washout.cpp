@@ -13,6 +13,7 @@ void WashoutFilter::reset() {
     lp_[0] = lp_[1] = {};
     hp_[0] = hp_[1] = {};
     tilt_[0] = tilt_[1] = 0;
+    tilt_rate_[0] = tilt_rate_[1] = 0;
 }
 
 // Semi-implicit Euler: stable for omega * dt well below 1 (a seat runs at
@@ -32,11 +33,16 @@ void WashoutFilter::step(const double f[3], const double w[3], double dt) {
     if (!(dt > 0)) return;
     // Tilt coordination: forward force -> nose up, leftward force -> right side down.
     const double force[2] = {f[0] * p_.force_gain, f[1] * p_.force_gain};
-    const double max_step = p_.tilt_rate_limit_dps * dt;
+    const double lim = p_.tilt_rate_limit_dps, acc = p_.tilt_accel_dps2;
     for (int i = 0; i < 2; ++i) {
         lp_[i].step(force[i], p_.tilt_omega, p_.tilt_zeta, dt);
         const double want = std::clamp(std::atan2(lp_[i].x, p_.g) * kDegPerRad, -p_.tilt_max_deg, p_.tilt_max_deg);
-        tilt_[i] += std::clamp(want - tilt_[i], -max_step, max_step);
+        // Rate toward the wanted tilt along a braking curve, at most the
+        // perceptual limit; the rate itself changes by at most acc * dt.
+        const double e = want - tilt_[i];
+        const double rate = std::copysign(std::min({lim, std::sqrt(2 * acc * std::fabs(e)), std::fabs(e) / dt}), e);
+        tilt_rate_[i] += std::clamp(rate - tilt_rate_[i], -acc * dt, acc * dt);
+        tilt_[i] += tilt_rate_[i] * dt;
     }
     // Rotation: roll rate is about +x (right side down positive); pitch nose
     // up is about -y.

@@ -4,7 +4,8 @@
 //     force (2nd-order low-pass) becomes a tilt, atan(f/g), so that gravity
 //     in the seat frame imitates sustained acceleration; the tilt moves no
 //     faster than the perceptual tilt-rate threshold (~3 deg/s), so the
-//     occupant feels the force, not the rotation;
+//     occupant feels the force, not the rotation, and its rate changes
+//     smoothly (tilt_accel_dps2), so the envelope follows it without overshoot;
 //   - rotational channel: the attitude integrated from the vehicle's angular
 //     velocity, 2nd-order high-passed, so onsets are felt and every sustained
 //     rotation washes back to neutral.
@@ -47,7 +48,7 @@ private:
     WashoutParams p_;
     LowPass2 lp_[2];
     HighPassRate hp_[2];
-    double tilt_[2] = {0, 0};
+    double tilt_[2] = {0, 0}, tilt_rate_[2] = {0, 0};
 };
 
 } // namespace fovea

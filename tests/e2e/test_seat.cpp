@@ -62,7 +62,7 @@ struct Rig {
     bool up = eventually([this] {
         auto st = d.status();
         for (auto& dev : st["devices"])
-            if (dev["state"] != "streaming") return false;
+            if (dev["state"] != "streaming" || (dev.contains("seat") && dev["seat"]["shaping"] != true)) return false;
         return true;
     });
     SegmentView v{d.runtime()};

@@ -52,9 +52,19 @@ def wait_until(pred, timeout=4.0):
     return pred()
 
 
+def has_record(c):
+    try:
+        return c.reader("seat.state").latest() is not None
+    except fovea.NoDataError:
+        return False
+
+
 def seat_up(c):
-    return wait_until(lambda: c.control({"cmd": "devices"})["devices"][0]["state"] == "streaming"
-                      and c.reader("seat.state").latest() is not None)
+    # Streaming, publishing, and past the shaper's start (it begins from the first measured attitude).
+    def ready():
+        dev = c.control({"cmd": "devices"})["devices"][0]
+        return dev["state"] == "streaming" and dev["seat"]["shaping"] and has_record(c)
+    return wait_until(ready)
 
 
 def keep(ch, seconds):
@@ -87,6 +97,28 @@ def test_python_reads_seat_state_by_name_and_holds_the_lease(fovead, runtime_dir
         # Released: the seat goes home, nobody controls it.
         assert wait_until(lambda: abs(r.latest(as_dict=True)["pitch_deg"]) < 1e-3
                           and not r.latest(as_dict=True)["flags"] & P.SEAT_CONTROLLED)
+
+
+def test_seat_state_over_udp(fovead, runtime_dir):
+    d = fovead(CONFIG.format(access="").replace("enabled = false", "port = 0"))
+    with fovea.Client(str(runtime_dir)) as c:
+        assert seat_up(c)
+        sid = c.stream("seat.state")
+        port = c.control({"cmd": "status"})["udp"]["port"]
+    from fovea.udp import UdpSubscriber
+    with UdpSubscriber(port=port, streams=[sid]) as u, CommandChannel(runtime_dir) as ch:
+        assert ch.move("seat", -7.0, 4.0).accepted
+        end = time.monotonic() + 3
+        last = None
+        while time.monotonic() < end:
+            ch.acquire("seat")
+            got, recs = u.recv(timeout=1.0)
+            assert got == sid and recs.dtype == P.seat_state_dtype
+            last = recs[-1]
+            if abs(last["pitch_deg"] + 7) < 0.05 and abs(last["roll_deg"] - 4) < 0.05:
+                break
+        assert last is not None and abs(last["pitch_deg"] + 7) < 0.05, last
+        assert last["flags"] & P.SEAT_CONTROLLED and last["h"]["type"] == P.REC_SEAT_STATE
 
 
 def test_cli_streams_tail_status_and_move(fovead, runtime_dir):
@@ -148,9 +180,10 @@ def test_c_api_seat_calls(fovead, runtime_dir):
         lib.fovea_seat_burst.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_double, ctypes.c_double,
                                          ctypes.c_double, ctypes.c_double, ctypes.POINTER(Reply)]
         assert lib.fovea_seat_acquire(cmd, b"seat", ctypes.byref(rep)) == 0 and rep.status == ACCEPTED
-        assert lib.fovea_seat_burst(cmd, b"seat", -12.0, 6.0, 0.0, 0.4, ctypes.byref(rep)) == 0
-        assert rep.status == ACCEPTED and abs(rep.applied[2] - 0.4) < 1e-9
-        end = time.monotonic() + 0.8
+        # 12 deg in 0.6 s: peak 37.5 deg/s and 192 deg/s^2, inside the envelope.
+        assert lib.fovea_seat_burst(cmd, b"seat", -12.0, 6.0, 0.0, 0.6, ctypes.byref(rep)) == 0
+        assert rep.status == ACCEPTED and abs(rep.applied[2] - 0.6) < 1e-9, rep.reason
+        end = time.monotonic() + 1.0
         while time.monotonic() < end:
             lib.fovea_seat_acquire(cmd, b"seat", ctypes.byref(rep))
             time.sleep(0.02)

@@ -160,3 +160,29 @@ TEST(SeatShaper, BurstFasterThanTheEnvelopeIsLengthened) {
     w.run(6.0);
     EXPECT_NEAR(s.pos(0), 20, 1e-3);
 }
+
+TEST(SeatShaper, CueTargetsAreFollowedAtTheTiltRateWithoutOvershoot) {
+    SeatConfig c = seat_config("pitch_max_deg = 30\n");
+    SeatShaper s(c);
+    Watch w{s, c};
+    SeatIntent cue;
+    cue.kind = SeatIntent::Cue;
+    cue.v[0] = 3.0, cue.v[2] = 9.80665; // steady forward acceleration
+    s.apply(cue);
+    double max_rate = 0;
+    for (int k = 0; k < 8 * 250; ++k) {
+        w.run(kDt);
+        max_rate = std::max(max_rate, s.vel(0));
+    }
+    EXPECT_NEAR(s.pos(0), std::atan(3.0 / 9.80665) * 180 / M_PI, 0.01); // 16.99 deg, reached
+    EXPECT_LE(max_rate, c.washout.tilt_rate_limit_dps + 1e-6);         // never above the tilt-rate limit
+    cue.v[0] = -3.0; // the reversal: no rate overshoot either
+    s.apply(cue);
+    double min_rate = 0;
+    for (int k = 0; k < 15 * 250; ++k) {
+        w.run(kDt);
+        min_rate = std::min(min_rate, s.vel(0));
+    }
+    EXPECT_GE(min_rate, -c.washout.tilt_rate_limit_dps - 1e-6);
+    EXPECT_NEAR(s.pos(0), -std::atan(3.0 / 9.80665) * 180 / M_PI, 0.01);
+}
