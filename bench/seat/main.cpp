@@ -145,7 +145,8 @@ void settle(Seat& s, double t_s) {
     const int64_t end = mono_ns() + int64_t(t_s * 1e9);
     while (mono_ns() < end) {
         auto st = s.latest();
-        if (std::fabs(st.cmd_pitch_deg) < 1e-3 && std::fabs(st.pitch_deg) < 1e-2 && !(st.flags & FOVEA_SEAT_CONTROLLED))
+        // measured within an emulated valve's deadband (0.1 deg) of neutral
+        if (std::fabs(st.cmd_pitch_deg) < 1e-3 && !(std::fabs(st.pitch_deg) > 0.25) && !(st.flags & FOVEA_SEAT_CONTROLLED))
             return;
         sleep_ms(20);
     }
@@ -229,17 +230,134 @@ nlohmann::json silence(Seat& s, fovea_commander* cmd, const char* name, int reps
     return turn_summary(sp, meas);
 }
 
+// An emulated seat (fovea-sim seat): the driver table that reaches it, and
+// its ground truth (CLOCK_MONOTONIC per model tick, what the device was told
+// and where the pneumatic model stands).
+struct Emulator {
+    pid_t pid = -1;
+    std::string truth, table;
+};
+
+Emulator start_emulator(const std::string& transport, const std::string& dir) {
+    Emulator e;
+    e.truth = dir + "/truth.jsonl";
+    std::vector<std::string> argv{fovea::bench::self_dir() + "/fovea-sim", "seat", "--transport", transport,
+                                  "--rate", "1000", "--truth", e.truth};
+    if (transport == "serial" || transport == "modbus-rtu") argv.insert(argv.end(), {"--link", dir + "/seat.tty"});
+    if (transport == "serial") argv.insert(argv.end(), {"--feedback", "<255>R<Axis1a><Axis2a><Status><Fault>"});
+    if (transport == "canopen") argv.insert(argv.end(), {"--bus", "unix:" + dir + "/can.sock"});
+    int fd = -1;
+    e.pid = fovea::bench::spawn_capture(argv, &fd);
+    std::string line;
+    char c;
+    while (read(fd, &c, 1) == 1 && c != '\n') line.push_back(c); // the first line says where the seat is
+    // fd stays open: the emulator may write more.
+    if (transport == "serial")
+        e.table = "driver = \"seat_serial\"\npath = \"" + line + "\"\nrate_hz = 100\n"
+                  "feedback = \"<255>R<Axis1a><Axis2a><Status><Fault>\"\n";
+    else if (transport == "modbus-rtu")
+        e.table = "driver = \"seat_modbus\"\ntransport = \"rtu\"\npath = \"" + line + "\"\nrate_hz = 100\n";
+    else if (transport == "modbus-tcp")
+        e.table = "driver = \"seat_modbus\"\ntransport = \"tcp\"\nport = " + line.substr(line.rfind(':') + 1) +
+                  "\nrate_hz = 100\n";
+    else
+        e.table = "driver = \"seat_canopen\"\nbus = \"" + line.substr(line.find(' ') + 1) + "\"\nrate_hz = 100\n";
+    return e;
+}
+
+struct TruthTick {
+    int64_t t_ns;
+    double target_pitch, pitch;
+};
+
+std::vector<TruthTick> read_truth(const std::string& path) {
+    std::vector<TruthTick> out;
+    std::ifstream in(path);
+    for (std::string l; std::getline(in, l);) {
+        auto j = nlohmann::json::parse(l, nullptr, false);
+        if (j.is_discarded() || !j.contains("t_ns")) continue;
+        out.push_back({j["t_ns"].get<int64_t>(), j.value("target_pitch_deg", 0.0), j.value("pitch_deg", 0.0)});
+    }
+    return out;
+}
+
+// Client command -> the device holding the new target (bytes on the wire,
+// decoded by the emulator), from rest, per step.
+nlohmann::json command_to_wire(Seat& s, fovea_commander* cmd, const char* name, const std::string& truth, int n) {
+    std::vector<int64_t> sent;
+    for (int k = 0; k < n; ++k) {
+        settle(s, 3);
+        fovea_command_reply rep;
+        sent.push_back(mono_ns());
+        fovea_seat_move(cmd, name, 2, 0, &rep);
+        hold_at(cmd, name, 2, 0, 0.25);
+        fovea_seat_release(cmd, name, &rep);
+    }
+    settle(s, 3);
+    std::vector<double> us;
+    auto tr = read_truth(truth);
+    for (int64_t t0 : sent)
+        for (const auto& t : tr)
+            if (t.t_ns > t0 && t.target_pitch > 1e-3) {
+                us.push_back(double(t.t_ns - t0) * 1e-3);
+                break;
+            }
+    return fovea::bench::summary_us(us);
+}
+
+// kill -9 of the controller -> the emulated seat's own attitude heads to
+// neutral (from its truth).
+nlohmann::json kill9_truth(Seat& s, const std::string& run, const char* name, const std::string& truth, int reps) {
+    std::vector<std::pair<int64_t, double>> kills;
+    for (int k = 0; k < reps; ++k) {
+        settle(s, 5);
+        pid_t child = fork();
+        if (child == 0) {
+            fovea_commander* cmd = nullptr;
+            if (fovea_command_open(&cmd, run.c_str()) != FOVEA_OK) _exit(1);
+            hold_at(cmd, name, 8, 0, 30);
+            _exit(0);
+        }
+        const int64_t until = mono_ns() + 4'000'000'000;
+        while (mono_ns() < until && !(std::fabs(s.latest().pitch_deg - 8) < 0.2)) sleep_ms(5);
+        sleep_ms(300); // at rest, within the model's deadband
+        kills.push_back({mono_ns(), 0});
+        kill(child, SIGKILL);
+        waitpid(child, nullptr, 0);
+    }
+    settle(s, 5);
+    auto tr = read_truth(truth);
+    std::vector<double> ms_target, ms_moving;
+    for (auto [t0, _] : kills) {
+        double at = NAN, first_target = NAN;
+        for (const auto& t : tr) {
+            if (t.t_ns <= t0) {
+                at = t.pitch;
+                continue;
+            }
+            if (std::isnan(first_target) && t.target_pitch < 8 - 0.01) first_target = double(t.t_ns - t0) * 1e-6;
+            if (t.pitch < at - 0.01) {
+                ms_moving.push_back(double(t.t_ns - t0) * 1e-6);
+                break;
+            }
+        }
+        if (std::isfinite(first_target)) ms_target.push_back(first_target);
+    }
+    return {{"device_target_turns", ms_summary(ms_target)}, {"seat_moves", ms_summary(ms_moving)}};
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"fovea bench seat: command latency, envelope tracking, watchdog"};
-    std::string csv, config, seat = "seat";
+    std::string csv, config, seat = "seat", transport;
     int n = 500, reps = 10;
     double seconds = 5;
     bool json_out = false;
     app.add_option("--washout-csv", csv, "write the washout response to the reference manoeuvre and exit");
     app.add_option("--config", config, "a fovead config with the seat to bench (default: a synthetic seat)");
     app.add_option("--seat", seat, "the seat's device name (seat)");
+    app.add_option("--transport", transport, "an emulated seat (fovea-sim seat): serial | modbus-rtu | modbus-tcp | canopen");
     app.add_option("--commands", n, "commands for the latency figure (500)");
     app.add_option("--reps", reps, "kill -9 / silence repetitions (10)");
     app.add_option("--seconds", seconds, "tracking run (5 s)");
@@ -254,8 +372,18 @@ int main(int argc, char** argv) {
     char tmpl[] = "/tmp/fovea-bench-seat-XXXXXX";
     std::string dir = mkdtemp(tmpl);
     std::string cfg = dir + "/fovead.toml", run = dir + "/run";
-    if (config.empty()) std::ofstream(cfg) << kSyntheticSeat;
-    else cfg = config;
+    Emulator emu;
+    if (!transport.empty()) {
+        emu = start_emulator(transport, dir);
+        std::string c = kSyntheticSeat;
+        const std::string synth = "driver = \"synthetic_actuator\"\nkind = \"seat\"\nrate_hz = 250\n";
+        c.replace(c.find(synth), synth.size(), emu.table);
+        std::ofstream(cfg) << c;
+    } else if (config.empty()) {
+        std::ofstream(cfg) << kSyntheticSeat;
+    } else {
+        cfg = config;
+    }
     pid_t d = fovea::bench::spawn({fovea::bench::self_dir() + "/fovead", "--quiet", "--config", cfg, "--runtime-dir", run});
     Seat s;
     fovea_commander* cmd = nullptr;
@@ -275,7 +403,20 @@ int main(int argc, char** argv) {
     sleep_ms(600); // the shaper starts from the first measured attitude
     nlohmann::json out;
     out["bench"] = "seat";
-    out["device"] = config.empty() ? "synthetic seat, 250 Hz" : config;
+    out["device"] = !transport.empty() ? "fovea-sim seat --transport " + transport + " (driver at 100 Hz)"
+                    : config.empty()    ? "synthetic seat, 250 Hz"
+                                        : config;
+    if (!transport.empty()) { // the emulator's truth: what reached the device, and when
+        out["command_to_wire"] = command_to_wire(s, cmd, seat.c_str(), emu.truth, std::min(n, 40));
+        out["kill9_to_neutral_truth"] = kill9_truth(s, run, seat.c_str(), emu.truth, reps);
+        fovea_command_close(cmd);
+        kill(d, SIGTERM);
+        waitpid(d, nullptr, 0);
+        kill(emu.pid, SIGTERM);
+        waitpid(emu.pid, nullptr, 0);
+        std::printf("%s\n", out.dump(json_out ? -1 : 2).c_str());
+        return 0;
+    }
     out["command_to_setpoint"] = command_latency(s, cmd, seat.c_str(), n);
     out["tracking"] = tracking(s, cmd, seat.c_str(), seconds);
     fovea_command_reply rep;
