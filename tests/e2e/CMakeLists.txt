@@ -5,4 +5,4 @@ fovea_gtest(test_e2e SOURCES test_access.cpp test_calibration.cpp test_commands.
 add_dependencies(test_e2e fovead fovea-test-c-reader)
 # The motion seat's envelope, lease and watchdog through a real fovead.
 fovea_gtest(test_seat_e2e SOURCES test_seat.cpp LIBS fovea::cpp fovea_test_support fmt::fmt)
-add_dependencies(test_seat_e2e fovead)
+add_dependencies(test_seat_e2e fovead fovea-sim)

@@ -300,3 +300,71 @@ TEST(Seat, SigtermReturnsToNeutralBeforeExit) {
     EXPECT_NEAR(last.roll_deg, 0, 1e-3);
     EXPECT_NE(r.d.log().find("stopping: the lease of"), std::string::npos) << r.d.log();
 }
+
+// A real seat driver (seat_serial over a pty) against fovea-sim's emulator
+// that answers late, drops replies and sends garbage: the daemon keeps the
+// seat inside its envelope, the driver flags COMM_LOSS, and the eye stream
+// beside it is not disturbed.
+TEST(Seat, ADeviceThatAnswersLateOrWithGarbageStaysInsideTheEnvelope) {
+    TempDir t;
+    const std::string link = t.path + "/seat.tty", out = t.path + "/sim.out";
+    const char* fb = "<255>R<Axis1a><Axis2a><Status><Fault>";
+    pid_t sim = spawn({bin("fovea-sim"), "seat", "--transport", "serial", "--link", link, "--feedback", fb,
+                       "--reply-delay-ms", "30", "--drop-every", "4", "--garbage-every", "0.05", "--truth",
+                       t.path + "/truth.jsonl"},
+                      out);
+    ASSERT_TRUE(eventually([&] { return access(link.c_str(), F_OK) == 0; }, 5s)) << read_file(out);
+    const std::string cfg = fmt::format(R"([udp]
+enabled = false
+
+[[device]]
+name = "eye"
+driver = "synthetic"
+rate_hz = 250
+
+[[device]]
+name = "chair"
+driver = "seat_serial"
+path = "{}"
+rate_hz = 100
+feedback = "{}"
+feedback_timeout_ms = 100
+
+[device.seat]
+pitch_max_deg = 20
+roll_max_deg = 15
+pitch_rate_dps = 40
+roll_rate_dps = 40
+)",
+                                        link, fb);
+    {
+        DaemonProcess d(cfg);
+        ASSERT_TRUE(eventually([&] {
+            auto st = d.status();
+            return st["devices"][1]["state"] == "streaming" && st["devices"][1]["seat"]["shaping"] == true;
+        }, 6s)) << d.log();
+        SegmentView v(d.runtime());
+        const uint32_t state = *v.find("seat.state"), gaze = *v.find("gaze");
+        const uint64_t from = v.write_seq(state), gaze0 = v.write_seq(gaze);
+        fovea::Commander c(d.runtime());
+        for (int k = 0; k < 60; ++k) { // 1.2 s of alternating full-scale-and-beyond targets
+            auto rep = c.move("chair", (k & 1) ? 45 : -45, (k & 2) ? 30 : -30);
+            ASSERT_NE(rep.status, FOVEA_CMD_REFUSED) << rep.reason;
+            std::this_thread::sleep_for(20ms);
+        }
+        auto recs = v.read_from<fovea_seat_state>(state, from);
+        ASSERT_GT(recs.size(), 50u);
+        bool comm_loss = false;
+        for (const auto& s : recs) {
+            ASSERT_LE(std::fabs(s.cmd_pitch_deg), kPitchMax + 1e-4);
+            ASSERT_LE(std::fabs(s.cmd_roll_deg), kRollMax + 1e-4);
+            ASSERT_LE(std::fabs(s.cmd_pitch_rate_dps), kRate + 1e-3);
+            comm_loss = comm_loss || (s.flags & FOVEA_SEAT_COMM_LOSS);
+        }
+        EXPECT_TRUE(comm_loss) << "late, dropped and garbled replies are flagged";
+        EXPECT_GT(v.write_seq(gaze), gaze0 + 150) << "the eye stream kept its rate (250 Hz for 1.2 s)";
+        EXPECT_EQ(d.status()["devices"][0]["state"], "streaming");
+    }
+    kill(sim, SIGTERM);
+    waitpid(sim, nullptr, 0);
+}
