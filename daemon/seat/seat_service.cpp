@@ -237,14 +237,15 @@ void SeatService::all_to_neutral(const std::vector<std::unique_ptr<DeviceRunner>
         Slot& s = slot(*d);
         if (s.owner) log_info("seat {}: {}: the lease of {} ends", d->name(), why, s.who);
         end_lease(s, false, why);
-        if (link->shaping.load()) wait_s = std::max(wait_s, link->cfg.exit_timeout_s);
+        if (link->shaping.load() && d->streaming()) wait_s = std::max(wait_s, link->cfg.exit_timeout_s);
     }
     if (wait_s <= 0) return;
     const int64_t deadline = mono_ns() + int64_t(wait_s * 1e9);
     for (;;) {
         bool all = true;
         for (const auto& d : devices)
-            if (SeatLink* l = d->seat(); l && l->shaping.load() && !l->at_neutral.load()) all = false;
+            if (SeatLink* l = d->seat(); l && l->shaping.load() && d->streaming() && !l->at_neutral.load())
+                all = false; // a lost seat has no ticks to wait for
         if (all) return;
         if (mono_ns() > deadline) {
             log_warn("{}: a seat did not reach neutral within its exit_timeout_s; stopping anyway", why);
