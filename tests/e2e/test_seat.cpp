@@ -14,6 +14,8 @@
 #include <limits>
 #include <thread>
 
+#include <fmt/format.h>
+
 #include "command_client.h"
 #include "daemon_process.h"
 #include "fovea/fovea.hpp"
@@ -302,7 +304,8 @@ TEST(Seat, SigtermReturnsToNeutralBeforeExit) {
 }
 
 // A real seat driver (seat_serial over a pty) against fovea-sim's emulator
-// that answers late, drops replies and sends garbage: the daemon keeps the
+// whose feedback comes late (every other 20 Hz frame dropped: 100 ms gaps
+// against a 70 ms timeout) and with garbage between frames: the daemon keeps the
 // seat inside its envelope, the driver flags COMM_LOSS, and the eye stream
 // beside it is not disturbed.
 TEST(Seat, ADeviceThatAnswersLateOrWithGarbageStaysInsideTheEnvelope) {
@@ -310,7 +313,7 @@ TEST(Seat, ADeviceThatAnswersLateOrWithGarbageStaysInsideTheEnvelope) {
     const std::string link = t.path + "/seat.tty", out = t.path + "/sim.out";
     const char* fb = "<255>R<Axis1a><Axis2a><Status><Fault>";
     pid_t sim = spawn({bin("fovea-sim"), "seat", "--transport", "serial", "--link", link, "--feedback", fb,
-                       "--reply-delay-ms", "30", "--drop-every", "4", "--garbage-every", "0.05", "--truth",
+                       "--rate", "20", "--drop-every", "2", "--garbage-every", "0.05", "--truth",
                        t.path + "/truth.jsonl"},
                       out);
     ASSERT_TRUE(eventually([&] { return access(link.c_str(), F_OK) == 0; }, 5s)) << read_file(out);
@@ -328,7 +331,7 @@ driver = "seat_serial"
 path = "{}"
 rate_hz = 100
 feedback = "{}"
-feedback_timeout_ms = 100
+feedback_timeout_ms = 70
 
 [device.seat]
 pitch_max_deg = 20
