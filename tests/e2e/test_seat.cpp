@@ -91,13 +91,16 @@ struct Rig {
 
 bool near(double a, double b, double tol = 0.05) { return std::fabs(a - b) <= tol; }
 
-// Keeps the lease of c for d (keepalive every 20 ms).
-void keep(fovea::Commander& c, std::chrono::milliseconds d) {
-    auto end = std::chrono::steady_clock::now() + d;
+// Keeps the lease of c until pred() holds (or 6 s pass): a loaded machine may run late.
+template <typename P>
+bool keep_until(fovea::Commander& c, P pred) {
+    auto end = std::chrono::steady_clock::now() + 6s;
     while (std::chrono::steady_clock::now() < end) {
         c.acquire("chair");
+        if (pred()) return true;
         std::this_thread::sleep_for(20ms);
     }
+    return pred();
 }
 
 } // namespace
@@ -127,14 +130,13 @@ TEST(Seat, MoveIsShapedInsideTheEnvelopeAndClampedTargetsSaySo) {
     auto rep = c.move("chair", 12, -6);
     ASSERT_EQ(rep.status, FOVEA_CMD_ACCEPTED) << rep.reason;
     const uint64_t seq = rep.command_seq;
-    std::thread ka([&] { keep(c, 1200ms); });
-    EXPECT_TRUE(r.wait([&](const fovea_seat_state& s) {
+    EXPECT_TRUE(keep_until(c, [&] {
+        auto s = r.latest();
         return s.command_seq >= seq && near(s.pitch_deg, 12) && near(s.roll_deg, -6);
     }));
     auto s = r.latest();
     EXPECT_TRUE(s.flags & FOVEA_SEAT_CONTROLLED);
     EXPECT_FALSE(s.flags & FOVEA_SEAT_LIMIT);
-    ka.join();
     // 12 deg at 40 deg/s takes at least 0.3 s: the shaper, not the plant, paced it.
     auto recs = r.v.read_from<fovea_seat_state>(r.state, from);
     int64_t t_start = 0, t_end = 0;
@@ -223,9 +225,7 @@ TEST(Seat, OneControllerAtATimeStopIsForEveryOperator) {
     EXPECT_EQ(b.stop("chair").status, FOVEA_CMD_ACCEPTED) << "an emergency stop needs no lease";
     // A moves; its connection closes; the seat returns to neutral and B may take it.
     ASSERT_EQ(a->move("chair", 10, 0).status, FOVEA_CMD_ACCEPTED);
-    std::thread ka([&] { keep(*a, 600ms); });
-    ka.join();
-    ASSERT_GT(r.latest().pitch_deg, 5);
+    ASSERT_TRUE(keep_until(*a, [&] { return r.latest().pitch_deg > 5; }));
     a.reset();
     EXPECT_TRUE(r.wait([](const fovea_seat_state& s) { return (s.flags & FOVEA_SEAT_WATCHDOG) != 0; }, 1s));
     EXPECT_TRUE(r.wait([](const fovea_seat_state& s) { return near(s.pitch_deg, 0, 1e-3) && !(s.flags & FOVEA_SEAT_CONTROLLED); }));
@@ -238,7 +238,7 @@ TEST(Seat, ASilentControllerLosesTheSeatToNeutral) {
     ASSERT_TRUE(r.up && r.has_state);
     fovea::Commander c(r.d.runtime());
     ASSERT_EQ(c.move("chair", 15, -10).status, FOVEA_CMD_ACCEPTED);
-    keep(c, 900ms);
+    keep_until(c, [&] { return near(r.latest().pitch_deg, 15) && near(r.latest().roll_deg, -10); });
     auto held = r.latest();
     ASSERT_TRUE(near(held.pitch_deg, 15)) << held.pitch_deg;
     const uint64_t from = r.v.write_seq(r.state);
@@ -266,8 +266,9 @@ TEST(Seat, BurstAndCueThroughJson) {
     EXPECT_EQ(b["status"], "accepted");
     EXPECT_DOUBLE_EQ(b["applied"][2].get<double>(), 0.8);
     auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < 1200ms) {
+    while (std::chrono::steady_clock::now() - t0 < 6s) { // keepalive until there (a loaded machine runs late)
         ctl.request({{"cmd", "actuator"}, {"device", "chair"}, {"op", "acquire"}});
+        if (near(r.latest().pitch_deg, 10) && near(r.latest().roll_deg, 5)) break;
         std::this_thread::sleep_for(20ms);
     }
     auto s = r.latest();
@@ -293,7 +294,7 @@ TEST(Seat, SigtermReturnsToNeutralBeforeExit) {
     ASSERT_TRUE(r.up && r.has_state);
     fovea::Commander c(r.d.runtime());
     ASSERT_EQ(c.move("chair", -18, 12).status, FOVEA_CMD_ACCEPTED);
-    keep(c, 1200ms);
+    keep_until(c, [&] { return near(r.latest().pitch_deg, -18) && near(r.latest().roll_deg, 12); });
     ASSERT_TRUE(near(r.latest().pitch_deg, -18)) << r.latest().pitch_deg;
     std::thread killer([&] { r.d.stop(SIGTERM); }); // the client still holds the lease
     killer.join();

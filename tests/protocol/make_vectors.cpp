@@ -199,6 +199,21 @@ int main(int argc, char** argv) {
     gp.source_seq = 4711;
     record("gaze_prediction", "gaze prediction mid-saccade: landing point and time set", gp);
 
+    fovea_seat_state seat{};
+    seat.h = hdr(FOVEA_REC_SEAT_STATE, sizeof seat, 2);
+    seat.flags = FOVEA_SEAT_ENABLED | FOVEA_SEAT_HOMED | FOVEA_SEAT_CONTROLLED | FOVEA_SEAT_MOVING | FOVEA_SEAT_LIMIT;
+    seat.fault_code = 0;
+    seat.command_seq = 42;
+    seat.pitch_deg = 12.5f;
+    seat.roll_deg = -3.25f;
+    seat.pitch_rate_dps = 20;
+    seat.roll_rate_dps = -1.5f;
+    seat.cmd_pitch_deg = 12.75f;
+    seat.cmd_roll_deg = -3.5f;
+    seat.cmd_pitch_rate_dps = 20.5f;
+    seat.cmd_roll_rate_dps = -2;
+    record("seat_state", "seat state: moving under control, the envelope clamped the target", seat);
+
     // Shared-memory header with two streams (the rest of the table zeroed).
     fovea_shm_header sh{};
     sh.magic = FOVEA_SHM_MAGIC;

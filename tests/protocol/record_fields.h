@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fovea_protocol.h"
+#include "fovea_seat.h"
 
 namespace fovea::vectors {
 
@@ -113,6 +114,19 @@ inline std::vector<Field> fields_of(uint32_t type) {
         FOVEA_F(fovea_device_status, error_code, U32);
         f.push_back({"name", offsetof(fovea_device_status, name), Kind::Chars, 32});
         f.push_back({"message", offsetof(fovea_device_status, message), Kind::Chars, 56});
+        break;
+    case FOVEA_REC_SEAT_STATE:
+        FOVEA_F(fovea_seat_state, flags, U32);
+        FOVEA_F(fovea_seat_state, fault_code, U32);
+        FOVEA_F(fovea_seat_state, command_seq, U64);
+        FOVEA_F(fovea_seat_state, pitch_deg, F32);
+        FOVEA_F(fovea_seat_state, roll_deg, F32);
+        FOVEA_F(fovea_seat_state, pitch_rate_dps, F32);
+        FOVEA_F(fovea_seat_state, roll_rate_dps, F32);
+        FOVEA_F(fovea_seat_state, cmd_pitch_deg, F32);
+        FOVEA_F(fovea_seat_state, cmd_roll_deg, F32);
+        FOVEA_F(fovea_seat_state, cmd_pitch_rate_dps, F32);
+        FOVEA_F(fovea_seat_state, cmd_roll_rate_dps, F32);
         break;
     case FOVEA_REC_GAZE_PREDICTION:
         FOVEA_F(fovea_gaze_prediction, t0_ns, I64);

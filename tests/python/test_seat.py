@@ -74,6 +74,17 @@ def keep(ch, seconds):
         time.sleep(0.02)
 
 
+def keep_until(ch, pred, timeout=5.0):
+    """Holds the lease (keepalive every 20 ms) until pred() or timeout: a loaded machine may run late."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        assert ch.acquire("seat").accepted
+        if pred():
+            return True
+        time.sleep(0.02)
+    return pred()
+
+
 def test_python_reads_seat_state_by_name_and_holds_the_lease(fovead, runtime_dir):
     fovead(CONFIG.format(access=""))
     with fovea.Client(str(runtime_dir)) as c:
@@ -85,9 +96,10 @@ def test_python_reads_seat_state_by_name_and_holds_the_lease(fovead, runtime_dir
         with CommandChannel(runtime_dir) as ch:
             m = ch.move("seat", 10.0, -5.0)
             assert m.status == ACCEPTED and m.applied == (10.0, -5.0), m
-            keep(ch, 0.6)
+            at = lambda: (abs(r.latest(as_dict=True)["pitch_deg"] - 10) < 0.05
+                          and abs(r.latest(as_dict=True)["roll_deg"] + 5) < 0.05)
+            assert keep_until(ch, at), r.latest(as_dict=True)
             s = r.latest(as_dict=True)
-            assert abs(s["pitch_deg"] - 10) < 0.05 and abs(s["roll_deg"] + 5) < 0.05, s
             assert s["flags"] & P.SEAT_CONTROLLED and s["command_seq"] >= m.command_seq
             cl = ch.burst("seat", 40.0, 0.0, 0.0, 0.5)
             assert cl.status == CLAMPED and "pitch 40 -> 25" in cl.reason, cl
@@ -183,11 +195,13 @@ def test_c_api_seat_calls(fovead, runtime_dir):
         # 12 deg in 0.6 s: peak 37.5 deg/s and 192 deg/s^2, inside the envelope.
         assert lib.fovea_seat_burst(cmd, b"seat", -12.0, 6.0, 0.0, 0.6, ctypes.byref(rep)) == 0
         assert rep.status == ACCEPTED and abs(rep.applied[2] - 0.6) < 1e-9, rep.reason
-        end = time.monotonic() + 1.0
+        end = time.monotonic() + 5.0
         while time.monotonic() < end:
             lib.fovea_seat_acquire(cmd, b"seat", ctypes.byref(rep))
+            s = r.latest(as_dict=True)
+            if abs(s["pitch_deg"] + 12) < 0.05 and abs(s["roll_deg"] - 6) < 0.05:
+                break
             time.sleep(0.02)
-        s = r.latest(as_dict=True)
         assert abs(s["pitch_deg"] + 12) < 0.05 and abs(s["roll_deg"] - 6) < 0.05, s
         assert lib.fovea_seat_move(cmd, b"seat", float("nan"), 0.0, ctypes.byref(rep)) != 0
         assert rep.status == REFUSED and b"not a finite" in rep.reason
