@@ -277,7 +277,16 @@ TEST(Seat, BurstAndCueThroughJson) {
                              {"duration", 0.05}});
     EXPECT_EQ(fast["status"], "clamped") << fast.dump();
     EXPECT_NE(fast["reason"].get<std::string>().find("lengthened"), std::string::npos);
-    // Cueing: a sustained forward acceleration tilts the seat nose up.
+    // Cueing from rest at neutral: a sustained forward acceleration tilts the
+    // seat nose up, at the tilt-rate limit (a cue stream that starts away from
+    // the washout's attitude gets there at the envelope's rate instead).
+    t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < 6s) {
+        ctl.request({{"cmd", "actuator"}, {"device", "chair"}, {"op", "neutral"}});
+        auto st = r.latest();
+        if (near(st.cmd_pitch_deg, 0, 1e-6) && near(st.cmd_roll_deg, 0, 1e-6) && st.cmd_pitch_rate_dps == 0) break;
+        std::this_thread::sleep_for(20ms);
+    }
     t0 = std::chrono::steady_clock::now();
     while (std::chrono::steady_clock::now() - t0 < 1500ms) {
         auto c = ctl.request({{"cmd", "actuator"}, {"device", "chair"}, {"op", "cue"},
