@@ -142,9 +142,10 @@ TEST(Seat, MoveIsShapedInsideTheEnvelopeAndClampedTargetsSaySo) {
     int64_t t_start = 0, t_end = 0;
     for (auto& x : recs) {
         if (!t_start && x.cmd_pitch_deg > 0.01) t_start = x.h.t_host_ns;
-        if (!t_end && x.cmd_pitch_deg > 11.99) t_end = x.h.t_host_ns;
+        if (!t_end && x.cmd_pitch_deg > 11.9) t_end = x.h.t_host_ns;
     }
-    EXPECT_GE(double(t_end - t_start) * 1e-9, 12.0 / kRate - 0.02);
+    ASSERT_TRUE(t_start && t_end);
+    EXPECT_GE(double(t_end - t_start) * 1e-9, 11.9 / kRate - 0.02);
     r.expect_inside(from);
 
     auto cl = c.move("chair", 45, 0); // c still holds the lease (silent < 100 ms)
