@@ -9,7 +9,7 @@ if(NOT FOVEA_ABI_VERSION MATCHES "^[0-9]+$")
 endif()
 add_library(fovea_client SHARED
   src/api.cpp src/client.cpp src/clock_fit.cpp src/clock_sync.cpp src/command.cpp src/decode.cpp src/error.cpp
-  src/layout.cpp src/predict.cpp src/reader.cpp src/sigbus_guard.cpp src/udp.cpp src/wait_file.cpp)
+  src/layout.cpp src/predict.cpp src/reader.cpp src/seat.cpp src/sigbus_guard.cpp src/udp.cpp src/wait_file.cpp)
 add_library(fovea::client ALIAS fovea_client)
 set_target_properties(fovea_client PROPERTIES
   OUTPUT_NAME fovea
@@ -29,6 +29,7 @@ install(TARGETS fovea_client fovea_protocol EXPORT FoveaTargets
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES include/fovea/fovea.h ${PROJECT_SOURCE_DIR}/protocol/fovea_ring.h
               ${PROJECT_SOURCE_DIR}/protocol/fovea_names.h ${PROJECT_SOURCE_DIR}/protocol/fovea_os.h ${PROJECT_SOURCE_DIR}/protocol/fovea_command.h
+              ${PROJECT_SOURCE_DIR}/protocol/fovea_seat.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fovea COMPONENT dev)
 install(EXPORT FoveaTargets NAMESPACE fovea:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fovea COMPONENT dev)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/FoveaConfig.cmake.in

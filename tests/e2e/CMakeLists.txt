@@ -7,3 +7,7 @@ add_dependencies(test_e2e fovead fovea-test-c-reader)
 # UDP return-routability from off the host (issue 11).
 fovea_gtest(test_e2e_udp_cookie SOURCES test_udp_cookie.cpp LIBS fovea::cpp fovea_test_support fmt::fmt)
 add_dependencies(test_e2e_udp_cookie fovead)
+
+# The motion seat's envelope, lease and watchdog through a real fovead.
+fovea_gtest(test_seat_e2e SOURCES test_seat.cpp LIBS fovea::cpp fovea_test_support fmt::fmt)
+add_dependencies(test_seat_e2e fovead fovea-sim)
