@@ -42,10 +42,11 @@ def test_a_python_reader_announces_its_sleep_and_takes_it_back(host):
     count = gaze_waiters(host)
     assert count() == 0
     result = []
-    t = threading.Thread(target=lambda: result.append(r.wait(timeout=3.0)))
+    # Shorter than the 1 s after which a heartbeat that stands still (this host has none) means stale.
+    t = threading.Thread(target=lambda: result.append(r.wait(timeout=0.5)))
     t.start()
     seen = 0
-    for _ in range(3000):  # the whole sleep, polled every millisecond
+    for _ in range(500):  # the whole sleep, polled every millisecond
         seen = max(seen, count())
         if seen or not t.is_alive():
             break
