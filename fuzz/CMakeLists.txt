@@ -35,6 +35,7 @@ fovea_fuzzer(client_datagram SOURCES fuzz_client_datagram.cpp LIBS fovea::client
 # The renderer's inputs (its parsers only, not the GL library).
 find_package(glm REQUIRED)
 fovea_fuzzer(gaze_script SOURCES fuzz_gaze_script.cpp ${_render}/gaze_source.cpp ${_render}/gaze_daemon.cpp
+             ${_render}/display_gaze.cpp
              LIBS fovea::client glm::glm)
 target_include_directories(fuzz_gaze_script PRIVATE ${_render})
 target_compile_definitions(fuzz_gaze_script PRIVATE FOVEA_VIEW_HAVE_LIBFOVEA=1 GLM_FORCE_CTOR_INIT)
