@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sessions/record/recorder.h"
+#include "stats.h"
 #include "subprocess.h"
 #include "xdf_replay/codec.h"
 
@@ -39,10 +40,9 @@ double cpu_s() {
     return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + double(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
 }
 
-double pct(std::vector<float> v, double p) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, size_t(p / 100 * double(v.size())))];
+double pct(const std::vector<float>& v, double p) { // bench/common/stats.h's percentile, on floats
+    std::vector<double> d(v.begin(), v.end());
+    return bench::percentile(d, p);
 }
 
 struct Daemon {

@@ -88,6 +88,22 @@ def runtime_dir(tmp_path):
 
 
 @pytest.fixture
+def seg(runtime_dir):
+    """Factory: seg(**kw) lays out a FakeSegment (fake_segment.py) in the runtime folder; closed after the test."""
+    from fake_segment import FakeSegment
+    made = []
+
+    def make(**kw):
+        s = FakeSegment(runtime_dir, **kw)
+        made.append(s)
+        return s
+
+    yield make
+    for s in made:
+        s.close()
+
+
+@pytest.fixture
 def fovead(tmp_path, runtime_dir):
     """Factory: fovead(config_text) starts a daemon in this test's runtime folder."""
     started = []

@@ -28,19 +28,6 @@ needs_libfovea = pytest.mark.skipif(not native.available(),
                                     reason="libfovea not found (set FOVEA_BUILD_DIR to a build with it)")
 
 
-@pytest.fixture
-def seg(runtime_dir):
-    made = []
-
-    def make(**kw):
-        s = FakeSegment(runtime_dir, **kw)
-        made.append(s)
-        return s
-    yield make
-    for s in made:
-        s.close()
-
-
 def test_segment_of_another_user_is_refused(seg, runtime_dir):
     if os.geteuid() != 0:
         pytest.skip("needs root to give the segment to another uid")

@@ -11,20 +11,6 @@ import fovea.protocol as P
 from fake_segment import FakeSegment
 
 
-@pytest.fixture
-def seg(runtime_dir):
-    made = []
-
-    def make(**kw):
-        s = FakeSegment(runtime_dir, **kw)
-        made.append(s)
-        return s
-
-    yield make
-    for s in made:
-        s.close()
-
-
 def seqs(batch):
     return [int(s) for s in batch["h"]["seq"]]
 

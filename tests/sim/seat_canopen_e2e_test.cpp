@@ -10,6 +10,7 @@
 #include "canopen/can_bus.h"
 #include "canopen/codec.h"
 #include "e2e_util.h"
+#include "seat_driver.h"
 #include "fovea_seat.h"
 #include "seat_canopen_emulator.h"
 
@@ -18,37 +19,6 @@ using namespace fovea::test;
 namespace co = fovea::seat_canopen;
 
 namespace {
-
-struct Seat {
-    Running r;
-    std::vector<fovea_seat_state> states;
-    explicit Seat(const std::string& table) : r(sim::make_adaptor(table)) {
-        r.sink.on_seat = [this](const fovea_seat_state& s) {
-            std::lock_guard<std::mutex> l(r.m);
-            states.push_back(s);
-        };
-    }
-    void command(DeviceCommand::Op op, double p = 0, double roll = 0, uint64_t seq = 0) {
-        DeviceCommand c;
-        c.op = op, c.axis_count = 2, c.seq = seq, c.target[0] = p, c.target[1] = roll;
-        r.sink.push_command(c);
-    }
-    // Waits up to ms for the newest record to satisfy f; that record.
-    template <typename F> std::optional<fovea_seat_state> wait_for(F f, int ms) {
-        for (int i = 0; i < ms / 10; ++i) {
-            {
-                std::lock_guard<std::mutex> l(r.m);
-                if (!states.empty() && f(states.back())) return states.back();
-            }
-            sleep_ms(10);
-        }
-        return std::nullopt;
-    }
-    fovea_seat_state last() {
-        std::lock_guard<std::mutex> l(r.m);
-        return states.back();
-    }
-};
 
 sim::SeatCanopenEmuOptions emu_opts(const std::string& tag) {
     sim::SeatCanopenEmuOptions o;
@@ -77,13 +47,13 @@ void move_and_check(bool csp) {
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     {
         Seat seat(table(o, csp ? "" : ", mode=\"pp\""));
-        ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_ENABLED; }, 3000));
+        ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_ENABLED; }, 3000, Seat::newest));
         seat.command(DeviceCommand::SetTarget, 14, -9, 3);
         auto there = seat.wait_for(
             [](const fovea_seat_state& s) {
                 return s.command_seq == 3 && std::fabs(s.pitch_deg - 14) < 0.2 && std::fabs(s.roll_deg + 9) < 0.2;
             },
-            4000);
+            4000, Seat::newest);
         ASSERT_TRUE(there);
         const fovea_seat_state s = *there;
         EXPECT_TRUE(s.flags & FOVEA_SEAT_HOMED);
@@ -136,7 +106,7 @@ TEST(SeatCanopenE2E, DriveFaultIsLatchedWithItsEmcyCodeUntilNeutral) {
         [](const fovea_seat_state& s) {
             return (s.flags & FOVEA_SEAT_FAULT) && s.fault_code == 0x2310 && !(s.flags & FOVEA_SEAT_ENABLED);
         },
-        4000));
+        4000, Seat::newest));
     sleep_ms(200);
     EXPECT_TRUE(seat.last().flags & FOVEA_SEAT_FAULT); // latched: no reset by itself
     EXPECT_TRUE(seat.r.has_status("EMCY 0x2310"));
@@ -146,7 +116,7 @@ TEST(SeatCanopenE2E, DriveFaultIsLatchedWithItsEmcyCodeUntilNeutral) {
             return (s.flags & FOVEA_SEAT_ENABLED) && !(s.flags & FOVEA_SEAT_FAULT) && s.fault_code == 0 &&
                    s.command_seq == 9;
         },
-        3000));
+        3000, Seat::newest));
 }
 
 TEST(SeatCanopenE2E, AReleasedEstopDoesNotRestartTheSeatUntilNeutral) {
@@ -157,7 +127,7 @@ TEST(SeatCanopenE2E, AReleasedEstopDoesNotRestartTheSeatUntilNeutral) {
     emu.start();
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     Seat seat(table(o));
-    auto pressed = seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_ESTOP; }, 4000);
+    auto pressed = seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_ESTOP; }, 4000, Seat::newest);
     ASSERT_TRUE(pressed);
     EXPECT_FALSE(pressed->flags & FOVEA_SEAT_ENABLED);
     sleep_ms(700); // the button was released 0.2 s after it was pressed: the drives stay in quick stop
@@ -165,7 +135,7 @@ TEST(SeatCanopenE2E, AReleasedEstopDoesNotRestartTheSeatUntilNeutral) {
     EXPECT_TRUE(seat.last().flags & FOVEA_SEAT_ESTOP);
     seat.command(DeviceCommand::Neutral, 0, 0, 4);
     ASSERT_TRUE(seat.wait_for(
-        [](const fovea_seat_state& s) { return (s.flags & FOVEA_SEAT_ENABLED) && !(s.flags & FOVEA_SEAT_ESTOP); }, 3000));
+        [](const fovea_seat_state& s) { return (s.flags & FOVEA_SEAT_ENABLED) && !(s.flags & FOVEA_SEAT_ESTOP); }, 3000, Seat::newest));
 }
 
 TEST(SeatCanopenE2E, CommLossIsFlaggedAndMalformedFramesIgnored) {
@@ -177,12 +147,12 @@ TEST(SeatCanopenE2E, CommLossIsFlaggedAndMalformedFramesIgnored) {
     emu.start();
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     Seat seat(table(o));
-    auto lost = seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_COMM_LOSS; }, 4000);
+    auto lost = seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_COMM_LOSS; }, 4000, Seat::newest);
     ASSERT_TRUE(lost);
     EXPECT_TRUE(std::isnan(lost->pitch_deg));
     ASSERT_TRUE(seat.wait_for(
         [](const fovea_seat_state& s) { return !(s.flags & FOVEA_SEAT_COMM_LOSS) && std::isfinite(s.pitch_deg); },
-        3000));
+        3000, Seat::newest));
     std::lock_guard<std::mutex> l(seat.r.m);
     for (const auto& s : seat.states)
         if (std::isfinite(s.pitch_deg)) {

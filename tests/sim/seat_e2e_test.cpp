@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "e2e_util.h"
+#include "seat_driver.h"
 #include "fovea_seat.h"
 #include "seat_modbus_emulator.h"
 #include "seat_serial_emulator.h"
@@ -20,39 +21,6 @@ using namespace fovea;
 using namespace fovea::test;
 
 namespace {
-
-// A seat driver on its thread, collecting its seat.state records.
-struct Seat {
-    Running r;
-    std::vector<fovea_seat_state> states;
-    explicit Seat(const std::string& table) : r(sim::make_adaptor(table)) {
-        r.sink.on_seat = [this](const fovea_seat_state& s) {
-            std::lock_guard<std::mutex> l(r.m);
-            states.push_back(s);
-        };
-    }
-    void move(double p, double roll, uint64_t seq) {
-        DeviceCommand c;
-        c.op = DeviceCommand::SetTarget, c.axis_count = 2, c.seq = seq, c.target[0] = p, c.target[1] = roll;
-        r.sink.push_command(c);
-    }
-    std::vector<fovea_seat_state> snapshot() {
-        std::lock_guard<std::mutex> l(r.m);
-        return states;
-    }
-    // Waits up to ms for a record that satisfies f; the first such record.
-    template <typename F> std::optional<fovea_seat_state> wait_for(F f, int ms) {
-        for (int i = 0; i < ms / 10; ++i) {
-            {
-                std::lock_guard<std::mutex> l(r.m);
-                for (const auto& s : states)
-                    if (f(s)) return s;
-            }
-            sleep_ms(10);
-        }
-        return std::nullopt;
-    }
-};
 
 // Every measured attitude the driver published is one the model had (a
 // truth line within 2 s carries it, to the wire's resolution; the window
@@ -102,13 +70,13 @@ TEST(SeatSerialE2E, TheSeatGoesWhereCommandedAndTheDriverReportsTheModel) {
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     {
         Seat seat(serial_table(emu.path()));
-        ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return std::isfinite(s.pitch_deg); }, 3000));
+        ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return std::isfinite(s.pitch_deg); }, 3000, Seat::any_record));
         seat.move(12, -7, 41);
         auto there = seat.wait_for(
             [](const fovea_seat_state& s) {
                 return s.command_seq == 41 && std::fabs(s.pitch_deg - 12) < 0.2 && std::fabs(s.roll_deg + 7) < 0.2;
             },
-            4000);
+            4000, Seat::any_record);
         ASSERT_TRUE(there);
         auto st = seat.snapshot();
         const fovea_seat_state& last = *there;
@@ -140,7 +108,7 @@ TEST(SeatSerialE2E, CommLossIsFlaggedAndClears) {
     emu.start();
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     Seat seat(serial_table(emu.path()));
-    ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_COMM_LOSS; }, 4000));
+    ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return s.flags & FOVEA_SEAT_COMM_LOSS; }, 4000, Seat::any_record));
     // ... and feedback after it again, without a reconnect.
     ASSERT_TRUE(seat.wait_for(
         [&](const fovea_seat_state& s) {
@@ -148,7 +116,7 @@ TEST(SeatSerialE2E, CommLossIsFlaggedAndClears) {
             if (s.flags & FOVEA_SEAT_COMM_LOSS) seen_loss = true;
             return seen_loss && !(s.flags & FOVEA_SEAT_COMM_LOSS) && std::isfinite(s.pitch_deg);
         },
-        4000));
+        4000, Seat::any_record));
     for (const auto& s : seat.snapshot())
         if (s.flags & FOVEA_SEAT_COMM_LOSS) {
             EXPECT_TRUE(std::isnan(s.pitch_deg)); // unknown, not stale
@@ -168,7 +136,7 @@ TEST(SeatSerialE2E, GarbledFeedbackIsSkippedAndDriveFaultAndEstopShow) {
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     Seat seat(serial_table(emu.path()));
     ASSERT_TRUE(seat.wait_for(
-        [](const fovea_seat_state& s) { return (s.flags & FOVEA_SEAT_FAULT) && s.fault_code == 0x42; }, 4000));
+        [](const fovea_seat_state& s) { return (s.flags & FOVEA_SEAT_FAULT) && s.fault_code == 0x42; }, 4000, Seat::any_record));
     auto st = seat.snapshot();
     size_t good = 0;
     for (const auto& s : st) good += std::isfinite(s.pitch_deg);
@@ -205,7 +173,7 @@ void modbus_move(bool tcp) {
         [](const fovea_seat_state& s) {
             return s.command_seq == 5 && std::fabs(s.pitch_deg + 15) < 0.2 && std::fabs(s.roll_deg - 9.5) < 0.2;
         },
-        4000);
+        4000, Seat::any_record);
     ASSERT_TRUE(there);
     auto st = seat.snapshot();
     EXPECT_TRUE(there->flags & FOVEA_SEAT_ENABLED); // the driver set the enable coil
@@ -237,7 +205,7 @@ TEST(SeatModbusE2E, LateMissingAndGarbledRepliesAreCommLossNotACrash) {
     Background dev([&](std::atomic<bool>& stop) { emu.run(stop); });
     Seat seat(modbus_table(emu, false));
     seat.move(5, 5, 1);
-    ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return std::fabs(s.pitch_deg - 5) < 0.2; }, 5000));
+    ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return std::fabs(s.pitch_deg - 5) < 0.2; }, 5000, Seat::any_record));
     auto st = seat.snapshot();
     size_t loss = 0, good = 0;
     for (const auto& s : st) {
@@ -283,7 +251,7 @@ TEST(SeatModbusE2E, DriveFaultAndEstopAreFlagsWithTheAlarmCode) {
             return (s.flags & FOVEA_SEAT_FAULT) && (s.flags & FOVEA_SEAT_ESTOP) && s.fault_code == 0x7310 &&
                    !(s.flags & FOVEA_SEAT_ENABLED);
         },
-        4000));
+        4000, Seat::any_record));
 }
 
 TEST(SeatModbusE2E, TheDevicesCommTimeoutReturnsTheSeatToNeutralWhenTheHostDies) {

@@ -75,9 +75,8 @@ class Reader:
         self._ws = seg.write_seq_index(self.stream_id)
         self._nt = seg.notify_index(self.stream_id)
         self._notify_addr = seg.base_address + self._nt * 4
-        waits = self._c.waits
-        self._waits = waits if waits and waits.address(stream_id) else None
-        self._wait_addr = waits.address(stream_id) if self._waits else None
+        self._waits = self._c.waits  # None: this reader does not announce its sleeps
+        self._wait_addr = self._waits.address(stream_id) if self._waits else None
 
     def _write_seq(self) -> int:
         return self._seg.u64[self._ws]
@@ -193,7 +192,7 @@ class Reader:
             if self._write_seq() > self.cursor:
                 # Pass the wake-up on, as libfovea does: the writer wakes only
                 # WAKE_FANOUT waiters, each woken one wakes as many more.
-                if not self._waits or self._waits.count(self.stream_id) > 0:
+                if self._wait_addr is None or self._waits.count(self.stream_id) > 0:
                     futex_wake(self._notify_addr, WAKE_FANOUT)
                 return True
 
