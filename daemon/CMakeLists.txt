@@ -12,6 +12,7 @@ add_library(fovea_seat STATIC
   seat/envelope.cpp
   seat/seat_config.cpp
   seat/seat_shaper.cpp
+  seat/seat_ticker.cpp
   seat/washout.cpp)
 add_library(fovea::seat ALIAS fovea_seat)
 target_include_directories(fovea_seat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

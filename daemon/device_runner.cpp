@@ -11,7 +11,7 @@
 #include "graph/stage_graph.h"
 #include "log.h"
 #include "seat/seat_link.h"
-#include "seat/seat_shaper.h"
+#include "seat/seat_ticker.h"
 #include "segment.h"
 
 namespace fovea {
@@ -28,7 +28,7 @@ DeviceRunner::DeviceRunner(BuiltDevice d, Segment& seg, StageGraph& graph, Statu
     if (d.seat && route_.seat_output >= 0) {
         seat_ = std::make_unique<SeatLink>(*d.seat, seat_axes(declared_));
         seat_->output = uint32_t(route_.seat_output);
-        shaper_ = std::make_unique<SeatShaper>(*d.seat);
+        ticker_ = std::make_unique<SeatTicker>(*seat_, uint32_t(declared_.axes.size()));
         seat_->setpoint[0] = d.seat->axis[0].neutral;
         seat_->setpoint[1] = d.seat->axis[1].neutral;
     }
@@ -91,7 +91,7 @@ void DeviceRunner::head_pose(fovea_head_pose& p) {
 void DeviceRunner::publish(uint32_t output, void* record) {
     if (output >= route_.outputs.size()) return; // an output it did not declare
     static_cast<fovea_record_header*>(record)->device_id = id_;
-    if (seat_ && output == seat_->output) seat_overlay(record);
+    if (ticker_ && output == seat_->output) ticker_->overlay(*static_cast<fovea_seat_state*>(record));
     seg_.publish(route_.outputs[output], record);
     graph_.feed(route_.outputs[output], record);
     samples_.fetch_add(1, std::memory_order_relaxed);
@@ -101,85 +101,7 @@ bool DeviceRunner::submit(const DeviceCommand& c) { return commands_.push(c); }
 
 bool DeviceRunner::next_command(DeviceCommand& c) {
     if (commands_.pop(c)) return true;
-    return seat_ && seat_next(c);
-}
-
-// One setpoint per device tick: the driver drains next_command() until it
-// returns false each cycle; the call after a setpoint answers false.
-bool DeviceRunner::seat_next(DeviceCommand& c) {
-    if (seat_emitted_) {
-        seat_emitted_ = false;
-        return false;
-    }
-    SeatLink& link = *seat_;
-    SeatShaper& sh = *shaper_;
-    const int64_t now = mono_ns();
-    if (!seat_started_) {
-        // Start from where the seat is: its first measured attitude, or
-        // neutral when none comes within half a second (no feedback).
-        if (!seat_wait_since_ns_) seat_wait_since_ns_ = now;
-        const bool measured = std::isfinite(measured_[0]) && std::isfinite(measured_[1]);
-        if (!measured && now - seat_wait_since_ns_ < 500'000'000) return false;
-        if (measured) sh.reset(measured_[0], measured_[1]);
-        else sh.reset(link.cfg.axis[0].neutral, link.cfg.axis[1].neutral);
-        seat_started_ = true;
-        seat_last_ns_ = now;
-        seat_epoch_ = link.neutral_epoch.load();
-        SeatIntent in;
-        while (link.intents.pop(in)) {} // nothing meant for a seat we did not know the attitude of
-        link.take_latest(in, seat_latest_seen_);
-        link.shaping.store(true);
-    }
-    const double dt = std::clamp(double(now - seat_last_ns_) * 1e-9, 0.0, 0.1);
-    seat_last_ns_ = now;
-    const uint64_t epoch = link.neutral_epoch.load();
-    if (epoch != seat_epoch_) { // watchdog, vanished controller, release or shutdown
-        seat_epoch_ = epoch;
-        SeatIntent n;
-        n.kind = SeatIntent::Neutral;
-        n.seq = link.neutral_seq.load();
-        sh.apply(n);
-    }
-    // Queued intents and the newest streamed one, in command order; those of
-    // an older epoch were voided by a neutral.
-    SeatIntent in, streamed;
-    const bool have_streamed = link.take_latest(streamed, seat_latest_seen_) && streamed.epoch == epoch;
-    bool streamed_done = !have_streamed;
-    while (link.intents.pop(in)) {
-        if (in.epoch != epoch) continue;
-        if (!streamed_done && streamed.seq < in.seq) sh.apply(streamed), streamed_done = true;
-        sh.apply(in);
-    }
-    if (!streamed_done) sh.apply(streamed);
-    sh.step(dt);
-    c = DeviceCommand{};
-    c.op = DeviceCommand::SetTarget;
-    c.axis_count = uint32_t(declared_.axes.size());
-    c.seq = sh.seq();
-    c.target[link.axes.pitch] = sh.pos(0);
-    c.target[link.axes.roll] = sh.pos(1);
-    link.setpoint[0].store(sh.pos(0), std::memory_order_relaxed);
-    link.setpoint[1].store(sh.pos(1), std::memory_order_relaxed);
-    link.at_neutral.store(sh.at_neutral(), std::memory_order_release);
-    seat_emitted_ = true;
-    return true;
-}
-
-void DeviceRunner::seat_overlay(void* record) {
-    auto& st = *static_cast<fovea_seat_state*>(record);
-    measured_[0] = st.pitch_deg;
-    measured_[1] = st.roll_deg;
-    if (!seat_started_) return; // not shaping yet: the device's own view
-    const SeatShaper& sh = *shaper_;
-    uint32_t f = st.flags & ~uint32_t(FOVEA_SEAT_CONTROLLED | FOVEA_SEAT_WATCHDOG);
-    f |= seat_->daemon_flags.load(std::memory_order_relaxed);
-    if (sh.moving()) f |= FOVEA_SEAT_MOVING;
-    st.flags = f;
-    st.command_seq = sh.seq();
-    st.cmd_pitch_deg = float(sh.pos(0));
-    st.cmd_roll_deg = float(sh.pos(1));
-    st.cmd_pitch_rate_dps = float(sh.vel(0));
-    st.cmd_roll_rate_dps = float(sh.vel(1));
+    return ticker_ && ticker_->next(c);
 }
 
 void DeviceRunner::device_message(std::string_view line) {
@@ -209,12 +131,7 @@ void DeviceRunner::status(fovea_device_state state, uint32_t code, std::string_v
     if (state == FOVEA_DEV_OPENING) { // commands queued before a loss must not act on the new connection
         DeviceCommand stale;
         while (commands_.pop(stale)) {}
-        if (seat_) { // a reconnected seat: start again from its measured attitude
-            seat_started_ = false;
-            seat_wait_since_ns_ = 0;
-            measured_[0] = measured_[1] = NAN;
-            seat_->shaping.store(false);
-        }
+        if (ticker_) ticker_->restart(); // a reconnected seat: start again from its measured attitude
     }
     uint32_t prev = state_.exchange(state);
     error_code_ = code;

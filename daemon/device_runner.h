@@ -4,7 +4,6 @@
 #pragma once
 
 #include <array>
-#include <cmath>
 #include <atomic>
 #include <deque>
 #include <memory>
@@ -24,7 +23,7 @@
 namespace fovea {
 
 class CalibrationMap;
-class SeatShaper;
+class SeatTicker;
 struct SeatLink;
 class Segment;
 class StageGraph;
@@ -83,8 +82,6 @@ private:
     bool next_command(DeviceCommand& c) override;
     void device_message(std::string_view line) override;
     void mark_streams(bool active);
-    bool seat_next(DeviceCommand& c); // the shaper's setpoint for this device tick
-    void seat_overlay(void* record);  // the daemon's flags and setpoint on the device's seat.state
 
     std::string name_, driver_;
     uint16_t id_;
@@ -114,12 +111,7 @@ private:
     SpscQueue<DeviceCommand, 16> commands_;
     // Seat (device thread, but seat_ is shared with the main thread).
     std::unique_ptr<SeatLink> seat_;
-    std::unique_ptr<SeatShaper> shaper_;
-    bool seat_emitted_ = false;      // a setpoint went out since the driver last heard "no more"
-    bool seat_started_ = false;      // the shaper starts from the first measured attitude
-    int64_t seat_last_ns_ = 0, seat_wait_since_ns_ = 0;
-    uint64_t seat_epoch_ = 0, seat_latest_seen_ = 0;
-    double measured_[2] = {NAN, NAN};
+    std::unique_ptr<SeatTicker> ticker_; // the device-thread half (seat/seat_ticker.h)
     uint64_t command_seq_ = 0; // main thread
     mutable std::mutex msg_mu_; // device messages: rare, never on the sample path
     std::deque<std::string> messages_;
