@@ -74,7 +74,9 @@ void DeviceRunner::gaze(fovea_gaze_sample& s) {
     if (route_.gaze == kNoStream) return; // not an eye source: nowhere to go
     s.h.device_id = id_;
     if (calib_) calib_->apply(s); // the first stage: raw measure -> screen, when calibrated by Fovea
-    seg_.publish(route_.gaze, &s);
+    seg_.commit(route_.gaze, &s);
+    visible_ns_.record(mono_ns() - s.h.t_host_ns); // in the ring: a spinning reader has it now
+    seg_.notify(route_.gaze, s.h.t_host_ns);        // the wakes of sleeping readers
     graph_.feed(route_.gaze, &s);
     samples_.fetch_add(1, std::memory_order_relaxed);
     pipeline_ns_.record(mono_ns() - s.h.t_host_ns); // what the daemon adds after the read
@@ -226,7 +228,8 @@ nlohmann::json DeviceRunner::describe() const {
             {"losses", losses_.load()},
             {"error_code", error_code_.load()},
             {"message", message_},
-            {"pipeline_hist", pipeline_ns_.json()}};
+            {"pipeline_hist", pipeline_ns_.json()},
+            {"visible_hist", visible_ns_.json()}};
 }
 
 } // namespace fovea

@@ -97,6 +97,7 @@ private:
     std::atomic<bool> stop_{false};
 
     Histogram pipeline_ns_; // read stamp -> published and through the stage graph
+    Histogram visible_ns_;  // read stamp -> raw gaze record in the ring (before any wake)
 
     std::atomic<uint64_t> samples_{0};
     std::atomic<uint32_t> state_{FOVEA_DEV_ABSENT};

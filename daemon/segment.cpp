@@ -204,7 +204,7 @@ Segment::~Segment() {
     munmap(base_, size_);
 }
 
-uint64_t Segment::publish(StreamId id, void* record) {
+uint64_t Segment::commit(StreamId id, void* record) {
     fovea_stream_desc& d = *descs_[id];
     auto* h = static_cast<fovea_record_header*>(record);
     uint64_t seq = __atomic_load_n(&d.write_seq, __ATOMIC_RELAXED);
@@ -212,14 +212,18 @@ uint64_t Segment::publish(StreamId id, void* record) {
     h->size = uint16_t(d.record_size);
     h->seq = seq;
     fovea_ring_write(base_, &d, seq, record);
+    // Seq_cst, before notify() reads the waiter counts (§4.5's Dekker pair).
     __atomic_fetch_add(&hdr_->notify_any, 1u, __ATOMIC_SEQ_CST);
-    wake(&d.notify, waits_->waited(id), wake_[id], h->t_host_ns);
-    wake(&hdr_->notify_any, waits_->waited_any(), wake_any_, h->t_host_ns);
+    return seq;
+}
+
+void Segment::notify(StreamId id, int64_t t_host_ns) {
+    wake(&descs_[id]->notify, waits_->waited(id), wake_[id], t_host_ns);
+    wake(&hdr_->notify_any, waits_->waited_any(), wake_any_, t_host_ns);
     if (watched_[id].load(std::memory_order_relaxed)) {
         uint64_t one = 1;
         (void)!write(watch_fd_.load(std::memory_order_relaxed), &one, sizeof one);
     }
-    return seq;
 }
 
 // The syscall is most of a publish's cost (a FUTEX_WAKE nobody sleeps on

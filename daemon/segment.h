@@ -59,7 +59,16 @@ public:
     // The one place the daemon stamps a record header: type and size from the
     // stream's spec, and seq. Producers set device_id, flags and the times.
     // Single writer per stream; lock-free, allocation-free. Returns the seq.
-    uint64_t publish(StreamId id, void* record);
+    // publish = commit (the record is in the ring: a spinning reader has it)
+    // then notify (the wakes of sleeping readers, the watcher); the two halves
+    // are apart only so the device runner can time them separately.
+    uint64_t publish(StreamId id, void* record) {
+        uint64_t seq = commit(id, record);
+        notify(id, static_cast<const fovea_record_header*>(record)->t_host_ns);
+        return seq;
+    }
+    uint64_t commit(StreamId id, void* record);
+    void notify(StreamId id, int64_t t_host_ns);
 
     // In-process watcher (the UDP publisher): publishing on a watched stream
     // also signals event_fd. One write, whatever the reader count.

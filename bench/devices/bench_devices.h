@@ -9,6 +9,7 @@
 namespace fovea::bench {
 
 nlohmann::json decode_cost(int records);
-nlohmann::json pty_latency(int samples, double rate_hz, const std::string& bin_dir);
+// keep_awake: SCHED_IDLE spinners keep every vCPU out of idle meanwhile.
+nlohmann::json pty_latency(int samples, double rate_hz, const std::string& bin_dir, bool keep_awake);
 
 } // namespace fovea::bench

@@ -1,4 +1,4 @@
-// fovea-bench-devices [--json] [--records N] [--samples N] [--rate HZ]
+// fovea-bench-devices [--json] [--records N] [--samples N] [--rate HZ] [--keep-awake]
 // (`fovea bench devices --json`). Measurements, not tests: medians and p99.
 #include <limits.h>
 #include <unistd.h>
@@ -14,10 +14,13 @@ int main(int argc, char** argv) {
     bool json = false;
     int records = 200000, samples = 2000;
     double rate = 500;
+    bool keep_awake = false;
     app.add_flag("--json", json, "print JSON (always JSON; the flag is accepted for `fovea bench`)");
     app.add_option("--records", records, "records per codec pass");
     app.add_option("--samples", samples, "latency samples per path");
     app.add_option("--rate", rate, "records per second written into the pty");
+    app.add_flag("--keep-awake", keep_awake,
+                 "SCHED_IDLE spinners keep the vCPUs out of idle (as `fovea bench latency --keep-awake`)");
     CLI11_PARSE(app, argc, argv);
     char buf[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
@@ -26,7 +29,7 @@ int main(int argc, char** argv) {
     nlohmann::json out;
     out["bench"] = "devices";
     out["decode"] = fovea::bench::decode_cost(records);
-    out["latency"] = fovea::bench::pty_latency(samples, rate, dir);
+    out["latency"] = fovea::bench::pty_latency(samples, rate, dir, keep_awake);
     std::cout << out.dump(2) << std::endl;
     return 0;
 }

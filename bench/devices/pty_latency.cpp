@@ -3,8 +3,11 @@
 // carry a sequence number, noting CLOCK_MONOTONIC just before write(). Three
 // receivers, one after another: (a) a plain poll+read of the slave (the pty
 // itself), (b) the ISCAN adaptor in-process, stamped in its SampleSink, (c) a
-// real fovead owning the slave, read by a shared-memory client spinning on
-// the gaze stream. The daemon's share is (c) minus (a).
+// real fovead owning the slave, read by a shared-memory client waiting on
+// the gaze stream's futex. The daemon's share is (c) minus (a); fovead's own
+// histograms split it into read -> record in the ring and read -> after the
+// wakes and the stage graph. keep_awake: SCHED_IDLE spinners keep the vCPUs
+// out of idle during every path (bench/common/keep_awake.h).
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -23,6 +26,7 @@
 #include "fovea/fovea.hpp"
 #include "harness.h"
 #include "iscan/codec.h"
+#include "keep_awake.h"
 #include "foundation/clock.h"
 #include "pty.h"
 #include "serial_port.h"
@@ -110,8 +114,22 @@ nlohmann::json adaptor_path(int samples, double rate, const std::string& link) {
     return {{"write_to_sample", summary_us(total)}, {"read_to_sample", summary_us(adaptor_only)}};
 }
 
-// fovead's own per-sample pipeline histogram (read -> published), from the
-// control socket's status.
+// Percentiles of one of fovead's sparse histograms [[upper_ns, count], ...]
+// (bucket upper bounds, µs).
+nlohmann::json hist_percentiles(const nlohmann::json& h) {
+    double total = 0;
+    for (auto& b : h) total += b[1].get<double>();
+    auto pct = [&](double p) {
+        double acc = 0;
+        for (auto& b : h)
+            if ((acc += b[1].get<double>()) >= p / 100 * total) return b[0].get<double>() / 1e3;
+        return double(NAN);
+    };
+    return {{"n", total}, {"p50_us_le", pct(50)}, {"p90_us_le", pct(90)}, {"p99_us_le", pct(99)}};
+}
+
+// fovead's own per-sample histograms, from the control socket's status:
+// read -> published and through the graph, and read -> record in the ring.
 nlohmann::json daemon_pipeline(const std::string& runtime) {
     int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
     sockaddr_un a{};
@@ -126,17 +144,9 @@ nlohmann::json daemon_pipeline(const std::string& runtime) {
         ssize_t n;
         while (buf.find('\n') == std::string::npos && (n = read(fd, b, sizeof b)) > 0) buf.append(b, size_t(n));
         try {
-            // [[upper_ns, count], ...] -> percentiles (bucket upper bounds, µs).
-            auto h = nlohmann::json::parse(buf.substr(0, buf.find('\n')))["devices"][0]["pipeline_hist"];
-            double total = 0;
-            for (auto& b : h) total += b[1].get<double>();
-            auto pct = [&](double p) {
-                double acc = 0;
-                for (auto& b : h)
-                    if ((acc += b[1].get<double>()) >= p / 100 * total) return b[0].get<double>() / 1e3;
-                return double(NAN);
-            };
-            out = {{"n", total}, {"p50_us_le", pct(50)}, {"p90_us_le", pct(90)}, {"p99_us_le", pct(99)}};
+            auto dev = nlohmann::json::parse(buf.substr(0, buf.find('\n')))["devices"][0];
+            out = hist_percentiles(dev["pipeline_hist"]);
+            out["read_to_visible"] = hist_percentiles(dev["visible_hist"]);
         } catch (const std::exception& e) {
             out = {{"error", e.what()}};
         }
@@ -206,10 +216,12 @@ nlohmann::json daemon_path(int samples, double rate, const std::string& link, co
 
 } // namespace
 
-nlohmann::json pty_latency(int samples, double rate, const std::string& bin_dir) {
+nlohmann::json pty_latency(int samples, double rate, const std::string& bin_dir, bool keep_awake) {
     std::string link = fmt::format("/tmp/fovea-bench-pty-{}", getpid());
+    KeepAwake awake(keep_awake);
     nlohmann::json out;
     out["rate_hz"] = rate;
+    out["keep_awake"] = keep_awake;
     out["pty_write_to_read"] = plain_read(samples, rate, link);
     out["adaptor_in_process"] = adaptor_path(samples, rate, link);
     out["fovead_shm_client"] = daemon_path(samples, rate, link, bin_dir, "");

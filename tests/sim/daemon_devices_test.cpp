@@ -29,6 +29,33 @@ std::string device_state(DaemonProcess& d, const std::string& name) {
     return "?";
 }
 
+// The eye source's two timing histograms, taken when no sample is in
+// flight: one entry per published raw sample each, and a sample is in the
+// ring before its wakes and the graph, so every quantile of read -> visible
+// is at most that of read -> published.
+void expect_visible_before_published(DaemonProcess& d, const std::string& name, size_t samples) {
+    auto st = d.status();
+    for (auto& dev : st["devices"]) {
+        if (dev["name"] != name) continue;
+        auto quantile = [](const nlohmann::json& h, double q) {
+            double total = 0, acc = 0;
+            for (auto& b : h) total += b[1].get<double>();
+            for (auto& b : h)
+                if ((acc += b[1].get<double>()) >= q * total) return b[0].get<double>();
+            return -1.0;
+        };
+        double n_vis = 0, n_pub = 0;
+        for (auto& b : dev["visible_hist"]) n_vis += b[1].get<double>();
+        for (auto& b : dev["pipeline_hist"]) n_pub += b[1].get<double>();
+        EXPECT_EQ(n_vis, double(samples)) << "one visible stamp per published raw sample";
+        EXPECT_EQ(n_pub, double(samples));
+        for (double q : {0.5, 0.9, 0.99})
+            EXPECT_LE(quantile(dev["visible_hist"], q), quantile(dev["pipeline_hist"], q)) << "quantile " << q;
+        return;
+    }
+    ADD_FAILURE() << "no device " << name << " in the status";
+}
+
 template <typename R>
 std::vector<R> drain(fovea::Reader<R>& r, std::vector<R>& acc) {
     std::vector<R> buf(4096);
@@ -192,6 +219,7 @@ TEST(DaemonDevices, DeviceLogReplaysThroughFoveadToTheChk) {
     size_t off = want.size() - g.size();
     EXPECT_LE(off, want.size() / 2) << "the client attached late";
     for (size_t i = 0; i < g.size(); ++i) ASSERT_EQ(sim::gaze_json(g[i]), want[off + i]) << "sample " << i;
+    expect_visible_before_published(d, "eyes", want.size()); // the log has ended: nothing in flight
 }
 
 TEST(DaemonDevices, SmiCalibrationPassesThroughTheControlSocket) {
