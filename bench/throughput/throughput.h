@@ -31,6 +31,7 @@ struct WriterCostOptions {
     std::vector<int> readers{1, 8, 32, 64};
     double seconds = 2;  // per reader count
     double rate_hz = 2000;
+    bool keep_awake = false; // SCHED_IDLE spinners keep the vCPUs out of idle (bench/common/keep_awake.h)
 };
 nlohmann::json writer_cost(const WriterCostOptions& o);
 

@@ -12,6 +12,7 @@
 #include "fovea_ring.h"
 #include "foundation/clock.h"
 #include "foundation/futex.h"
+#include "keep_awake.h"
 #include "segment.h"
 #include "stats.h"
 #include "throughput.h"
@@ -61,6 +62,7 @@ nlohmann::json writer_cost(const WriterCostOptions& o) {
     nlohmann::json out = nlohmann::json::array();
     for (int n : o.readers) {
         TempRuntime rt;
+        KeepAwake awake(o.keep_awake); // wakes then find a running vCPU, not a halted one
         Segment seg(rt.path(), classic_streams());
         std::atomic<bool> stop{false};
         std::atomic<uint64_t> got{0};
@@ -92,6 +94,7 @@ nlohmann::json writer_cost(const WriterCostOptions& o) {
         munmap(waits, sizeof *waits);
         nlohmann::json row = summary_us(cost_us);
         row["readers"] = n;
+        row["keep_awake"] = o.keep_awake;
         row["reads_per_reader_per_publish"] = std::round(double(got.load()) / double(n) / double(count) * 1000) / 1000;
         out.push_back(row);
     }
