@@ -46,7 +46,7 @@ std::map<std::string, double*> param_table(fovea::EventDetectorParams& p) {
             {"noise_factor", &p.noise_factor}, {"min_onset_dps", &p.min_onset_dps},
             {"min_peak_dps", &p.min_peak_dps}, {"min_saccade_ms", &p.min_saccade_ms},
             {"max_saccade_ms", &p.max_saccade_ms}, {"max_pso_ms", &p.max_pso_ms},
-            {"pso_factor", &p.pso_factor}, {"offset_fraction", &p.offset_fraction}, {"pso_quiet_ms", &p.pso_quiet_ms}, {"resume_fraction", &p.resume_fraction}, {"min_blink_ms", &p.min_blink_ms},
+            {"pso_factor", &p.pso_factor}, {"offset_fraction", &p.offset_fraction}, {"pso_quiet_ms", &p.pso_quiet_ms}, {"pso_max_ratio", &p.pso_max_ratio}, {"resume_fraction", &p.resume_fraction}, {"min_blink_ms", &p.min_blink_ms},
             {"blink_pre_ms", &p.blink_pre_ms}, {"blink_post_ms", &p.blink_post_ms},
             {"pursuit_dps", &p.pursuit_dps}, {"pursuit_ref_ms", &p.pursuit_ref_ms}, {"pursuit_exp", &p.pursuit_exp}, {"pursuit_back_ms", &p.pursuit_back_ms}, {"pursuit_ahead_ms", &p.pursuit_ahead_ms},
             {"min_pursuit_ms", &p.min_pursuit_ms}};
@@ -139,9 +139,9 @@ struct GridPoint {
 
 std::vector<GridPoint> make_grid(const fovea::EventDetectorParams& base) {
     const std::vector<std::pair<std::string, std::vector<double>>> axes = {
-        {"noise_factor", {4, 4.5, 5}},
-        {"pso_factor", {0.7, 0.8, 0.9}},
-        {"pursuit_dps", {3, 4, 5}},
+        {"noise_factor", {3.5, 4, 4.5, 5}},
+        {"pso_factor", {0.8, 0.9, 1.0, 1.1}},
+        {"pursuit_dps", {2, 3, 4, 5, 6}},
         {"pursuit_exp", {0, 1}},
         {"min_pursuit_ms", {60, 150}},
         {"pursuit_back_ms", {300, 500}},

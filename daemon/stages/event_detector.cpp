@@ -27,6 +27,11 @@ EventDetector::EventDetector(const EventDetectorParams& p) : p_(p) {
     // The look-ahead must cover every window that looks forward.
     const int need = m_ + std::max({pso_n_ + 2, pursuit_ahead_n_ + 1, blink_pre_n_ + min_blink_n_}) + 1;
     delay_ = std::clamp(std::max(samples(p_.delay_ms, r, 1, kRing - 64), need), 1, kRing - 64);
+    // Fixation vs pursuit is decided as soon as every forward window is
+    // covered; the rest of the look-ahead (14 ms at the defaults) is the
+    // longest pursuit run that can be merged back into the fixations around it.
+    decide_lag_ = std::min(need, delay_);
+    min_pursuit_run_n_ = delay_ - decide_lag_;
     hist_cap_ = std::clamp(int(p_.noise_window_s * r), 200, kHist);
     for (int n = 0; n < kRing; ++n) { // pow() once here, not per sample
         const double t_ms = std::max(n, 1) * 1e3 / r;
@@ -37,7 +42,7 @@ EventDetector::EventDetector(const EventDetectorParams& p) : p_(p) {
 }
 
 void EventDetector::reset() {
-    n_ = emitted_ = 0;
+    n_ = emitted_ = decided_ = 0;
     ring_.fill(Slot{});
     hist_.fill(0);
     hist_len_ = hist_head_ = 0;
@@ -89,11 +94,13 @@ void EventDetector::push(int64_t t_ns, double x_px, double y_px, bool valid, Eve
         velocity_at(c);
         classify(c);
     }
+    while (n_ - decided_ > uint64_t(decide_lag_)) decide(decided_++);
     while (n_ - emitted_ > uint64_t(delay_)) emit(emitted_++, sink);
 }
 
 void EventDetector::flush(EventSink& sink) {
     // Samples whose velocity was never computed keep v = NaN (treated as loss).
+    while (decided_ < n_) decide(decided_++);
     while (emitted_ < n_) emit(emitted_++, sink);
     close_event(sink);
 }
@@ -209,6 +216,11 @@ void EventDetector::classify(uint64_t c) {
             state_ = State::Candidate;
             return;
         }
+        // Faster than the saccade itself: not its wobble, the saccade goes on.
+        if (!bad && v > p_.pso_max_ratio * cand_vmax_) {
+            state_ = State::Candidate;
+            return;
+        }
         // Within max_pso after a saccade everything above the PSO threshold is
         // wobble (no new saccade starts that soon); the PSO ends after
         // pso_quiet samples below it, or at the window's end.
@@ -219,7 +231,13 @@ void EventDetector::classify(uint64_t c) {
             ++pso_quiet_;
         }
         if (bad || pso_quiet_ >= pso_quiet_n_ || c - sac_end_ >= uint64_t(pso_n_)) {
-            if (pso_last_ > sac_end_) label_range(sac_end_ + 1, pso_last_ + 1, EyeClass::Pso);
+            // The last fast sample's velocity spans m_ samples ahead: the
+            // wobble moves the eye until then (valid samples only).
+            if (pso_last_ > sac_end_) {
+                uint64_t stop = pso_last_ + 1;
+                for (int j = 0; j < m_ && stop < n_ && at(stop).valid; ++j) ++stop;
+                label_range(sac_end_ + 1, stop, EyeClass::Pso);
+            }
             state_ = State::Idle;
         }
         return;
@@ -259,24 +277,37 @@ void EventDetector::classify(uint64_t c) {
         while (on > emitted_ + 1 && on + 4 > cand_start_ && std::isfinite(at(on - 1).v) &&
                at(on - 1).v < at(on).v && at(on - 1).v > pso_thr)
             --on;
-        label_range(on, c, EyeClass::Saccade);
-        sac_end_ = c - 1;
+        // On arrival the saccade ends at its furthest forward sample: the
+        // reversal (forward velocity < 0 at c) lies between c - 1 and c + 1,
+        // so the position peak is c - 1 or c.
+        uint64_t end = c;
+        if (arrived) {
+            const Slot& prev = at(c - 1);
+            if ((sc.x - prev.x) * dir_x_ + (sc.y - prev.y) * dir_y_ > 0) end = c + 1;
+        }
+        label_range(on, end, EyeClass::Saccade);
+        sac_end_ = end - 1;
         pso_last_ = sac_end_;
         pso_quiet_ = 0;
         state_ = State::Pso;
-        if (v > pso_thr) pso_last_ = c;
-        else pso_quiet_ = 1;
+        if (end == c) { // c is the PSO's first sample
+            if (v > pso_thr) pso_last_ = c;
+            else pso_quiet_ = 1;
+        }
         return;
     }
     }
 }
 
-bool EventDetector::near_blink(uint64_t k) {
-    // Drop runs that ended too long ago to matter for any unemitted sample.
+void EventDetector::drop_old_runs(uint64_t k) {
+    // Runs that ended too long ago to matter for sample k or any later one.
     while (runs_len_ && runs_[runs_head_].end != UINT64_MAX && runs_[runs_head_].end + blink_post_n_ < k) {
         runs_head_ = (runs_head_ + 1) % runs_.size();
         --runs_len_;
     }
+}
+
+bool EventDetector::near_blink(uint64_t k) const {
     for (uint32_t j = 0; j < runs_len_; ++j) {
         const LossRun& r = runs_[(runs_head_ + j) % runs_.size()];
         if (k + blink_pre_n_ >= r.start && (r.end == UINT64_MAX || k < r.end + blink_post_n_)) return true;
@@ -296,7 +327,12 @@ bool EventDetector::slow_is_pursuit(uint64_t k) {
     int hi = 0;
     int lo = int(std::min<uint64_t>(uint64_t(pursuit_back_n_), k - slow_start_));
     while (lo > 0 && k - uint64_t(lo) + kRing <= n_) --lo; // stay inside the ring
-    while (hi < pursuit_ahead_n_ && k + hi + 1 < n_ && slow(at(k + hi + 1))) ++hi;
+    // Ahead only over samples already classified slow: not into a saccade
+    // candidate or a pending PSO whose labels are not written yet.
+    const uint64_t known = state_ == State::Candidate ? cand_start_
+                           : state_ == State::Pso     ? sac_end_ + 1
+                                                      : n_ - std::min<uint64_t>(n_, uint64_t(m_));
+    while (hi < pursuit_ahead_n_ && k + hi + 1 < known && slow(at(k + hi + 1))) ++hi;
     if (lo + hi < min_pursuit_n_) return false; // too short to tell drift from motion
     const Slot& c = at(k);
     double st = 0, sx = 0, sy = 0, stt = 0, stx = 0, sty = 0;
@@ -320,27 +356,53 @@ bool EventDetector::slow_is_pursuit(uint64_t k) {
     return bx * bx + by * by > pursuit_thr2_[std::min(lo + hi, kRing - 1)];
 }
 
-void EventDetector::emit(uint64_t k, EventSink& sink) {
+void EventDetector::decide(uint64_t k) {
+    // Fixation or pursuit for a slow sample, min_pursuit_run samples before
+    // it is emitted (blink margins and saccade/PSO labels are known by then).
     Slot& s = at(k);
-    // Lid artefacts around a blink-length loss belong to the blink, whatever
-    // the velocity rules made of them.
-    EyeClass c = s.label;
+    const EyeClass c = s.label;
     const bool blink = near_blink(k);
     const bool slow_now = s.valid && !blink && c != EyeClass::Saccade && c != EyeClass::Pso && c != EyeClass::Blink;
     if (!(slow_now && prev_slow_)) slow_start_ = k;
     prev_slow_ = slow_now;
-    if (blink) c = EyeClass::Blink;
+    s.slow = EyeClass::None;
+    if (blink || c != EyeClass::None || !s.valid) return;
+    // The slope over +-h barely changes between neighbours: refit every
+    // other sample within a slow run.
+    if (!(pursuit_cache_k_ + 1 == k && pursuit_cache_fresh_)) {
+        pursuit_cache_ = slow_is_pursuit(k);
+        pursuit_cache_fresh_ = true;
+    } else {
+        pursuit_cache_fresh_ = false;
+    }
+    pursuit_cache_k_ = k;
+    s.slow = pursuit_cache_ ? EyeClass::Pursuit : EyeClass::Fixation;
+}
+
+void EventDetector::merge_short_pursuit(uint64_t k) {
+    // A pursuit run that starts after a fixation and gives way to fixation
+    // again within min_pursuit_run samples is a fragment of one fixation (the
+    // slope test flickering at its threshold): merge it into the fixation.
+    uint64_t j = k + 1;
+    while (j < k + uint64_t(min_pursuit_run_n_) && j < decided_ && at(j).label == EyeClass::None &&
+           at(j).slow == EyeClass::Pursuit)
+        ++j;
+    if (j >= k + uint64_t(min_pursuit_run_n_) || j >= decided_) return;
+    const Slot& end = at(j);
+    if (end.label != EyeClass::None || end.slow != EyeClass::Fixation) return; // ends in a saccade, blink, loss
+    for (uint64_t i = k; i < j; ++i) at(i).slow = EyeClass::Fixation;
+}
+
+void EventDetector::emit(uint64_t k, EventSink& sink) {
+    Slot& s = at(k);
+    // Lid artefacts around a blink-length loss belong to the blink, whatever
+    // the velocity rules made of them.
+    drop_old_runs(k);
+    EyeClass c = s.label;
+    if (near_blink(k)) c = EyeClass::Blink;
     else if (c == EyeClass::None && s.valid) {
-        // The slope over +-h barely changes between neighbours: refit every
-        // other sample within a slow run.
-        if (!(pursuit_cache_k_ + 1 == k && pursuit_cache_fresh_)) {
-            pursuit_cache_ = slow_is_pursuit(k);
-            pursuit_cache_fresh_ = true;
-        } else {
-            pursuit_cache_fresh_ = false;
-        }
-        pursuit_cache_k_ = k;
-        c = pursuit_cache_ ? EyeClass::Pursuit : EyeClass::Fixation;
+        if (s.slow == EyeClass::Pursuit && ev_class_ == EyeClass::Fixation) merge_short_pursuit(k);
+        c = s.slow == EyeClass::Pursuit ? EyeClass::Pursuit : EyeClass::Fixation;
     }
     s.label = c;
     LabelledSample out;

@@ -62,16 +62,20 @@ struct EventDetectorParams {
     double velocity_window_ms = 4; // Savitzky-Golay derivative window (short: keeps the PSO reversal sharp)
     double noise_window_s = 8;     // speed histogram for the adaptive thresholds
     double peak_start_dps = 300;   // first peak threshold of the iteration
-    double noise_factor = 5;       // k in median + k·MAD
+    double noise_factor = 4;       // k in median + k·MAD
     double min_onset_dps = 20;     // floors for very quiet data
     double min_peak_dps = 50;
     double min_saccade_ms = 8;
     double max_saccade_ms = 120;
     double max_pso_ms = 36;
-    double pso_factor = 0.8;       // PSO: speed > pso_factor · onset threshold
+    double pso_factor = 1.0;       // PSO: speed > pso_factor · onset threshold
     double offset_fraction = 0.0;  // saccade ends when its forward speed drops below this fraction of its peak
     double resume_fraction = 0.3;  // forward speed (of peak) that resumes a saccade right after its end
     double pso_quiet_ms = 6;       // PSO ends after this long below the PSO threshold
+    // A post-saccadic wobble is slower than the saccade it follows: speed
+    // above pso_max_ratio x the saccade's peak speed in the PSO window means
+    // the saccade goes on (it stopped early, at a hesitation), not a PSO.
+    double pso_max_ratio = 1;
     double min_blink_ms = 10;
     double blink_pre_ms = 40, blink_post_ms = 120; // lid-artefact margins around loss
     // Pursuit: the regression slope over the slow run must exceed what
@@ -81,7 +85,7 @@ struct EventDetectorParams {
     double pursuit_dps = 5;
     double pursuit_exp = 1;
     double pursuit_ref_ms = 200;
-    double min_pursuit_ms = 150;   // less sustained motion than this is a fixation
+    double min_pursuit_ms = 60;    // less sustained motion than this is a fixation
     double pursuit_back_ms = 500;  // regression window: this far back ...
     double pursuit_ahead_ms = 80;  // ... and ahead (within the slow run)
 
@@ -92,11 +96,11 @@ struct EventDetectorParams {
     static EventDetectorParams moving_stimuli() {
         EventDetectorParams p;
         p.noise_factor = 4.5;
-        p.pso_factor = 0.9;
+        p.pso_factor = 1.0;
         p.pursuit_dps = 3;
         p.pursuit_exp = 1;
         p.min_pursuit_ms = 60;
-        p.pursuit_back_ms = 500;
+        p.pursuit_back_ms = 300;
         return p;
     }
 };
@@ -124,6 +128,7 @@ private:
         float px = NAN, py = NAN;
         double x = NAN, y = NAN, v = NAN, vx = 0, vy = 0;
         EyeClass label = EyeClass::None;
+        EyeClass slow = EyeClass::None; // fixation/pursuit decision of a slow sample
         bool valid = false;
     };
     Slot& at(uint64_t i) { return ring_[i % kRing]; }
@@ -132,7 +137,10 @@ private:
     void classify(uint64_t c);
     void emit(uint64_t k, EventSink& sink);
     bool slow_is_pursuit(uint64_t k);
-    bool near_blink(uint64_t k);
+    bool near_blink(uint64_t k) const;
+    void drop_old_runs(uint64_t k);
+    void decide(uint64_t k);
+    void merge_short_pursuit(uint64_t k);
     void track_loss(uint64_t i, bool valid);
     void label_range(uint64_t a, uint64_t b, EyeClass c); // [a, b)
     void event_step(const Slot& s, uint64_t k, EventSink& sink);
@@ -143,6 +151,8 @@ private:
     int pso_quiet_n_ = 3, blink_pre_n_ = 13, blink_post_n_ = 15, pursuit_back_n_ = 20, pursuit_ahead_n_ = 20, min_pursuit_n_ = 20;
     uint64_t n_ = 0;        // samples pushed
     uint64_t emitted_ = 0;  // samples emitted
+    uint64_t decided_ = 0;  // samples with a fixation/pursuit decision
+    int decide_lag_ = 50, min_pursuit_run_n_ = 0;
     std::array<Slot, kRing> ring_{};
     std::array<float, kRing> pursuit_thr2_{}; // squared slope threshold by window length (samples)
 

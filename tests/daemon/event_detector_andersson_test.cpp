@@ -43,9 +43,10 @@ TEST(EventDetectorAndersson, ImageKappaTargets) {
             }
     }
     ASSERT_GT(files, 0u);
-    EXPECT_GE(k[1].kappa(), 0.70) << "fixation";
-    EXPECT_GE(k[2].kappa(), 0.85) << "saccade";
-    EXPECT_GE(k[3].kappa(), 0.65) << "PSO";
+    // The floors (the previous release's in-sample kappa).
+    EXPECT_GE(k[1].kappa(), 0.787) << "fixation";
+    EXPECT_GE(k[2].kappa(), 0.874) << "saccade";
+    EXPECT_GE(k[3].kappa(), 0.690) << "PSO";
     RecordProperty("kappa_fixation", std::to_string(k[1].kappa()));
     RecordProperty("kappa_saccade", std::to_string(k[2].kappa()));
     RecordProperty("kappa_pso", std::to_string(k[3].kappa()));

@@ -4,7 +4,7 @@ fovea_gtest(test_stages_filters
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/one_euro_test.cpp ${CMAKE_CURRENT_LIST_DIR}/filters_test.cpp
   LIBS fovea_stages fovea_observer)
 fovea_gtest(test_stages_events
-  SOURCES ${CMAKE_CURRENT_LIST_DIR}/event_detector_test.cpp
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/event_detector_test.cpp ${CMAKE_CURRENT_LIST_DIR}/event_detector_pso_test.cpp
   LIBS fovea_stages fovea_observer)
 fovea_gtest(test_stages_vergence
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/vergence_test.cpp
