@@ -111,7 +111,10 @@ def kappa_moving(d):
     """Cross-validated kappa per stimulus and class against REMoDNaV and the coders."""
     j = load(d, "events")
     classes = ["fixation", "saccade", "pso", "pursuit"]
+    before = d / "events_before.json"  # the previous detector, same run (docs/accuracy.md §4)
     rows = {"Fovea, CV, one setting": j["cv"]["kappa"],
+            "Fovea before, CV, stimulus-aware": load(d, "events_before")["cv"]["stimulus_aware"]["kappa"]
+            if before.exists() else None,
             "Fovea, CV, stimulus-aware": j["cv"]["stimulus_aware"]["kappa"],
             "REMoDNaV 1.1.1": j["baselines"].get("remodnav"),
             "human MN vs RA": j["baselines"]["human_mn_vs_ra"]}
