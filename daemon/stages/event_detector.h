@@ -17,11 +17,15 @@
 // crosses the onset threshold on the way to a peak and end on arrival, when
 // the eye stops moving forward along the saccade (or slows below onset);
 // renewed forward motion right after resumes the saccade; PSOs are the
-// above-threshold wobble within max_pso_ms after a saccade; blinks are signal-loss runs >= min_blink_ms, widened by
-// the lid-artefact margin; pursuit is a slow segment whose smoothed speed
-// (regression slope over the slow run, pursuit_back_ms back to
-// pursuit_ahead_ms ahead, covering >= min_pursuit_ms) is above a threshold
-// that falls with the window length (pursuit_dps, pursuit_exp).
+// above-threshold wobble within max_pso_ms after a saccade, never faster than
+// the saccade itself (faster motion there continues the saccade); blinks are
+// signal-loss runs >= min_blink_ms, widened by the lid-artefact margin;
+// pursuit is a slow segment whose smoothed speed (regression slope over the
+// slow run, pursuit_back_ms back to pursuit_ahead_ms ahead, covering >=
+// min_pursuit_ms) is above a threshold that falls with the window length
+// (pursuit_dps, pursuit_exp). Fixation vs pursuit is decided as soon as the
+// forward windows are covered; the look-ahead left until emission merges
+// shorter pursuit runs between fixations into one fixation.
 // Short signal loss (< min_blink_ms) is labelled None. The input's nominal
 // rate must be given (rate_hz): velocities need the sample spacing to be
 // within 0.25-4x of it, else they count as a gap. Bounded memory (fixed
