@@ -34,7 +34,9 @@ add_library(fovead_core STATIC
   graph/events_node.cpp
   graph/filter_node.cpp
   graph/gaze3d_node.cpp
+  graph/head_world_node.cpp
   graph/predict_node.cpp
+  graph/seat_attitude.cpp
   graph/stage_graph.cpp
   runtime_dir.cpp
   seat/seat_service.cpp

@@ -17,6 +17,7 @@
 #include "graph/predict_node.h"
 #include "graph/filter_node.h"
 #include "graph/gaze3d_node.h"
+#include "graph/head_world_node.h"
 #include "log.h"
 
 #ifndef FOVEA_VERSION
@@ -101,6 +102,10 @@ std::unique_ptr<StageGraph> Daemon::make_graph(const DaemonConfig& cfg, const De
         if (r.predicted != kNoStream)
             g->add(std::make_unique<PredictNode>(cfg, r.gaze, r.predicted, "predict" + at, r.rate_hz));
     }
+    for (const HeadWorldRoute& r : plan.head_world)
+        g->add(std::make_unique<HeadWorldNode>(cfg, seg, r.head, r.world,
+                                               r.head == FOVEA_STREAM_HEAD_POSE ? "head_world" : "head_world@" + r.source,
+                                               r.seat));
     g->seal();
     return g;
 }

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "fovea_seat.h"
+
 namespace fovea {
 
 namespace {
@@ -150,9 +152,14 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
                 else plan.derived.push_back(dr);
             }
         }
-        if (b.caps.roles.has(kRoleHead))
+        if (b.caps.roles.has(kRoleHead)) {
             r.head = r.primary_head ? StreamId(FOVEA_STREAM_HEAD_POSE)
                                     : add(like(FOVEA_STREAM_HEAD_POSE, stream_name("head_pose", n, cfg, e)));
+            StreamSpec w = like(FOVEA_STREAM_HEAD_POSE, r.primary_head ? "head.world" : stream_name("head.world", n, cfg, e));
+            w.record_type = FOVEA_REC_HEAD_WORLD;
+            r.head_world = add(std::move(w));
+            plan.head_world.push_back({r.head, r.head_world, kNoStream, n});
+        }
         r.primary_seat = &b == seat;
         for (const OutputDecl& o : b.caps.outputs) {
             const bool seat_state = b.seat && o.kind == "seat.state" && r.seat_output < 0;
@@ -172,6 +179,7 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
             throw ConfigError(fmt::format("{}: [vergence] transmitter = \"seat\" needs a seat device (none is configured)",
                                           cfg.source));
         for (DerivedRoute& dr : plan.derived) dr.seat = plan.primary_seat_stream;
+        for (HeadWorldRoute& hw : plan.head_world) hw.seat = plan.primary_seat_stream;
     }
     return plan;
 }

@@ -1,9 +1,10 @@
 // Builds every configured device's adaptor (so validating its options),
 // decides which eye and which head source is primary, and lays out the
 // stream table: the seven classic streams (fed by the primaries), then
-// "KIND@DEVICE" for every other source, its configured derived streams and
-// every output a device declares; the primary seat's state is plain
-// "seat.state". The one place roles are read.
+// "KIND@DEVICE" for every other source, its configured derived streams,
+// each head source's world pose and every output a device declares; the
+// primary seat's state is plain "seat.state" and the primary head's world
+// pose "head.world". The one place roles are read.
 #pragma once
 
 #include <memory>
@@ -22,6 +23,7 @@ namespace fovea {
 struct DeviceRoute {
     StreamId gaze = kNoStream; // eye role: raw gaze
     StreamId head = kNoStream; // head role: head pose
+    StreamId head_world = kNoStream; // head role: its pose in the room (head.world[@NAME])
     std::vector<StreamId> outputs; // one per Capabilities::outputs entry
     bool primary_eye = false, primary_head = false;
     bool primary_seat = false; // its seat.state is "seat.state", not "seat.state@NAME"
@@ -40,6 +42,15 @@ struct DerivedRoute {
     double rate_hz = 0;        // its nominal rate: sizes the nodes
 };
 
+// The world pose of one head source: head.world (the primary's) or
+// head.world@NAME, composing the primary seat's attitude when the
+// transmitter rides the seat.
+struct HeadWorldRoute {
+    StreamId head = kNoStream, world = kNoStream;
+    StreamId seat = kNoStream; // kNoStream: the transmitter is in the room
+    std::string source;        // device name
+};
+
 struct BuiltDevice {
     const DeviceEntry* entry;
     uint16_t id;
@@ -53,6 +64,7 @@ struct DevicePlan {
     std::vector<BuiltDevice> devices;
     std::vector<StreamSpec> streams;   // classic first
     std::vector<DerivedRoute> derived; // one per eye source with derived streams, primary first
+    std::vector<HeadWorldRoute> head_world; // one per head source
     std::string primary_eye, primary_head; // device names, "" = none
     std::string primary_seat;              // "" = none
     StreamId primary_seat_stream = kNoStream; // its seat.state

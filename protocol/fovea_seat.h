@@ -25,6 +25,14 @@ extern "C" {
 /* Record type of stream "seat.state". */
 #define FOVEA_REC_SEAT_STATE 17u
 
+/* Record type of streams "head.world" (the primary head source) and
+ * "head.world@DEVICE": a fovea_head_pose (fovea_protocol.h) in the room
+ * frame. With the head tracker's transmitter on the seat ([vergence]
+ * transmitter = "seat") the seat's attitude is composed in and h.flags has
+ * FOVEA_POSE_SEAT; with it in the room the pose is the measured one. */
+#define FOVEA_REC_HEAD_WORLD 18u
+#define FOVEA_POSE_SEAT 0x4u /* fovea_head_pose.h.flags on head.world */
+
 /* Seat-only command ops (fovea_command.op), next to fovea_command_op. */
 #define FOVEA_CMD_ACQUIRE 5u /* take the seat's lease for this connection (no motion) */
 #define FOVEA_CMD_BURST 6u   /* target[0..1] = pitch, roll (deg); target[2] = peak acceleration

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fovea/fovea.hpp"
+#include "fovea_seat.h"
 #include "options.h"
 
 namespace fovea::cli {
@@ -20,6 +21,7 @@ const char* type_name(uint32_t t) {
     case FOVEA_REC_GAZE_FILTERED: return "gaze.filtered";
     case FOVEA_REC_GAZE_3D: return "gaze3d";
     case FOVEA_REC_HEAD_POSE: return "head_pose";
+    case FOVEA_REC_HEAD_WORLD: return "head_world";
     case FOVEA_REC_EVENT: return "event";
     case FOVEA_REC_METRICS: return "metrics";
     case FOVEA_REC_DEVICE_STATUS: return "device_status";

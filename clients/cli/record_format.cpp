@@ -73,7 +73,8 @@ nlohmann::json record_json(uint32_t, const void* rec) {
         j["source_seq"] = g.source_seq;
         break;
     }
-    case FOVEA_REC_HEAD_POSE: {
+    case FOVEA_REC_HEAD_POSE:
+    case FOVEA_REC_HEAD_WORLD: {
         auto& p = *static_cast<const fovea_head_pose*>(rec);
         j["position_m"] = vec3(p.position_m);
         j["orientation_wxyz"] = {num(p.orientation[0]), num(p.orientation[1]), num(p.orientation[2]),

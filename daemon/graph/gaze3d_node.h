@@ -33,7 +33,7 @@ public:
 private:
     bool latest_pose(fovea_head_pose& p) const;
     // Pose relative to the seat -> pose in the room, by the seat's newest attitude.
-    bool seat_to_room(fovea_head_pose& p, int64_t t_ns) const;
+    bool compose_seat(fovea_head_pose& p, int64_t t_ns) const;
 
     const Segment& seg_;
     std::string name_;

@@ -172,6 +172,7 @@ const RecordLayout kLayouts[] = {
     {FOVEA_REC_GAZE_FILTERED, sizeof(fovea_gaze_sample), "Gaze", kGaze, false},
     {FOVEA_REC_GAZE_3D, sizeof(fovea_gaze3d), "Gaze3D", kGaze3d, false},
     {FOVEA_REC_HEAD_POSE, sizeof(fovea_head_pose), "MoCap", kHead, false},
+    {FOVEA_REC_HEAD_WORLD, sizeof(fovea_head_pose), "MoCap", kHead, false},
     {FOVEA_REC_EVENT, sizeof(fovea_event), "GazeEvents", kEvent, false},
     {FOVEA_REC_METRICS, sizeof(fovea_metrics), "GazeMetrics", kMetrics, false},
     {FOVEA_REC_DEVICE_STATUS, sizeof(fovea_device_status), "DeviceStatus", kStatus, true},

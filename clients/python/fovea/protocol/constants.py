@@ -21,6 +21,7 @@ REC_METRICS = 6
 REC_DEVICE_STATUS = 7
 REC_GAZE_PREDICTION = 8
 REC_SEAT_STATE = 17  # protocol/fovea_seat.h
+REC_HEAD_WORLD = 18  # fovea_head_pose in the room: "head.world"
 
 # fovea_seat_state.flags
 SEAT_ENABLED = 0x1
@@ -81,6 +82,7 @@ VERGENCE_RAY_MIDPOINT = 2
 # fovea_head_pose h.flags
 POSE_POSITION = 0x1
 POSE_ORIENTATION = 0x2
+POSE_SEAT = 0x4  # head.world: the seat's attitude is composed in
 
 EVENT_FIXATION = 1
 EVENT_SACCADE = 2
