@@ -36,3 +36,5 @@ add_test(NAME decode.cli-hid-emulator COMMAND sh -c
 fovea_gtest(seat_e2e_test SOURCES seat_e2e_test.cpp LIBS ${_e2e_libs} PkgConfig::MODBUS)
 fovea_gtest(seat_canopen_e2e_test SOURCES seat_canopen_e2e_test.cpp LIBS ${_e2e_libs} fovea::seat_can_bus)
 fovea_gtest(seat_model_test SOURCES seat_model_test.cpp LIBS ${_e2e_libs})
+fovea_gtest(seat_head_world_e2e_test SOURCES seat_head_world_e2e_test.cpp LIBS ${_e2e_libs} fovea::cpp fovea_test_support PkgConfig::MODBUS)
+add_dependencies(seat_head_world_e2e_test fovead)
