@@ -112,8 +112,11 @@ void JsonSink::head_pose(fovea_head_pose& p) {
     lines_.push_back(pose_json(p));
 }
 
-void JsonSink::status(fovea_device_state st, uint32_t code, std::string_view msg) {
+void JsonSink::status(fovea_device_state st, uint32_t code, std::string_view m) {
     static const char* kState[] = {"absent", "opening", "streaming", "lost", "stopped", "error"};
+    std::string msg(m);
+    for (const std::string& r : redact)
+        for (size_t at; !r.empty() && (at = msg.find(r)) != std::string::npos;) msg.replace(at, r.size(), "DEVICE");
     std::lock_guard<std::mutex> l(m_);
     // LOST carries a path-dependent message: keep only the code.
     lines_.push_back(st == FOVEA_DEV_LOST

@@ -55,6 +55,8 @@ public:
     std::function<void(const fovea_head_pose&)> on_pose;
     std::function<void(const fovea_seat_state&)> on_seat;
     bool record_lines = true;
+    // Replaced by "DEVICE" in status messages (a replay's pty path or port).
+    std::vector<std::string> redact;
 
 private:
     mutable std::mutex m_;

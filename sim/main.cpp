@@ -22,6 +22,8 @@
 #include "iscan/codec.h"
 #include "iscan_emulator.h"
 #include "foundation/clock.h"
+#include "canopen/candump_log.h"
+#include "can_replay.h"
 #include "replay.h"
 #include "seat_cli.h"
 #include "smi_emulator.h"
@@ -165,8 +167,52 @@ std::vector<std::string> regress_hid(const std::string& log) {
     return sink.lines();
 }
 
+// The adaptor's table from a log's "# Fovea-Config:" line, without its log key.
+toml::table logged_config(const LogHeader& h, const std::string& log) {
+    auto it = h.fields.find("Fovea-Config");
+    if (it == h.fields.end()) throw std::runtime_error(log + ": no '# Fovea-Config:' header: cannot build the adaptor");
+    toml::table t;
+    make_adaptor(it->second, {}, &t);
+    t.erase("log");
+    return t;
+}
+
+// CAN logs (candump format) replay on a Unix test bus, the drives' side
+// played by CanReplayer (can_replay.h).
+std::vector<std::string> regress_can(const std::string& log) {
+    const std::string bus = fmt::format("unix:/tmp/fovea-regress-{}-{}.can", getpid(), mono_ns() % 100000);
+    toml::table t = logged_config(seat_canopen::read_candump_log(log).header, log);
+    const int host_node = int(t["host_node"].value_or(int64_t(127)));
+    const int cycle = t["mode"].value_or(std::string("csp")) == "pp" ? 2 : 3;
+    CanReplayer rp(log, bus, host_node, cycle);
+    t.insert_or_assign("bus", bus);
+    auto a = make_adaptor(t);
+    rp.start();
+    std::atomic<bool> rstop{false}, astop{false};
+    std::thread th([&] { rp.run(rstop); });
+    JsonSink sink;
+    sink.redact = {bus.substr(5)};
+    // The record the last logged TPDO completes is the recording's last: stop
+    // the driver in the same breath (its loop checks the flag next).
+    sink.on_seat = [&](const fovea_seat_state&) {
+        if (rp.last_sent()) astop = true;
+    };
+    std::thread watcher([&] {
+        while (!rp.delivered() && !g_stop) sleep_for_ns(2'000'000);
+        astop = true;
+    });
+    run_with_retry(*a, sink, astop);
+    watcher.join();
+    rstop = true;
+    th.join();
+    return sink.lines();
+}
+
 int regress(const std::string& log, const std::string& chk, bool update, double speed) {
     std::vector<std::string> got;
+    if (seat_canopen::looks_like_candump(log)) {
+        got = regress_can(log);
+    } else {
     LogHeader lh = DeviceLogReader(log).header();
     if (lh.transport == "hid") {
         got = regress_hid(log);
@@ -175,30 +221,36 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     ro.log = log;
     ro.speed = speed;
     ro.link = fmt::format("/tmp/fovea-regress-{}-{}.tty", getpid(), mono_ns() % 100000);
-    ro.command_port = free_udp_port();
+    ro.command_port = lh.transport == "tcp" ? 0 : free_udp_port();
     ro.data_port = free_udp_port();
-    ReplayClock clock; // serial: the decoder sees the logged chunks and times
-    if (lh.transport == "serial") ro.clock = &clock;
+    toml::table t = logged_config(lh, log);
+    // The decoder sees the logged chunks and times where the adaptor reads
+    // through a ByteStream; libmodbus reads the line itself.
+    ReplayClock clock;
+    const bool clocked = lh.transport == "serial" && t["driver"].value_or(std::string()) != "seat_modbus";
+    if (clocked) ro.clock = &clock;
     Replayer rp(ro);
-    auto it = rp.header().fields.find("Fovea-Config");
-    if (it == rp.header().fields.end()) {
-        std::cerr << log << ": no '# Fovea-Config:' header: cannot build the adaptor\n";
-        return 2;
-    }
-    toml::table t;
-    make_adaptor(it->second, {}, &t);
-    t.erase("log");
-    if (rp.header().transport == "serial") t.insert_or_assign("path", ro.link);
-    else {
+    rp.start();
+    if (lh.transport == "serial") t.insert_or_assign("path", ro.link);
+    else if (lh.transport == "tcp") {
+        t.insert_or_assign("host", "127.0.0.1");
+        t.insert_or_assign("port", int64_t(rp.tcp_port()));
+    } else {
         t.insert_or_assign("host", "127.0.0.1");
         t.insert_or_assign("command_port", int64_t(ro.command_port));
         t.insert_or_assign("data_port", int64_t(ro.data_port));
     }
     auto a = make_adaptor(t, {}, [&clock](std::unique_ptr<ByteStream> s) { return clock.wrap(std::move(s)); });
-    rp.start();
     std::atomic<bool> rstop{false}, astop{false};
     std::thread th([&] { rp.run(rstop); });
     JsonSink sink;
+    sink.redact = {ro.link, fmt::format("127.0.0.1:{}", rp.tcp_port())};
+    if (!clocked && lh.transport != "udp")
+        // Modbus: the log ends on a read reply; the record it completes is the
+        // recording's last, so stop the driver in the same breath.
+        sink.on_seat = [&](const fovea_seat_state&) {
+            if (rp.last_sent()) astop = true;
+        };
     std::thread watcher([&] {
         // The recording ended when the host had read the last logged bytes:
         // stop the adaptor as soon as it has them (serial), or when the
@@ -211,6 +263,7 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     rstop = true;
     th.join();
     got = sink.lines();
+    }
     }
     if (update || chk.empty()) {
         std::ofstream out(update ? chk : "/dev/stdout");

@@ -26,8 +26,8 @@ Replayer::Replayer(const ReplayOptions& o) : o_(o) {
         entries_.push_back(std::move(*e));
         if (entries_.back().dir == LogDir::ToHost) last_to_host_ = entries_.size();
     }
-    if (header_.transport != "serial" && header_.transport != "udp")
-        throw std::runtime_error(fmt::format("{}: transport '{}' cannot be replayed (serial or udp)", o.log,
+    if (header_.transport != "serial" && header_.transport != "udp" && header_.transport != "tcp")
+        throw std::runtime_error(fmt::format("{}: transport '{}' cannot be replayed (serial, tcp or udp)", o.log,
                                              header_.transport));
     auto port = [&](const char* k, int dflt) {
         auto it = header_.settings.find(k);
@@ -45,6 +45,11 @@ void Replayer::start() {
     if (header_.transport == "serial") {
         pty_ = std::make_unique<Pty>(o_.link);
         pty_->open();
+        return;
+    }
+    if (header_.transport == "tcp") {
+        tcp_ = std::make_unique<TcpLink>(o_.host, std::max(0, o_.command_port));
+        tcp_->open();
         return;
     }
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
@@ -69,8 +74,8 @@ uint16_t Replayer::command_port() const {
 
 size_t Replayer::drain_host(int timeout_ms) {
     uint8_t buf[4096];
-    if (pty_) {
-        size_t n = pty_->read_some(buf, sizeof buf, timeout_ms);
+    if (pty_ || tcp_) {
+        size_t n = pty_ ? pty_->read_some(buf, sizeof buf, timeout_ms) : tcp_->read_some(buf, sizeof buf, timeout_ms);
         host_bytes_ += n;
         return n;
     }
@@ -101,13 +106,14 @@ bool Replayer::wait_until(int64_t t, const std::atomic<bool>& stop) {
 }
 
 void Replayer::run(const std::atomic<bool>& stop) {
-    if (!pty_ && fd_ < 0) start();
-    if (pty_) serial_run(stop);
+    if (!pty_ && !tcp_ && fd_ < 0) start();
+    if (pty_) stream_run(*pty_, stop);
+    else if (tcp_) stream_run(*tcp_, stop);
     else udp_run(stop);
     finished_ = true;
 }
 
-void Replayer::serial_run(const std::atomic<bool>& stop) {
+template <class Link> void Replayer::stream_run(Link& link, const std::atomic<bool>& stop) {
     uint64_t expect = 0;
     double k = o_.speed > 0 ? 1.0 / o_.speed : 0;
     int64_t base = mono_ns() - (entries_.empty() ? 0 : int64_t(double(entries_[0].t_ns) * k));
@@ -130,20 +136,21 @@ void Replayer::serial_run(const std::atomic<bool>& stop) {
                 // What the host had read before the drop is in the log: let it
                 // take that much here too, however late its reads run.
                 if (o_.clock) o_.clock->wait_taken(stop, 2'000'000'000);
-                pty_->hangup();
+                link.hangup();
                 if (o_.clock) o_.clock->hangup();
                 // The host sees the drop now, and retries from now: time the
                 // device's return from the actual drop, however late it came.
                 base = mono_ns() - int64_t(double(e.t_ns) * k);
                 int64_t next = base + int64_t(double(device_back_t(i)) * k);
                 while (!stop.load() && mono_ns() < next) sleep_for_ns(5'000'000);
-                pty_->open();
+                link.open();
                 host_bytes_ = expect; // a reconnecting host starts its own count
             }
             continue;
         }
         if (o_.clock) o_.clock->wrote(e.bytes.size(), due);
-        if (!pty_->write_all(e.bytes.data(), e.bytes.size())) break;
+        if (i + 1 == last_to_host_) last_sent_ = true; // before the write: the host may publish at once
+        if (!link.write_all(e.bytes.data(), e.bytes.size())) break;
     }
     // Let the reader take the last bytes before the pty goes away.
     if (o_.clock) o_.clock->wait_taken(stop, 2'000'000'000);

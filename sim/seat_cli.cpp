@@ -13,6 +13,8 @@
 #include "seat_canopen_emulator.h"
 #include "seat_modbus_emulator.h"
 #include "seat_serial_emulator.h"
+#include "traffic_tee.h"
+#include "adaptor_util.h"
 
 namespace fovea::sim {
 
@@ -83,7 +85,8 @@ SeatCli::SeatCli(CLI::App& app) : p_(std::make_unique<Impl>()) {
     s->add_option("--garbage-start", f.garbage_start, "random bytes before the first answer");
     s->add_option("--device-watchdog-ms", f.device_watchdog_ms, "serial, canopen: no host frame this long -> neutral");
     s->add_option("--adaptor", p.adaptor, "also run this seat driver (inline TOML table) against the emulator");
-    s->add_option("--adaptor-log", p.adaptor_log, "... and record its raw traffic into this device log (serial)");
+    s->add_option("--at", p.script, "with --adaptor: T:move P R | T:neutral | T:stop | T:release for it (seconds from start)");
+    s->add_option("--adaptor-log", p.adaptor_log, "... and record its raw traffic into this device log (serial and canopen: the driver's log key; modbus: through a logging tee)");
 
     auto* d = p.drive = app.add_subcommand("drive", "run a seat driver against a seat with a command script; "
                                                     "print its seat.state as JSON lines");
@@ -128,6 +131,19 @@ std::vector<Step> parse_script(const std::vector<std::string>& lines) {
     return out;
 }
 
+// Feeds a command script to the in-process adaptor's sink, by time from now.
+std::thread script_thread(const std::vector<std::string>& lines, JsonSink& sink, const std::atomic<bool>& stop) {
+    if (lines.empty()) return {};
+    return std::thread([steps = parse_script(lines), &sink, &stop] {
+        const int64_t t0 = mono_ns();
+        for (const Step& st : steps) {
+            while (!stop && mono_ns() - t0 < int64_t(st.t * 1e9)) sleep_for_ns(2'000'000);
+            if (stop) return;
+            sink.push_command(st.c);
+        }
+    });
+}
+
 int drive(SeatCli::Impl& p, const std::atomic<bool>& gstop) {
     auto a = std::shared_ptr<Adaptor>(make_adaptor(p.drive_adaptor));
     std::vector<Step> script = parse_script(p.script);
@@ -162,7 +178,8 @@ std::thread adaptor_thread(const SeatCli::Impl& p, const std::string& key, const
     make_adaptor(p.adaptor, {}, &t);
     if (!key.empty()) t.insert_or_assign(key, value);
     if (port) t.insert_or_assign("port", port);
-    if (!p.adaptor_log.empty()) t.insert_or_assign("log", p.adaptor_log);
+    // Modbus has no log key (libmodbus owns the line): a TrafficTee records it.
+    if (!p.adaptor_log.empty() && p.transport.rfind("modbus", 0) != 0) t.insert_or_assign("log", p.adaptor_log);
     auto a = std::shared_ptr<Adaptor>(make_adaptor(t));
     return std::thread([a, &stop, &sink] { run_with_retry(*a, sink, stop); });
 }
@@ -174,11 +191,70 @@ int serve(E& e, const SeatCli::Impl& p, const std::string& key, const std::strin
     sink.record_lines = false;
     std::atomic<bool> astop{false};
     auto th = adaptor_thread(p, key, value, port, astop, sink);
+    auto sc = script_thread(p.script, sink, astop);
     e.run(gstop);
     astop = true;
+    if (sc.joinable()) sc.join();
     if (th.joinable()) th.join();
     std::cerr << fmt::format("fovea-sim seat: {} host requests, adaptor published {}\n", e.requests(), sink.published());
     return 0;
+}
+
+// Modbus with --adaptor-log: the driver talks to the emulator through a
+// TrafficTee that writes the device log. At the end the log is closed after
+// a whole read reply (the driver has just published), then the driver
+// stops, then the emulator: the log replays to exactly what was published.
+int record_modbus(SeatCli::Impl& p, const std::atomic<bool>& gstop) {
+    if (p.adaptor.empty()) throw std::runtime_error("--adaptor-log needs --adaptor");
+    SeatModbusEmuOptions o;
+    o.seat = p.emu;
+    o.seat.duration_s = 0; // this function ends the run
+    o.tcp = p.transport == "modbus-tcp";
+    o.link = p.link, o.host = p.host, o.port = p.port, o.slave = p.slave;
+    SeatModbusEmulator e(o);
+    e.start();
+    toml::table t;
+    make_adaptor(p.adaptor, {}, &t);
+    TeeOptions to;
+    to.tcp = o.tcp;
+    to.device = o.tcp ? fmt::format("127.0.0.1:{}", e.port()) : e.path();
+    if (!o.tcp) to.link = p.adaptor_log + ".tty";
+    TrafficTee tap(to);
+    tap.start();
+    // The driver runs against the tee's end; the header records that table.
+    if (o.tcp) t.insert_or_assign("host", "127.0.0.1"), t.insert_or_assign("port", int64_t(tap.port()));
+    else t.insert_or_assign("path", tap.path());
+    LogHeader h;
+    h.device = "seat_modbus";
+    h.transport = o.tcp ? "tcp" : "serial";
+    if (!o.tcp) h.settings["baud"] = std::to_string(t["baud"].value_or(int64_t(115200)));
+    h.fields["Name"] = "fovea-sim seat recording";
+    h.fields["Source"] = "fovea-sim seat --transport " + p.transport + " (emulator traffic through the tee, not hardware)";
+    h.fields["Fovea-Config"] = inline_toml(t);
+    tap.open_log(p.adaptor_log, h);
+    std::atomic<bool> estop{false}, tstop{false}, astop{false};
+    std::thread et([&] { e.run(estop); });
+    std::thread tt([&] { tap.run(tstop); });
+    JsonSink sink;
+    sink.record_lines = false;
+    auto a = std::shared_ptr<Adaptor>(make_adaptor(t));
+    std::thread at([&] { run_with_retry(*a, sink, astop); });
+    auto sc = script_thread(p.script, sink, astop);
+    std::cout << (o.tcp ? fmt::format("tcp 127.0.0.1:{}", tap.port()) : tap.path()) << std::endl;
+    const int64_t t0 = mono_ns();
+    while (!gstop && (p.emu.duration_s <= 0 || mono_ns() - t0 < int64_t(p.emu.duration_s * 1e9))) sleep_for_ns(5'000'000);
+    tap.end_after([tcp = o.tcp](std::span<const uint8_t> c) { return modbus_read_reply(c, tcp); });
+    for (int i = 0; i < 400 && !tap.ended(); ++i) sleep_for_ns(5'000'000);
+    astop = true;
+    if (sc.joinable()) sc.join();
+    at.join();
+    tstop = true;
+    tt.join();
+    estop = true;
+    et.join();
+    std::cerr << fmt::format("fovea-sim seat: {} host requests, adaptor published {}, log {}\n", e.requests(),
+                             sink.published(), tap.ended() ? "ends after a read reply" : "NOT cut at a read reply");
+    return tap.ended() ? 0 : 1;
 }
 
 } // namespace
@@ -198,6 +274,7 @@ int SeatCli::run(const std::atomic<bool>& stop) {
         std::cout << e.path() << std::endl;
         return serve(e, p, "path", e.path(), 0, stop);
     }
+    if ((p.transport == "modbus-rtu" || p.transport == "modbus-tcp") && !p.adaptor_log.empty()) return record_modbus(p, stop);
     if (p.transport == "modbus-rtu" || p.transport == "modbus-tcp") {
         SeatModbusEmuOptions o;
         o.seat = p.emu;

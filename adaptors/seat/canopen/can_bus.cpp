@@ -1,4 +1,5 @@
 #include "canopen/can_bus.h"
+#include "canopen/candump_log.h"
 
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -45,7 +46,10 @@ CanBus::~CanBus() {
 bool CanBus::send(const CanFrame& f) {
     const can_frame k = to_kernel(f);
     const ssize_t n = ::send(fd_, &k, sizeof k, MSG_DONTWAIT | MSG_NOSIGNAL);
-    if (n == ssize_t(sizeof k)) return true;
+    if (n == ssize_t(sizeof k)) {
+        if (log_) log_->frame(mono_ns(), f, true);
+        return true;
+    }
     if (n < 0 && (errno == EAGAIN || errno == ENOBUFS)) return false;
     throw DeviceError(fmt::format("{}: send: {}", name_, n < 0 ? std::strerror(errno) : "short write"),
                       uint32_t(n < 0 ? errno : EIO));
@@ -72,6 +76,7 @@ bool CanBus::recv(CanFrame& f, int timeout_ms, int64_t* t_ns) {
     f.id = k.can_id & CAN_SFF_MASK;
     f.len = k.len;
     std::memcpy(f.data, k.data, 8);
+    if (log_) log_->frame(t_ns ? *t_ns : mono_ns(), f, false);
     return true;
 }
 

@@ -20,6 +20,8 @@
 
 namespace fovea::seat_canopen {
 
+class CandumpWriter;
+
 class CanBus {
 public:
     explicit CanBus(int fd, std::string name) : fd_(fd), name_(std::move(name)) {}
@@ -34,12 +36,16 @@ public:
     bool recv(CanFrame& f, int timeout_ms, int64_t* t_ns);
     const std::string& describe() const { return name_; }
     int fd() const { return fd_; }
+    // Every frame sent and received from now on goes to this candump log
+    // (candump_log.h); nullptr stops. Not owned.
+    void set_log(CandumpWriter* log) { log_ = log; }
     // Two connected in-process ends.
     static std::pair<std::unique_ptr<CanBus>, std::unique_ptr<CanBus>> pair();
 
 private:
     int fd_;
     std::string name_;
+    CandumpWriter* log_ = nullptr;
 };
 
 // "socketcan:IFACE" or "unix:PATH"; throws DeviceError naming the bus.

@@ -27,6 +27,7 @@
 
 #include "adaptor_util.h"
 #include "canopen/can_bus.h"
+#include "canopen/candump_log.h"
 #include "canopen/codec.h"
 #include "common/scale.h"
 #include "common/seat_axes.h"
@@ -48,6 +49,7 @@ struct Options {
     bool software_limits = true;
     int homed_bit = 15, estop_bit = 14;
     std::array<AxisSpec, 2> axes;
+    std::string log, config_inline; // the raw candump log; the table it replays with
 };
 
 Options parse(const DeviceConfig& cfg) {
@@ -56,7 +58,7 @@ Options parse(const DeviceConfig& cfg) {
     reject_unknown_keys(t, f,
                         {"name", "driver", "bus", "nodes", "host_node", "mode", "rate_hz", "counts_per_deg",
                          "counts_offset", "heartbeat_ms", "consumer_timeout_ms", "sdo_timeout_ms", "enable_timeout_ms",
-                         "lost_after_ms", "software_limits", "homed_bit", "estop_bit", "pitch", "roll"},
+                         "lost_after_ms", "software_limits", "homed_bit", "estop_bit", "pitch", "roll", "log"},
                         "a seat_canopen [[device]]");
     Options o;
     o.bus = get_or<std::string>(t, f, "bus", "");
@@ -93,6 +95,8 @@ Options parse(const DeviceConfig& cfg) {
     o.homed_bit = get_or<int>(t, f, "homed_bit", 15, -1, 15);
     o.estop_bit = get_or<int>(t, f, "estop_bit", 14, -1, 15);
     o.axes = seat::parse_axes(t, f);
+    o.log = get_or<std::string>(t, f, "log", "");
+    o.config_inline = inline_toml(t);
     return o;
 }
 
@@ -126,6 +130,7 @@ public:
     void open() override {
         close();
         bus_ = open_can_bus(o_.bus);
+        open_log();
         for (Drive& d : drive_) d = Drive{};
         for (int i = 0; i < 2; ++i) send(nmt(kNmtPreOp, o_.node[i]));
         for (int i = 0; i < 2; ++i) setup(i);
@@ -141,7 +146,8 @@ public:
         if (!bus_) throw DeviceError("seat_canopen: run() before open()");
         sink.status(FOVEA_DEV_STREAMING, 0, "streaming");
         const int64_t period = int64_t(1e9 / o_.rate_hz);
-        int64_t next = mono_ns(), last_tick = next, last_hb = 0, last_pub = next;
+        int64_t next = mono_ns(), last_tick = next, last_hb = 0;
+        int silent_cycles = 0; // cycles since the last published TPDO pair
         DeviceCommand cmd;
         seat::RateEstimator rates;
         uint16_t last_emcy[2] = {0, 0};
@@ -161,8 +167,10 @@ public:
                 }
                 next += period;
                 if (now - next > 100'000'000) next = now + period;
-                // A cycle whose TPDOs did not come: publish what is known, flagged.
-                if (now - last_pub > 3 * period) publish(sink, now, rates, true), last_pub = now;
+                // Three cycles whose TPDOs did not come: publish what is known,
+                // flagged. Counted in cycles, not time, so a replayed session
+                // (TPDOs after each cycle's frames) flags the same cycles.
+                if (++silent_cycles > 3) publish(sink, now, rates, true), silent_cycles = 0;
             }
             CanFrame f;
             int64_t t = 0;
@@ -172,7 +180,7 @@ public:
                 if (drive_[0].fresh && drive_[1].fresh) {
                     rates.update(t, deg(0), deg(1));
                     publish(sink, t, rates, false);
-                    last_pub = t;
+                    silent_cycles = 0;
                 }
             }
             for (int i = 0; i < 2; ++i)
@@ -194,6 +202,7 @@ public:
 
     void close() noexcept override {
         if (!bus_) return;
+        if (log_) log_->event("close"); // what follows is the close sequence (a replay ends here)
         try {
             for (int i = 0; i < 2; ++i) send(rpdo1(o_.node[i], {kCwShutdown, drive_[i].position}));
             if (o_.csp) send(sync());
@@ -209,6 +218,27 @@ public:
     }
 
 private:
+    // The raw candump log (`log = "path"`), kept open across reopens.
+    void open_log() {
+        if (o_.log.empty()) return;
+        if (!log_) {
+            LogHeader h;
+            h.device = "seat_canopen";
+            h.fields["Name"] = "fovead recording";
+            h.fields["Fovea-Config"] = o_.config_inline;
+            const size_t colon = o_.bus.find(':');
+            const std::string kind = o_.bus.substr(0, colon);
+            try {
+                log_ = std::make_unique<CandumpWriter>(o_.log, h, kind == "socketcan" ? o_.bus.substr(colon + 1) : "unix0");
+            } catch (const std::exception& e) {
+                throw DeviceError(e.what());
+            }
+        } else {
+            log_->event("reopen");
+        }
+        bus_->set_log(log_.get());
+    }
+
     double deg(int i) const { return drive_[i].have_position ? scale_.decode(drive_[i].position) : NAN; }
 
     void send(const CanFrame& f) { bus_->send(f); }
@@ -434,6 +464,7 @@ private:
     DeviceConfig cfg_;
     Options o_;
     seat::LinearScale scale_;
+    std::unique_ptr<CandumpWriter> log_; // before bus_: the bus points at it
     std::unique_ptr<CanBus> bus_;
     std::array<Drive, 2> drive_;
     seat::Setpoint sp_{o_.axes};

@@ -14,6 +14,7 @@
 
 #include <modbus/modbus.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 
@@ -199,7 +200,9 @@ public:
         int last_err = 0;
         uint16_t beat = 0;
         while (!stop.load(std::memory_order_relaxed)) {
-            sleep_until_ns(next);
+            // Slices of at most 50 ms: a stop is noticed before the next transaction, at any rate.
+            while (!stop.load(std::memory_order_relaxed) && mono_ns() < next) sleep_until_ns(std::min(next, mono_ns() + 50'000'000));
+            if (stop.load(std::memory_order_relaxed)) break;
             int64_t now = mono_ns();
             next += period;
             if (now - next > 100'000'000) next = now + period;
@@ -207,22 +210,27 @@ public:
             sp_.tick(double(now - last_tick) * 1e-9);
             last_tick = now;
             int err = 0;
-            if (!write_targets()) err = errno;
-            if (o_.map.heartbeat >= 0 && modbus_write_register(ctx_, o_.map.heartbeat, ++beat) == -1 && !err) err = errno;
+            // A failed transaction drops what is left of its reply at once, so
+            // a garbled or torn reply cannot poison the next request's.
+            auto failed = [&](int e) {
+                if (!exception_reply(e) && !link_gone(e)) modbus_flush(ctx_);
+                if (!err) err = e;
+            };
+            if (!write_targets()) failed(errno);
+            if (o_.map.heartbeat >= 0 && modbus_write_register(ctx_, o_.map.heartbeat, ++beat) == -1) failed(errno);
             fovea_seat_state s = seat::blank_state(cfg_.device_id);
             bool got = false;
             if (block_.count > 0) {
                 const int rc = o_.map.actual_in_input ? modbus_read_input_registers(ctx_, block_.start, block_.count, regs)
                                                       : modbus_read_registers(ctx_, block_.start, block_.count, regs);
                 if (rc == block_.count) got = true;
-                else if (!err) err = rc == -1 ? errno : EMBBADDATA;
+                else failed(rc == -1 ? errno : EMBBADDATA);
             } else {
                 got = err == 0; // nothing to read: a written target is the device's answer
             }
             const int64_t t = mono_ns();
             if (err) {
                 if (link_gone(err)) throw DeviceError(fmt::format("{}: {}", where(), modbus_strerror(err)), uint32_t(err));
-                if (!exception_reply(err)) modbus_flush(ctx_); // drop the rest of a garbled or late reply
                 if (err != last_err)
                     sink.status(FOVEA_DEV_STREAMING, uint32_t(err), fmt::format("{}: {}", where(), modbus_strerror(err)));
             } else if (last_err) {
