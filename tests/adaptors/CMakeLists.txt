@@ -9,3 +9,4 @@ fovea_gtest(device_loop_test SOURCES device_loop_test.cpp LIBS fovea::device_loo
 fovea_gtest(codec_skeleton_test SOURCES codec_skeleton_test.cpp LIBS fovea::codec_skeleton)
 fovea_gtest(udp_link_test SOURCES udp_link_test.cpp LIBS fovea::transport)
 fovea_gtest(codec_seat_test SOURCES codec_seat_test.cpp LIBS fovea::codec_seat_serial fovea::codec_seat_modbus fovea::codec_seat_canopen)
+fovea_gtest(candump_log_test SOURCES candump_log_test.cpp LIBS fovea::seat_can_bus)

@@ -1,0 +1,124 @@
+// The seat's CAN log (candump's log-file format): what the writer writes
+// reads back frame for frame with directions, events and relative times;
+// hand-written candump lines (can-utils' own examples, with and without the
+// T/R suffix) parse; malformed lines are refused naming the line and why.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "canopen/candump_log.h"
+#include "foundation/clock.h"
+
+using namespace fovea;
+using namespace fovea::seat_canopen;
+
+namespace {
+
+std::string temp(const std::string& tag) {
+    return (std::filesystem::temp_directory_path() / ("fovea-candump-" + tag + "-" + std::to_string(getpid()))).string();
+}
+
+CanFrame frame(uint32_t id, std::initializer_list<uint8_t> d) {
+    CanFrame f;
+    f.id = id;
+    for (uint8_t b : d) f.data[f.len++] = b;
+    return f;
+}
+
+} // namespace
+
+TEST(CandumpLog, WhatTheWriterWritesReadsBack) {
+    const std::string p = temp("rt");
+    LogHeader h;
+    h.device = "seat_canopen";
+    h.fields["Fovea-Config"] = "{ driver = \"seat_canopen\", bus = \"socketcan:can0\" }";
+    const int64_t t0 = mono_ns();
+    {
+        CandumpWriter w(p, h, "can0");
+        w.frame(t0, frame(0x000, {0x80, 0x01}), true);
+        w.frame(t0 + 1'500'000, frame(0x581, {0x60, 0x16, 0x10, 0x01, 0, 0, 0, 0}), false);
+        w.event("reopen");
+        w.frame(t0 + 2'000'000, frame(0x080, {}), true);
+        w.event("close");
+    }
+    std::ifstream in(p);
+    std::string first;
+    std::getline(in, first);
+    EXPECT_EQ(first, "# Fovea-Device-Log: 1");
+    const CandumpLog log = read_candump_log(p);
+    EXPECT_EQ(log.header.device, "seat_canopen");
+    EXPECT_EQ(log.header.transport, "can");
+    EXPECT_EQ(log.header.fields.at("Fovea-Config"), h.fields["Fovea-Config"]);
+    ASSERT_EQ(log.entries.size(), 5u);
+    EXPECT_EQ(log.entries[0].frame.id, 0x000u);
+    EXPECT_TRUE(log.entries[0].tx);
+    EXPECT_EQ(log.entries[0].t_ns, 0);
+    EXPECT_EQ(log.entries[1].frame.id, 0x581u);
+    EXPECT_FALSE(log.entries[1].tx);
+    EXPECT_EQ(log.entries[1].frame.len, 8);
+    EXPECT_EQ(log.entries[1].frame.data[1], 0x16);
+    EXPECT_NEAR(double(log.entries[1].t_ns), 1.5e6, 1e3) << "microsecond stamps";
+    EXPECT_EQ(log.entries[2].kind, CandumpEntry::Kind::Event);
+    EXPECT_EQ(log.entries[2].event, "reopen");
+    EXPECT_EQ(log.entries[3].frame.len, 0) << "SYNC carries no data";
+    EXPECT_EQ(log.entries[4].event, "close");
+    EXPECT_TRUE(looks_like_candump(p));
+    std::filesystem::remove(p);
+}
+
+TEST(CandumpLog, ParsesCandumpLinesWithAndWithoutDirection) {
+    CandumpEntry e;
+    std::string why;
+    ASSERT_TRUE(parse_candump_line("(1436509053.249713) can0 123#DEADBEEF", e, &why)) << why;
+    EXPECT_EQ(e.frame.id, 0x123u);
+    EXPECT_EQ(e.frame.len, 4);
+    EXPECT_EQ(e.frame.data[0], 0xDE);
+    EXPECT_EQ(e.frame.data[3], 0xEF);
+    EXPECT_FALSE(e.tx) << "no suffix: as received (candump's own logs)";
+    EXPECT_EQ(e.t_ns, 1436509053249713000LL);
+    ASSERT_TRUE(parse_candump_line("(1436509053.249713) vcan0 701#05 T", e, &why)) << why;
+    EXPECT_TRUE(e.tx);
+    ASSERT_TRUE(parse_candump_line("(0000000001.000000) unix0 080# R", e, &why)) << why;
+    EXPECT_EQ(e.frame.len, 0);
+    EXPECT_FALSE(e.tx);
+}
+
+TEST(CandumpLog, RefusesMalformedLinesSayingWhy) {
+    CandumpEntry e;
+    const std::pair<const char*, const char*> bad[] = {
+        {"can0 123#00", "expected"},
+        {"(1.25) can0 123#00", "6 decimal places"},
+        {"(1.000000) can0 12345678#00", "11-bit"},
+        {"(1.000000) can0 800#00", "above 0x7FF"},
+        {"(1.000000) can0 123#0", "bad hex"},
+        {"(1.000000) can0 123#001122334455667788", "more than 8"},
+        {"(1.000000) can0 123#R", "remote"},
+        {"(1.000000) can0 123##1", "CAN FD"},
+        {"(1.000000) can0 123#00 X", "T or R"},
+        {"(1.000000) can0 1G3#00", "bad hex in the identifier"},
+    };
+    for (const auto& [line, reason] : bad) {
+        std::string why;
+        EXPECT_FALSE(parse_candump_line(line, e, &why)) << line;
+        EXPECT_NE(why.find(reason), std::string::npos) << line << " -> " << why;
+    }
+    const std::string p = temp("bad");
+    std::ofstream(p) << "# Transport: can\n(1.000000) can0 123#00 T\n(0.500000) can0 124#00 R\n";
+    try {
+        read_candump_log(p);
+        ADD_FAILURE() << "time running backwards must be refused";
+    } catch (const std::runtime_error& x) {
+        EXPECT_NE(std::string(x.what()).find(p + ":3: time runs backwards"), std::string::npos) << x.what();
+    }
+    std::ofstream(p) << "# Transport: can\n(1.000000) can0 123#0 T\n";
+    try {
+        read_candump_log(p);
+        ADD_FAILURE() << "a bad frame line must be refused";
+    } catch (const std::runtime_error& x) {
+        EXPECT_NE(std::string(x.what()).find(p + ":2: bad hex in the data"), std::string::npos) << x.what();
+    }
+    std::filesystem::remove(p);
+}
