@@ -135,10 +135,10 @@ void take_daemon_keys(toml::table& t, const std::string& f, DeviceEntry& d) {
         for (const toml::node& e : *arr) {
             auto v = e.value_exact<std::string>();
             if (!v || (*v != "gaze.filtered" && *v != "gaze.3d" && *v != "events" && *v != "metrics" &&
-                       *v != "gaze.predicted"))
+                       *v != "gaze.predicted" && *v != "head.world"))
                 config_fail(f, &e, "derived",
                             "each entry is one of \"gaze.filtered\", \"gaze.3d\", \"events\", \"metrics\", "
-                            "\"gaze.predicted\"");
+                            "\"gaze.predicted\" (eye sources), \"head.world\" (head sources)");
             if (!seen.insert(*v).second) config_fail(f, &e, "derived", fmt::format("\"{}\" given twice", *v));
             d.derived.push_back(*v);
         }

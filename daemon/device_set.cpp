@@ -111,12 +111,22 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
         DeviceRoute& r = b.route;
         r.primary_eye = &b == eye;
         r.primary_head = &b == head;
-        if (!e.derived.empty() && (!b.caps.roles.has(kRoleEye) || r.primary_eye))
-            fail_at(cfg.source, e.derived_at, "derived",
+        bool want_world = false; // a non-primary head source's head.world@NAME
+        for (const std::string& k : e.derived) {
+            if (k == "head.world") {
+                if (!b.caps.roles.has(kRoleHead) || r.primary_head)
+                    fail_at(cfg.source, e.derived_at, "derived",
+                            r.primary_head ? fmt::format("\"{}\" is the primary head source: its head.world exists already", n)
+                                           : fmt::format("\"{}\" is not a head source: head.world comes from a head pose", n));
+                want_world = true;
+            } else if (!b.caps.roles.has(kRoleEye) || r.primary_eye) {
+                fail_at(cfg.source, e.derived_at, "derived",
                         r.primary_eye ? fmt::format("\"{}\" is the primary eye source: it feeds every classic derived "
                                                     "stream already",
                                                     n)
                                       : fmt::format("\"{}\" is not an eye source: derived streams come from gaze", n));
+            }
+        }
         if (b.caps.roles.has(kRoleEye)) {
             r.gaze = r.primary_eye ? StreamId(FOVEA_STREAM_GAZE) : add(like(FOVEA_STREAM_GAZE, stream_name("gaze", n, cfg, e)));
             DerivedRoute dr;
@@ -132,6 +142,7 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
                 dr.predicted = add(predicted("gaze.predicted"));
             }
             for (const std::string& k : e.derived) {
+                if (k == "head.world") continue; // the head role's
                 if (k == "gaze.predicted") {
                     dr.predicted = add(predicted(stream_name(k, n, cfg, e)));
                     continue;
@@ -155,10 +166,13 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
         if (b.caps.roles.has(kRoleHead)) {
             r.head = r.primary_head ? StreamId(FOVEA_STREAM_HEAD_POSE)
                                     : add(like(FOVEA_STREAM_HEAD_POSE, stream_name("head_pose", n, cfg, e)));
-            StreamSpec w = like(FOVEA_STREAM_HEAD_POSE, r.primary_head ? "head.world" : stream_name("head.world", n, cfg, e));
-            w.record_type = FOVEA_REC_HEAD_WORLD;
-            r.head_world = add(std::move(w));
-            plan.head_world.push_back({r.head, r.head_world, kNoStream, n});
+            // The primary's head.world always, another source's when its derived asks.
+            if (r.primary_head || want_world) {
+                StreamSpec w = like(FOVEA_STREAM_HEAD_POSE, r.primary_head ? "head.world" : stream_name("head.world", n, cfg, e));
+                w.record_type = FOVEA_REC_HEAD_WORLD;
+                r.head_world = add(std::move(w));
+                plan.head_world.push_back({r.head, r.head_world, kNoStream, n});
+            }
         }
         r.primary_seat = &b == seat;
         for (const OutputDecl& o : b.caps.outputs) {

@@ -103,7 +103,7 @@ void TrafficTee::close_device() {
 
 void TrafficTee::run(const std::atomic<bool>& stop) {
     uint8_t buf[4096];
-    bool logging = true, had_host = false;
+    bool logging = true, had_host = false, host_gone = false;
     auto log = [&](LogDir d, int64_t t, const uint8_t* p, size_t n) {
         if (logging && log_) log_->write(t, d, std::span<const uint8_t>(p, n));
     };
@@ -119,8 +119,17 @@ void TrafficTee::run(const std::atomic<bool>& stop) {
         } else {
             n = pty_.read_some(buf, sizeof buf, 2);
         }
+        if (tcp_) {
+            if (host_tcp_->connected() && !had_host) {
+                if (host_gone && logging && log_) log_->event(mono_ns(), "reopen"); // the host is back
+                had_host = true, host_gone = false;
+            } else if (!host_tcp_->connected() && had_host) {
+                close_device(); // the host closed: its next connection gets a fresh one
+                had_host = false, host_gone = true;
+                continue;
+            }
+        }
         if (n) {
-            if (tcp_ && !had_host) had_host = true;
             log(LogDir::ToDevice, mono_ns(), buf, n);
             if (!write_fd(dev_, buf, n) && tcp_) close_device();
         }

@@ -20,6 +20,7 @@ public:
     void open();   // listens (first call); throws std::runtime_error
     void hangup(); // closes the host's connection (the device hung up)
     int port() const { return port_; }
+    bool connected() const { return conn_ >= 0; }
     // Writes all bytes to the host, waiting up to 1.5 s for it to connect;
     // false without a connection.
     bool write_all(const void* p, size_t n);

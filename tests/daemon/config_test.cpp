@@ -1,7 +1,8 @@
 // What the configuration loader refuses (issue 11): numbers that are not
 // finite (NaN passed every range check), a bind address the daemon cannot use
 // (--check-config once accepted it), device names with control characters;
-// and log lines that carry such text escape it.
+// and log lines that carry such text escape it. Also which head.world
+// streams a configuration gets.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include "config_check.h"
 #include "device_set.h"
 #include "foundation/escape.h"
+#include "fovea_seat.h"
 #include "log.h"
 
 using namespace fovea;
@@ -98,4 +100,32 @@ TEST(Log, ControlCharactersAreEscapedSoALineStaysOneLine) {
     log_warn("device said {}", "ok\nfovead: error: forged\x1b]0;x\x07"sv);
     const std::string got = testing::internal::GetCapturedStderr();
     EXPECT_EQ(got, "fovead: warning: device said ok\\nfovead: error: forged\\x1b]0;x\\x07\n");
+}
+
+// head.world: the primary head source's always; another head source's when
+// its derived asks (as for a non-primary eye source's derived streams).
+TEST(Config, HeadWorldStreamsFollowTheDerivedRules) {
+    const std::string fob_a = "[[device]]\nname = \"a\"\ndriver = \"fob\"\npath = \"/dev/null\"\n";
+    auto fob_b = [](const std::string& extra) {
+        return "[[device]]\nname = \"b\"\ndriver = \"fob\"\npath = \"/dev/null\"\n" + extra;
+    };
+    auto names = [](const std::string& text) {
+        DevicePlan p = build_devices(parse_config(text, "t.toml"));
+        std::vector<std::string> out;
+        for (size_t i = FOVEA_STREAM_COUNT; i < p.streams.size(); ++i) out.push_back(p.streams[i].name);
+        for (const StreamSpec& s : p.streams)
+            if (s.name.rfind("head.world", 0) == 0) EXPECT_EQ(s.record_type, FOVEA_REC_HEAD_WORLD) << s.name;
+        return out;
+    };
+    EXPECT_EQ(names(fob_a), (std::vector<std::string>{"head.world"}));
+    EXPECT_EQ(names(fob_a + fob_b("")), (std::vector<std::string>{"head.world", "head_pose@b"}));
+    EXPECT_EQ(names(fob_a + fob_b("derived = [\"head.world\"]\n")),
+              (std::vector<std::string>{"head.world", "head_pose@b", "head.world@b"}));
+    EXPECT_EQ(names(kIscan), (std::vector<std::string>{"gaze.predicted"})) << "no head source, no head.world";
+    EXPECT_NE(refusal(fob_a + "derived = [\"head.world\"]\n").find("primary head source: its head.world exists already"),
+              std::string::npos);
+    EXPECT_NE(std::string(refusal(std::string(kIscan) + "primary = false\nderived = [\"head.world\"]\n"))
+                  .find("not a head source"),
+              std::string::npos);
+    EXPECT_NE(refusal("[vergence]\ntransmitter = \"seat\"\n" + fob_a).find("needs a seat device"), std::string::npos);
 }

@@ -99,7 +99,7 @@ TEST(DaemonManyDevices, EachStreamCarriesItsOwnDevicesData) {
     for (auto& s : st["streams"]) names.push_back(s["name"]);
     const std::vector<std::string> want{"gaze", "gaze.filtered", "gaze.3d", "head", "events", "metrics", "status",
                                         "gaze@right", "gaze.filtered@right", "events@right", "gaze.predicted",
-                                        "head_pose@flock_b"};
+                                        "head.world", "head_pose@flock_b"};
     EXPECT_EQ(names, want);
 
     ASSERT_TRUE(eventually([&] {

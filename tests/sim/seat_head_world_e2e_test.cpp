@@ -116,7 +116,7 @@ struct Rig {
     fovea::Reader<fovea_head_pose> hr = c.reader<fovea_head_pose>(FOVEA_STREAM_HEAD_POSE);
     fovea::Reader<fovea_seat_state> sr = c.reader<fovea_seat_state>(state);
     fovea::Commander cmd{d.runtime()};
-    std::map<int64_t, fovea_head_pose> heads; // by t_host_ns
+    std::multimap<int64_t, fovea_head_pose> heads; // by t_host_ns: records decoded from one read share it
 
     // Holds the lease and the target until the seat rests there (measured).
     fovea_seat_state settle(double pitch, double roll) {
@@ -139,36 +139,58 @@ struct Rig {
         return last;
     }
     // World records of the next 300 ms, each with the head pose of its instant.
-    std::vector<std::pair<fovea_head_pose, fovea_head_pose>> pairs() {
+    std::vector<std::pair<std::vector<fovea_head_pose>, fovea_head_pose>> pairs() {
         std::vector<fovea_head_pose> buf(512);
         wr.read_new(buf); // drop what came while the seat moved
         std::vector<fovea_head_pose> worlds;
         for (int64_t end = mono_ns() + 300'000'000; mono_ns() < end; sleep_ms(20)) {
             cmd.acquire("seat");
-            for (const auto& p : hr.read_new(buf)) heads[p.h.t_host_ns] = p;
+            for (const auto& p : hr.read_new(buf)) heads.emplace(p.h.t_host_ns, p);
             for (const auto& w : wr.read_new(buf)) worlds.push_back(w);
         }
-        for (const auto& p : hr.read_new(buf)) heads[p.h.t_host_ns] = p;
-        std::vector<std::pair<fovea_head_pose, fovea_head_pose>> out;
-        for (const auto& w : worlds)
-            if (auto it = heads.find(w.h.t_host_ns); it != heads.end()) out.emplace_back(it->second, w);
+        for (const auto& p : hr.read_new(buf)) heads.emplace(p.h.t_host_ns, p);
+        std::vector<std::pair<std::vector<fovea_head_pose>, fovea_head_pose>> out;
+        for (const auto& w : worlds) {
+            std::vector<fovea_head_pose> same;
+            for (auto [it, end] = heads.equal_range(w.h.t_host_ns); it != end; ++it) same.push_back(it->second);
+            if (!same.empty()) out.emplace_back(std::move(same), w);
+        }
         return out;
     }
 };
 
-void expect_carried(const std::vector<std::pair<fovea_head_pose, fovea_head_pose>>& ps, double pitch, double roll) {
+// How far w is from head pose h carried by the seat: the largest axis error
+// (deg) and position error (m).
+std::pair<double, double> carried_error(const fovea_head_pose& h, const fovea_head_pose& w, double pitch, double roll) {
+    double ang = 0, pos = 0;
+    for (const Vec& axis : {Vec{0, 0, -1}, Vec{1, 0, 0}, Vec{0, 1, 0}})
+        ang = std::max(ang, angle_deg(by_quat(w.orientation, axis), seat_rot(by_quat(h.orientation, axis), pitch, roll)));
+    const Vec rel{h.position_m[0] - kPivot[0], h.position_m[1] - kPivot[1], h.position_m[2] - kPivot[2]};
+    const Vec want = seat_rot(rel, pitch, roll);
+    for (int i = 0; i < 3; ++i) pos = std::max(pos, std::fabs(w.position_m[i] - (want[size_t(i)] + kPivot[i])));
+    return {ang, pos};
+}
+
+void expect_carried(const std::vector<std::pair<std::vector<fovea_head_pose>, fovea_head_pose>>& ps, double pitch,
+                    double roll) {
     ASSERT_GE(ps.size(), 10u) << "head.world records matched to head poses";
-    for (const auto& [h, w] : ps) {
+    for (const auto& [hs, w] : ps) {
         ASSERT_TRUE(w.h.flags & FOVEA_POSE_SEAT) << "composed with the seat";
-        ASSERT_TRUE((w.h.flags & (FOVEA_POSE_POSITION | FOVEA_POSE_ORIENTATION)) ==
-                    (h.h.flags & (FOVEA_POSE_POSITION | FOVEA_POSE_ORIENTATION)));
-        EXPECT_NEAR(relative_angle_deg(h.orientation, w.orientation), 30, 0.5) << "the world head turned 30 deg";
-        for (const Vec& axis : {Vec{0, 0, -1}, Vec{1, 0, 0}, Vec{0, 1, 0}})
-            EXPECT_LT(angle_deg(by_quat(w.orientation, axis), seat_rot(by_quat(h.orientation, axis), pitch, roll)), 0.5);
-        const Vec rel{h.position_m[0] - kPivot[0], h.position_m[1] - kPivot[1], h.position_m[2] - kPivot[2]};
-        const Vec want = seat_rot(rel, pitch, roll);
-        for (int i = 0; i < 3; ++i)
-            EXPECT_NEAR(w.position_m[i], want[size_t(i)] + kPivot[i], 0.01) << "position turns about the pivot, axis " << i;
+        // The head pose of its instant: among those read at the same time, the one it was made from.
+        const fovea_head_pose* best = nullptr;
+        double best_err = 1e9;
+        for (const fovea_head_pose& h : hs) {
+            auto [a, p] = carried_error(h, w, pitch, roll);
+            if (a + 100 * p < best_err) best_err = a + 100 * p, best = &h;
+        }
+        const fovea_head_pose& h = *best;
+        EXPECT_EQ(w.h.flags & (FOVEA_POSE_POSITION | FOVEA_POSE_ORIENTATION),
+                  h.h.flags & (FOVEA_POSE_POSITION | FOVEA_POSE_ORIENTATION));
+        EXPECT_NEAR(relative_angle_deg(h.orientation, w.orientation), std::hypot(pitch, roll), 0.5)
+            << "the world head turned as far as the seat";
+        auto [a, p] = carried_error(h, w, pitch, roll);
+        EXPECT_LT(a, 0.5) << "each head axis turned by the seat's rotation";
+        EXPECT_LT(p, 0.01) << "the position turned about the pivot";
     }
 }
 
