@@ -362,12 +362,12 @@ int main(int argc, char** argv) {
     add_capture(hid, hc);
 
     ReplayOptions ro;
-    auto* rep = app.add_subcommand("replay", "play a device log through a pty or UDP");
+    auto* rep = app.add_subcommand("replay", "play a device log through a pty, TCP (Modbus TCP logs) or UDP");
     rep->add_option("log", ro.log)->required();
     rep->add_option("--link", ro.link, "symlink for the pty slave");
     rep->add_option("--speed", ro.speed, "1 = original timing, 2 = twice as fast, 0 = as fast as read");
     rep->add_option("--host", ro.host);
-    rep->add_option("--command-port", ro.command_port);
+    rep->add_option("--command-port", ro.command_port, "udp: the command port (default the log's); tcp: the port to listen on (default a free one, printed)");
     rep->add_option("--data-port", ro.data_port);
     rep->add_option("--sync-timeout-ms", ro.sync_timeout_ms, "how long to wait for each logged host command");
 
@@ -453,7 +453,11 @@ int main(int argc, char** argv) {
         } else if (rep->parsed()) {
             Replayer r(ro);
             r.start();
-            std::cout << (r.header().transport == "serial" ? r.path() : fmt::format("udp {}", r.command_port())) << std::endl;
+            const std::string& tr = r.header().transport;
+            std::cout << (tr == "serial" ? r.path()
+                          : tr == "tcp"  ? fmt::format("tcp 127.0.0.1:{}", r.tcp_port())
+                                         : fmt::format("udp {}", r.command_port()))
+                      << std::endl;
             r.run(g_stop);
         }
     } catch (const std::exception& e) {

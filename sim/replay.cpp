@@ -33,7 +33,7 @@ Replayer::Replayer(const ReplayOptions& o) : o_(o) {
         auto it = header_.settings.find(k);
         return it == header_.settings.end() ? dflt : std::atoi(it->second.c_str());
     };
-    if (o_.command_port < 0) o_.command_port = port("command_port", 4444);
+    if (o_.command_port < 0) o_.command_port = header_.transport == "tcp" ? 0 : port("command_port", 4444);
     if (o_.data_port < 0) o_.data_port = port("data_port", 5555);
 }
 

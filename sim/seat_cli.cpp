@@ -237,6 +237,11 @@ int record_modbus(SeatCli::Impl& p, const std::atomic<bool>& gstop) {
     std::thread tt([&] { tap.run(tstop); });
     JsonSink sink;
     sink.record_lines = false;
+    // The record the log's last reply completes is the last: stop the driver
+    // there, before another transaction the log does not have.
+    sink.on_seat = [&](const fovea_seat_state&) {
+        if (tap.ended()) astop = true;
+    };
     auto a = std::shared_ptr<Adaptor>(make_adaptor(t));
     std::thread at([&] { run_with_retry(*a, sink, astop); });
     auto sc = script_thread(p.script, sink, astop);

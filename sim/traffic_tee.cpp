@@ -147,12 +147,13 @@ void TrafficTee::run(const std::atomic<bool>& stop) {
                 continue;
             }
             log(LogDir::ToHost, t, buf, size_t(k));
-            if (tcp_) host_tcp_->write_all(buf, size_t(k));
-            else pty_.write_all(buf, size_t(k));
+            // The last logged chunk: say so before the host can act on it.
             if (logging && ending_.load() && last_ && last_(std::span<const uint8_t>(buf, size_t(k)))) {
                 logging = false;
                 ended_ = true;
             }
+            if (tcp_) host_tcp_->write_all(buf, size_t(k));
+            else pty_.write_all(buf, size_t(k));
         }
     }
 }

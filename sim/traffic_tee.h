@@ -41,7 +41,8 @@ public:
     void run(const std::atomic<bool>& stop);
     // From now on the log ends after the first device->host chunk for which
     // last(chunk) holds (a reply that completes the host's cycle), so a
-    // replay stops where the host had just published. ended() then.
+    // replay stops where the host had just published. ended() is true
+    // before that chunk reaches the host.
     void end_after(std::function<bool(std::span<const uint8_t>)> last);
     bool ended() const { return ended_.load(); }
 

@@ -164,6 +164,8 @@ CandumpLog read_candump_log(const std::string& path) {
         e.t_ns -= t0;
         if (!log.entries.empty() && e.t_ns < log.entries.back().t_ns)
             throw std::runtime_error(fmt::format("{}:{}: time runs backwards", path, no));
+        if (log.entries.size() >= 10'000'000)
+            throw std::runtime_error(fmt::format("{}:{}: too large (over 10 million frames)", path, no));
         log.entries.push_back(e);
     }
     return log;

@@ -59,7 +59,8 @@ struct CandumpLog {
 // True if the file's first line that is not a comment is a candump frame
 // line, or it has "# Transport: can".
 bool looks_like_candump(const std::string& path);
-// Reads a whole log; throws std::runtime_error naming file:line and the fault.
+// Reads a whole log (at most 10 million frames); throws std::runtime_error
+// naming file:line and the fault.
 CandumpLog read_candump_log(const std::string& path);
 // One frame line "(SEC.USEC) CHANNEL ID#DATA [T|R]"; t_ns absolute.
 bool parse_candump_line(const std::string& line, CandumpEntry& e, std::string* err);
