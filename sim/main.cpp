@@ -177,11 +177,32 @@ toml::table logged_config(const LogHeader& h, const std::string& log) {
     return t;
 }
 
+// Request -> reply drivers whose library reads the line itself (libmodbus)
+// or that time their set-up (CANopen SDO) wait for a replayed answer at
+// least this long: in a replay a late answer is the loaded host's
+// scheduling, never the device's (what the device did not answer, the log
+// does not have). The cases carry no late-but-present replies.
+void widen_reply_timeouts(toml::table& t) {
+    auto at_least = [&](const char* key, int64_t dflt, int64_t floor) {
+        t.insert_or_assign(key, std::max(t[key].value_or(dflt), floor));
+    };
+    const std::string drv = t["driver"].value_or(std::string());
+    if (drv == "seat_modbus") {
+        // The same number of unanswered requests still makes the device lost.
+        const int64_t was = t["timeout_ms"].value_or(int64_t(40));
+        at_least("timeout_ms", 40, 1000);
+        const int64_t k = std::max<int64_t>(1, (t["timeout_ms"].value_or(was) + was - 1) / was);
+        t.insert_or_assign("lost_after_ms", std::min<int64_t>(60000, t["lost_after_ms"].value_or(int64_t(3000)) * k));
+    }
+    if (drv == "seat_canopen") at_least("sdo_timeout_ms", 100, 1000);
+}
+
 // CAN logs (candump format) replay on a Unix test bus, the drives' side
 // played by CanReplayer (can_replay.h).
 std::vector<std::string> regress_can(const std::string& log) {
     const std::string bus = fmt::format("unix:/tmp/fovea-regress-{}-{}.can", getpid(), mono_ns() % 100000);
     toml::table t = logged_config(seat_canopen::read_candump_log(log).header, log);
+    widen_reply_timeouts(t);
     const int host_node = int(t["host_node"].value_or(int64_t(127)));
     const int cycle = t["mode"].value_or(std::string("csp")) == "pp" ? 2 : 3;
     CanReplayer rp(log, bus, host_node, cycle);
@@ -224,6 +245,7 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     ro.command_port = lh.transport == "tcp" ? 0 : free_udp_port();
     ro.data_port = free_udp_port();
     toml::table t = logged_config(lh, log);
+    widen_reply_timeouts(t);
     // The decoder sees the logged chunks and times where the adaptor reads
     // through a ByteStream; libmodbus reads the line itself.
     ReplayClock clock;

@@ -113,8 +113,11 @@ TEST(Config, HeadWorldStreamsFollowTheDerivedRules) {
         DevicePlan p = build_devices(parse_config(text, "t.toml"));
         std::vector<std::string> out;
         for (size_t i = FOVEA_STREAM_COUNT; i < p.streams.size(); ++i) out.push_back(p.streams[i].name);
-        for (const StreamSpec& s : p.streams)
-            if (s.name.rfind("head.world", 0) == 0) EXPECT_EQ(s.record_type, FOVEA_REC_HEAD_WORLD) << s.name;
+        for (const StreamSpec& s : p.streams) {
+            if (s.name.rfind("head.world", 0) == 0) {
+                EXPECT_EQ(s.record_type, FOVEA_REC_HEAD_WORLD) << s.name;
+            }
+        }
         return out;
     };
     EXPECT_EQ(names(fob_a), (std::vector<std::string>{"head.world"}));
