@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fovea_protocol.h"
+#include "fovea_seat.h"
 #include "vector_json.h"
 
 using namespace fovea::vectors;
@@ -126,6 +127,12 @@ int main(int argc, char** argv) {
     record("gaze3d", "3D gaze from the ray-midpoint method, with the world point", g3);
 
     record("head_pose", "head pose, position and orientation valid, no device time", pose(5, 0.125f));
+
+    fovea_head_pose world = pose(6, 0.375f); // head.world: a head pose in the room, the seat composed in
+    world.h.type = FOVEA_REC_HEAD_WORLD;
+    world.h.flags |= FOVEA_POSE_SEAT;
+    world.sensor = 1;
+    record("head_world", "world head pose (head.world): the seat's attitude composed in", world);
 
     fovea_event ev{};
     ev.h = hdr(FOVEA_REC_EVENT, sizeof ev, 11);

@@ -74,6 +74,7 @@ inline std::vector<Field> fields_of(uint32_t type) {
         FOVEA_F(fovea_gaze3d, source_seq, U64);
         break;
     case FOVEA_REC_HEAD_POSE:
+    case FOVEA_REC_HEAD_WORLD:
         add_f32s(f, "position_m", offsetof(fovea_head_pose, position_m), 3);
         add_f32s(f, "orientation", offsetof(fovea_head_pose, orientation), 4);
         FOVEA_F(fovea_head_pose, sensor, U32);

@@ -1,7 +1,7 @@
 """head.world from the clients, against a real fovead owning an emulated
 Flock (fovea-sim fob on a pty) with its transmitter in the room: the pure
 Python reader, `fovea tail` and a UDP subscription all find head.world by
-name and decode it as a head pose of record type 18, equal to the measured
+name (UDP by the id the name gives) and decode it as a head pose of record type 18, equal to the measured
 pose of the same instant (the room transmitter passes it through)."""
 import json
 import os
@@ -67,7 +67,7 @@ def test_head_world_reads_like_any_stream(fovead, flock, runtime_dir):
     with fovea.Client(runtime_dir) as c:
         names = [s["name"] for s in c.streams()]
         assert "head.world" in names
-        c.subscribe("head.world")
+        c.subscribe(c.stream("head.world"))
         world, head = c.reader("head.world"), c.reader("head")
         got_w, got_h = [], []
         deadline = time.monotonic() + 5
@@ -92,8 +92,8 @@ def test_head_world_reads_like_any_stream(fovead, flock, runtime_dir):
         lines = [json.loads(l) for l in t.stdout.splitlines()]
         assert len(lines) == 3 and all(l["stream"] == "head.world" and len(l["orientation_wxyz"]) == 4 for l in lines)
 
-        # A UDP subscription by name.
-        with fovea.UdpSubscriber("127.0.0.1", d.udp_port, ["head.world"]) as u:
+        # A UDP subscription (1.1 streams by id, found by name).
+        with fovea.UdpSubscriber("127.0.0.1", d.udp_port, [c.stream("head.world")]) as u:
             recs = []
             deadline = time.monotonic() + 5
             while time.monotonic() < deadline and len(recs) < 10:
