@@ -22,6 +22,8 @@
 #include "iscan/codec.h"
 #include "iscan_emulator.h"
 #include "foundation/clock.h"
+#include "canopen/candump_log.h"
+#include "can_replay.h"
 #include "replay.h"
 #include "seat_cli.h"
 #include "smi_emulator.h"
@@ -165,8 +167,73 @@ std::vector<std::string> regress_hid(const std::string& log) {
     return sink.lines();
 }
 
+// The adaptor's table from a log's "# Fovea-Config:" line, without its log key.
+toml::table logged_config(const LogHeader& h, const std::string& log) {
+    auto it = h.fields.find("Fovea-Config");
+    if (it == h.fields.end()) throw std::runtime_error(log + ": no '# Fovea-Config:' header: cannot build the adaptor");
+    toml::table t;
+    make_adaptor(it->second, {}, &t);
+    t.erase("log");
+    return t;
+}
+
+// Request -> reply drivers whose library reads the line itself (libmodbus)
+// or that time their set-up (CANopen SDO) wait for a replayed answer at
+// least this long: in a replay a late answer is the loaded host's
+// scheduling, never the device's (what the device did not answer, the log
+// does not have). The cases carry no late-but-present replies.
+void widen_reply_timeouts(toml::table& t) {
+    auto at_least = [&](const char* key, int64_t dflt, int64_t floor) {
+        t.insert_or_assign(key, std::max(t[key].value_or(dflt), floor));
+    };
+    const std::string drv = t["driver"].value_or(std::string());
+    if (drv == "seat_modbus") {
+        // The same number of unanswered requests still makes the device lost.
+        const int64_t was = t["timeout_ms"].value_or(int64_t(40));
+        at_least("timeout_ms", 40, 1000);
+        const int64_t k = std::max<int64_t>(1, (t["timeout_ms"].value_or(was) + was - 1) / was);
+        t.insert_or_assign("lost_after_ms", std::min<int64_t>(60000, t["lost_after_ms"].value_or(int64_t(3000)) * k));
+    }
+    if (drv == "seat_canopen") at_least("sdo_timeout_ms", 100, 1000);
+}
+
+// CAN logs (candump format) replay on a Unix test bus, the drives' side
+// played by CanReplayer (can_replay.h).
+std::vector<std::string> regress_can(const std::string& log) {
+    const std::string bus = fmt::format("unix:/tmp/fovea-regress-{}-{}.can", getpid(), mono_ns() % 100000);
+    toml::table t = logged_config(seat_canopen::read_candump_log(log).header, log);
+    widen_reply_timeouts(t);
+    const int host_node = int(t["host_node"].value_or(int64_t(127)));
+    const int cycle = t["mode"].value_or(std::string("csp")) == "pp" ? 2 : 3;
+    CanReplayer rp(log, bus, host_node, cycle);
+    t.insert_or_assign("bus", bus);
+    auto a = make_adaptor(t);
+    rp.start();
+    std::atomic<bool> rstop{false}, astop{false};
+    std::thread th([&] { rp.run(rstop); });
+    JsonSink sink;
+    sink.redact = {bus.substr(5)};
+    // The record the last logged TPDO completes is the recording's last: stop
+    // the driver in the same breath (its loop checks the flag next).
+    sink.on_seat = [&](const fovea_seat_state&) {
+        if (rp.last_sent()) astop = true;
+    };
+    std::thread watcher([&] {
+        while (!rp.delivered() && !g_stop) sleep_for_ns(2'000'000);
+        astop = true;
+    });
+    run_with_retry(*a, sink, astop);
+    watcher.join();
+    rstop = true;
+    th.join();
+    return sink.lines();
+}
+
 int regress(const std::string& log, const std::string& chk, bool update, double speed) {
     std::vector<std::string> got;
+    if (seat_canopen::looks_like_candump(log)) {
+        got = regress_can(log);
+    } else {
     LogHeader lh = DeviceLogReader(log).header();
     if (lh.transport == "hid") {
         got = regress_hid(log);
@@ -175,30 +242,37 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     ro.log = log;
     ro.speed = speed;
     ro.link = fmt::format("/tmp/fovea-regress-{}-{}.tty", getpid(), mono_ns() % 100000);
-    ro.command_port = free_udp_port();
+    ro.command_port = lh.transport == "tcp" ? 0 : free_udp_port();
     ro.data_port = free_udp_port();
-    ReplayClock clock; // serial: the decoder sees the logged chunks and times
-    if (lh.transport == "serial") ro.clock = &clock;
+    toml::table t = logged_config(lh, log);
+    widen_reply_timeouts(t);
+    // The decoder sees the logged chunks and times where the adaptor reads
+    // through a ByteStream; libmodbus reads the line itself.
+    ReplayClock clock;
+    const bool clocked = lh.transport == "serial" && t["driver"].value_or(std::string()) != "seat_modbus";
+    if (clocked) ro.clock = &clock;
     Replayer rp(ro);
-    auto it = rp.header().fields.find("Fovea-Config");
-    if (it == rp.header().fields.end()) {
-        std::cerr << log << ": no '# Fovea-Config:' header: cannot build the adaptor\n";
-        return 2;
-    }
-    toml::table t;
-    make_adaptor(it->second, {}, &t);
-    t.erase("log");
-    if (rp.header().transport == "serial") t.insert_or_assign("path", ro.link);
-    else {
+    rp.start();
+    if (lh.transport == "serial") t.insert_or_assign("path", ro.link);
+    else if (lh.transport == "tcp") {
+        t.insert_or_assign("host", "127.0.0.1");
+        t.insert_or_assign("port", int64_t(rp.tcp_port()));
+    } else {
         t.insert_or_assign("host", "127.0.0.1");
         t.insert_or_assign("command_port", int64_t(ro.command_port));
         t.insert_or_assign("data_port", int64_t(ro.data_port));
     }
     auto a = make_adaptor(t, {}, [&clock](std::unique_ptr<ByteStream> s) { return clock.wrap(std::move(s)); });
-    rp.start();
     std::atomic<bool> rstop{false}, astop{false};
     std::thread th([&] { rp.run(rstop); });
     JsonSink sink;
+    sink.redact = {ro.link, fmt::format("127.0.0.1:{}", rp.tcp_port())};
+    if (!clocked && lh.transport != "udp")
+        // Modbus: the log ends on a read reply; the record it completes is the
+        // recording's last, so stop the driver in the same breath.
+        sink.on_seat = [&](const fovea_seat_state&) {
+            if (rp.last_sent()) astop = true;
+        };
     std::thread watcher([&] {
         // The recording ended when the host had read the last logged bytes:
         // stop the adaptor as soon as it has them (serial), or when the
@@ -211,6 +285,7 @@ int regress(const std::string& log, const std::string& chk, bool update, double 
     rstop = true;
     th.join();
     got = sink.lines();
+    }
     }
     if (update || chk.empty()) {
         std::ofstream out(update ? chk : "/dev/stdout");
@@ -309,12 +384,12 @@ int main(int argc, char** argv) {
     add_capture(hid, hc);
 
     ReplayOptions ro;
-    auto* rep = app.add_subcommand("replay", "play a device log through a pty or UDP");
+    auto* rep = app.add_subcommand("replay", "play a device log through a pty, TCP (Modbus TCP logs) or UDP");
     rep->add_option("log", ro.log)->required();
     rep->add_option("--link", ro.link, "symlink for the pty slave");
     rep->add_option("--speed", ro.speed, "1 = original timing, 2 = twice as fast, 0 = as fast as read");
     rep->add_option("--host", ro.host);
-    rep->add_option("--command-port", ro.command_port);
+    rep->add_option("--command-port", ro.command_port, "udp: the command port (default the log's); tcp: the port to listen on (default a free one, printed)");
     rep->add_option("--data-port", ro.data_port);
     rep->add_option("--sync-timeout-ms", ro.sync_timeout_ms, "how long to wait for each logged host command");
 
@@ -400,7 +475,11 @@ int main(int argc, char** argv) {
         } else if (rep->parsed()) {
             Replayer r(ro);
             r.start();
-            std::cout << (r.header().transport == "serial" ? r.path() : fmt::format("udp {}", r.command_port())) << std::endl;
+            const std::string& tr = r.header().transport;
+            std::cout << (tr == "serial" ? r.path()
+                          : tr == "tcp"  ? fmt::format("tcp 127.0.0.1:{}", r.tcp_port())
+                                         : fmt::format("udp {}", r.command_port()))
+                      << std::endl;
             r.run(g_stop);
         }
     } catch (const std::exception& e) {
