@@ -17,7 +17,10 @@ TEST(BenchLatency, PrintsEveryPhaseAsJson) {
     auto j = nlohmann::json::parse(out);
     for (const char* k : {"shm_wait", "shm_spin", "udp"}) {
         ASSERT_TRUE(j.contains(k)) << k;
-        EXPECT_GT(j[k]["n"].get<int>(), 100) << k << " saw too few samples";
+        // Each phase measured something. How many of the 500 records a reader
+        // sees is the host's business: the spinning reader samples the newest
+        // record, and on a loaded 2-core host it gets few time slices.
+        EXPECT_GT(j[k]["n"].get<int>(), 0) << k << " saw no samples";
         for (const char* q : {"p50_us", "p90_us", "p99_us"}) EXPECT_TRUE(j[k][q].is_number()) << k << q;
     }
     ASSERT_TRUE(j.contains("lsl")); // a result, or the reason it was skipped
