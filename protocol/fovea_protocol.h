@@ -53,6 +53,13 @@ typedef enum fovea_record_type {
     FOVEA_REC_GAZE_PREDICTION = 8 /* fovea_gaze_prediction: gaze model at t0   */
 } fovea_record_type;
 
+/* Record types whose meaning lives in fovea_seat.h, numbered here so that
+ * fovea_record_size() knows every record a daemon of this minor publishes
+ * (a client that does not know a type skips it, over UDP too). */
+#define FOVEA_REC_SEAT_STATE 17u /* fovea_seat_state (fovea_seat.h), stream "seat.state" */
+#define FOVEA_REC_HEAD_WORLD 18u /* fovea_head_pose in the room frame, stream "head.world" */
+#define FOVEA_SEAT_STATE_SIZE 80u /* sizeof(fovea_seat_state), asserted there */
+
 /* The classic streams of protocol 1.0: they exist in every segment, at these
  * ids, with these names and record types. Protocol 1.1 adds streams at ids >=
  * FOVEA_STREAM_COUNT (found by name: "gaze@hmd", "seat.state", ...). */
@@ -554,6 +561,8 @@ static inline uint32_t fovea_record_size(uint32_t type)
     case FOVEA_REC_METRICS: return sizeof(fovea_metrics);
     case FOVEA_REC_DEVICE_STATUS: return sizeof(fovea_device_status);
     case FOVEA_REC_GAZE_PREDICTION: return sizeof(fovea_gaze_prediction);
+    case FOVEA_REC_SEAT_STATE: return FOVEA_SEAT_STATE_SIZE;
+    case FOVEA_REC_HEAD_WORLD: return sizeof(fovea_head_pose);
     default: return 0;
     }
 }

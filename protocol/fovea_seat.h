@@ -22,15 +22,14 @@
 extern "C" {
 #endif
 
-/* Record type of stream "seat.state". */
-#define FOVEA_REC_SEAT_STATE 17u
+/* Record type FOVEA_REC_SEAT_STATE (17, numbered in fovea_protocol.h): stream
+ * "seat.state". */
 
-/* Record type of streams "head.world" (the primary head source) and
- * "head.world@DEVICE": a fovea_head_pose (fovea_protocol.h) in the room
- * frame. With the head tracker's transmitter on the seat ([vergence]
- * transmitter = "seat") the seat's attitude is composed in and h.flags has
- * FOVEA_POSE_SEAT; with it in the room the pose is the measured one. */
-#define FOVEA_REC_HEAD_WORLD 18u
+/* Record type FOVEA_REC_HEAD_WORLD (18): streams "head.world" (the primary
+ * head source) and "head.world@DEVICE": a fovea_head_pose (fovea_protocol.h)
+ * in the room frame. With the head tracker's transmitter on the seat
+ * ([vergence] transmitter = "seat") the seat's attitude is composed in and
+ * h.flags has FOVEA_POSE_SEAT; with it in the room the pose is the measured one. */
 #define FOVEA_POSE_SEAT 0x4u /* fovea_head_pose.h.flags on head.world */
 
 /* Seat-only command ops (fovea_command.op), next to fovea_command_op. */
@@ -72,9 +71,9 @@ typedef struct fovea_seat_state {
 } fovea_seat_state;
 
 #ifdef __cplusplus
-static_assert(sizeof(fovea_seat_state) == 80, "seat state");
+static_assert(sizeof(fovea_seat_state) == FOVEA_SEAT_STATE_SIZE, "seat state");
 #else
-_Static_assert(sizeof(fovea_seat_state) == 80, "seat state");
+_Static_assert(sizeof(fovea_seat_state) == FOVEA_SEAT_STATE_SIZE, "seat state");
 #endif
 
 #ifdef __cplusplus

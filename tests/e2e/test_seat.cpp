@@ -122,6 +122,30 @@ TEST(Seat, StreamsAreNamedByPrimarityAndCarryTheSeatState) {
     EXPECT_EQ(devs[2]["seat"]["envelope"]["pitch"]["max_deg"], 20) << "the default envelope is +-20 deg";
 }
 
+// libfovea's UDP subscriber skips record types it does not know; seat.state
+// must be one it knows, whole records of the seat's own bytes.
+TEST(Seat, SeatStateReachesALibfoveaUdpSubscriber) {
+    DaemonProcess d("[udp]\nport = 0\n\n[[device]]\nname = \"chair\"\ndriver = \"synthetic_actuator\"\n"
+                    "kind = \"seat\"\nrate_hz = 100\n");
+    SegmentView v{d.runtime()};
+    auto id = v.find("seat.state");
+    ASSERT_TRUE(id);
+    ASSERT_TRUE(eventually([&] { return v.write_seq(*id) > 0; }));
+    fovea_udp_config cfg{};
+    cfg.port = uint16_t(d.udp_port());
+    cfg.lease_ms = 2000;
+    fovea::UdpSubscriber u(cfg, {*id});
+    std::optional<fovea::UdpSubscriber::Batch> b;
+    for (int i = 0; i < 20 && !b; ++i) b = u.recv(200ms);
+    ASSERT_TRUE(b) << "no seat.state datagram in 4 s";
+    EXPECT_EQ(b->stream, *id);
+    ASSERT_GE(b->count, 1u);
+    const fovea_seat_state s = b->as<fovea_seat_state>()[0];
+    EXPECT_EQ(s.h.type, FOVEA_REC_SEAT_STATE);
+    EXPECT_EQ(s.h.size, sizeof(fovea_seat_state));
+    EXPECT_EQ(s.flags & (FOVEA_SEAT_ENABLED | FOVEA_SEAT_HOMED), FOVEA_SEAT_ENABLED | FOVEA_SEAT_HOMED);
+}
+
 TEST(Seat, MoveIsShapedInsideTheEnvelopeAndClampedTargetsSaySo) {
     Rig r;
     ASSERT_TRUE(r.up && r.has_state);

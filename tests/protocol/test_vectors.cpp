@@ -79,10 +79,7 @@ TEST(ProtocolVectors, DecodeToTheirJson) {
         ASSERT_EQ(bin.size(), j["size"].get<size_t>());
         if (j["layout"] == "record") {
             uint32_t type = j["record_type"];
-            // fovea_seat.h's records sit outside fovea_protocol.h's size table.
-            ASSERT_EQ(bin.size(), type == FOVEA_REC_SEAT_STATE   ? sizeof(fovea_seat_state)
-                                  : type == FOVEA_REC_HEAD_WORLD ? sizeof(fovea_head_pose)
-                                                                 : fovea_record_size(type));
+            ASSERT_EQ(bin.size(), fovea_record_size(type));
             expect_fields(bin.data(), fields_of(type), j["fields"], "record");
         } else if (j["layout"] == "shm_header") {
             fovea_shm_header h;
