@@ -97,19 +97,20 @@ std::string format_settings(const std::map<std::string, std::string>& m) {
 
 DeviceLogWriter::DeviceLogWriter(const std::string& path, const LogHeader& h, bool text_payload)
     : path_(path), start_(h.mono_start_ns), text_(text_payload) {
-    f_ = std::fopen(path.c_str(), "w");
+    // A UniqueFile: the header's throws below must not leak the FILE.
+    f_.reset(std::fopen(path.c_str(), "w"));
     if (!f_) throw std::runtime_error(fmt::format("{}: cannot create log: {}", path, std::strerror(errno)));
     char date[32];
     std::time_t now = std::time(nullptr);
     std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-    fmt::print(f_, "# Fovea-Device-Log: {}\n# Device: {}\n# Transport: {}\n# Settings: {}\n",
+    fmt::print(f_.get(), "# Fovea-Device-Log: {}\n# Device: {}\n# Transport: {}\n# Settings: {}\n",
                h.version, h.device, h.transport, format_settings(h.settings));
-    if (!h.fields.count("Date")) fmt::print(f_, "# Date: {}\n", date);
-    for (auto& [k, v] : h.fields) fmt::print(f_, "# {}: {}\n", k, v);
-    fmt::print(f_, "# Monotonic-Start-ns: {}\n", start_);
-    if (std::fflush(f_) != 0)
+    if (!h.fields.count("Date")) fmt::print(f_.get(), "# Date: {}\n", date);
+    for (auto& [k, v] : h.fields) fmt::print(f_.get(), "# {}: {}\n", k, v);
+    fmt::print(f_.get(), "# Monotonic-Start-ns: {}\n", start_);
+    if (std::fflush(f_.get()) != 0)
         throw std::runtime_error(fmt::format("{}: cannot write log header: {}", path, std::strerror(errno)));
-    good_ = std::ftell(f_);
+    good_ = std::ftell(f_.get());
     ends_[n_ends_++] = good_;
     line_.reserve(4096);
 }
@@ -119,7 +120,7 @@ DeviceLogWriter::DeviceLogWriter(const std::string& path, const LogHeader& h, bo
 void DeviceLogWriter::stop(int64_t t, int err) {
     failed_ = true;
     failure_ = fmt::format("write failed at byte {}: {}", good_, std::strerror(err));
-    const int fd = fileno(f_);
+    const int fd = fileno(f_.get());
     const std::string why = fmt::format("# Stopped: {} ns after start, {}; the log ends here, the device kept "
                                         "streaming\n", t - start_, failure_);
     // A partial line goes; if even the reason does not fit after the last
@@ -132,10 +133,6 @@ void DeviceLogWriter::stop(int64_t t, int err) {
     for (size_t k = 1; !done && k <= std::min(n_ends_, ends_.size()); ++k) done = fits(ends_[(n_ends_ - k) % ends_.size()]);
     if (!done) (void)!ftruncate(fd, good_); // not even that: the log ends at its last whole line
     std::fprintf(stderr, "fovead: device log %s: %s (the device keeps streaming)\n", path_.c_str(), failure_.c_str());
-}
-
-DeviceLogWriter::~DeviceLogWriter() {
-    if (f_) std::fclose(f_);
 }
 
 void DeviceLogWriter::write(int64_t t, LogDir dir, std::span<const uint8_t> b) {
@@ -173,7 +170,7 @@ void DeviceLogWriter::write(int64_t t, LogDir dir, std::span<const uint8_t> b) {
     // Unbuffered (the header was flushed): a short write is seen at once.
     size_t off = 0;
     while (off < line_.size()) {
-        ssize_t n = ::pwrite(fileno(f_), line_.data() + off, line_.size() - off, good_ + off_t(off));
+        ssize_t n = ::pwrite(fileno(f_.get()), line_.data() + off, line_.size() - off, good_ + off_t(off));
         if (n < 0 && errno == EINTR) continue;
         if (n <= 0) return stop(t, n < 0 ? errno : ENOSPC);
         off += size_t(n);
@@ -241,17 +238,10 @@ bool parse_log_line(const std::string& s, LogEntry& e, std::string* err) {
 }
 
 DeviceLogReader::DeviceLogReader(const std::string& path) : path_(path) {
-    f_ = std::fopen(path.c_str(), "r");
+    // A UniqueFile: a throw below skips the destructor, and a raw FILE* kept
+    // every refused file's descriptor open (found by fuzz/fuzz_device_log.cpp).
+    f_.reset(std::fopen(path.c_str(), "r"));
     if (!f_) throw std::runtime_error(fmt::format("{}: cannot open log: {}", path, std::strerror(errno)));
-    // A throw below skips the destructor: without this each refused file kept
-    // its FILE and descriptor open (found by fuzz/fuzz_device_log.cpp).
-    struct CloseOnThrow {
-        std::FILE*& f;
-        bool armed = true;
-        ~CloseOnThrow() {
-            if (armed) std::fclose(f), f = nullptr;
-        }
-    } guard{f_};
     std::string line;
     bool first = true;
     while (read_line(line)) {
@@ -280,18 +270,13 @@ DeviceLogReader::DeviceLogReader(const std::string& path) : path_(path) {
     }
     if (first) throw std::runtime_error(fmt::format("{}: empty file, not a Fovea device log", path));
     if (h_.device.empty()) throw std::runtime_error(fmt::format("{}: header has no '# Device:' line", path));
-    guard.armed = false;
-}
-
-DeviceLogReader::~DeviceLogReader() {
-    if (f_) std::fclose(f_);
 }
 
 bool DeviceLogReader::read_line(std::string& out) {
     out.clear();
     int c;
     bool any = false;
-    while ((c = std::fgetc(f_)) != EOF) {
+    while ((c = std::fgetc(f_.get())) != EOF) {
         any = true;
         if (c == '\n') break;
         if (out.size() >= kMaxLine)

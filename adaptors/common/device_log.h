@@ -29,6 +29,8 @@
 #include <string>
 #include <vector>
 
+#include "foundation/unique_file.h"
+
 namespace fovea {
 
 enum class LogDir : char { ToHost = '<', ToDevice = '>', Event = '!' };
@@ -58,7 +60,6 @@ public:
     // Creates (truncates) path and writes the header; throws std::runtime_error.
     // text_payload: write printable payloads as C strings (line protocols).
     DeviceLogWriter(const std::string& path, const LogHeader& h, bool text_payload);
-    ~DeviceLogWriter();
     DeviceLogWriter(const DeviceLogWriter&) = delete;
     DeviceLogWriter& operator=(const DeviceLogWriter&) = delete;
 
@@ -75,7 +76,7 @@ private:
     void stop(int64_t t_mono_ns, int err);
 
     std::string path_;
-    std::FILE* f_ = nullptr;
+    UniqueFile f_;
     off_t good_ = 0;      // end of the last whole line written
     std::array<off_t, 64> ends_{}; // ends of the lines before it (room for the reason on a full disk)
     size_t n_ends_ = 0;
@@ -90,7 +91,6 @@ private:
 class DeviceLogReader {
 public:
     explicit DeviceLogReader(const std::string& path); // throws std::runtime_error
-    ~DeviceLogReader();
     DeviceLogReader(const DeviceLogReader&) = delete;
     DeviceLogReader& operator=(const DeviceLogReader&) = delete;
 
@@ -103,7 +103,7 @@ public:
 private:
     bool read_line(std::string& out);
     std::string path_;
-    std::FILE* f_ = nullptr;
+    UniqueFile f_;
     LogHeader h_;
     size_t line_no_ = 0;
     std::string pending_; // first entry line read while parsing the header

@@ -125,6 +125,31 @@ TEST(DeviceLog, RefusedFilesDoNotKeepTheirDescriptor) {
     unlink(path);
 }
 
+// The writer had the reader's leak (issue 11): a header that cannot be
+// written (here /dev/full: fopen succeeds, the flush fails with ENOSPC) threw
+// from the constructor after fopen and kept the FILE and its descriptor.
+TEST(DeviceLog, WriterRefusedAtItsHeaderDoesNotKeepItsDescriptor) {
+    if (access("/dev/full", W_OK) != 0) GTEST_SKIP() << "no writable /dev/full on this machine";
+    auto open_fds = [] {
+        int n = 0;
+        for (int f = 0; f < 4096; ++f) n += fcntl(f, F_GETFD) != -1;
+        return n;
+    };
+    fovea::LogHeader h;
+    h.device = "iscan";
+    h.transport = "serial";
+    const int before = open_fds();
+    for (int i = 0; i < 100; ++i) {
+        try {
+            fovea::DeviceLogWriter w("/dev/full", h, false);
+            ADD_FAILURE() << "a header written to /dev/full was not refused";
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_EQ(open_fds(), before);
+}
+
 // Disk full while recording (issue 11): a real 16 KiB tmpfs. The writer stops
 // at its last whole line, the log's last line says why, every line before it
 // still reads back, and writes after that are no-ops (the device streams on).
