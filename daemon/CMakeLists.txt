@@ -26,6 +26,7 @@ add_library(fovead_core STATIC
   command_server.cpp
   config.cpp
   config_check.cpp
+  connection_limits.cpp
   control_server.cpp
   daemon.cpp
   device_runner.cpp

@@ -9,9 +9,11 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <vector>
 
 #include <fmt/format.h>
 
+#include "foundation/clock.h"
 #include "log.h"
 #include "unix_listener.h"
 
@@ -30,12 +32,17 @@ fovea_command_reply malformed(uint64_t client_seq, const std::string& why) {
     return r;
 }
 constexpr size_t kHeaderBytes = offsetof(fovea_command, device); // magic .. client_seq
+constexpr uint32_t kReadEvents = EPOLLIN | EPOLLRDHUP;
+// While a reply waits: only writability (EPOLLHUP and EPOLLERR come anyway).
+// Not EPOLLRDHUP: a peer that shut down its side and reads nothing would
+// report it on every round of the loop.
+constexpr uint32_t kReplyWaits = EPOLLOUT;
 } // namespace
 
 CommandServer::CommandServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close,
-                             uint64_t& next_session)
+                             uint64_t& next_session, ConnectionLimits limits)
     : loop_(loop), path_(std::move(path)), handler_(std::move(h)), on_close_(std::move(on_close)),
-      next_session_(next_session) {
+      next_session_(next_session), slots_("command", limits) {
     listen_fd_ = listen_unix(path_, SOCK_SEQPACKET, "command socket");
     loop_.add(listen_fd_, EPOLLIN, [this](uint32_t) { accept_one(); });
 }
@@ -50,25 +57,75 @@ CommandServer::~CommandServer() {
 void CommandServer::accept_one() {
     int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (fd < 0) return;
-    if (sessions_.size() >= kMaxSessions) {
-        fovea_command_reply r = malformed(0, "too many command connections");
+    Peer peer = read_peer(fd);
+    // Over the total or the per-uid cap: one refusal saying which (the new
+    // socket's buffer is empty, so it fits), then the connection closes.
+    if (const std::string why = slots_.take(peer); !why.empty()) {
+        fovea_command_reply r = malformed(0, why);
         r.error = FOVEA_CMD_EQUEUE;
-        (void)!send(fd, &r, sizeof r, MSG_NOSIGNAL);
+        (void)!send(fd, &r, sizeof r, MSG_NOSIGNAL | MSG_DONTWAIT);
         close(fd);
         return;
     }
-    sessions_[fd] = Session{++next_session_, read_peer(fd)};
-    loop_.add(fd, EPOLLIN | EPOLLRDHUP, [this, fd](uint32_t) { on_packet(fd); });
+    sessions_[fd] = Session{++next_session_, std::move(peer)};
+    loop_.add(fd, kReadEvents, [this, fd](uint32_t) {
+        auto it = sessions_.find(fd);
+        if (it == sessions_.end()) return;
+        if (it->second.waiting) flush(fd);
+        else on_packet(fd);
+    });
 }
 
 void CommandServer::drop(int fd) {
     auto it = sessions_.find(fd);
     if (it == sessions_.end()) return;
     uint64_t id = it->second.id;
+    slots_.give_back(it->second.peer);
     loop_.remove(fd);
     close(fd);
     sessions_.erase(it);
     on_close_(id);
+}
+
+void CommandServer::expire(int64_t now) {
+    std::vector<int> stalled;
+    for (const auto& [fd, s] : sessions_)
+        if (s.waiting && slots_.stalled(s.waiting_since_ns, now)) stalled.push_back(fd);
+    // The peer cannot be told in a reply: its full receive queue is what
+    // stalled. It reads the replies queued before, then end of file.
+    for (int fd : stalled) {
+        log_warn("command connection of {} closed: replies not read for {} s", sessions_[fd].peer.describe(),
+                 double(slots_.limits().stall_ns) / 1e9);
+        drop(fd);
+    }
+}
+
+// A reply the socket does not take now (the client reads too slowly) waits
+// in s.reply, and no further command is read until it went out: replies stay
+// one per command and in order, and the client's own sends block on the
+// kernel's queue. False: not sent (waiting, or the session was dropped).
+bool CommandServer::send_reply(int fd, Session& s, const fovea_command_reply& r) {
+    for (;;) {
+        ssize_t n = send(fd, &r, sizeof r, MSG_NOSIGNAL | MSG_DONTWAIT);
+        if (n == ssize_t(sizeof r)) return true;
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+            s.waiting = true;
+            s.reply = r;
+            s.waiting_since_ns = mono_ns();
+            loop_.modify(fd, kReplyWaits);
+            return false;
+        }
+        drop(fd); // peer gone
+        return false;
+    }
+}
+
+void CommandServer::flush(int fd) {
+    Session& s = sessions_.at(fd);
+    s.waiting = false;
+    loop_.modify(fd, kReadEvents);
+    if (send_reply(fd, s, s.reply)) on_packet(fd); // the commands that waited meanwhile
 }
 
 bool CommandServer::decode(const uint8_t* p, size_t n, fovea_command& c, fovea_command_reply& refusal) {
@@ -111,10 +168,7 @@ void CommandServer::on_packet(int fd) {
         fovea_command_reply r;
         if (size_t(n) > sizeof buf) r = malformed(0, fmt::format("command of {} bytes is too long", n));
         else if (decode(buf, size_t(n), c, r)) r = handler_(c, it->second.peer, it->second.id);
-        if (send(fd, &r, sizeof r, MSG_NOSIGNAL) < 0 && errno != EAGAIN) {
-            drop(fd);
-            return;
-        }
+        if (!send_reply(fd, it->second, r)) return;
     }
 }
 

@@ -40,9 +40,9 @@ constexpr uint32_t kReadEvents = EPOLLIN | EPOLLRDHUP;
 } // namespace
 
 ControlServer::ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close,
-                             uint64_t& next_session)
+                             uint64_t& next_session, ConnectionLimits limits)
     : loop_(loop), path_(std::move(path)), handler_(std::move(h)), on_close_(std::move(on_close)),
-      next_session_(next_session) {
+      next_session_(next_session), slots_("control", limits) {
     listen_fd_ = take_activated_socket(path_); // fovead.socket bound it before we started
     if (listen_fd_ >= 0) {
         activated_ = true;
@@ -60,15 +60,11 @@ ControlServer::~ControlServer() {
     if (!activated_) unlink(path_.c_str()); // an activated socket belongs to its .socket unit
 }
 
-// Refuses a connection over the total or the per-uid cap, with a reason. The
-// socket is new and its buffer empty: the short line always fits.
+// Takes a slot for a new connection, or refuses it over the total or the
+// per-uid cap with the reason. The socket is new and its buffer empty: the
+// short line always fits.
 bool ControlServer::refuse(int fd, const Peer& peer) {
-    size_t same_uid = 0;
-    for (const auto& [f, o] : sessions_) same_uid += o->peer.uid == peer.uid;
-    std::string why;
-    if (sessions_.size() >= kMaxSessions) why = fmt::format("too many control connections ({})", kMaxSessions);
-    else if (same_uid >= kMaxPerUid)
-        why = fmt::format("too many control connections from uid {} ({} at most per uid)", peer.uid, kMaxPerUid);
+    const std::string why = slots_.take(peer);
     if (why.empty()) return false;
     const std::string line = reply_line(error_reply(why));
     (void)!send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
@@ -97,14 +93,15 @@ void ControlServer::accept_one() {
 void ControlServer::expire(int64_t now) {
     std::vector<int> stalled;
     for (const auto& [fd, s] : sessions_) {
-        const bool half_request = (!s->in.empty() || s->discarding) && now - s->in_since_ns > kStallNs;
-        const bool unread = !s->out.empty() && now - s->out_since_ns > kStallNs;
+        const bool half_request = (!s->in.empty() || s->discarding) && slots_.stalled(s->in_since_ns, now);
+        const bool unread = !s->out.empty() && slots_.stalled(s->out_since_ns, now);
         if (half_request || unread) stalled.push_back(fd);
     }
     for (int fd : stalled) {
         const ControlSession& s = *sessions_[fd];
         log_warn("control connection of {} closed: {} for {} s", s.peer.describe(),
-                 s.out.empty() ? "request left unfinished" : "answers not read", kStallNs / 1'000'000'000);
+                 s.out.empty() ? "request left unfinished" : "answers not read",
+                 double(slots_.limits().stall_ns) / 1e9);
         drop(fd);
     }
 }
@@ -156,6 +153,7 @@ void ControlServer::drop(int fd) {
     auto it = sessions_.find(fd);
     if (it == sessions_.end()) return;
     on_close_(*it->second);
+    slots_.give_back(it->second->peer);
     loop_.remove(fd);
     close(fd);
     sessions_.erase(it);

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "access.h"
+#include "connection_limits.h"
 #include "event_loop.h"
 
 namespace fovea {
@@ -33,20 +34,19 @@ struct ControlSession {
 class ControlServer {
 public:
     static constexpr size_t kMaxLine = 64 * 1024;
-    static constexpr size_t kMaxSessions = 128;
-    // One uid cannot take every slot (idle connections are legitimate:
-    // subscriptions last as long as their connection).
-    static constexpr size_t kMaxPerUid = 32;
-    // A request begun but not finished, or an answer not taken, for this
-    // long: the connection is closed (a half-written request holds a slot).
-    static constexpr int64_t kStallNs = 10'000'000'000;
+    // 128 connections, 32 per uid (idle connections are legitimate:
+    // subscriptions last as long as their connection); a request begun but
+    // not finished, or an answer not taken, for 10 s: the connection is
+    // closed (a half-written request holds a slot).
+    static constexpr ConnectionLimits kLimits{128, 32, 10'000'000'000};
     // Unsent answers beyond this: a client that never reads is dropped.
     static constexpr size_t kMaxPending = 16u << 20;
     using Handler = std::function<nlohmann::json(const nlohmann::json& req, ControlSession& s)>;
     using CloseHandler = std::function<void(ControlSession& s)>;
 
     // next_session: shared with the command server so session ids are unique.
-    ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close, uint64_t& next_session);
+    ControlServer(EventLoop& loop, std::string path, Handler h, CloseHandler on_close, uint64_t& next_session,
+                  ConnectionLimits limits = kLimits);
     ~ControlServer();
     const std::string& path() const { return path_; }
     // Visits every open session (a reload that replaces the segment drops
@@ -54,7 +54,7 @@ public:
     void for_each_session(const std::function<void(ControlSession&)>& f) {
         for (auto& [fd, s] : sessions_) f(*s);
     }
-    // Closes connections stalled for kStallNs (called from the daemon's tick).
+    // Closes connections stalled for the limits' stall time (called from the daemon's tick).
     void expire(int64_t now_ns);
     size_t sessions() const { return sessions_.size(); }
 
@@ -74,6 +74,7 @@ private:
     Handler handler_;
     CloseHandler on_close_;
     uint64_t& next_session_;
+    ConnectionSlots slots_;
     std::unordered_map<int, std::unique_ptr<ControlSession>> sessions_;
 };
 

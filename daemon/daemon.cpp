@@ -158,6 +158,7 @@ void Daemon::tick() {
     seg_->heartbeat(now);
     notify_.watchdog_tick(now);
     control_->expire(now); // half-written requests and unread answers do not hold slots forever
+    command_->expire(now); // nor do unread command replies
     if (now - last_tick_ >= 1'000'000'000) {
         last_tick_ = now;
         for (auto& d : devices_) d->tick(now);

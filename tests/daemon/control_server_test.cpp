@@ -100,12 +100,12 @@ protected:
 };
 
 TEST_F(ControlServerTest, OneUidCannotTakeEverySlotAndIsToldWhy) {
-    for (size_t i = 0; i < ControlServer::kMaxPerUid; ++i) connect_one();
-    EXPECT_EQ(server_->sessions(), ControlServer::kMaxPerUid);
+    for (size_t i = 0; i < ControlServer::kLimits.max_per_uid; ++i) connect_one();
+    EXPECT_EQ(server_->sessions(), ControlServer::kLimits.max_per_uid);
     int extra = connect_one();
     std::string refusal = read_line(extra);
     EXPECT_EQ(refusal.rfind("{\"ok\":false,\"error\":\"too many control connections from uid", 0), 0u) << refusal;
-    EXPECT_EQ(server_->sessions(), ControlServer::kMaxPerUid);
+    EXPECT_EQ(server_->sessions(), ControlServer::kLimits.max_per_uid);
 }
 
 TEST_F(ControlServerTest, HalfWrittenRequestsAreClosedAfterTheStallTime) {
@@ -113,9 +113,9 @@ TEST_F(ControlServerTest, HalfWrittenRequestsAreClosedAfterTheStallTime) {
     int quiet = connect_one(); // idle without a partial request: a subscriber, kept
     send_text(half, "{\"cmd\":\"sta");
     spin();
-    server_->expire(fovea::mono_ns() + ControlServer::kStallNs / 2);
+    server_->expire(fovea::mono_ns() + ControlServer::kLimits.stall_ns / 2);
     EXPECT_FALSE(closed_by_server(half));
-    server_->expire(fovea::mono_ns() + ControlServer::kStallNs + 1'000'000'000);
+    server_->expire(fovea::mono_ns() + ControlServer::kLimits.stall_ns + 1'000'000'000);
     EXPECT_TRUE(closed_by_server(half));
     EXPECT_FALSE(closed_by_server(quiet));
     EXPECT_EQ(server_->sessions(), 1u);
