@@ -176,6 +176,9 @@ void Parser::header(Cursor c, uint64_t start)
     const auto [p, ec] = std::from_chars(count.data(), count.data() + count.size(), s.channel_count);
     if (ec != std::errc() || s.channel_count == 0)
         throw Error(at(start) + "stream " + std::to_string(id) + " header: channel_count '" + count + "' is not valid");
+    if (s.channel_count > kMaxChannels)
+        throw Error(at(start) + "stream " + std::to_string(id) + " header: channel_count " + count +
+                    " is more than " + std::to_string(kMaxChannels) + ", the most this reader takes");
     const std::string fmt = s.info.text_at("channel_format");
     const auto f = parse_format(fmt);
     if (!f) throw Error(at(start) + "stream " + std::to_string(id) + " header: unknown channel_format '" + fmt + "'");
@@ -259,12 +262,15 @@ Recording read_file(const std::string &path)
     const int err = errno;
     ::close(fd);
     if (map == MAP_FAILED) throw Error(path + ": cannot map: " + std::strerror(err));
+    // Unmapped on every way out, std::bad_alloc from a big file's vectors too.
+    struct Unmap {
+        void *p;
+        size_t n;
+        ~Unmap() { ::munmap(p, n); }
+    } unmap{map, size};
     try {
-        Recording r = parse({static_cast<const uint8_t *>(map), size});
-        ::munmap(map, size);
-        return r;
+        return parse({static_cast<const uint8_t *>(map), size});
     } catch (const Error &e) {
-        ::munmap(map, size);
         throw Error(path + ": " + e.what());
     }
 }

@@ -16,6 +16,11 @@
 
 namespace fovea::xdf {
 
+// A stream header's channel_count above this is refused: the count sizes
+// what is allocated per stream (its labels), and 2^20 holds a 640x480 RGB
+// frame per sample.
+constexpr size_t kMaxChannels = size_t(1) << 20;
+
 struct Stream {
     uint32_t id = 0;
     std::string header_xml;

@@ -4,6 +4,7 @@
 
 #include <expat.h>
 
+#include <climits>
 #include <memory>
 
 namespace fovea::xdf {
@@ -34,9 +35,16 @@ std::string XmlNode::text_at(std::string_view path, std::string_view fallback) c
 
 namespace {
 
+// Deeper than this is refused: the tree is destroyed recursively, and a
+// million nested elements (7 MB of header) overflowed the stack. Stream
+// descriptions nest a handful of levels.
+constexpr size_t kMaxDepth = 128;
+
 struct Builder {
+    XML_Parser parser;
     XmlNode root;
     std::vector<XmlNode *> stack;
+    bool too_deep = false; // parsing stopped: the handlers expat still calls do nothing
 };
 
 void trim(std::string &s)
@@ -53,6 +61,12 @@ void trim(std::string &s)
 void on_start(void *ud, const XML_Char *name, const XML_Char **)
 {
     auto *b = static_cast<Builder *>(ud);
+    if (b->too_deep) return;
+    if (b->stack.size() >= kMaxDepth) {
+        b->too_deep = true;
+        XML_StopParser(b->parser, XML_FALSE);
+        return;
+    }
     XmlNode *node;
     if (b->stack.empty()) {
         node = &b->root;
@@ -67,6 +81,7 @@ void on_start(void *ud, const XML_Char *name, const XML_Char **)
 void on_end(void *ud, const XML_Char *)
 {
     auto *b = static_cast<Builder *>(ud);
+    if (b->too_deep) return;
     trim(b->stack.back()->text);
     b->stack.pop_back();
 }
@@ -74,7 +89,7 @@ void on_end(void *ud, const XML_Char *)
 void on_text(void *ud, const XML_Char *s, int len)
 {
     auto *b = static_cast<Builder *>(ud);
-    if (!b->stack.empty()) b->stack.back()->text.append(s, static_cast<size_t>(len));
+    if (!b->too_deep && !b->stack.empty()) b->stack.back()->text.append(s, static_cast<size_t>(len));
 }
 
 } // namespace
@@ -83,11 +98,17 @@ XmlNode parse_xml(std::string_view xml)
 {
     std::unique_ptr<XML_ParserStruct, decltype(&XML_ParserFree)> p(XML_ParserCreate("UTF-8"), XML_ParserFree);
     if (!p) throw Error("XML: out of memory");
+    if (xml.size() > size_t(INT_MAX)) throw Error("XML of " + std::to_string(xml.size()) + " bytes is too long");
     Builder b;
+    b.parser = p.get();
     XML_SetUserData(p.get(), &b);
     XML_SetElementHandler(p.get(), on_start, on_end);
     XML_SetCharacterDataHandler(p.get(), on_text);
-    if (XML_Parse(p.get(), xml.data(), static_cast<int>(xml.size()), 1) == XML_STATUS_ERROR)
+    const bool parsed = XML_Parse(p.get(), xml.data(), static_cast<int>(xml.size()), 1) != XML_STATUS_ERROR;
+    if (!parsed && b.too_deep)
+        throw Error("XML line " + std::to_string(XML_GetCurrentLineNumber(p.get())) + ": elements nested deeper than " +
+                    std::to_string(kMaxDepth));
+    if (!parsed)
         throw Error(std::string("XML line ") + std::to_string(XML_GetCurrentLineNumber(p.get())) + " column " +
                     std::to_string(XML_GetCurrentColumnNumber(p.get())) + ": " +
                     XML_ErrorString(XML_GetErrorCode(p.get())));

@@ -286,3 +286,46 @@ TEST(XdfWriter, ReportsAFullDiskAndKeepsTheFileWhole)
 }
 
 } // namespace
+
+namespace {
+std::string file_with_stream_header(const std::string &header)
+{
+    std::string f = "XDF:";
+    xdf::put_chunk_header(f, xdf::Tag::file_header, file_header_xml().size());
+    f += file_header_xml();
+    const uint32_t id = 0;
+    xdf::put_chunk_header(f, xdf::Tag::stream_header, header.size(), &id);
+    return f + header;
+}
+} // namespace
+
+// Issue 11's second pattern (a length taken from the input unchecked): a
+// header's channel_count of 4,000,000,000 was accepted, and channel_labels()
+// (run by `fovea replay` and the scanpath plot) then asked for 4e9 strings,
+// 128 GB: std::bad_alloc out of a file's bytes.
+TEST(XdfReader, AChannelCountBeyondTheLimitIsRefusedWithTheStream)
+{
+    const std::string f = file_with_stream_header(
+        "<?xml version=\"1.0\"?><info><name>huge</name><channel_count>4000000000</channel_count>"
+        "<channel_format>float32</channel_format></info>");
+    const xdf::Recording r = xdf::parse({reinterpret_cast<const uint8_t *>(f.data()), f.size()});
+    for (const xdf::Stream &s : r.streams) EXPECT_LE(s.channel_labels().size(), xdf::kMaxChannels);
+    EXPECT_TRUE(r.streams.empty());
+    ASSERT_EQ(r.problems.size(), 1u);
+    EXPECT_NE(r.problems[0].find("channel_count 4000000000 is more than"), std::string::npos) << r.problems[0];
+}
+
+// The tree of a header is destroyed recursively: a million nested elements
+// (7 MB of header) overflowed the stack (SIGSEGV) before; now refused by depth.
+TEST(XdfReader, XmlNestedTooDeepIsRefusedNotACrash)
+{
+    std::string deep = "<?xml version=\"1.0\"?><info><name>deep</name><desc>";
+    for (int i = 0; i < 1000000; ++i) deep += "<a>";
+    for (int i = 0; i < 1000000; ++i) deep += "</a>";
+    deep += "</desc><channel_count>1</channel_count><channel_format>float32</channel_format></info>";
+    const std::string f = file_with_stream_header(deep);
+    const xdf::Recording r = xdf::parse({reinterpret_cast<const uint8_t *>(f.data()), f.size()});
+    EXPECT_TRUE(r.streams.empty());
+    ASSERT_EQ(r.problems.size(), 1u);
+    EXPECT_NE(r.problems[0].find("nested deeper than"), std::string::npos) << r.problems[0];
+}
