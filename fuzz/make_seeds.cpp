@@ -17,6 +17,8 @@
 #include "fovea_command.h"
 #include "hid/codec.h"
 #include "mouse/codec.h"
+#include "sessions/xdf/encode.h"
+#include "sessions/xdf/stream_info.h"
 
 namespace fs = std::filesystem;
 using namespace fovea;
@@ -175,6 +177,54 @@ void configs(const fs::path& src) {
     }
 }
 
+// Recordings as `fovea record` writes them: a gaze stream with labels, a
+// string stream, an int16 stream, clock offsets, a boundary and footers.
+void xdf_recordings() {
+    xdf::StreamInfo gaze;
+    gaze.name = "gaze";
+    gaze.type = "Gaze";
+    gaze.channel_count = 2;
+    gaze.nominal_srate = 250;
+    gaze.source_id = "fovea:seed:gaze";
+    gaze.channels = {{"x", "normalized", "ScreenX"}, {"y", "normalized", "ScreenY"}};
+    gaze.desc_xml = "\t\t<fovea><config>" + xdf::xml_escape("rate_hz = 250") + "</config></fovea>\n";
+    xdf::StreamInfo marks = gaze;
+    marks.name = "markers";
+    marks.type = "Markers";
+    marks.channel_count = 1;
+    marks.nominal_srate = 0;
+    marks.format = xdf::Format::string;
+    marks.channels = {{"label", "", "Marker"}};
+    marks.desc_xml.clear();
+    xdf::StreamInfo eeg = gaze;
+    eeg.name = "eeg";
+    eeg.format = xdf::Format::int16;
+    eeg.channel_count = 3;
+    eeg.channels.clear();
+    const double ts[] = {1.0, 1.004, 1.008}, xy[] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6}, ch3[] = {1, -2, 3, 4, -5, 6, 7, 8, 9};
+    const std::string words[] = {"start", "fix<1>", "end"};
+    std::string f;
+    xdf::append_file_start(f);
+    xdf::append_stream_header(f, 1, xdf::stream_header_xml(gaze));
+    xdf::append_stream_header(f, 2, xdf::stream_header_xml(marks));
+    xdf::append_stream_header(f, 3, xdf::stream_header_xml(eeg));
+    xdf::append_samples(f, 1, xdf::Format::double64, 2, ts, xy);
+    xdf::append_string_samples(f, 2, 1, ts, words);
+    xdf::append_samples(f, 3, xdf::Format::int16, 3, ts, ch3);
+    xdf::append_clock_offset(f, 1, 1.0, 0.25);
+    xdf::append_boundary(f);
+    xdf::append_samples(f, 1, xdf::Format::double64, 2, ts, xy);
+    const std::pair<double, double> offsets[] = {{1.0, 0.25}};
+    xdf::append_stream_footer(f, 1, xdf::footer_xml(1.0, 1.008, 6, offsets));
+    put("xdf", "three-streams", f);
+    put("xdf", "truncated", f.substr(0, f.size() - 17));
+    std::string one;
+    xdf::append_file_start(one);
+    xdf::append_stream_header(one, 0, xdf::stream_header_xml(gaze));
+    xdf::append_samples(one, 0, xdf::Format::float32, 2, ts, xy);
+    put("xdf", "float32", one);
+}
+
 void renderer_seeds() {
     put("dem", "mars-33", render::format_dem(render::synthetic_mars_tile(33)));
 }
@@ -193,6 +243,7 @@ int main(int argc, char** argv) {
     protocol_vectors(src);
     commands();
     configs(src);
+    xdf_recordings();
     renderer_seeds();
     // Seeds written by hand live in fuzz/seeds/<target>/ and are copied as they are.
     for (const auto& t : fs::directory_iterator(src / "fuzz/seeds"))
