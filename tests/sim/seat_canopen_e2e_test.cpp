@@ -4,6 +4,8 @@
 // model and the frames it received.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+
 #include <cmath>
 #include <optional>
 
@@ -242,4 +244,18 @@ TEST(SeatCanopenSocketCan, FramesGoRoundAVcanInterface) {
     EXPECT_EQ(g.id, f.id);
     EXPECT_EQ(g.len, f.len);
     EXPECT_EQ(0, std::memcmp(g.data, f.data, 8));
+}
+
+// Issue 11's first pattern (throw after acquire): a bus listener that cannot
+// bind threw from its constructor and kept its socket.
+TEST(SeatCanopenBus, AListenerThatCannotBindDoesNotKeepItsSocket) {
+    auto open_fds = [] {
+        int n = 0;
+        for (int f = 0; f < 4096; ++f) n += fcntl(f, F_GETFD) != -1;
+        return n;
+    };
+    const int before = open_fds();
+    for (int i = 0; i < 50; ++i)
+        EXPECT_THROW(fovea::seat_canopen::UnixCanListener("unix:/nonexistent-fovea-dir/bus"), std::runtime_error);
+    EXPECT_EQ(open_fds(), before);
 }

@@ -134,8 +134,11 @@ UnixCanListener::UnixCanListener(const std::string& spec) {
     fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
     sockaddr_un a = unix_addr(path_);
     ::unlink(path_.c_str());
-    if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) < 0 || ::listen(fd_, 4) < 0)
-        throw std::runtime_error(fmt::format("{}: {}", spec, std::strerror(errno)));
+    if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) < 0 || ::listen(fd_, 4) < 0) {
+        const int e = errno;
+        if (fd_ >= 0) ::close(fd_); // a throwing constructor runs no destructor
+        throw std::runtime_error(fmt::format("{}: {}", spec, std::strerror(e)));
+    }
 }
 
 UnixCanListener::~UnixCanListener() {
