@@ -11,6 +11,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -25,6 +26,24 @@
 #include "log.h"
 
 namespace fovea::fuzz {
+
+// send/recv that go on after a signal. libFuzzer's SIGALRM (its -timeout
+// watchdog, every timeout/2 + 1 s) interrupts a recv blocked on a socket
+// with SO_RCVTIMEO, which is never restarted (signal(7)): taken for a short
+// answer, it failed the control and command checks every few seconds of a
+// long run, on inputs that passed when replayed.
+inline ssize_t send_retry(int fd, const void* p, size_t n, int flags) {
+    ssize_t k;
+    do k = send(fd, p, n, flags | MSG_NOSIGNAL);
+    while (k < 0 && errno == EINTR);
+    return k;
+}
+inline ssize_t recv_retry(int fd, void* p, size_t n, int flags) {
+    ssize_t k;
+    do k = recv(fd, p, n, flags);
+    while (k < 0 && errno == EINTR);
+    return k;
+}
 
 class DaemonHarness {
 public:
@@ -57,14 +76,14 @@ public:
         FUZZ_CHECK(fd >= 0);
         size_t off = 0;
         while (off < n) {
-            ssize_t k = send(fd, static_cast<const char*>(p) + off, n - off, MSG_NOSIGNAL);
+            ssize_t k = send_retry(fd, static_cast<const char*>(p) + off, n - off, 0);
             if (k <= 0) break;
             off += size_t(k);
         }
         shutdown(fd, SHUT_WR);
         std::string out;
         char buf[8192];
-        for (ssize_t k; (k = recv(fd, buf, sizeof buf, 0)) > 0;) out.append(buf, size_t(k));
+        for (ssize_t k; (k = recv_retry(fd, buf, sizeof buf, 0)) > 0;) out.append(buf, size_t(k));
         close(fd);
         return out;
     }

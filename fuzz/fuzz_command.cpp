@@ -18,9 +18,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static int fd = d.connect_unix(FOVEA_COMMAND_SOCKET, SOCK_SEQPACKET);
     FUZZ_CHECK(fd >= 0);
     if (size == 0 || size > 4096) return 0; // an empty packet reads as EOF on SEQPACKET
-    FUZZ_CHECK(send(fd, data, size, MSG_NOSIGNAL) == ssize_t(size));
+    FUZZ_CHECK(fuzz::send_retry(fd, data, size, 0) == ssize_t(size));
     fovea_command_reply r;
-    ssize_t n = recv(fd, &r, sizeof r, 0);
+    ssize_t n = fuzz::recv_retry(fd, &r, sizeof r, 0);
     FUZZ_CHECK(n == ssize_t(sizeof r));
     FUZZ_CHECK(r.magic == FOVEA_CMD_MAGIC && r.size == sizeof r);
     FUZZ_CHECK(std::memchr(r.reason, 0, sizeof r.reason) != nullptr);

@@ -36,19 +36,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static int fd = udp_socket(d.udp_port());
     static uint64_t nonce = 0x5eed000000000000ull;
     if (size > 65507) return 0;
-    (void)send(fd, data, size, 0);
+    (void)fuzz::send_retry(fd, data, size, 0);
     fovea_dgram_header un = fovea_dgram_header_make(FOVEA_DGRAM_UNSUBSCRIBE);
-    FUZZ_CHECK(send(fd, &un, sizeof un, 0) == ssize_t(sizeof un));
+    FUZZ_CHECK(fuzz::send_retry(fd, &un, sizeof un, 0) == ssize_t(sizeof un));
     uint8_t probe[sizeof(fovea_dgram_header) + sizeof(fovea_subscribe_body)];
     fovea_dgram_header h = fovea_dgram_header_make(FOVEA_DGRAM_SUBSCRIBE);
     fovea_subscribe_body b{};
     b.client_nonce = ++nonce;
     std::memcpy(probe, &h, sizeof h);
     std::memcpy(probe + sizeof h, &b, sizeof b);
-    FUZZ_CHECK(send(fd, probe, sizeof probe, 0) == ssize_t(sizeof probe));
+    FUZZ_CHECK(fuzz::send_retry(fd, probe, sizeof probe, 0) == ssize_t(sizeof probe));
     alignas(8) uint8_t buf[FOVEA_DGRAM_MAX + 64];
     for (;;) { // data for a subscription the input made may come first
-        ssize_t n = recv(fd, buf, sizeof buf, 0);
+        ssize_t n = fuzz::recv_retry(fd, buf, sizeof buf, 0);
         FUZZ_CHECK(n >= 0); // timeout: the daemon stopped answering
         fovea_dgram_header r;
         if (size_t(n) < sizeof r + sizeof(fovea_ack_body)) continue;
