@@ -177,6 +177,23 @@ void configs(const fs::path& src) {
     }
 }
 
+// Every control request docs/protocol.md shows (`{"cmd":...}` in backquotes,
+// placeholders and all: "N" and ".." are bytes for the fuzzer too), one per
+// seed and all of them in one connection.
+void control_requests(const fs::path& src) {
+    const std::string doc = slurp(src / "docs/protocol.md");
+    std::string all;
+    int n = 0;
+    for (size_t i = doc.find("`{\"cmd\":"); i != std::string::npos; i = doc.find("`{\"cmd\":", i + 1)) {
+        const size_t end = doc.find('`', i + 1);
+        if (end == std::string::npos) break;
+        const std::string req = doc.substr(i + 1, end - i - 1) + "\n";
+        put("control", "protocol-md-" + std::to_string(++n), req);
+        all += req;
+    }
+    put("control", "protocol-md-all", all);
+}
+
 // Recordings as `fovea record` writes them: a gaze stream with labels, a
 // string stream, an int16 stream, clock offsets, a boundary and footers.
 void xdf_recordings() {
@@ -242,6 +259,7 @@ int main(int argc, char** argv) {
     hid_and_mouse();
     protocol_vectors(src);
     commands();
+    control_requests(src);
     configs(src);
     xdf_recordings();
     renderer_seeds();
