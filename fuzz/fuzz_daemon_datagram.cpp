@@ -1,10 +1,11 @@
 // Datagrams to the daemon's UDP port (daemon/udp_publisher.cpp: SUBSCRIBE
 // and UNSUBSCRIBE parsing), from a real socket of a running fovead's lab
 // network. The input is one datagram; then an UNSUBSCRIBE clears what it
-// may have set up, and a probe SUBSCRIBE (no streams, a fresh nonce) must be
+// may have set up, and a probe SUBSCRIBE (no streams, a random nonce) must be
 // answered: the daemon kept serving and handled the datagrams in order.
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <sys/random.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -34,7 +35,12 @@ int udp_socket(uint16_t port) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     auto& d = fuzz::DaemonHarness::get();
     static int fd = udp_socket(d.udp_port());
-    static uint64_t nonce = 0x5eed000000000000ull;
+    // A fresh random nonce per probe: a counter was learnt by the fuzzer (its
+    // comparison tracing saw the check below), which then sent a request
+    // with the next probe's nonce and took the daemon's answer to it for the
+    // probe's (found after 610,568 runs).
+    uint64_t nonce;
+    FUZZ_CHECK(getrandom(&nonce, sizeof nonce, 0) == ssize_t(sizeof nonce));
     if (size > 65507) return 0;
     (void)fuzz::send_retry(fd, data, size, 0);
     fovea_dgram_header un = fovea_dgram_header_make(FOVEA_DGRAM_UNSUBSCRIBE);
@@ -42,7 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     uint8_t probe[sizeof(fovea_dgram_header) + sizeof(fovea_subscribe_body)];
     fovea_dgram_header h = fovea_dgram_header_make(FOVEA_DGRAM_SUBSCRIBE);
     fovea_subscribe_body b{};
-    b.client_nonce = ++nonce;
+    b.client_nonce = nonce;
     std::memcpy(probe, &h, sizeof h);
     std::memcpy(probe + sizeof h, &b, sizeof b);
     FUZZ_CHECK(fuzz::send_retry(fd, probe, sizeof probe, 0) == ssize_t(sizeof probe));
