@@ -92,7 +92,8 @@ void CommandServer::expire(int64_t now) {
     for (const auto& [fd, s] : sessions_)
         if (s.waiting && slots_.stalled(s.waiting_since_ns, now)) stalled.push_back(fd);
     // The peer cannot be told in a reply: its full receive queue is what
-    // stalled. It reads the replies queued before, then end of file.
+    // stalled. It reads ECONNRESET (its commands went unread), the replies
+    // queued before, then end of file.
     for (int fd : stalled) {
         log_warn("command connection of {} closed: replies not read for {} s", sessions_[fd].peer.describe(),
                  double(slots_.limits().stall_ns) / 1e9);
@@ -123,9 +124,15 @@ bool CommandServer::send_reply(int fd, Session& s, const fovea_command_reply& r)
 
 void CommandServer::flush(int fd) {
     Session& s = sessions_.at(fd);
+    const int64_t since = s.waiting_since_ns;
     s.waiting = false;
     loop_.modify(fd, kReadEvents);
-    if (send_reply(fd, s, s.reply)) on_packet(fd); // the commands that waited meanwhile
+    if (send_reply(fd, s, s.reply)) {
+        on_packet(fd); // the commands that waited meanwhile
+        return;
+    }
+    auto it = sessions_.find(fd);
+    if (it != sessions_.end()) it->second.waiting_since_ns = since; // no progress: the stall clock runs on
 }
 
 bool CommandServer::decode(const uint8_t* p, size_t n, fovea_command& c, fovea_command_reply& refusal) {

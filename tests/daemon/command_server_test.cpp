@@ -239,7 +239,7 @@ TEST_F(CommandServerTest, AnotherUidIsServedWhileOneUidHoldsEveryConnectionItMay
 }
 
 // Before: a reply the socket did not take was dropped (a gap in client_seq),
-// and the connection was read on forever.
+// and the connection was read on forever. Now it waits, and so does the client.
 TEST_F(CommandServerTest, AClientThatDoesNotReadKeepsEveryReplyAndIsClosedAfterTheStallTime) {
     int fd = connect_one();
     const uint64_t sent = send_until_blocked(fd);
@@ -258,9 +258,23 @@ TEST_F(CommandServerTest, AClientThatDoesNotReadKeepsEveryReplyAndIsClosedAfterT
         ++got;
     }
     EXPECT_TRUE(at_eof(fd));
-    std::printf("sent %llu commands, read %llu replies\n", (unsigned long long)sent, (unsigned long long)got);
     EXPECT_GT(got, 50u);   // the socket's worth of replies ...
     EXPECT_LT(got, sent);  // ... and the server stopped reading when they were not taken
+}
+
+TEST_F(CommandServerTest, AClientThatReadsLateGetsEveryReplyInOrderAndIsServedOn) {
+    int fd = connect_one();
+    const uint64_t sent = send_until_blocked(fd);
+    server_->expire(fovea::mono_ns() + kLimits.stall_ns / 2); // not long enough to be closed
+    for (uint64_t i = 0; i < sent; ++i) { // the waiting reply goes out, then the commands left are read
+        auto r = read_reply(fd);
+        ASSERT_TRUE(r) << "reply " << i << " of " << sent << " never came";
+        ASSERT_EQ(r->client_seq, i);
+    }
+    auto r = round_trip(fd, sent);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->client_seq, sent);
+    EXPECT_EQ(server_->sessions(), 1u);
 }
 
 TEST_F(CommandServerTest, A250HzStreamIsServedNextToIdleAndStalledConnectionsOfItsUid) {
