@@ -14,6 +14,8 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 option(FOVEA_WERROR "Treat warnings as errors (on in the test build)" ON)
 option(FOVEA_BUILD_TESTS "Build the test suite" ON)
 option(FOVEA_BUILD_RENDERER "Build the OpenGL reference renderer" ON)
+# OFF (the sanitizer builds): benchmarks only where a test runs them.
+option(FOVEA_BUILD_BENCH "Build every benchmark program" ON)
 include(cmake/FoveaFuzz.cmake)
 
 # ccache (from the bootstrap) makes rebuilds in fresh clones and worktrees cheap.
@@ -59,7 +61,11 @@ if(FOVEA_BUILD_RENDERER AND EXISTS ${PROJECT_SOURCE_DIR}/clients/render/CMakeLis
   add_subdirectory(clients/render)
 endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
+  if(FOVEA_BUILD_BENCH)
+    add_subdirectory(bench)
+  else()
+    add_subdirectory(bench EXCLUDE_FROM_ALL)
+  endif()
 endif()
 # Units, sysusers/tmpfiles/udev, the default configuration, man pages, Python client.
 include(packaging/cmake/FoveaService.cmake)

@@ -72,9 +72,18 @@ PYTEST ?= 1
 # loop and the segment's reader/writer pairs.
 TSAN_TESTS ?= $(shell grep -v '^#' tests/sanitizers/tsan_tests.txt)
 TSAN_TARGETS ?= fovead fovea-sim fovea_cli fovea-decode fovea-probe $(shell grep -v '^#' tests/sanitizers/tsan_targets.txt)
-SAN_COMMON = -fno-omit-frame-pointer -g
+# -O1 -g1 (line tables): stack traces keep file:line, and the sanitized
+# compile costs half of -O2 -g (daemon.cpp with ASan+UBSan: 18.5 s vs 39.6 s CPU).
+SAN_COMMON = -fno-omit-frame-pointer
+# FOVEA_BUILD_BENCH=OFF: the benchmarks no test runs are not built (each main.cpp is
+# ~150 s of sanitized compile).
+SAN_BUILD = -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOVEA_WERROR=OFF -DFOVEA_BUILD_BENCH=OFF \
+  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+# The sanitized trees share build/'s venv (tests run FOVEA_VENV_PYTHON from their own tree).
+SAN_VENV = ln -sfn $(abspath $(BUILD_DIR))/venv
 test-asan: bootstrap
-	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOVEA_WERROR=OFF \
+	mkdir -p $(ASAN_DIR) && $(SAN_VENV) $(ASAN_DIR)/venv
+	cmake -S . -B $(ASAN_DIR) -G Ninja $(SAN_BUILD) \
 	  "-DCMAKE_C_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined $(SAN_COMMON)" \
 	  "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined $(SAN_COMMON)" \
 	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined"
@@ -85,7 +94,8 @@ test-asan: bootstrap
 	  UBSAN_OPTIONS=$(UBSAN_OPTIONS_RUN) LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libubsan.so)" \
 	  $(BUILD_DIR)/venv/bin/python -m pytest -q tests/python; fi
 test-tsan: bootstrap
-	cmake -S . -B $(TSAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOVEA_WERROR=OFF \
+	mkdir -p $(TSAN_DIR) && $(SAN_VENV) $(TSAN_DIR)/venv
+	cmake -S . -B $(TSAN_DIR) -G Ninja $(SAN_BUILD) \
 	  "-DCMAKE_C_FLAGS=-fsanitize=thread $(SAN_COMMON)" "-DCMAKE_CXX_FLAGS=-fsanitize=thread $(SAN_COMMON)" \
 	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread"
 	cmake --build $(TSAN_DIR) --target $(TSAN_TARGETS)

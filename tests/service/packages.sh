@@ -8,6 +8,11 @@ set -euo pipefail
 build=$1 src=$2
 fail() { echo "FAIL: $*" >&2; exit 1; }
 command -v lintian > /dev/null || { echo "SKIP: lintian not installed (scripts/bootstrap.sh installs it)"; exit 77; }
+# A sanitized tree (make test-asan) is not what ships, and packaging runs no
+# Fovea code; lintian over its bloated binaries took 8 minutes of the ASan run.
+if grep -q '^CMAKE_CXX_FLAGS:[A-Z]*=.*-fsanitize' "$build/CMakeCache.txt"; then
+  echo "SKIP: packages of a sanitized build are not checked (make test checks the real ones)"; exit 77
+fi
 "$src/packaging/make_debs.sh" "$build" "$src" > /dev/null
 out=$build/packages
 v=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' "$build/CMakeCache.txt")-1
