@@ -1,5 +1,6 @@
 #include "hid_emulator.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -19,7 +20,7 @@ public:
         if (t) *t = mono_ns();
         if (gone) throw DeviceError("hid emulator: device unplugged", ENODEV);
         size_t n = std::min(r.size(), buf.size());
-        std::memcpy(buf.data(), r.data(), n);
+        std::copy_n(r.begin(), n, buf.begin()); // r may be empty: memcpy from null is UB
         return n;
     }
     size_t get_feature(uint8_t id, std::span<uint8_t> buf) override {
@@ -32,7 +33,7 @@ public:
         }
         if (id == 0x13) r = hid::encode_status(d, {1, int(e_.o_.rate_hz)});
         size_t n = std::min(r.size(), buf.size());
-        std::memcpy(buf.data(), r.data(), n);
+        std::copy_n(r.begin(), n, buf.begin()); // r may be empty: memcpy from null is UB
         return n;
     }
     bool set_feature(std::span<const uint8_t> r) override {
