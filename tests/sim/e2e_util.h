@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -47,7 +48,10 @@ struct Running {
     std::vector<fovea_head_pose> poses;
     std::thread th;
 
-    explicit Running(std::unique_ptr<Adaptor> ad) : a(std::move(ad)) {
+    // configure sets more of the sink's callbacks before the thread starts
+    // (set later, they race with the device thread's reads of them).
+    explicit Running(std::unique_ptr<Adaptor> ad, const std::function<void(sim::JsonSink&)>& configure = {})
+        : a(std::move(ad)) {
         sink.record_lines = true;
         sink.on_gaze = [this](const fovea_gaze_sample& s) {
             std::lock_guard<std::mutex> l(m);
@@ -57,6 +61,7 @@ struct Running {
             std::lock_guard<std::mutex> l(m);
             poses.push_back(p);
         };
+        if (configure) configure(sink);
         th = std::thread([this] { lost = sim::run_with_retry(*a, sink, stop); });
     }
     ~Running() { finish(); }

@@ -13,14 +13,17 @@
 namespace fovea::test {
 
 struct Seat {
-    Running r;
+    // Declared before r, so r's destructor stops the device thread before
+    // states goes (the other order was a heap-use-after-free under ASan).
     std::vector<fovea_seat_state> states;
-    explicit Seat(const std::string& table) : r(sim::make_adaptor(table)) {
-        r.sink.on_seat = [this](const fovea_seat_state& s) {
-            std::lock_guard<std::mutex> l(r.m);
-            states.push_back(s);
-        };
-    }
+    Running r;
+    explicit Seat(const std::string& table)
+        : r(sim::make_adaptor(table), [this](sim::JsonSink& sink) {
+              sink.on_seat = [this](const fovea_seat_state& s) {
+                  std::lock_guard<std::mutex> l(r.m);
+                  states.push_back(s);
+              };
+          }) {}
     void command(DeviceCommand::Op op, double p = 0, double roll = 0, uint64_t seq = 0) {
         DeviceCommand c;
         c.op = op, c.axis_count = 2, c.seq = seq, c.target[0] = p, c.target[1] = roll;
