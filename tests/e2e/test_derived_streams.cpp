@@ -14,17 +14,31 @@ using namespace std::chrono_literals;
 
 namespace {
 
-template <typename Rec>
-std::vector<Rec> collect(fovea::Client& c, uint32_t stream, std::chrono::milliseconds dur) {
+// Reads the stream until `enough` holds of what arrived, or 15 s: a deadline,
+// not a window, so a slow daemon (sanitizers, a loaded host) is not a failure.
+template <typename Rec, typename Enough>
+std::vector<Rec> collect(fovea::Client& c, uint32_t stream, Enough enough) {
     c.subscribe(stream);
     auto r = c.reader<Rec>(stream);
     std::vector<Rec> out, buf(256);
-    auto until = std::chrono::steady_clock::now() + dur;
-    while (std::chrono::steady_clock::now() < until) {
+    auto until = std::chrono::steady_clock::now() + 15s;
+    while (!enough(out) && std::chrono::steady_clock::now() < until) {
         r.wait(50ms);
         for (auto& x : r.read_new(buf)) out.push_back(x);
     }
     return out;
+}
+
+// Offsets of the scripted saccades (> 5 deg) and of fixations longer than 200 ms.
+int big_saccades(const std::vector<fovea_event>& evs) {
+    int n = 0;
+    for (auto& e : evs) n += e.phase == FOVEA_PHASE_OFFSET && e.event_type == FOVEA_EVENT_SACCADE && e.amplitude_deg > 5;
+    return n;
+}
+int long_fixations(const std::vector<fovea_event>& evs) {
+    int n = 0;
+    for (auto& e : evs) n += e.phase == FOVEA_PHASE_OFFSET && e.event_type == FOVEA_EVENT_FIXATION && e.duration_ms > 200;
+    return n;
 }
 
 } // namespace
@@ -34,7 +48,7 @@ TEST(DerivedStreams, Gaze3DRecoversTheVergenceDepth) {
         SCOPED_TRACE(depth);
         DaemonProcess d(scripted_config(500, fmt::format("vergence_depth_m = {}", depth)));
         fovea::Client c(d.runtime());
-        auto recs = collect<fovea_gaze3d>(c, FOVEA_STREAM_GAZE_3D, 1500ms);
+        auto recs = collect<fovea_gaze3d>(c, FOVEA_STREAM_GAZE_3D, [](auto& v) { return v.size() > 400; });
         ASSERT_GT(recs.size(), 400u);
         std::vector<double> depths;
         for (auto& r : recs) {
@@ -51,7 +65,9 @@ TEST(DerivedStreams, Gaze3DRecoversTheVergenceDepth) {
 TEST(DerivedStreams, EventsReportTheScriptedSaccades) {
     DaemonProcess d(scripted_config(500));
     fovea::Client c(d.runtime());
-    auto evs = collect<fovea_event>(c, FOVEA_STREAM_EVENTS, 2500ms);
+    // Five scripted dwells' worth (one saccade every 400 ms), checked below.
+    auto evs = collect<fovea_event>(c, FOVEA_STREAM_EVENTS,
+                                    [](auto& v) { return big_saccades(v) >= 5 && long_fixations(v) >= 4; });
     // Targets A (0.25, 0.5) and B (0.75, 0.3) on a 0.53 x 0.30 m screen at 0.65 m: about 23.6 deg apart.
     int saccades = 0, fixations = 0;
     for (auto& e : evs) {
