@@ -88,8 +88,8 @@ test-asan: bootstrap
 	  "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined $(SAN_COMMON)" \
 	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined"
 	cmake --build $(ASAN_DIR) $(if $(ASAN_TARGETS),--target $(ASAN_TARGETS))
-	cd $(ASAN_DIR) && ASAN_OPTIONS=$(ASAN_OPTIONS_RUN) UBSAN_OPTIONS=$(UBSAN_OPTIONS_RUN) LSAN_OPTIONS=$(LSAN_OPTIONS_RUN) \
-	  ctest --output-on-failure -j2 --timeout 600 $(if $(ASAN_TESTS),-R '$(ASAN_TESTS)')
+	cd $(ASAN_DIR) && ASAN_OPTIONS=$(ASAN_OPTIONS_RUN):verify_asan_link_order=0 UBSAN_OPTIONS=$(UBSAN_OPTIONS_RUN) LSAN_OPTIONS=$(LSAN_OPTIONS_RUN) \
+	  LD_PRELOAD=$(MESA_DRI) ctest --output-on-failure -j2 --timeout 600 $(if $(ASAN_TESTS),-R '$(ASAN_TESTS)')
 	if [ "$(PYTEST)" = 1 ]; then FOVEA_BUILD_DIR=$(abspath $(ASAN_DIR)) ASAN_OPTIONS=$(ASAN_OPTIONS_RUN):detect_leaks=0 \
 	  UBSAN_OPTIONS=$(UBSAN_OPTIONS_RUN) LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libubsan.so)" \
 	  $(BUILD_DIR)/venv/bin/python -m pytest -q tests/python; fi
@@ -100,6 +100,11 @@ test-tsan: bootstrap
 	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread"
 	cmake --build $(TSAN_DIR) --target $(TSAN_TARGETS)
 	cd $(TSAN_DIR) && TSAN_OPTIONS=$(TSAN_OPTIONS_RUN) ctest --output-on-failure -j2 --timeout 600 -R '$(TSAN_TESTS)'
+# Mesa dlcloses its driver at exit, before LeakSanitizer looks: what the
+# driver's static data still points to is then reported as two 56-byte leaks
+# with no stack (tests/sanitizers/lsan.supp). Preloaded, the driver stays mapped
+# (ahead of libasan: verify_asan_link_order=0 allows that; it defines no malloc).
+MESA_DRI ?= $(wildcard /usr/lib/$(shell gcc -print-multiarch)/dri/swrast_dri.so)
 ASAN_OPTIONS_RUN = abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1
 UBSAN_OPTIONS_RUN = print_stacktrace=1:halt_on_error=1:suppressions=$(abspath tests/sanitizers/ubsan.supp)
 LSAN_OPTIONS_RUN = suppressions=$(abspath tests/sanitizers/lsan.supp)
