@@ -88,13 +88,16 @@ TEST(SeatSerialE2E, TheSeatGoesWhereCommandedAndTheDriverReportsTheModel) {
         EXPECT_TRUE(last.flags & FOVEA_SEAT_CONTROLLED);
         EXPECT_FALSE(last.flags & FOVEA_SEAT_COMM_LOSS);
         expect_measurements_from_truth(st, o.seat.truth_path, 120.0 / 65535);
-        // Only the start string (it shares the output's <255><255> prefix) fails
-        // to parse as an output frame; every frame the driver sent arrived whole.
-        EXPECT_LE(emu.bad_bytes(), 2u);
-        EXPECT_GT(emu.frames_received(), 20u);
     } // close(): neutral, then the stop string
     sleep_ms(100);
     dev.finish();
+    // Counted once the emulator's thread is joined (its counters are its own
+    // until then, and how many frames it had read by the target depends on the
+    // host's load): only the start and stop strings (they share the output's
+    // <255><255> prefix, 2 bytes each) fail to parse as output frames; every
+    // frame arrived whole.
+    EXPECT_LE(emu.bad_bytes(), 4u);
+    EXPECT_GT(emu.frames_received(), 20u);
     auto tr = read_jsonl(o.seat.truth_path);
     EXPECT_DOUBLE_EQ(tr.back()["target_pitch_deg"].get<double>(), 0.0);
     EXPECT_DOUBLE_EQ(tr.back()["target_roll_deg"].get<double>(), 0.0);
