@@ -5,8 +5,9 @@
 //          no answer -> DeviceError (retried by the device loop)
 //   run:   every tick write the setpoint (FC 16, or FC 06 per axis), count
 //          the heartbeat register up, read the feedback block (FC 04/03)
-//          and publish one seat.state; a late, missing or garbled reply
-//          sets FOVEA_SEAT_COMM_LOSS (measured = NaN) for that tick; an
+//          and publish one seat.state; a late, missing or garbled reply to
+//          any of them sets FOVEA_SEAT_COMM_LOSS for that tick (measured =
+//          NaN when it was the feedback's); an
 //          exception reply is reported once as a status message; no good
 //          reply for lost_after_ms, or a dropped connection -> DeviceError
 //   close: targets at neutral, disable (best effort).
@@ -246,7 +247,10 @@ public:
                 s.pitch_rate_dps = float(rates.pitch_rate()), s.roll_rate_dps = float(rates.roll_rate());
             }
             if (got) last_ok = t;
-            else s.flags |= FOVEA_SEAT_COMM_LOSS;
+            // Any late, missing or garbled reply flags the tick, the setpoint's
+            // and the heartbeat's too: the drive may not have the target. An
+            // exception reply is an answer (reported above), not a loss.
+            if (!got || (err && !exception_reply(err))) s.flags |= FOVEA_SEAT_COMM_LOSS;
             s.h.t_host_ns = t;
             sp_.fill(s);
                 sink.publish(0, &s);
