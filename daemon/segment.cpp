@@ -232,11 +232,14 @@ void Segment::notify(StreamId id, int64_t t_host_ns) {
 // until one is found; then 1.0's rule (every publish) holds for a while.
 void Segment::wake(uint32_t* word, bool waited, WakeState& w, int64_t t_ns) {
     constexpr int64_t kLegacyHoldNs = 10'000'000'000;
-    const bool silent_due = t_ns < w.last_ns || t_ns - w.last_ns >= unannounced_wake_ns_ || t_ns < w.legacy_until_ns;
+    constexpr auto rlx = std::memory_order_relaxed;
+    const int64_t last = w.last_ns.load(rlx);
+    const bool silent_due =
+        t_ns < last || t_ns - last >= unannounced_wake_ns_ || t_ns < w.legacy_until_ns.load(rlx);
     if (!waited && !silent_due) return;
-    w.last_ns = t_ns;
-    ++w.calls;
-    if (futex_wake(word, kWakeFanout) > 0 && !waited) w.legacy_until_ns = t_ns + kLegacyHoldNs;
+    w.last_ns.store(t_ns, rlx);
+    w.calls.fetch_add(1, rlx);
+    if (futex_wake(word, kWakeFanout) > 0 && !waited) w.legacy_until_ns.store(t_ns + kLegacyHoldNs, rlx);
 }
 
 void Segment::watch(int event_fd) {

@@ -82,8 +82,8 @@ public:
     // every publish, as 1.0 daemons did.
     void set_unannounced_wake_ns(int64_t interval_ns) { unannounced_wake_ns_ = interval_ns; }
     // FUTEX_WAKE syscalls made for stream id's notify word so far (tests and
-    // benches; read it from the publishing thread).
-    uint64_t wake_calls(StreamId id) const { return wake_[id].calls; }
+    // benches).
+    uint64_t wake_calls(StreamId id) const { return wake_[id].calls.load(std::memory_order_relaxed); }
 
     void heartbeat(int64_t now_ns);
     // STARTING -> RUNNING once the control socket listens: clients attach to
@@ -93,10 +93,13 @@ public:
 
 private:
     void lay_out(const std::string& runtime_dir);
+    // Relaxed atomics: a stream's state has one writer, but notify_any's is
+    // shared by every device thread (TSan found the race). Two threads may
+    // both make the interval's wake; none is lost, which is all that matters.
     struct WakeState {
-        int64_t last_ns = INT64_MIN / 2; // record time of the last wake (the first publish wakes)
-        uint64_t calls = 0;          // FUTEX_WAKE syscalls made
-        int64_t legacy_until_ns = 0; // a silent sleeper was found: wake on every publish until then
+        std::atomic<int64_t> last_ns{INT64_MIN / 2}; // record time of the last wake (the first publish wakes)
+        std::atomic<uint64_t> calls{0};              // FUTEX_WAKE syscalls made
+        std::atomic<int64_t> legacy_until_ns{0};     // a silent sleeper was found: wake on every publish until then
     };
     void wake(uint32_t* word, bool waited, WakeState& w, int64_t t_ns);
 
