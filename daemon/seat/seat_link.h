@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "../spsc_queue.h"
+#include "foundation/seqlock_slot.h"
 #include "fovea_seat.h"
 #include "seat_config.h"
 #include "seat_shaper.h"
@@ -26,27 +27,12 @@ struct SeatLink {
     // seqlocked slot instead of the queue, so a client streaming faster than
     // the device's rate never fills the queue. Applied in seq order with the
     // queued intents.
-    void put_latest(const SeatIntent& in) { // main thread
-        const uint64_t v = latest_ver_.load(std::memory_order_relaxed);
-        latest_ver_.store(v + 1, std::memory_order_relaxed);
-        std::atomic_thread_fence(std::memory_order_release);
-        latest_ = in;
-        latest_ver_.store(v + 2, std::memory_order_release);
-    }
-    // Device thread: the newest streamed intent if it changed since *seen.
+    void put_latest(const SeatIntent& in) { latest_.store(in); } // main thread
+    // Device thread: the newest streamed intent if it changed since seen.
     bool take_latest(SeatIntent& out, uint64_t& seen) const {
-        for (int tries = 0; tries < 4; ++tries) {
-            const uint64_t v1 = latest_ver_.load(std::memory_order_acquire);
-            if (v1 == seen) return false;
-            if (v1 & 1) continue;
-            out = latest_;
-            std::atomic_thread_fence(std::memory_order_acquire);
-            if (latest_ver_.load(std::memory_order_relaxed) == v1) {
-                seen = v1;
-                return true;
-            }
-        }
-        return false; // being written: next tick
+        for (int tries = 0; tries < 4; ++tries)
+            if (latest_.load_if_new(out, seen)) return true;
+        return false; // unchanged, or being written: next tick
     }
     // Watchdog, vanished controller, shutdown: bumping the epoch sends the
     // seat to neutral and voids every intent queued before it.
@@ -60,8 +46,7 @@ struct SeatLink {
     std::atomic<bool> shaping{false}; // the device takes setpoints (streaming, shaper started)
 
 private:
-    std::atomic<uint64_t> latest_ver_{0}; // odd while written
-    SeatIntent latest_;
+    SeqlockSlot<SeatIntent> latest_;
 };
 
 } // namespace fovea
