@@ -50,7 +50,7 @@ extern "C" {
 #define FOVEA_SEAT_ESTOP 0x20u     /* emergency stop active */
 #define FOVEA_SEAT_CONTROLLED 0x40u /* a client holds the lease */
 #define FOVEA_SEAT_MOVING 0x80u    /* some axis moves */
-#define FOVEA_SEAT_COMM_LOSS 0x100u /* replies from the device are late or missing */
+#define FOVEA_SEAT_COMM_LOSS 0x100u /* a reply from the device was late, missing or garbled this tick */
 
 /* Seat state (80 bytes). Measured values come from the device's feedback
  * (NaN where the transport has none); commanded ones are the envelope's

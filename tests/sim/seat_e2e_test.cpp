@@ -210,16 +210,22 @@ TEST(SeatModbusE2E, LateMissingAndGarbledRepliesAreCommLossNotACrash) {
     seat.move(5, 5, 1);
     ASSERT_TRUE(seat.wait_for([](const fovea_seat_state& s) { return std::fabs(s.pitch_deg - 5) < 0.2; }, 5000, Seat::any_record));
     auto st = seat.snapshot();
-    size_t loss = 0, good = 0;
+    // A failed feedback read leaves the tick unmeasured (NaN); a bad reply to
+    // the setpoint or heartbeat write flags it too, with the reading intact.
+    size_t loss = 0, unmeasured = 0, good = 0;
     for (const auto& s : st) {
-        if (s.flags & FOVEA_SEAT_COMM_LOSS) {
-            ++loss;
-            EXPECT_TRUE(std::isnan(s.pitch_deg));
+        if (std::isnan(s.pitch_deg)) {
+            ++unmeasured;
+            EXPECT_TRUE(s.flags & FOVEA_SEAT_COMM_LOSS) << "an unmeasured tick is a comm loss";
         } else {
-            ++good;
+            EXPECT_GE(s.pitch_deg, -0.2) << "a reading is the model's, loss or not";
+            EXPECT_LE(s.pitch_deg, 5.2);
         }
+        if (s.flags & FOVEA_SEAT_COMM_LOSS) ++loss;
+        else ++good;
     }
-    EXPECT_GT(loss, 0u);
+    EXPECT_GT(unmeasured, 0u);
+    EXPECT_GE(loss, unmeasured);
     EXPECT_GT(good, loss);
     seat.r.finish();
     EXPECT_EQ(seat.r.lost_events(), 0u); // single bad replies never drop the device
