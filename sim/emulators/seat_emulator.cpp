@@ -37,7 +37,7 @@ bool SeatDevice::tick(int64_t now) {
                      "\"comm_loss\":%s,\"device_watchdog\":%s,\"requests\":%llu}\n",
                      (long long)now, s.pos[0], s.pos[1], s.vel[0], s.vel[1], s.target[0], s.target[1], s.flags(),
                      s.fault_code, comm_lost(now) ? "true" : "false", s.watchdog ? "true" : "false",
-                     (unsigned long long)requests_);
+                     (unsigned long long)requests_.load(std::memory_order_relaxed));
         std::fflush(truth_);
     }
     return true;
@@ -45,7 +45,7 @@ bool SeatDevice::tick(int64_t now) {
 
 void SeatDevice::host_frame(int64_t now) {
     last_host_ = now;
-    ++requests_;
+    requests_.fetch_add(1, std::memory_order_relaxed);
 }
 
 bool SeatDevice::comm_lost(int64_t now) const {

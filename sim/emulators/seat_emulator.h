@@ -11,6 +11,8 @@
 // commands the device has taken so far).
 #pragma once
 
+#include <atomic>
+
 #include <cstdint>
 #include <cstdio>
 #include <random>
@@ -65,7 +67,7 @@ public:
     const SeatModel& model() const { return m_; }
     const SeatEmuOptions& options() const { return o_; }
     std::mt19937_64& rng() { return rng_; }
-    uint64_t requests() const { return requests_; }
+    uint64_t requests() const { return requests_.load(std::memory_order_relaxed); } // any thread
     double seconds(int64_t now_ns) const { return double(now_ns - t0_) * 1e-9; }
 
 private:
@@ -75,7 +77,8 @@ private:
     std::FILE* truth_ = nullptr;
     int64_t t0_ = 0, last_ = 0, last_host_ = 0, last_garbage_ = 0;
     int watchdog_ms_ = 0;
-    uint64_t requests_ = 0, answers_ = 0;
+    std::atomic<uint64_t> requests_{0}; // read by tests while the emulator runs
+    uint64_t answers_ = 0;
 };
 
 } // namespace fovea::sim

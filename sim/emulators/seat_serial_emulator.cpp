@@ -75,6 +75,8 @@ void SeatSerialEmulator::run(const std::atomic<bool>& stop) {
                 const SeatModelParams& p = dev_.model().params();
                 dev_.model().set_target(p.neutral[0], p.neutral[1]); // park
             });
+            frames_.store(out_.frames(), std::memory_order_relaxed);
+            bad_.store(out_.bad(), std::memory_order_relaxed);
         }
         if (t >= next) {
             if (!dev_.tick(t)) break;

@@ -27,9 +27,10 @@ public:
     void start() { pty_.open(); }
     const std::string& path() const { return pty_.path(); }
     void run(const std::atomic<bool>& stop);
-    uint64_t frames_received() const { return out_.frames(); }
+    // Safe from any thread: mirrored by the emulator thread after each read.
+    uint64_t frames_received() const { return frames_.load(std::memory_order_relaxed); }
     uint64_t requests() const { return dev_.requests(); }
-    uint64_t bad_bytes() const { return out_.bad(); }
+    uint64_t bad_bytes() const { return bad_.load(std::memory_order_relaxed); }
     const SeatModelState& state() { return dev_.model().state(); }
 
 private:
@@ -41,6 +42,7 @@ private:
     seat_serial::Decoder out_, start_, stop_;
     std::vector<std::pair<int64_t, std::vector<uint8_t>>> queue_; // late replies: (due, bytes)
     bool garbage_sent_ = false;
+    std::atomic<uint64_t> frames_{0}, bad_{0}; // out_'s counts, for other threads
 };
 
 } // namespace fovea::sim
