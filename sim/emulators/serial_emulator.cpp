@@ -24,7 +24,10 @@ bool SerialEmulator::paced_write(std::vector<uint8_t>& b) {
     if (o_.faults.wrong_baud)
         for (auto& x : b) x = wrong_baud_byte(x);
     if (b.empty()) return true;
-    const int64_t start = std::max(mono_ns(), wire_free_);
+    // A record goes on the line when its tick was due, not when this thread
+    // got the CPU: a late wake-up sends the bytes already due at once, as
+    // the device's own UART would have, so host load does not slow the rate.
+    const int64_t start = std::max(record_due_ ? record_due_ : mono_ns(), wire_free_);
     auto done_at = [&](size_t i) { return start + int64_t(i + 1) * 10'000'000'000LL / o_.baud; };
     last_first_byte_ns_ = done_at(0);
     for (size_t sent = 0; sent < b.size();) {
@@ -89,7 +92,9 @@ void SerialEmulator::run(const std::atomic<bool>& stop) {
         }
         now = mono_ns();
         if (now >= next) {
+            record_due_ = now - next <= 100'000'000 ? next : 0; // past the burst bound below: sent as of now
             if (!stalled) tick(next - t0_);
+            record_due_ = 0;
             next += period;
             if (now - next > 100'000'000) next = now + period; // host stalled us: do not burst
         }

@@ -60,6 +60,7 @@ protected:
 private:
     bool paced_write(std::vector<uint8_t>& b);
     Pty pty_;
+    int64_t record_due_ = 0; // CLOCK_MONOTONIC the current tick was due (0 outside tick)
     int64_t t0_ = 0, wire_free_ = 0, last_garbage_ = 0, last_first_byte_ns_ = 0;
     uint64_t records_ = 0;
     bool garbage_sent_ = false;
