@@ -1,5 +1,6 @@
 #include "probe.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -21,10 +22,60 @@ namespace {
 struct Observed {
     uint64_t gaze = 0, poses = 0, gaze_valid = 0, both_eyes = 0, pupil = 0, position = 0, distance = 0,
              raw = 0, device_time = 0, blink = 0;
-    int64_t first = 0, last = 0;
     int lost = 0;
-    uint32_t sensors = 0; // bit per head-pose sensor seen (rate is per sensor)
+    // One stream's stamps for the rate (gaze, or the first head-pose sensor
+    // seen: the rate is per sensor); device time where every record has it.
+    std::vector<int64_t> host_ns, device_ns;
+    bool all_device_time = true;
+    int64_t rate_sensor = -1; // -1: none seen yet
+    void stamp(const fovea_record_header& h) {
+        host_ns.push_back(h.t_host_ns);
+        device_ns.push_back(h.t_device_ns);
+        all_device_time &= h.t_device_ns != FOVEA_TIME_NONE;
+    }
 };
+
+// The rate while the device streamed. An interval over the outage threshold
+// (or a device clock going back) is an outage, reported apart: a host stall
+// or a brief unplug is not a slow rate. Device time where the device stamps
+// its records: it shows the device's own pacing, not the host's reads. On
+// the host clock a gap the device did stream through (our reader stalled,
+// the kernel kept the bytes) ends in a backlog read at once: that gap is
+// time the device streamed, not an outage.
+struct Rate {
+    double hz = 0;
+    int outages = 0;
+    double outage_s = 0;
+    const char* clock = "host";
+};
+
+Rate streaming_rate(const Observed& o, double claimed_hz) {
+    Rate r;
+    const bool device = o.all_device_time && o.device_ns.size() > 1;
+    const std::vector<int64_t>& t = device ? o.device_ns : o.host_ns;
+    r.clock = device ? "device" : "host";
+    if (t.size() < 2) return r;
+    const int64_t outage = std::max<int64_t>(100'000'000, claimed_hz > 0 ? int64_t(10e9 / claimed_hz) : 0);
+    std::vector<int64_t> d(t.size() - 1);
+    for (size_t i = 1; i < t.size(); ++i) d[i - 1] = t[i] - t[i - 1];
+    std::vector<int64_t> sorted = d;
+    std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
+    const int64_t typical = sorted[sorted.size() / 2];
+    auto backlog_after = [&](size_t i) { return !device && i + 1 < d.size() && d[i + 1] < typical / 4; };
+    int64_t streaming = 0;
+    size_t intervals = 0;
+    for (size_t i = 0; i < d.size(); ++i) {
+        if (d[i] < 0 || (d[i] > outage && !backlog_after(i))) {
+            ++r.outages;
+            r.outage_s += d[i] > 0 ? double(d[i]) * 1e-9 : 0;
+        } else {
+            streaming += d[i], ++intervals;
+        }
+    }
+    if (streaming > 0) r.hz = double(intervals) * 1e9 / double(streaming);
+    else if (t.back() > t.front()) r.hz = double(t.size() - 1) * 1e9 / double(t.back() - t.front()); // never streamed
+    return r;
+}
 
 struct Verdict {
     const char* name;
@@ -97,8 +148,6 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
     JsonSink sink;
     sink.record_lines = false;
     sink.on_gaze = [&](const fovea_gaze_sample& s) {
-        if (!o.first) o.first = s.h.t_host_ns;
-        o.last = s.h.t_host_ns;
         ++o.gaze;
         bool any = false;
         int n = 0;
@@ -114,14 +163,16 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
         o.gaze_valid += any;
         o.both_eyes += n == 2;
         o.device_time += s.h.t_device_ns != FOVEA_TIME_NONE;
+        o.stamp(s.h);
     };
     sink.on_pose = [&](const fovea_head_pose& p) {
-        if (!o.first) o.first = p.h.t_host_ns;
-        o.last = p.h.t_host_ns;
         ++o.poses;
-        o.sensors |= 1u << (p.sensor & 31);
+        if (o.rate_sensor < 0) o.rate_sensor = p.sensor;
+        if (!o.gaze && int64_t(p.sensor) == o.rate_sensor) o.stamp(p.h);
         o.device_time += p.h.t_device_ns != FOVEA_TIME_NONE;
     };
+    o.host_ns.reserve(size_t(seconds * 2000) + 16); // the probe's own rate stamps: no hot path here
+    o.device_ns.reserve(o.host_ns.capacity());
     std::atomic<bool> stop{false};
     std::string open_error;
     // The daemon's own device loop; keep the first failure for the report.
@@ -142,9 +193,8 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
     th.join();
     Capabilities c = a->capabilities(); // after open: includes what the device reported
     uint64_t records = o.gaze + o.poses;
-    double span = o.last > o.first ? double(o.last - o.first) * 1e-9 : 0;
-    int per = o.gaze ? 1 : std::max(1, __builtin_popcount(o.sensors));
-    double rate = span > 0 && records > 1 ? double((o.gaze ? o.gaze : o.poses) - 1) / span / per : 0;
+    const Rate measured = streaming_rate(o, c.nominal_rate_hz);
+    const double rate = measured.hz;
     bool any = records > 0;
     const Verdict v[] = {
         {"gaze", bool(c.flags & FOVEA_CAP_GAZE), o.gaze_valid > 0},
@@ -166,6 +216,8 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
         j["lost"] = o.lost;
         if (!open_error.empty()) j["error"] = open_error;
         j["rate"] = {{"claimed_hz", c.nominal_rate_hz}, {"measured_hz", std::round(rate * 100) / 100},
+                     {"clock", measured.clock}, {"outages", measured.outages},
+                     {"outage_s", std::round(measured.outage_s * 1000) / 1000},
                      {"verdict", !any ? "no data" : rate_ok ? "ok" : "off by more than 20%"}};
         j["lag_ms"] = double(c.lag_ns) / 1e6;
         for (const Verdict& x : v)
@@ -180,6 +232,9 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
                                verdict_text(x, any));
         out << fmt::format("  {:<13} {:>8.1f} {:>10.1f}  {}\n", "rate_hz", c.nominal_rate_hz, rate,
                            !any ? "no data" : rate_ok ? "ok" : "off by more than 20%");
+        if (measured.outages)
+            out << fmt::format("  {:<13} {:>8} {:>10.3f}  s in {} outage(s), not in the rate ({} clock)\n", "outages", "",
+                               measured.outage_s, measured.outages, measured.clock);
         out << fmt::format("  {:<13} {:>8.2f}\n", "lag_ms", double(c.lag_ns) / 1e6);
     }
     return any ? 0 : 1;

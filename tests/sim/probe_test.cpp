@@ -41,6 +41,40 @@ TEST(Probe, IscanBinocularWithPupil) {
     EXPECT_EQ(j["rate"]["verdict"], "ok") << j.dump();
 }
 
+TEST(Probe, IscanSlowerThanClaimedIsOff) {
+    // The tracker sends 150 Hz where 240 are claimed: the rate verdict says so.
+    std::string link = unique_path("probe-iscan-slow");
+    sim::IscanEmuOptions o;
+    o.serial.link = link;
+    o.serial.rate_hz = 150;
+    sim::IscanEmulator e(o);
+    e.start();
+    Background b([&](std::atomic<bool>& s) { e.run(s); });
+    json j = probe({"iscan", "path=\"" + link + "\"", "rate_hz=240",
+                    "words=[\"por_h\",\"por_v\",\"pupil_d\",\"por_h2\",\"por_v2\",\"pupil_d2\"]"});
+    EXPECT_EQ(j["rate"]["verdict"], "off by more than 20%") << j.dump();
+    EXPECT_NEAR(j["rate"]["measured_hz"].get<double>(), 150, 30) << j.dump();
+}
+
+TEST(Probe, IscanOutageIsReportedApartFromTheRate) {
+    // The tracker stops for 300 ms mid-probe: an outage, not a slow rate.
+    std::string link = unique_path("probe-iscan-stall");
+    sim::IscanEmuOptions o;
+    o.serial.link = link;
+    o.serial.rate_hz = 240;
+    o.serial.faults.stall_at_s = 0.3;
+    o.serial.faults.stall_ms = 300;
+    sim::IscanEmulator e(o);
+    e.start();
+    Background b([&](std::atomic<bool>& s) { e.run(s); });
+    json j = probe({"iscan", "path=\"" + link + "\"", "rate_hz=240",
+                    "words=[\"por_h\",\"por_v\",\"pupil_d\",\"por_h2\",\"por_v2\",\"pupil_d2\"]"});
+    EXPECT_EQ(j["rate"]["verdict"], "ok") << j.dump();
+    EXPECT_EQ(j["rate"]["clock"], "host") << "ISCAN records carry no device time";
+    EXPECT_GE(j["rate"]["outages"].get<int>(), 1) << j.dump();
+    EXPECT_GE(j["rate"]["outage_s"].get<double>(), 0.25) << j.dump();
+}
+
 TEST(Probe, IscanClaimNotDeliveredWhenTheTrackerSendsFewerWords) {
     // Configured for 6 words, the tracker sends 3 (monocular): no record fits.
     std::string link = unique_path("probe-iscan3");
@@ -95,6 +129,7 @@ TEST(Probe, SmiDeviceTimeAndPupil) {
     EXPECT_EQ(verdict(j, "pupil"), "ok");
     EXPECT_EQ(verdict(j, "device_time"), "ok");
     EXPECT_EQ(j["rate"]["verdict"], "ok") << j.dump();
+    EXPECT_EQ(j["rate"]["clock"], "device") << "the rate is judged on the device's own stamps";
 }
 
 TEST(Probe, BadArgumentsExit2) {
