@@ -7,6 +7,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "daemon_process.h"
@@ -150,16 +151,28 @@ TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
     drain(hr, head);
     ASSERT_GT(gaze.size(), 400u);
     ASSERT_GT(head.size(), 50u);
-    // Gaze never paused while the Flock was gone (240 Hz: 4.2 ms period).
+    // Gaze never paused while the Flock was gone (240 Hz: 4.2 ms period). A
+    // gap counts against fovead only where the emulator did write records in
+    // it (truth t_ns: its write of the record's last byte, the same
+    // CLOCK_MONOTONIC) and fovead held them back over 100 ms: a host stall
+    // that froze the emulator too pauses both, not fovead. fovead stamps a
+    // record at its first byte, so the record it stamped at `from` may be
+    // written up to its wire time (1.2 ms at 115200 baud) later: 2 ms slack.
+    auto truth = read_jsonl(io.serial.truth_path);
+    std::vector<int64_t> sent;
+    for (auto& t : truth) sent.push_back(t["t_ns"].get<int64_t>());
     int64_t worst = 0;
-    for (size_t i = 1; i < gaze.size(); ++i) worst = std::max(worst, gaze[i].h.t_host_ns - gaze[i - 1].h.t_host_ns);
-    EXPECT_LT(worst, 100'000'000) << "the ISCAN stream was disturbed";
+    for (size_t i = 1; i < gaze.size(); ++i) {
+        const int64_t from = gaze[i - 1].h.t_host_ns, to = gaze[i].h.t_host_ns;
+        auto first_in_gap = std::upper_bound(sent.begin(), sent.end(), from + 2'000'000);
+        if (first_in_gap != sent.end() && *first_in_gap < to) worst = std::max(worst, to - *first_in_gap);
+    }
+    EXPECT_LT(worst, 100'000'000) << "the ISCAN stream was disturbed: a record written by the emulator waited this long";
     // Head poses on both sides of the outage.
     int64_t hgap = 0;
     for (size_t i = 1; i < head.size(); ++i) hgap = std::max(hgap, head[i].h.t_host_ns - head[i - 1].h.t_host_ns);
     EXPECT_GT(hgap, 500'000'000);
     // Published gaze equals the emulator's truth (quantised to whole px).
-    auto truth = read_jsonl(io.serial.truth_path);
     size_t ti = 0, matched = 0, valid = 0;
     for (auto& g : gaze) {
         if (!(g.eye[1].valid & FOVEA_EYE_GAZE)) continue;
