@@ -47,10 +47,11 @@ TEST(SerialPacing, IscanBytesArriveAtTheLineRate) {
 
     std::vector<uint8_t> bytes;
     std::vector<Read> reads;
-    auto read_for = [&](int64_t ns, bool until_quiet) {
+    // Reads until `want` bytes arrived (0 = no count) or `ns` passed.
+    auto read_for = [&](int64_t ns, bool until_quiet, size_t want) {
         int64_t end = mono_ns() + ns;
         uint8_t buf[256];
-        while (mono_ns() < end) {
+        while (mono_ns() < end && (!want || bytes.size() < want)) {
             int64_t t = 0;
             size_t n = port.read(buf, 20, &t);
             if (!n && until_quiet) return;
@@ -59,18 +60,22 @@ TEST(SerialPacing, IscanBytesArriveAtTheLineRate) {
             reads.push_back({bytes.size(), t});
         }
     };
+    // Observe until kWant records arrived, not for a fixed window: a host
+    // stall then costs time, not records (the judging below uses the
+    // emulator's own send times, so a stall cannot fake or hide pacing).
+    constexpr size_t kLen = 14, kWant = 24; // 0.6 s at 40 Hz; 10 s is only a deadline
     {
         Background b([&](std::atomic<bool>& s) { e.run(s); });
-        read_for(1'000'000'000, false);
+        read_for(10'000'000'000, false, kWant * kLen);
         b.finish();
     }
-    read_for(500'000'000, true);
+    read_for(500'000'000, true, 0);
     auto truth = read_jsonl(o.serial.truth_path);
     unlink(o.serial.truth_path.c_str());
 
-    const size_t len = 14;
+    const size_t len = kLen;
     size_t n = std::min(truth.size(), bytes.size() / len);
-    ASSERT_GE(n, 20u) << "records at 40 Hz in a second";
+    ASSERT_GE(n, kWant) << "records from a 40 Hz emulator within the 10 s deadline";
     auto t_of = [&](size_t off) { // the read that delivered stream byte off
         return std::lower_bound(reads.begin(), reads.end(), off + 1, [](const Read& r, size_t o) { return r.end < o; })->t_ns;
     };
