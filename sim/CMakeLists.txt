@@ -5,7 +5,7 @@ add_library(fovea_sim_lib STATIC
   emulators/smi_emulator.cpp emulators/hid_emulator.cpp
   emulators/seat_model.cpp emulators/seat_emulator.cpp emulators/seat_serial_emulator.cpp
   emulators/seat_modbus_emulator.cpp emulators/seat_canopen_emulator.cpp seat_cli.cpp
-  replay.cpp replay_clock.cpp can_replay.cpp traffic_tee.cpp harness.cpp probe.cpp)
+  replay.cpp replay_clock.cpp can_replay.cpp traffic_tee.cpp harness.cpp probe.cpp probe_rate.cpp)
 add_library(fovea::sim ALIAS fovea_sim_lib)
 target_include_directories(fovea_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/common ${CMAKE_CURRENT_SOURCE_DIR}/emulators)

@@ -14,6 +14,7 @@
 #include "config_error.h"
 #include "device_loop.h"
 #include "harness.h"
+#include "probe_rate.h"
 #include "foundation/clock.h"
 
 namespace fovea::sim {
@@ -34,60 +35,6 @@ struct Observed {
         all_device_time &= h.t_device_ns != FOVEA_TIME_NONE;
     }
 };
-
-// The rate while the device streamed. Time in which the device sent nothing
-// (an unplug, or a host stall that froze it) is an outage, reported apart:
-// it is not a slow rate. An interval over max(100 ms, 10 claimed periods),
-// or a device clock going back, holds one. Device time where the device
-// stamps its records: it shows the device's own pacing, not the host's
-// reads. On the host clock a long interval can also be our reader stalling
-// while the kernel kept the bytes: the backlog then arrives at once, and the
-// device streamed for as long as that backlog took at the normal interval;
-// only the rest of the gap is an outage.
-struct Rate {
-    double hz = 0;
-    int outages = 0;
-    double outage_s = 0;
-    const char* clock = "host";
-};
-
-Rate streaming_rate(const Observed& o, double claimed_hz) {
-    Rate r;
-    const bool device = o.all_device_time && o.device_ns.size() > 1;
-    const std::vector<int64_t>& t = device ? o.device_ns : o.host_ns;
-    r.clock = device ? "device" : "host";
-    if (t.size() < 2 || t.back() <= t.front()) return r;
-    const int64_t outage = std::max<int64_t>(100'000'000, claimed_hz > 0 ? int64_t(10e9 / claimed_hz) : 0);
-    const int64_t at_once = claimed_hz > 0 ? int64_t(0.25e9 / claimed_hz) : 1'000'000; // read as a backlog
-    std::vector<int64_t> d(t.size() - 1), normal;
-    for (size_t i = 1; i < t.size(); ++i) d[i - 1] = t[i] - t[i - 1];
-    for (int64_t x : d)
-        if (x >= at_once && x <= outage) normal.push_back(x);
-    int64_t typical = 0;
-    if (!normal.empty()) {
-        std::nth_element(normal.begin(), normal.begin() + long(normal.size() / 2), normal.end());
-        typical = normal[normal.size() / 2];
-    }
-    int64_t out_ns = 0;
-    for (size_t i = 0; i < d.size(); ++i) {
-        if (d[i] >= 0 && d[i] <= outage) continue;
-        int64_t silent = std::max<int64_t>(d[i], 0);
-        if (!device && d[i] > 0) { // credit the backlog read right after it
-            size_t k = 0;
-            while (i + 1 + k < d.size() && d[i + 1 + k] >= 0 && d[i + 1 + k] < at_once) ++k;
-            silent = std::max<int64_t>(0, d[i] - int64_t(k) * typical);
-        }
-        if (d[i] >= 0 && silent <= outage) continue; // the device streamed through it
-        ++r.outages;
-        r.outage_s += double(silent) * 1e-9;
-        out_ns += d[i] >= 0 ? silent : 0;
-    }
-    int64_t span = 0;
-    for (int64_t x : d) span += std::max<int64_t>(x, 0);
-    span -= out_ns;
-    r.hz = span > 0 ? double(d.size()) * 1e9 / double(span) : 0;
-    return r;
-}
 
 struct Verdict {
     const char* name;
@@ -205,7 +152,8 @@ int probe_main(const std::vector<std::string>& args, std::ostream& out, std::ost
     th.join();
     Capabilities c = a->capabilities(); // after open: includes what the device reported
     uint64_t records = o.gaze + o.poses;
-    const Rate measured = streaming_rate(o, c.nominal_rate_hz);
+    const bool device_clock = o.all_device_time && o.device_ns.size() > 1;
+    const Rate measured = streaming_rate(device_clock ? o.device_ns : o.host_ns, device_clock, c.nominal_rate_hz);
     const double rate = measured.hz;
     bool any = records > 0;
     const Verdict v[] = {

@@ -22,6 +22,7 @@ set_tests_properties(regress.detects-mismatch PROPERTIES WILL_FAIL TRUE TIMEOUT 
 fovea_gtest(hid_e2e_test SOURCES hid_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(mouse_e2e_test SOURCES mouse_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(probe_test SOURCES probe_test.cpp LIBS ${_e2e_libs})
+fovea_gtest(probe_rate_test SOURCES probe_rate_test.cpp LIBS fovea_sim_lib)
 fovea_gtest(daemon_devices_test SOURCES daemon_devices_test.cpp LIBS ${_e2e_libs} fovea::cpp fovea_test_support)
 add_dependencies(daemon_devices_test fovead fovea-sim)
 fovea_gtest(daemon_many_devices_test SOURCES daemon_many_devices_test.cpp LIBS ${_e2e_libs} fovea_test_support)
