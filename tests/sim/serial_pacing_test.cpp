@@ -3,7 +3,8 @@
 // byte when that byte is on the line, not when the record's last one is.
 // Checked against the emulator's own schedule (truth t_first_ns / t_ns):
 // causality bounds that cannot fail on a loaded machine, and medians with
-// wide margins for the spread of the bytes over the record's wire time.
+// wide margins for the spread of the bytes over the record's wire time, over
+// the records that neither a late emulator thread nor a stalled reader hit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -63,7 +64,7 @@ TEST(SerialPacing, IscanBytesArriveAtTheLineRate) {
     // Observe until kWant records arrived, not for a fixed window: a host
     // stall then costs time, not records (the judging below uses the
     // emulator's own send times, so a stall cannot fake or hide pacing).
-    constexpr size_t kLen = 14, kWant = 24; // 0.6 s at 40 Hz; 10 s is only a deadline
+    constexpr size_t kLen = 14, kWant = 48; // 1.2 s at 40 Hz; 10 s is only a deadline
     {
         Background b([&](std::atomic<bool>& s) { e.run(s); });
         read_for(10'000'000'000, false, kWant * kLen);
@@ -80,7 +81,7 @@ TEST(SerialPacing, IscanBytesArriveAtTheLineRate) {
         return std::lower_bound(reads.begin(), reads.end(), off + 1, [](const Read& r, size_t o) { return r.end < o; })->t_ns;
     };
     std::vector<int64_t> first_late, spread;
-    size_t early_first = 0;
+    size_t early_first = 0, judged = 0;
     for (size_t j = 0; j < n; ++j) {
         ASSERT_EQ(bytes[j * len], 0x44) << "record " << j;
         ASSERT_EQ(bytes[j * len + 1], 0x44) << "record " << j;
@@ -91,13 +92,23 @@ TEST(SerialPacing, IscanBytesArriveAtTheLineRate) {
         EXPECT_GE(first, t_first) << "record " << j;
         EXPECT_GE(last, t_last_due) << "record " << j;
         EXPECT_GE(t_last_written, t_last_due) << "record " << j;
+        // Pacing is judged on the records a host stall left alone: the
+        // emulator wrote the last byte when due (a late emulator thread sends
+        // what fell due at once) and our reader had caught up, waiting in
+        // read(), before the record's first byte (a stalled reader reads a
+        // backlog whole). Causality above holds for every record.
+        const bool emulator_on_time = t_last_written - t_last_due < 3'000'000;
+        const bool reader_waiting = j > 0 && t_of(j * len - 1) < t_first;
+        if (!emulator_on_time || !reader_waiting) continue;
+        ++judged;
         // Pacing: the first byte is readable before the last one is due (a
         // whole-record write would hand it over only after t_last_due).
         early_first += first < t_last_due;
         first_late.push_back(first - t_first);
         spread.push_back(last - first);
     }
-    EXPECT_GT(early_first, n / 2) << "first bytes handed over before their record's last byte was due";
+    ASSERT_GE(judged, kWant / 4) << "records a host stall left alone, of " << n;
+    EXPECT_GT(early_first, judged / 2) << "first bytes handed over before their record's last byte was due";
     EXPECT_LT(median(first_late), int64_t(len - 1) * kByteNs / 2) << "first byte, median lateness";
     EXPECT_GT(median(spread), int64_t(len - 1) * kByteNs / 2) << "a record's bytes spread over its wire time";
 }
