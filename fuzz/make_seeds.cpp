@@ -73,11 +73,16 @@ std::string smi_format(const LogHeader& h) {
     return it->second.substr(a, it->second.find('"', a) - a);
 }
 
+// CANopen seat logs carry a device-log header over a candump body
+// (docs/devices.md): raw bytes for the device-log target, nothing to decode.
+bool is_can_log(const std::string& text) { return text.find("\n# Transport: can\n") != std::string::npos; }
+
 void device_logs(const fs::path& src) {
     for (const auto& e : fs::directory_iterator(src / "tests/data/devices")) {
         if (e.path().extension() != ".log") continue;
         const std::string stem = e.path().stem().string(), text = slurp(e.path());
         put("device_log", stem, text.substr(0, kSmall));
+        if (is_can_log(text)) continue;
         LogHeader h;
         const auto payload = to_host(e.path(), &h);
         if (h.device == "iscan") {
@@ -169,7 +174,7 @@ void configs(const fs::path& src) {
         if (e.path().extension() == ".toml") put("config", e.path().stem().string(), slurp(e.path()));
     for (const auto& e : fs::directory_iterator(src / "tests/data/devices")) {
         // The device table each regression log was recorded with, as a config.
-        if (e.path().extension() != ".log") continue;
+        if (e.path().extension() != ".log" || is_can_log(slurp(e.path()))) continue;
         LogHeader h;
         (void)to_host(e.path(), &h);
         auto it = h.fields.find("Fovea-Config");
