@@ -1,13 +1,11 @@
 // fovea-bench-devices [--json] [--records N] [--samples N] [--rate HZ] [--keep-awake]
 // (`fovea bench devices --json`). Measurements, not tests: medians and p99.
-#include <limits.h>
-#include <unistd.h>
-
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
 #include "bench_devices.h"
+#include "subprocess.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"decode cost per record and emulator->client latency through a pty"};
@@ -22,10 +20,7 @@ int main(int argc, char** argv) {
     app.add_flag("--keep-awake", keep_awake,
                  "SCHED_IDLE spinners keep the vCPUs out of idle (as `fovea bench latency --keep-awake`)");
     CLI11_PARSE(app, argc, argv);
-    char buf[PATH_MAX];
-    ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-    std::string dir = n > 0 ? std::string(buf, size_t(n)) : ".";
-    dir = dir.substr(0, dir.rfind('/'));
+    const std::string dir = fovea::bench::self_dir(); // fovead lives beside this program
     nlohmann::json out;
     out["bench"] = "devices";
     out["decode"] = fovea::bench::decode_cost(records);
