@@ -163,13 +163,20 @@ bool UdpPublisher::cookie_ok(const uint8_t* body, size_t len, const sockaddr_in&
     return cookies_.check(c.cookie, from, mono_ns());
 }
 
+// Every datagram this publisher sends starts so: in the subscriber's minor,
+// stamped with the segment's generation.
+fovea_dgram_header UdpPublisher::header(uint8_t minor, uint8_t kind) const {
+    fovea_dgram_header h = minor ? fovea_dgram_header_make_1_1(kind) : fovea_dgram_header_make(kind);
+    h.generation = seg_.header().generation;
+    return h;
+}
+
 void UdpPublisher::challenge(const sockaddr_in& to, uint8_t minor, uint64_t nonce) {
     struct {
         fovea_dgram_header h;
         fovea_challenge_body b;
     } m{};
-    m.h = minor ? fovea_dgram_header_make_1_1(FOVEA_DGRAM_CHALLENGE) : fovea_dgram_header_make(FOVEA_DGRAM_CHALLENGE);
-    m.h.generation = seg_.header().generation;
+    m.h = header(minor, FOVEA_DGRAM_CHALLENGE);
     m.b.client_nonce = nonce;
     m.b.cookie = cookies_.make(to, mono_ns());
     m.b.valid_ms = uint32_t(UdpCookies::kEpochNs / 1'000'000);
@@ -324,8 +331,7 @@ void UdpPublisher::reply(const sockaddr_in& to, uint8_t minor, uint8_t kind, uin
         fovea_dgram_header h;
         fovea_ack_body b;
     } m{};
-    m.h = minor ? fovea_dgram_header_make_1_1(kind) : fovea_dgram_header_make(kind);
-    m.h.generation = seg_.header().generation;
+    m.h = header(minor, kind);
     m.b.client_nonce = nonce;
     m.b.lease_ms = lease;
     m.b.status = status;
@@ -382,12 +388,10 @@ void UdpPublisher::flush(Subscriber& sub, uint32_t stream) {
     PerStream& ps = sub.s[stream];
     if (ps.count == 0) return;
     const StreamSpec& sp = seg_.spec(stream);
-    fovea_dgram_header h = sub.minor ? fovea_dgram_header_make_1_1(FOVEA_DGRAM_DATA)
-                                     : fovea_dgram_header_make(FOVEA_DGRAM_DATA);
+    fovea_dgram_header h = header(sub.minor, FOVEA_DGRAM_DATA);
     h.stream_id = stream;
     h.record_size = uint16_t(sp.record_size);
     h.count = ps.count;
-    h.generation = seg_.header().generation;
     h.dgram_seq = ps.dgram_seq++;
     h.first_seq = ps.first_seq;
     std::memcpy(ps.buf, &h, sizeof h);

@@ -64,6 +64,7 @@ private:
                       const sockaddr_in& from);
     // Kind 7's cookie, or a remote UNSUBSCRIBE's: true if from's own.
     bool cookie_ok(const uint8_t* body, size_t len, const sockaddr_in& from) const;
+    fovea_dgram_header header(uint8_t minor, uint8_t kind) const;
     void challenge(const sockaddr_in& to, uint8_t minor, uint64_t nonce);
     Request parse_streams(const fovea_dgram_header& h, const fovea_subscribe_body& b, const uint8_t* rest,
                           size_t rest_len) const;
