@@ -36,6 +36,20 @@ DaemonConfig Daemon::load(const std::string& path) {
     return path.empty() ? parse_config("", "<built-in defaults>") : load_config(path);
 }
 
+sigset_t daemon_signals() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGHUP);
+    return set;
+}
+
+void block_daemon_signals() {
+    const sigset_t set = daemon_signals();
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
 Daemon::Daemon(DaemonOptions opt)
     : opt_(std::move(opt)), cfg_(load(opt_.config_path)), lock_(opt_.runtime_dir), access_(cfg_.access) {
     DevicePlan plan = build_devices(cfg_); // validates every device before anything starts
@@ -43,11 +57,7 @@ Daemon::Daemon(DaemonOptions opt)
     devices_ = make_runners(plan);
     if (cfg_.udp.enabled) udp_ = std::make_unique<UdpPublisher>(cfg_.udp, *seg_, *graph_);
 
-    sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGTERM);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGHUP);
+    const sigset_t set = daemon_signals();
     signal_fd_ = signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
     loop_.add(signal_fd_, EPOLLIN, [this](uint32_t) { on_signal(); });
     seats_ = std::make_unique<SeatService>(loop_);

@@ -2,6 +2,8 @@
 // publishers, the control and command sockets, and runs the main loop.
 #pragma once
 
+#include <signal.h>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +32,12 @@ struct DaemonOptions {
     std::string config_path;  // empty = built-in defaults
     std::string runtime_dir;  // resolved and absolute
 };
+
+// The signals the daemon's main loop reads from its signalfd (TERM, INT,
+// HUP). block_daemon_signals() blocks them in the calling thread: call it
+// before any thread starts, so that every thread inherits the mask.
+sigset_t daemon_signals();
+void block_daemon_signals();
 
 class Daemon {
 public:

@@ -50,12 +50,7 @@ int main(int argc, char** argv) {
 
     // Block the signals every thread would otherwise receive; the main loop
     // reads them from a signalfd.
-    sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGTERM);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGHUP);
-    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+    fovea::block_daemon_signals();
     signal(SIGPIPE, SIG_IGN);
 
     try {

@@ -99,12 +99,7 @@ private:
                               "[[device]]\nname = \"arm\"\ndriver = \"synthetic_actuator\"\n";
         log_level() = LogLevel::Error; // a log line per refused request would drown the fuzzer's output
         // The daemon's signalfd needs these blocked in every thread.
-        sigset_t set;
-        sigemptyset(&set);
-        sigaddset(&set, SIGTERM);
-        sigaddset(&set, SIGINT);
-        sigaddset(&set, SIGHUP);
-        pthread_sigmask(SIG_BLOCK, &set, nullptr);
+        block_daemon_signals();
         daemon_ = std::make_unique<Daemon>(DaemonOptions{cfg, runtime_});
         thread_ = std::thread([this] { daemon_->run(); });
         thread_.detach();
