@@ -6,7 +6,7 @@ target_link_libraries(fovea-test-c-reader PRIVATE fovea::client)
 # libfovea as a game links it: installed, found with find_package(Fovea) and with pkg-config.
 add_test(NAME clients.install_and_consume
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(clients.install_and_consume PROPERTIES TIMEOUT 120)
+set_tests_properties(clients.install_and_consume PROPERTIES TIMEOUT 120 RESOURCE_LOCK fovea_build_install) # cmake --install, as tests/service does
 
 # The C++ wrapper as C++17 (game engines) and as C++20: one test file, two builds.
 foreach(_std 17 20)
