@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -155,9 +156,11 @@ nlohmann::json daemon_pipeline(const std::string& runtime) {
     return out;
 }
 
-// shm_config: the [shm] table of fovead's config ("" = the defaults).
+// shm_config: the [shm] table of fovead's config ("" = the defaults); paced:
+// the client waits with fovea_wait_paced (a timer, no wake owed) instead of
+// the futex.
 nlohmann::json daemon_path(int samples, double rate, const std::string& link, const std::string& bin_dir,
-                           const std::string& shm_config) {
+                           const std::string& shm_config, bool paced = false) {
     std::string fovead = bin_dir + "/fovead";
     if (!std::filesystem::exists(fovead)) return {{"skipped", "no fovead beside this program"}};
     Writer w(link);
@@ -193,8 +196,9 @@ nlohmann::json daemon_path(int samples, double rate, const std::string& link, co
         w.start(samples, rate, 300'000'000);
         int64_t end = mono_ns() + int64_t(samples / rate * 1e9) + 3'000'000'000;
         while (mono_ns() < end && us.size() < size_t(samples)) {
-            // Futex wait, not spin: on a 2-core host a spinning reader starves the daemon.
-            if (!r.wait(std::chrono::milliseconds(100))) continue;
+            // Not spin: on a 2-core host a spinning reader starves the daemon.
+            const auto slice = std::chrono::milliseconds(100);
+            if (!(paced ? r.wait_paced(slice) : r.wait(slice))) continue;
             int64_t now = mono_ns();
             for (auto& s : r.read_new(buf)) {
                 int k = Writer::seq_of(s.eye[1].x_px, s.eye[1].y_px);
@@ -203,6 +207,12 @@ nlohmann::json daemon_path(int samples, double rate, const std::string& link, co
         }
         out = summary_us(us);
         out["fovead_pipeline_read_to_publish"] = daemon_pipeline(dir + "/run");
+        if (paced) {
+            const fovea_wait_stats st = r.paced_stats();
+            const double waits = double(std::max<uint64_t>(st.waits, 1));
+            out["paced"] = {{"margin_us", double(st.margin_ns) * 1e-3}, {"caught", st.caught / waits},
+                            {"overslept", st.overslept / waits}, {"futex", st.futex / waits}};
+        }
     } catch (const std::exception& e) {
         out = {{"error", e.what()}};
     }
@@ -229,6 +239,9 @@ nlohmann::json pty_latency(int samples, double rate, const std::string& bin_dir,
     // every stream), the "before" of counted waits, in the same run.
     out["fovead_shm_client_wake_every_publish"] =
         daemon_path(samples, rate, link, bin_dir, "[shm]\nunannounced_wake_us = 0\n");
+    // A paced client (fovea_wait_paced) sleeps on a timer: no wake is owed to
+    // it, so fovead's read -> publish has no wake-up syscall in it.
+    out["fovead_shm_client_paced"] = daemon_path(samples, rate, link, bin_dir, "", true);
     if (out["fovead_shm_client"].contains("p99_us")) {
         auto& d = out["fovead_shm_client"];
         auto& p = out["pty_write_to_read"];

@@ -16,7 +16,7 @@ struct LatencyOptions {
 };
 
 struct ReaderOptions {
-    std::string mode = "shm_wait"; // shm_wait | shm_spin | udp
+    std::string mode = "shm_wait"; // shm_wait | shm_spin | shm_paced | udp
     double seconds = 3;
     std::string runtime_dir;
     int port = 0;

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
     app.add_flag("--no-pin", no_pin, "do not pin the spinning-reader phase to its own core");
     app.add_flag("--keep-awake", lo.keep_awake,
                  "during the wait, UDP and LSL phases, a SCHED_IDLE spinner per CPU keeps idle vCPUs from adding their wake-up cost");
-    auto* reader = app.add_option("--reader", ro.mode, "(internal) run one reader: shm_wait|shm_spin|udp");
+    auto* reader = app.add_option("--reader", ro.mode, "(internal) run one reader: shm_wait|shm_spin|shm_paced|udp");
     app.add_option("--runtime-dir", ro.runtime_dir, "(internal) daemon runtime folder for --reader");
     app.add_option("--port", ro.port, "(internal) daemon UDP port for --reader");
     CLI11_PARSE(app, argc, argv);

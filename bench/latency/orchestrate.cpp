@@ -131,7 +131,7 @@ int run_latency(const LatencyOptions& o) {
                                         "--runtime-dir", d.runtime, "--port", std::to_string(port)};
     };
     json out;
-    for (const char* mode : {"shm_wait", "shm_spin", "udp"}) {
+    for (const char* mode : {"shm_wait", "shm_spin", "shm_paced", "udp"}) {
         const bool spin = pin && std::string(mode) == "shm_spin";
         // A spinning reader keeps its own core awake; the daemon's core needs the spinner.
         KeepAwake awake(o.keep_awake, spin ? daemon_cpus : Cpus{});

@@ -1,6 +1,11 @@
 // One reader process of the latency bench: observes records of the raw gaze
-// stream and prints {"n","p50_us","p90_us","p99_us"} of stamp -> observe.
+// stream and prints {"n","p50_us","p90_us","p99_us"} of stamp -> observe, the
+// CPU it used (share of one core) and, for shm_paced, what its waits did.
+#include <sys/resource.h>
 #include <time.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include <cstdio>
 #include <vector>
@@ -14,6 +19,12 @@ namespace fovea::bench {
 
 namespace {
 constexpr size_t kWarmup = 200; // first records include page faults and wake-up of caches
+
+double cpu_seconds() { // this process's user + system time
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+}
 } // namespace
 
 int run_reader(const ReaderOptions& o) {
@@ -23,6 +34,7 @@ int run_reader(const ReaderOptions& o) {
     lat.reserve(size_t(seconds * 20000) + 1024);
     const int64_t end = fovea_mono_ns() + int64_t(seconds * 1e9);
     size_t seen = 0;
+    fovea_wait_stats paced{};
     try {
         if (mode == "udp") {
             fovea_udp_options opt{};
@@ -39,21 +51,32 @@ int run_reader(const ReaderOptions& o) {
         } else {
             Client c(o.runtime_dir);
             auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
-            const bool spin = mode == "shm_spin";
+            const auto slice = std::chrono::milliseconds(100);
             fovea_gaze_sample buf[64];
             while (fovea_mono_ns() < end) {
-                bool got = spin ? r.wait_spin(std::chrono::milliseconds(100)) : r.wait(std::chrono::milliseconds(100));
+                const bool got = mode == "shm_spin"    ? r.wait_spin(slice)
+                                 : mode == "shm_paced" ? r.wait_paced(slice)
+                                                       : r.wait(slice);
                 if (!got) continue;
                 int64_t t = fovea_mono_ns();
                 for (const auto& rec : r.read_new(buf))
                     if (++seen > kWarmup) lat.push_back(double(t - rec.h.t_host_ns) * 1e-3);
             }
+            if (mode == "shm_paced") paced = r.paced_stats();
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "fovea-bench-latency reader (%s): %s\n", mode.c_str(), e.what());
         return 1;
     }
-    std::printf("%s\n", summary_us(std::move(lat)).dump().c_str());
+    nlohmann::json out = summary_us(std::move(lat));
+    out["cpu"] = std::round(cpu_seconds() / seconds * 1000) / 1000; // of one core, over the phase
+    if (paced.size) {
+        const double waits = double(std::max<uint64_t>(paced.waits, 1));
+        out["paced"] = {{"period_us", double(paced.period_ns) * 1e-3}, {"margin_us", double(paced.margin_ns) * 1e-3},
+                        {"caught", paced.caught / waits},         {"overslept", paced.overslept / waits},
+                        {"ready", paced.ready / waits},           {"futex", paced.futex / waits}};
+    }
+    std::printf("%s\n", out.dump().c_str());
     return 0;
 }
 

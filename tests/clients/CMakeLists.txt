@@ -20,3 +20,7 @@ endforeach()
 # libfovea against a hostile segment writer (issue 11).
 fovea_gtest(test_hostile_segment SOURCES test_hostile_segment.cpp LIBS fovea::client rt)
 target_include_directories(test_hostile_segment PRIVATE ${PROJECT_SOURCE_DIR}/tests/protocol)
+
+# The paced-wait rules, on made-up times (the internal header, no segment).
+fovea_gtest(test_pacing SOURCES test_pacing.cpp)
+target_include_directories(test_pacing PRIVATE ${PROJECT_SOURCE_DIR}/clients/c/src)

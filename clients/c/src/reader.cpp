@@ -1,8 +1,12 @@
 // Stream readers over the shared-memory rings: latest, read-new with loss
-// count, and futex or spin waits. Never writes to the segment.
+// count, and futex, spin or paced waits. Never writes to the segment (but
+// for the wait file's counts).
+#include <sys/prctl.h>
 #include <time.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstddef>
 #include <cstring>
 #include <new>
 #include <string>
@@ -11,7 +15,9 @@
 #include "error.h"
 #include "fovea_os.h"
 #include "fovea_ring.h"
+#include "pacing.h"
 
+using fovea::client::Pacing;
 using namespace fovea::client;
 
 // A reader caches its stream's ring geometry, validated once when it binds
@@ -32,6 +38,8 @@ struct fovea_reader {
     uint32_t* waiting = nullptr; // this stream's count in the wait file, or nullptr (§4.5)
     uint64_t cursor = 0;    // next seq to deliver
     bool pass_wake = false; // woken by a publish: wake two more readers once the record is taken
+    Pacing pace;            // fovea_wait_paced's estimate of the stream's rate
+    fovea_wait_stats paced{}; // and what its calls did
 };
 
 namespace {
@@ -116,6 +124,53 @@ void sleep_on(fovea_reader* r, uint32_t seen, int64_t timeout_ns) {
         return;
     }
     fovea_futex_wait(&d.notify, seen, timeout_ns);
+}
+
+// Paced waits: the newest record's seq and host time, from its slot (and
+// the one before it while the rate is unknown, to learn it at once).
+void learn_rate(fovea_reader* r) {
+    const uint64_t end = fovea_ring_write_seq(r->d);
+    fovea_record_header h;
+    for (uint64_t seq = end >= 2 && !r->pace.known() ? end - 2 : end - 1; seq < end; ++seq)
+        if (fovea_ring_read_slot(slot(r, seq), seq, &h, sizeof h) == FOVEA_RING_OK) r->pace.saw(seq, h.t_host_ns);
+}
+
+// Busy-polls write_seq until it passes the cursor (true) or until the time until.
+bool poll_until(const fovea_reader* r, int64_t until) {
+    for (;;) {
+        for (int i = 0; i < 64; ++i) {
+            if (fovea_ring_write_seq(r->d) > r->cursor) return true;
+            cpu_relax();
+        }
+        if (mono_ns() >= until) return false;
+    }
+}
+
+// A timer sleep: nobody has to wake us, so the daemon's publish makes no
+// syscall. The thread's timer slack (50 µs by default) would make every
+// wake-up late by that much, so a paced waiter's thread gets 1 µs, once.
+void sleep_until(int64_t t_ns) {
+    static thread_local bool slack_set = false;
+    if (!slack_set) {
+        prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL); // best effort: a failure only costs precision
+        slack_set = true;
+    }
+    const struct timespec ts = {time_t(t_ns / 1'000'000'000), long(t_ns % 1'000'000'000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+}
+
+int paced_ok(fovea_reader* r, uint64_t fovea_wait_stats::*counter) {
+    learn_rate(r);
+    ++(r->paced.*counter);
+    ++r->paced.waits;
+    return FOVEA_OK;
+}
+
+int ms_left(int64_t deadline) {
+    if (deadline == INT64_MAX) return -1;
+    const int64_t left = deadline - mono_ns();
+    return left <= 0 ? 0 : int((left + 999'999) / 1'000'000);
 }
 
 } // namespace
@@ -231,6 +286,49 @@ int fovea_wait_spin(fovea_reader* r, int timeout_ms) {
         if (mono_ns() >= deadline)
             return res != FOVEA_OK ? res : fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", r->name, timeout_ms);
     }
+}
+
+int fovea_wait_paced(fovea_reader* r, int timeout_ms) {
+    if (!r) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
+    const int64_t deadline = timeout_ms < 0 ? INT64_MAX : mono_ns() + int64_t(timeout_ms) * 1'000'000;
+    if (r->bound && r->epoch == r->c->epoch) pass_wake_on(r);
+    if (follow(r) == FOVEA_OK) {
+        learn_rate(r);
+        if (fovea_ring_write_seq(r->d) > r->cursor) return paced_ok(r, &fovea_wait_stats::ready);
+        Pacing& p = r->pace;
+        if (p.known() && mono_ns() < p.give_up_ns()) { // a record is due soon (not a pause)
+            if (const int64_t wake = std::min(p.wake_ns(), deadline); wake > mono_ns()) {
+                sleep_until(wake);
+                if (fovea_ring_write_seq(r->d) > r->cursor) {
+                    if (wake < deadline) p.overslept();
+                    return paced_ok(r, &fovea_wait_stats::overslept);
+                }
+            }
+            const int64_t t0 = mono_ns();
+            const bool got = poll_until(r, std::min(p.give_up_ns(), deadline));
+            r->paced.poll_ns += uint64_t(mono_ns() - t0);
+            if (got) {
+                p.caught();
+                return paced_ok(r, &fovea_wait_stats::caught);
+            }
+            if (mono_ns() >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", r->name, timeout_ms);
+        }
+    }
+    // Rate unknown, a pause, a late record, or the stream gone: fovea_wait's rules.
+    const int res = fovea_wait(r, ms_left(deadline));
+    return res == FOVEA_OK ? paced_ok(r, &fovea_wait_stats::futex) : res;
+}
+
+int fovea_wait_paced_stats(const fovea_reader* r, fovea_wait_stats* st) {
+    if (!r || !st) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
+    if (st->size < offsetof(fovea_wait_stats, waits) + sizeof st->waits)
+        return fail(FOVEA_ERR_ARGUMENT, "fovea_wait_stats.size {} is too small (set it to sizeof)", st->size);
+    fovea_wait_stats v = r->paced;
+    v.size = std::min<uint32_t>(st->size, sizeof v);
+    v.period_ns = r->pace.period_ns();
+    v.margin_ns = r->pace.margin_ns();
+    std::memcpy(st, &v, v.size);
+    return FOVEA_OK;
 }
 
 } // extern "C"

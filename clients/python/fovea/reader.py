@@ -8,6 +8,7 @@ copies, not Python objects per record.
 
 from __future__ import annotations
 
+import threading
 import time
 from typing import Optional, Tuple
 
@@ -17,10 +18,30 @@ from . import native
 from . import protocol as P
 from .errors import NoDataError, ProtocolError
 from .futex import futex_add, futex_wait, futex_wake
+from .pacing import Pacing
 from .segment import known_size
 
 WAIT_SLICE_S = 0.2  # longest futex sleep: a daemon killed without waking us is noticed
 WAKE_FANOUT = 2  # a woken reader wakes this many more (the writer wakes only a few)
+
+
+T_HOST_OFFSET = P.RECORD_HEADER.offset("t_host_ns")
+
+
+def _precise_timers() -> None:
+    """A paced waiter's thread gets a 1 µs timer slack, as libfovea's does
+    (the default 50 µs makes every timer wake-up late by that much)."""
+    if getattr(_timer_slack, "set", False):
+        return
+    _timer_slack.set = True
+    try:
+        import ctypes
+        ctypes.CDLL(None, use_errno=True).prctl(29, ctypes.c_ulong(1000), 0, 0, 0)  # PR_SET_TIMERSLACK
+    except (OSError, AttributeError):
+        pass  # best effort: a failure only costs precision
+
+
+_timer_slack = threading.local()
 
 
 def _no_fence() -> None:
@@ -36,6 +57,8 @@ class Reader:
         self._bind(stream_id)
         self.cursor = self._write_seq()
         self.lost = 0  # records lost over this reader's life (read_new's counts summed)
+        self._pace = Pacing()
+        self._paced = dict(waits=0, ready=0, caught=0, overslept=0, futex=0, poll_ns=0)
 
     def _bind(self, stream_id: int) -> None:
         """Caches the stream's ring geometry, validated at attach: the record
@@ -210,6 +233,71 @@ class Reader:
                 futex_wait(self._notify_addr, seen, timeout_s)
         finally:
             futex_add(self._wait_addr, -1)
+
+    def wait_paced(self, timeout: Optional[float] = None) -> bool:
+        """Same, paced (libfovea's fovea_wait_paced): from the record times it
+        predicts when the next record is due, sleeps on a timer until a margin
+        before that and polls from there, so no wake-up is owed to it; while
+        the rate is unknown, after a pause or for a late record it waits on the
+        futex as wait() does. paced_stats() tells what its calls did."""
+        deadline = None if timeout is None else time.monotonic_ns() + int(timeout * 1e9)
+        self._follow()
+        self._learn_rate()
+        if self._write_seq() > self.cursor:
+            return self._paced_ok("ready")
+        p = self._pace
+        if p.known() and time.monotonic_ns() < p.give_up_ns():  # a record is due soon (not a pause)
+            wake = p.wake_ns() if deadline is None else min(p.wake_ns(), deadline)
+            now = time.monotonic_ns()
+            if wake > now:
+                _precise_timers()
+                time.sleep((wake - now) * 1e-9)
+                if self._write_seq() > self.cursor:
+                    if deadline is None or wake < deadline:
+                        p.overslept()
+                    return self._paced_ok("overslept")
+            until = p.give_up_ns() if deadline is None else min(p.give_up_ns(), deadline)
+            u64, ws, cursor = self._seg.u64, self._ws, self.cursor
+            t0 = time.monotonic_ns()
+            got = bool(u64[ws] > cursor)
+            while not got and time.monotonic_ns() < until:
+                got = bool(u64[ws] > cursor)
+            self._paced["poll_ns"] += time.monotonic_ns() - t0
+            if got:
+                p.caught()
+                return self._paced_ok("caught")
+            if deadline is not None and time.monotonic_ns() >= deadline:
+                return False
+        left = None if deadline is None else max(0.0, (deadline - time.monotonic_ns()) * 1e-9)
+        return self.wait(left) and self._paced_ok("futex")
+
+    def paced_stats(self) -> dict:
+        """What wait_paced's calls did (fovea_wait_stats's fields)."""
+        return dict(self._paced, period_ns=self._pace.period_ns, margin_ns=self._pace.margin_ns)
+
+    def _paced_ok(self, how: str) -> bool:
+        self._learn_rate()
+        self._paced[how] += 1
+        self._paced["waits"] += 1
+        return True
+
+    def _learn_rate(self) -> None:
+        """The newest record's seq and host time, from its slot (and the one
+        before it while the rate is unknown, to learn it at once)."""
+        end = self._write_seq()
+        u64 = self._seg.u64
+        for seq in range(end - 2 if end >= 2 and not self._pace.known() else end - 1, end):
+            if seq < 0:
+                continue
+            off = self._ring + (seq & self._mask) * self._slot
+            want = 2 * seq + 2
+            if u64[off // 8] != want:
+                continue
+            self._fence()
+            t = int(u64[(off + 8 + T_HOST_OFFSET) // 8])
+            self._fence()
+            if u64[off // 8] == want:
+                self._pace.saw(seq, t)
 
     def wait_spin(self, timeout: Optional[float] = None) -> bool:
         """Same, busy-polling write_seq: lowest latency, burns a core."""

@@ -138,6 +138,35 @@ FOVEA_API int fovea_read_new(fovea_reader *r, void *records, size_t cap, size_t 
 FOVEA_API int fovea_wait(fovea_reader *r, int timeout_ms);
 /* Same, busy-polling: lowest latency, burns a core. Reports staleness too. */
 FOVEA_API int fovea_wait_spin(fovea_reader *r, int timeout_ms);
+/* Same, paced: from the stream's record times the reader predicts when the
+ * next record is due, sleeps on a timer (not the futex) until a margin before
+ * that and polls from there. It sees the record about as soon as a spinning
+ * reader does, and the daemon makes no wake-up system call for it (none on
+ * the device's path). The margin adapts: it doubles when the timer woke after
+ * the record was in and shrinks slowly while records come during the poll,
+ * between 20 µs and half a period. While the rate is not yet known (the first
+ * records), after a pause, or when a record is later than its due time plus
+ * max(margin, period/4), it sleeps on the futex as fovea_wait does. CPU cost:
+ * about margin/period of a core (fovea_wait_paced_stats tells). For streams
+ * with a steady rate (a tracker's gaze); results as fovea_wait. The first
+ * call on a thread sets that thread's timer slack to 1 µs (PR_SET_TIMERSLACK;
+ * the default 50 µs would make every timer wake-up late by as much). */
+FOVEA_API int fovea_wait_paced(fovea_reader *r, int timeout_ms);
+
+/* What a reader's paced waits did, since it was opened. */
+typedef struct fovea_wait_stats {
+    uint32_t size;          /* set to sizeof(fovea_wait_stats) before the call */
+    uint32_t reserved;
+    uint64_t waits;         /* fovea_wait_paced calls that returned FOVEA_OK */
+    uint64_t ready;         /*   ... with a record already there at the call */
+    uint64_t caught;        /*   ... with the record arriving while polling */
+    uint64_t overslept;     /*   ... with the record in before the timer woke */
+    uint64_t futex;         /*   ... after sleeping on the futex (rate unknown, record late) */
+    uint64_t poll_ns;       /* time spent polling, all calls */
+    int64_t period_ns;      /* the stream's record period as estimated, 0 = not yet */
+    int64_t margin_ns;      /* how early the timer wakes before a record is due */
+} fovea_wait_stats;
+FOVEA_API int fovea_wait_paced_stats(const fovea_reader *r, fovea_wait_stats *st);
 
 /* ------------------------------------------------------------------ UDP */
 

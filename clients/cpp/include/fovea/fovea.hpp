@@ -106,6 +106,16 @@ public:
     bool wait_spin(std::chrono::milliseconds t) {
         return detail::ok_or_timeout(fovea_wait_spin(r_.get(), int(t.count())));
     }
+    // fovea_wait_paced: near a spinning reader's latency at a fraction of its CPU.
+    bool wait_paced(std::chrono::milliseconds t) {
+        return detail::ok_or_timeout(fovea_wait_paced(r_.get(), int(t.count())));
+    }
+    fovea_wait_stats paced_stats() const {
+        fovea_wait_stats st{};
+        st.size = sizeof st;
+        detail::check(fovea_wait_paced_stats(r_.get(), &st));
+        return st;
+    }
 
 private:
     std::unique_ptr<fovea_reader, detail::ReaderDeleter> r_;

@@ -1,0 +1,56 @@
+"""Paced waits (Reader.wait_paced), the rules of libfovea's
+clients/c/src/pacing.h: from a stream's record times, when its next record
+is due and how early to stop sleeping for it. Pure arithmetic on integers."""
+
+from __future__ import annotations
+
+MIN_MARGIN_NS = 20_000  # below this a timer wake-up is never on time
+MAX_GAP_NS = 1_000_000_000  # a longer gap is a pause, not the rate
+
+
+def _div(a: int, b: int) -> int:
+    """C's integer division (towards zero), so both clients learn alike."""
+    q = abs(a) // b
+    return q if a >= 0 else -q
+
+
+class Pacing:
+    def __init__(self) -> None:
+        self.seq = None
+        self.t = 0
+        self.period_ns = 0
+        self.margin_ns = 0
+
+    def saw(self, seq: int, t_ns: int) -> None:
+        """The newest record is seq, stamped t_ns: learn the period (an EWMA
+        of 1/8); a restart or a pause longer than MAX_GAP_NS starts over."""
+        if self.seq is not None and seq == self.seq:
+            return
+        if self.seq is not None and seq > self.seq and self.t < t_ns <= self.t + MAX_GAP_NS:
+            step = _div(t_ns - self.t, seq - self.seq)
+            self.period_ns = self.period_ns + _div(step - self.period_ns, 8) if self.period_ns else step
+            if not self.margin_ns:
+                self.margin_ns = self._clamp(_div(self.period_ns, 8))
+        self.seq, self.t = seq, t_ns
+
+    def known(self) -> bool:
+        return self.period_ns > 0
+
+    def due_ns(self) -> int:
+        return self.t + self.period_ns
+
+    def wake_ns(self) -> int:
+        return self.due_ns() - self.margin_ns
+
+    def give_up_ns(self) -> int:
+        return self.due_ns() + max(self.margin_ns, _div(self.period_ns, 4))
+
+    def overslept(self) -> None:
+        self.margin_ns = self._clamp(self.margin_ns * 2)
+
+    def caught(self) -> None:
+        self.margin_ns = self._clamp(self.margin_ns - _div(self.margin_ns, 16))
+
+    def _clamp(self, m: int) -> int:
+        hi = max(_div(self.period_ns, 2), MIN_MARGIN_NS)
+        return min(max(m, MIN_MARGIN_NS), hi)
