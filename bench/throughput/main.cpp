@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
         out["publish_only"] = fovea::bench::graph_rate(p);
         out["publish_only_wake_every_publish"] = fovea::bench::graph_rate(p_old);
         out["writer_cost"] = fovea::bench::writer_cost(w);
+        fovea::bench::WriterCostOptions paced = w;
+        paced.paced = true;
+        out["writer_cost_paced"] = fovea::bench::writer_cost(paced);
         if (!no_callgrind) {
             char self[PATH_MAX] = {};
             ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);

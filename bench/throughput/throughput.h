@@ -2,7 +2,8 @@
 // Three figures (docs/benchmarks.md, "Throughput"):
 //  - graph:    binocular samples per second through publish + the whole stage
 //              graph with every derived stream demanded, on one pinned core;
-//  - writer:   publish cost on one stream while 1..64 readers futex-wait on it;
+//  - writer:   publish cost on one stream while 1..64 readers futex-wait on
+//              it, and while as many wait paced (fovea_wait_paced);
 //  - callgrind: instructions per sample (publish alone, and through the graph),
 //              from two runs under valgrind that differ only in sample count.
 #pragma once
@@ -32,6 +33,7 @@ struct WriterCostOptions {
     double seconds = 2;  // per reader count
     double rate_hz = 2000;
     bool keep_awake = false; // SCHED_IDLE spinners keep the vCPUs out of idle (bench/common/keep_awake.h)
+    bool paced = false;      // readers wait with fovea_wait_paced instead of the futex
 };
 nlohmann::json writer_cost(const WriterCostOptions& o);
 
