@@ -15,7 +15,7 @@ TEST(BenchLatency, PrintsEveryPhaseAsJson) {
     while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
     ASSERT_EQ(pclose(p), 0) << out;
     auto j = nlohmann::json::parse(out);
-    for (const char* k : {"shm_wait", "shm_spin", "udp"}) {
+    for (const char* k : {"shm_wait", "shm_spin", "shm_paced", "udp"}) {
         ASSERT_TRUE(j.contains(k)) << k;
         // Each phase measured something. How many of the 500 records a reader
         // sees is the host's business: the spinning reader samples the newest
@@ -23,6 +23,13 @@ TEST(BenchLatency, PrintsEveryPhaseAsJson) {
         EXPECT_GT(j[k]["n"].get<int>(), 0) << k << " saw no samples";
         for (const char* q : {"p50_us", "p90_us", "p99_us"}) EXPECT_TRUE(j[k][q].is_number()) << k << q;
     }
+    // The paced reader says how its waits ended; the shares add up to one.
+    ASSERT_TRUE(j["shm_paced"].contains("paced")) << j["shm_paced"].dump();
+    const auto& pw = j["shm_paced"]["paced"];
+    EXPECT_NEAR(pw["caught"].get<double>() + pw["overslept"].get<double>() + pw["ready"].get<double>() +
+                    pw["futex"].get<double>(),
+                1.0, 1e-9);
+    for (const char* k : {"shm_wait", "shm_spin", "shm_paced"}) EXPECT_TRUE(j[k]["cpu"].is_number()) << k;
     ASSERT_TRUE(j.contains("lsl")); // a result, or the reason it was skipped
     EXPECT_TRUE(j["lsl"].contains("p50_us") || j["lsl"].contains("skipped")) << j["lsl"].dump();
     ASSERT_EQ(j["readers"].size(), 1u);
