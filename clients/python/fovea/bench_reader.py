@@ -4,7 +4,7 @@ Observes the raw gaze stream for --seconds and prints one JSON line
 {"n","p50_us","p90_us","p99_us","impl"} of publish stamp (h.t_host_ns) to the
 moment the batch is in hand, after discarding the first 200 records (page
 faults, cold caches), exactly like the C reader, so the two compare directly.
-Modes: shm_wait (futex), shm_spin (busy poll), udp (--port).
+Modes: shm_wait (futex), shm_spin (busy poll), shm_paced (timer, then poll), udp (--port).
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def observe(mode: str, seconds: float, runtime_dir=None, port: int = P.UDP_DEFAU
     else:
         with Client(runtime_dir) as c:
             r = c.reader("gaze")
-            wait = r.wait_spin if mode == "shm_spin" else r.wait
+            wait = {"shm_spin": r.wait_spin, "shm_paced": r.wait_paced}.get(mode, r.wait)
             while time.monotonic_ns() < end:
                 if not wait(0.1):
                     continue
@@ -60,7 +60,7 @@ def observe(mode: str, seconds: float, runtime_dir=None, port: int = P.UDP_DEFAU
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m fovea.bench_reader", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--mode", choices=["shm_wait", "shm_spin", "udp"], default="shm_wait")
+    ap.add_argument("--mode", choices=["shm_wait", "shm_spin", "shm_paced", "udp"], default="shm_wait")
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--runtime-dir", default=None)
     ap.add_argument("--port", type=int, default=P.UDP_DEFAULT_PORT)
