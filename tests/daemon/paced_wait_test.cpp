@@ -5,69 +5,28 @@
 // are measured by `fovea bench latency` (shm_paced), not asserted here.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
-#include <filesystem>
-#include <fstream>
 #include <thread>
 #include <vector>
 
 #include "foundation/clock.h"
 #include "fovea/fovea.h"
 #include "segment.h"
+#include "wait_fixture.h"
 
 using namespace fovea;
+using fovea::test::Dir;
+using fovea::test::publish_at;
+using fovea::test::WaitView;
+using fovea::test::wait_until_sleeping;
 
 namespace {
 
 constexpr int64_t kMs = 1'000'000;
-
-struct Dir {
-    std::string path =
-        (std::filesystem::temp_directory_path() / ("fovea-paced-" + std::to_string(getpid()))).string();
-    Dir() { std::filesystem::create_directories(path); }
-    ~Dir() { std::filesystem::remove_all(path); }
-};
-
-void publish_at(Segment& seg, int64_t t_ns) {
-    fovea_gaze_sample g{};
-    g.h.t_host_ns = t_ns;
-    seg.publish(FOVEA_STREAM_GAZE, &g);
-}
-
-// The wait file's count for gaze, read as a monitor would.
-struct AnnouncedSleepers {
-    const fovea_wait_counts* w = nullptr;
-    explicit AnnouncedSleepers(const std::string& dir) {
-        int fd = open((dir + "/" FOVEA_WAIT_FILE).c_str(), O_RDONLY | O_CLOEXEC);
-        if (fd < 0) return;
-        void* p = mmap(nullptr, sizeof(fovea_wait_counts), PROT_READ, MAP_SHARED, fd, 0);
-        close(fd);
-        if (p != MAP_FAILED) w = static_cast<const fovea_wait_counts*>(p);
-    }
-    ~AnnouncedSleepers() {
-        if (w) munmap(const_cast<fovea_wait_counts*>(w), sizeof *w);
-    }
-    uint32_t gaze() const { return __atomic_load_n(&w->waiters[FOVEA_STREAM_GAZE], __ATOMIC_SEQ_CST); }
-};
-
-// Until thread tid sleeps (state S in /proc), at most 5 s.
-bool wait_until_sleeping(pid_t tid) {
-    for (int i = 0; i < 5000; ++i) {
-        std::ifstream st("/proc/self/task/" + std::to_string(tid) + "/stat");
-        std::string line;
-        std::getline(st, line);
-        const size_t paren = line.rfind(')');
-        if (paren != std::string::npos && paren + 2 < line.size() && line[paren + 2] == 'S') return true;
-        usleep(1000);
-    }
-    return false;
-}
 
 struct Reader {
     fovea_client* c = nullptr;
@@ -92,7 +51,7 @@ struct Reader {
 // Records stamped on a 1 kHz schedule and published on it: the reader gets
 // each one, in order, and learns the period from the stamps exactly.
 TEST(PacedWait, DeliversEveryRecordInOrderAndLearnsTheRate) {
-    Dir d;
+    Dir d("paced");
     Segment seg(d.path, classic_streams());
     seg.mark_running();
     Reader rd(d.path);
@@ -132,11 +91,11 @@ TEST(PacedWait, DeliversEveryRecordInOrderAndLearnsTheRate) {
 // next record is due. A record published during that sleep is found when the
 // timer fires, and no announced sleeper means no wake-up syscall for it.
 TEST(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
-    Dir d;
+    Dir d("paced");
     Segment seg(d.path, classic_streams());
     seg.set_unannounced_wake_ns(int64_t(1) << 62); // only the first publish probes for silent sleepers
     seg.mark_running();
-    AnnouncedSleepers sleepers(d.path);
+    WaitView sleepers(d.path);
     ASSERT_NE(sleepers.w, nullptr);
     Reader rd(d.path);
     ASSERT_NE(rd.r, nullptr) << fovea_last_error();
@@ -177,10 +136,10 @@ TEST(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
 // A stream that stops is not polled for: past the due time the reader
 // announces a futex sleep, and the next record wakes it as fovea_wait's would.
 TEST(PacedWait, APauseFallsBackToTheFutex) {
-    Dir d;
+    Dir d("paced");
     Segment seg(d.path, classic_streams());
     seg.mark_running();
-    AnnouncedSleepers sleepers(d.path);
+    WaitView sleepers(d.path);
     ASSERT_NE(sleepers.w, nullptr);
     Reader rd(d.path);
     ASSERT_NE(rd.r, nullptr) << fovea_last_error();
@@ -209,7 +168,7 @@ TEST(PacedWait, APauseFallsBackToTheFutex) {
 
 // The timeout holds when the next record is due after it.
 TEST(PacedWait, TimesOutBeforeARecordDueLater) {
-    Dir d;
+    Dir d("paced");
     Segment seg(d.path, classic_streams());
     seg.mark_running();
     Reader rd(d.path);

@@ -3,74 +3,33 @@
 // not announce (1.0's), and loses no wake-up either way.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <thread>
 
 #include "fovea/fovea.h"
 #include "fovea_os.h"
 #include "fovea_ring.h"
 #include "segment.h"
+#include "wait_fixture.h"
 
 using namespace fovea;
+using fovea::test::Dir;
+using fovea::test::publish_at;
+using fovea::test::WaitView;
+using fovea::test::wait_until_sleeping;
 
 namespace {
 
 constexpr int64_t kStepNs = 100'000; // records 0.1 ms apart (10 kHz) in record time
 
-struct Dir {
-    std::string path =
-        (std::filesystem::temp_directory_path() / ("fovea-wait-" + std::to_string(getpid()))).string();
-    Dir() { std::filesystem::create_directories(path); }
-    ~Dir() { std::filesystem::remove_all(path); }
-};
-
-void publish_at(Segment& seg, int64_t t_ns) {
-    fovea_gaze_sample g{};
-    g.h.t_host_ns = t_ns;
-    seg.publish(FOVEA_STREAM_GAZE, &g);
-}
-
-// The test's own read-only view of the wait file, as a monitor.
-struct WaitView {
-    const fovea_wait_counts* w = nullptr;
-    explicit WaitView(const std::string& dir) {
-        int fd = open((dir + "/" FOVEA_WAIT_FILE).c_str(), O_RDONLY | O_CLOEXEC);
-        if (fd < 0) return;
-        void* p = mmap(nullptr, sizeof(fovea_wait_counts), PROT_READ, MAP_SHARED, fd, 0);
-        close(fd);
-        if (p != MAP_FAILED) w = static_cast<const fovea_wait_counts*>(p);
-    }
-    ~WaitView() {
-        if (w) munmap(const_cast<fovea_wait_counts*>(w), sizeof *w);
-    }
-    uint32_t gaze() const { return __atomic_load_n(&w->waiters[FOVEA_STREAM_GAZE], __ATOMIC_SEQ_CST); }
-};
-
-// Until thread tid sleeps (state S in /proc), at most 5 s.
-bool wait_until_sleeping(pid_t tid) {
-    for (int i = 0; i < 5000; ++i) {
-        std::ifstream st("/proc/self/task/" + std::to_string(tid) + "/stat");
-        std::string line;
-        std::getline(st, line);
-        size_t paren = line.rfind(')');
-        if (paren != std::string::npos && paren + 2 < line.size() && line[paren + 2] == 'S') return true;
-        usleep(1000);
-    }
-    return false;
-}
-
 } // namespace
 
 TEST(WaitCounting, TheSegmentOffersTheWaitFileOfItsGeneration) {
-    Dir d;
+    Dir d("wait");
     Segment seg(d.path, classic_streams());
     EXPECT_EQ(seg.header().wait_flags, FOVEA_SHM_WAIT_COUNTED);
     WaitView v(d.path);
@@ -83,7 +42,7 @@ TEST(WaitCounting, TheSegmentOffersTheWaitFileOfItsGeneration) {
 }
 
 TEST(WaitCounting, NobodyWaitingCostsOneWakePerIntervalNotOnePerRecord) {
-    Dir d;
+    Dir d("wait");
     Segment seg(d.path, classic_streams());
     for (int k = 0; k < 2000; ++k) publish_at(seg, k * kStepNs); // 200 ms of record time
     // One wake per 100 ms (the default interval) for readers that do not
@@ -95,7 +54,7 @@ TEST(WaitCounting, NobodyWaitingCostsOneWakePerIntervalNotOnePerRecord) {
 }
 
 TEST(WaitCounting, IntervalZeroIs10sRuleOfAWakePerPublish) {
-    Dir d;
+    Dir d("wait");
     Segment seg(d.path, classic_streams());
     seg.set_unannounced_wake_ns(0);
     for (int k = 0; k < 100; ++k) publish_at(seg, k * kStepNs);
@@ -105,7 +64,7 @@ TEST(WaitCounting, IntervalZeroIs10sRuleOfAWakePerPublish) {
 // A libfovea reader announces each sleep, so every publish it sleeps through
 // is woken at once, however close together the records come.
 TEST(WaitCounting, AnAnnouncedReaderIsWokenOnEveryPublish) {
-    Dir d;
+    Dir d("wait");
     Segment seg(d.path, classic_streams());
     seg.mark_running();
     WaitView v(d.path);
@@ -154,7 +113,7 @@ TEST(WaitCounting, AnAnnouncedReaderIsWokenOnEveryPublish) {
 // A 1.0 reader sleeps on notify without announcing. The first unannounced
 // wake finds it, and from then on every publish wakes it, as under 1.0.
 TEST(WaitCounting, ASilentSleeperGetsAWakeOnEveryPublishOnceFound) {
-    Dir d;
+    Dir d("wait");
     Segment seg(d.path, classic_streams());
     const fovea_stream_desc& desc = seg.stream(FOVEA_STREAM_GAZE);
     std::atomic<pid_t> tid{0};
