@@ -44,10 +44,24 @@ TEST(Pacing, SkippedRecordsCountAsThatManyPeriods) {
     EXPECT_EQ(p.due_ns(), 13 * kPeriod);
 }
 
-TEST(Pacing, OneLateRecordMovesThePeriodByAnEighth) {
-    Pacing p = learnt();
-    p.saw(3, 3 * kPeriod + 800 * kUs); // 800 µs late
-    EXPECT_EQ(p.period_ns(), kPeriod + 800 * kUs / 8);
+TEST(Pacing, TheFirstStepsAverageThenOneLateRecordMovesPhaseAndPeriodLittle) {
+    Pacing p = learnt(20); // past the averaging steps: period exact, phase on schedule
+    EXPECT_EQ(p.period_ns(), kPeriod);
+    p.saw(20, 20 * kPeriod + 800 * kUs); // 800 µs late
+    EXPECT_EQ(p.period_ns(), kPeriod + 800 * kUs / 64);
+    EXPECT_EQ(p.due_ns(), 20 * kPeriod + 800 * kUs / 8 + kPeriod + 800 * kUs / 64);
+}
+
+// Each record late by its own jitter (0 or 200 µs, alternating): the due
+// time stays on the device's schedule plus the mean lateness, not the last
+// record's, and the period stays the device's.
+TEST(Pacing, AJitteryClockedStreamKeepsItsSchedule) {
+    Pacing p;
+    for (int k = 0; k < 400; ++k) p.saw(uint64_t(k), k * kPeriod + (k % 2 ? 200 * kUs : 0));
+    EXPECT_NEAR(double(p.period_ns()), double(kPeriod), 0.01 * kPeriod);
+    const int64_t on_schedule = 400 * kPeriod;
+    EXPECT_GE(p.due_ns(), on_schedule + 50 * kUs);
+    EXPECT_LE(p.due_ns(), on_schedule + 150 * kUs);
 }
 
 TEST(Pacing, APauseOrARestartIsNotARate) {

@@ -32,13 +32,26 @@ def test_skipped_late_paused_and_restarted_streams():
     p = learnt()
     p.saw(12, 12 * PERIOD)  # ten read at once
     assert p.period_ns == PERIOD and p.due_ns() == 13 * PERIOD
-    p.saw(13, 13 * PERIOD + 800 * US)  # one 800 µs late moves the period by an eighth
-    assert p.period_ns == PERIOD + 800 * US // 8
     q = learnt()
     q.saw(3, 2 * PERIOD + 2_000_000_000)  # a 2 s pause is not a rate
     assert q.period_ns == PERIOD
     q.saw(0, 5_000_000_000)  # a restarted daemon
     assert q.period_ns == PERIOD and q.due_ns() == 5_000_000_000 + PERIOD
+
+
+def test_past_the_averaging_steps_a_late_record_moves_phase_and_period_little():
+    p = learnt(20)
+    p.saw(20, 20 * PERIOD + 800 * US)
+    assert p.period_ns == PERIOD + 800 * US // 64
+    assert p.due_ns() == 20 * PERIOD + 800 * US // 8 + PERIOD + 800 * US // 64
+
+
+def test_a_jittery_clocked_stream_keeps_its_schedule():
+    p = Pacing()
+    for k in range(400):
+        p.saw(k, k * PERIOD + (200 * US if k % 2 else 0))
+    assert abs(p.period_ns - PERIOD) < 0.01 * PERIOD
+    assert 400 * PERIOD + 50 * US <= p.due_ns() <= 400 * PERIOD + 150 * US
 
 
 def test_the_margin_doubles_on_oversleep_and_creeps_back():

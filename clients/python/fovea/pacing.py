@@ -6,6 +6,7 @@ from __future__ import annotations
 
 MIN_MARGIN_NS = 20_000  # below this a timer wake-up is never on time
 MAX_GAP_NS = 1_000_000_000  # a longer gap is a pause, not the rate
+AVERAGE_STEPS = 16  # steps averaged for the period before the filter takes over
 
 
 def _div(a: int, b: int) -> int:
@@ -15,23 +16,47 @@ def _div(a: int, b: int) -> int:
 
 
 class Pacing:
+    """Devices are clocked: record k comes at about t0 + k * period, each late
+    by its own jitter. The first AVERAGE_STEPS steps give the period as a
+    plain average; then an alpha-beta filter follows phase (1/8 of each
+    error) and period (1/64), so one late record barely moves either."""
+
     def __init__(self) -> None:
         self.seq = None
-        self.t = 0
+        self.t = 0  # where record seq belongs on the device's clock
+        self.first_seq = 0
+        self.first_t = 0
         self.period_ns = 0
         self.margin_ns = 0
 
     def saw(self, seq: int, t_ns: int) -> None:
-        """The newest record is seq, stamped t_ns: learn the period (an EWMA
-        of 1/8); a restart or a pause longer than MAX_GAP_NS starts over."""
+        """The newest record is seq, stamped t_ns. A restart, time going back
+        or a pause longer than MAX_GAP_NS starts the phase over."""
         if self.seq is not None and seq == self.seq:
             return
-        if self.seq is not None and seq > self.seq and self.t < t_ns <= self.t + MAX_GAP_NS:
-            step = _div(t_ns - self.t, seq - self.seq)
-            self.period_ns = self.period_ns + _div(step - self.period_ns, 8) if self.period_ns else step
+        if self.seq is None or seq < self.seq or t_ns <= self.t or t_ns - self.t > MAX_GAP_NS:
+            self._start(seq, t_ns)
+            return
+        n = seq - self.seq
+        if seq - self.first_seq <= AVERAGE_STEPS:
+            self.period_ns = _div(t_ns - self.first_t, seq - self.first_seq)
             if not self.margin_ns:
                 self.margin_ns = self._clamp(_div(self.period_ns, 8))
-        self.seq, self.t = seq, t_ns
+            self.seq, self.t = seq, t_ns
+            return
+        err = t_ns - (self.t + n * self.period_ns)
+        self.t += n * self.period_ns + _div(err, 8)
+        self.period_ns += _div(err, 64 * n)
+        if self.period_ns <= 0:
+            self._start(seq, t_ns)
+        self.seq = seq
+        self.margin_ns = self._clamp(self.margin_ns)
+
+    def _start(self, seq: int, t_ns: int) -> None:
+        self.seq = self.first_seq = seq
+        self.t = self.first_t = t_ns
+        if self.period_ns <= 0:
+            self.period_ns = self.margin_ns = 0
 
     def known(self) -> bool:
         return self.period_ns > 0
