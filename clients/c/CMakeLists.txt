@@ -29,7 +29,7 @@ install(TARGETS fovea_client fovea_protocol EXPORT FoveaTargets
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES include/fovea/fovea.h ${PROJECT_SOURCE_DIR}/protocol/fovea_ring.h
               ${PROJECT_SOURCE_DIR}/protocol/fovea_names.h ${PROJECT_SOURCE_DIR}/protocol/fovea_os.h ${PROJECT_SOURCE_DIR}/protocol/fovea_command.h
-              ${PROJECT_SOURCE_DIR}/protocol/fovea_seat.h
+              ${PROJECT_SOURCE_DIR}/protocol/fovea_seat.h ${PROJECT_SOURCE_DIR}/protocol/fovea_pacing.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fovea COMPONENT dev)
 install(EXPORT FoveaTargets NAMESPACE fovea:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fovea COMPONENT dev)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/FoveaConfig.cmake.in

@@ -21,6 +21,5 @@ endforeach()
 fovea_gtest(test_hostile_segment SOURCES test_hostile_segment.cpp LIBS fovea::client rt)
 target_include_directories(test_hostile_segment PRIVATE ${PROJECT_SOURCE_DIR}/tests/protocol)
 
-# The paced-wait rules, on made-up times (the internal header, no segment).
-fovea_gtest(test_pacing SOURCES test_pacing.cpp)
-target_include_directories(test_pacing PRIVATE ${PROJECT_SOURCE_DIR}/clients/c/src)
+# The paced-wait rules (protocol/fovea_pacing.h), on made-up times.
+fovea_gtest(test_pacing SOURCES test_pacing.cpp LIBS fovea::protocol)

@@ -1,12 +1,25 @@
-// The rules of paced waits (clients/c/src/pacing.h) on made-up record times:
+// The rules of paced waits (protocol/fovea_pacing.h) on made-up record times:
 // what period it learns, when it wakes, how the margin moves.
 #include <gtest/gtest.h>
 
-#include "pacing.h"
-
-using fovea::client::Pacing;
+#include "fovea_pacing.h"
 
 namespace {
+// The C rules behind a small C++ face, so the expectations read as sentences.
+struct Pacing {
+    static constexpr int64_t kMinMarginNs = FOVEA_PACING_MIN_MARGIN_NS;
+    fovea_pacing p{};
+    void saw(uint64_t seq, int64_t t) { fovea_pacing_saw(&p, seq, t); }
+    bool known() const { return fovea_pacing_known(&p); }
+    int64_t period_ns() const { return p.period_ns; }
+    int64_t margin_ns() const { return p.margin_ns; }
+    int64_t due_ns() const { return fovea_pacing_due(&p); }
+    int64_t wake_ns() const { return fovea_pacing_wake(&p); }
+    int64_t give_up_ns() const { return fovea_pacing_give_up(&p); }
+    void overslept() { fovea_pacing_overslept(&p); }
+    void caught() { fovea_pacing_caught(&p); }
+};
+
 constexpr int64_t kUs = 1000;
 constexpr int64_t kPeriod = 500 * kUs; // 2 kHz
 

@@ -14,10 +14,9 @@
 #include "client.h"
 #include "error.h"
 #include "fovea_os.h"
+#include "fovea_pacing.h"
 #include "fovea_ring.h"
-#include "pacing.h"
 
-using fovea::client::Pacing;
 using namespace fovea::client;
 
 // A reader caches its stream's ring geometry, validated once when it binds
@@ -38,7 +37,7 @@ struct fovea_reader {
     uint32_t* waiting = nullptr; // this stream's count in the wait file, or nullptr (§4.5)
     uint64_t cursor = 0;    // next seq to deliver
     bool pass_wake = false; // woken by a publish: wake two more readers once the record is taken
-    Pacing pace;            // fovea_wait_paced's estimate of the stream's rate
+    fovea_pacing pace{};    // fovea_wait_paced's estimate of the stream's clock
     fovea_wait_stats paced{}; // and what its calls did
 };
 
@@ -131,8 +130,8 @@ void sleep_on(fovea_reader* r, uint32_t seen, int64_t timeout_ns) {
 void learn_rate(fovea_reader* r) {
     const uint64_t end = fovea_ring_write_seq(r->d);
     fovea_record_header h;
-    for (uint64_t seq = end >= 2 && !r->pace.known() ? end - 2 : end - 1; seq < end; ++seq)
-        if (fovea_ring_read_slot(slot(r, seq), seq, &h, sizeof h) == FOVEA_RING_OK) r->pace.saw(seq, h.t_host_ns);
+    for (uint64_t seq = end >= 2 && !fovea_pacing_known(&r->pace) ? end - 2 : end - 1; seq < end; ++seq)
+        if (fovea_ring_read_slot(slot(r, seq), seq, &h, sizeof h) == FOVEA_RING_OK) fovea_pacing_saw(&r->pace, seq, h.t_host_ns);
 }
 
 // Busy-polls write_seq until it passes the cursor (true) or until the time until.
@@ -295,20 +294,20 @@ int fovea_wait_paced(fovea_reader* r, int timeout_ms) {
     if (follow(r) == FOVEA_OK) {
         learn_rate(r);
         if (fovea_ring_write_seq(r->d) > r->cursor) return paced_ok(r, &fovea_wait_stats::ready);
-        Pacing& p = r->pace;
-        if (p.known() && mono_ns() < p.give_up_ns()) { // a record is due soon (not a pause)
-            if (const int64_t wake = std::min(p.wake_ns(), deadline); wake > mono_ns()) {
+        fovea_pacing* p = &r->pace;
+        if (fovea_pacing_known(p) && mono_ns() < fovea_pacing_give_up(p)) { // a record is due soon (not a pause)
+            if (const int64_t wake = std::min(fovea_pacing_wake(p), deadline); wake > mono_ns()) {
                 sleep_until(wake);
                 if (fovea_ring_write_seq(r->d) > r->cursor) {
-                    if (wake < deadline) p.overslept();
+                    if (wake < deadline) fovea_pacing_overslept(p);
                     return paced_ok(r, &fovea_wait_stats::overslept);
                 }
             }
             const int64_t t0 = mono_ns();
-            const bool got = poll_until(r, std::min(p.give_up_ns(), deadline));
+            const bool got = poll_until(r, std::min(fovea_pacing_give_up(p), deadline));
             r->paced.poll_ns += uint64_t(mono_ns() - t0);
             if (got) {
-                p.caught();
+                fovea_pacing_caught(p);
                 return paced_ok(r, &fovea_wait_stats::caught);
             }
             if (mono_ns() >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no record on {} within {} ms", r->name, timeout_ms);
@@ -325,8 +324,8 @@ int fovea_wait_paced_stats(const fovea_reader* r, fovea_wait_stats* st) {
         return fail(FOVEA_ERR_ARGUMENT, "fovea_wait_stats.size {} is too small (set it to sizeof)", st->size);
     fovea_wait_stats v = r->paced;
     v.size = std::min<uint32_t>(st->size, sizeof v);
-    v.period_ns = r->pace.period_ns();
-    v.margin_ns = r->pace.margin_ns();
+    v.period_ns = r->pace.period_ns;
+    v.margin_ns = r->pace.margin_ns;
     std::memcpy(st, &v, v.size);
     return FOVEA_OK;
 }

@@ -1,5 +1,5 @@
-"""Paced waits (Reader.wait_paced), the rules of libfovea's
-clients/c/src/pacing.h: from a stream's record times, when its next record
+"""Paced waits (Reader.wait_paced), the rules of protocol/fovea_pacing.h
+(libfovea's and the daemon's): from a stream's record times, when its next record
 is due and how early to stop sleeping for it. Pure arithmetic on integers."""
 
 from __future__ import annotations

@@ -1,0 +1,101 @@
+/*
+ * The paced wait's arithmetic (docs/protocol.md §4.5, "Paced"): from a
+ * stream's record times, when its next record is due and how early a reader
+ * should stop sleeping for it. Plain C, no clock and no system calls, so the
+ * same rules serve libfovea's fovea_wait_paced, the daemon's UDP publisher
+ * and any other reader, and are tested with made-up times.
+ *
+ * Devices are clocked: record k comes at about t0 + k * period, each one late
+ * by its own jitter. Predicting from the last record's stamp would carry that
+ * record's lateness into the next due time, so rate and phase are tracked:
+ * the first FOVEA_PACING_AVERAGE_STEPS steps give the period as a plain
+ * average; after that an alpha-beta filter follows the phase (1/8 of each
+ * error) and the period (1/64), and one late record barely moves either.
+ * The margin starts at period/8 and stays in [20 µs, period/2]: doubled when
+ * the timer woke after the record was in, shrunk by 1/16 when the record came
+ * during the poll.
+ */
+#ifndef FOVEA_PACING_H
+#define FOVEA_PACING_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FOVEA_PACING_MIN_MARGIN_NS 20000     /* below this a timer wake-up is never on time */
+#define FOVEA_PACING_MAX_GAP_NS 1000000000   /* a longer gap is a pause, not the rate */
+#define FOVEA_PACING_AVERAGE_STEPS 16
+
+typedef struct fovea_pacing {
+    int have;             /* a record was seen */
+    uint64_t seq, first_seq;
+    int64_t t, first_t;   /* t: where record seq belongs on the device's clock */
+    int64_t period_ns;    /* 0 = not known yet */
+    int64_t margin_ns;
+} fovea_pacing;           /* zero-initialise */
+
+static inline int64_t fovea_pacing_clamp(const fovea_pacing *p, int64_t m)
+{
+    const int64_t hi = p->period_ns / 2 > FOVEA_PACING_MIN_MARGIN_NS ? p->period_ns / 2 : FOVEA_PACING_MIN_MARGIN_NS;
+    return m < FOVEA_PACING_MIN_MARGIN_NS ? FOVEA_PACING_MIN_MARGIN_NS : m > hi ? hi : m;
+}
+
+/* The phase starts over at (seq, t); a known period is kept. */
+static inline void fovea_pacing_start(fovea_pacing *p, uint64_t seq, int64_t t_ns)
+{
+    p->have = 1;
+    p->seq = p->first_seq = seq;
+    p->t = p->first_t = t_ns;
+    if (p->period_ns <= 0) p->period_ns = p->margin_ns = 0;
+}
+
+/* The newest record is seq, stamped t_ns (its t_host_ns). A restart (seq
+ * going back), time going back or a pause longer than FOVEA_PACING_MAX_GAP_NS
+ * starts the phase over. */
+static inline void fovea_pacing_saw(fovea_pacing *p, uint64_t seq, int64_t t_ns)
+{
+    if (p->have && seq == p->seq) return;
+    if (!p->have || seq < p->seq || t_ns <= p->t || t_ns - p->t > FOVEA_PACING_MAX_GAP_NS) {
+        fovea_pacing_start(p, seq, t_ns);
+        return;
+    }
+    if (seq - p->first_seq <= FOVEA_PACING_AVERAGE_STEPS) { /* learning: the average step so far */
+        p->period_ns = (t_ns - p->first_t) / (int64_t)(seq - p->first_seq);
+        if (!p->margin_ns) p->margin_ns = fovea_pacing_clamp(p, p->period_ns / 8);
+        p->seq = seq;
+        p->t = t_ns;
+        return;
+    }
+    const int64_t n = (int64_t)(seq - p->seq);
+    const int64_t err = t_ns - (p->t + n * p->period_ns);
+    p->t += n * p->period_ns + err / 8;
+    p->period_ns += err / (64 * n);
+    if (p->period_ns <= 0) { /* a nonsense rate: learn it again */
+        fovea_pacing_start(p, seq, t_ns);
+        return;
+    }
+    p->seq = seq;
+    p->margin_ns = fovea_pacing_clamp(p, p->margin_ns);
+}
+
+static inline int fovea_pacing_known(const fovea_pacing *p) { return p->period_ns > 0; }
+/* When the record after the newest seen is due; when to stop sleeping for it;
+ * until when it is still worth polling (past that, sleep on the futex). */
+static inline int64_t fovea_pacing_due(const fovea_pacing *p) { return p->t + p->period_ns; }
+static inline int64_t fovea_pacing_wake(const fovea_pacing *p) { return fovea_pacing_due(p) - p->margin_ns; }
+static inline int64_t fovea_pacing_give_up(const fovea_pacing *p)
+{
+    return fovea_pacing_due(p) + (p->margin_ns > p->period_ns / 4 ? p->margin_ns : p->period_ns / 4);
+}
+/* The timer woke after the record was in: wake earlier next time. */
+static inline void fovea_pacing_overslept(fovea_pacing *p) { p->margin_ns = fovea_pacing_clamp(p, p->margin_ns * 2); }
+/* The record came while polling: creep back towards less polling. */
+static inline void fovea_pacing_caught(fovea_pacing *p) { p->margin_ns = fovea_pacing_clamp(p, p->margin_ns - p->margin_ns / 16); }
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FOVEA_PACING_H */
