@@ -4,7 +4,6 @@
 #include <stdexcept>
 
 #include "sessions/channels/record_channels.h"
-#include "sessions/xdf/reader.h"
 
 namespace fovea::replay {
 
@@ -13,8 +12,7 @@ namespace {
 // The file's stream must carry exactly the channels Fovea records for this
 // record type (same labels, same order), else its values would land in the
 // wrong fields.
-template <class Record>
-std::vector<Record> rebuild(const xdf::Stream &s, uint32_t record_type, const std::string &path)
+const sessions::RecordLayout *check_layout(const xdf::Stream &s, uint32_t record_type, const std::string &path)
 {
     const sessions::RecordLayout *l = sessions::layout_for(record_type);
     const auto labels = s.channel_labels();
@@ -23,45 +21,136 @@ std::vector<Record> rebuild(const xdf::Stream &s, uint32_t record_type, const st
     if (!same)
         throw std::runtime_error(path + ": stream \"" + s.name +
                                  "\" does not have the channels of a Fovea recording (recorded by another tool?)");
-    std::vector<Record> out(s.sample_count());
-    const size_t n = l->channels.size();
-    for (size_t i = 0; i < out.size(); ++i)
-        sessions::from_values(*l, std::span<const double>(s.values.data() + i * n, n), &out[i]);
-    std::stable_sort(out.begin(), out.end(), [](const Record &a, const Record &b) { return a.h.t_host_ns < b.h.t_host_ns; });
-    return out;
+    return l;
+}
+
+size_t index_of(const xdf::Outline &o, const xdf::StreamOutline *s)
+{
+    return s ? static_cast<size_t>(s - o.streams.data()) : SIZE_MAX;
 }
 
 } // namespace
 
-ReplayScript load_replay(const std::string &path, const std::string &gaze_stream, const std::string &head_stream)
+template <class Record> void TimeQueue<Record>::insert(const Record &r)
 {
-    xdf::Recording rec;
+    if (begin_ > 0 && begin_ * 2 >= v_.size()) { // drop the played half (a move, no allocation)
+        v_.erase(v_.begin(), v_.begin() + static_cast<ptrdiff_t>(begin_));
+        begin_ = 0;
+    }
+    if (empty() || v_.back().h.t_host_ns <= r.h.t_host_ns) {
+        v_.push_back(r);
+        return;
+    }
+    auto it = std::upper_bound(v_.begin() + static_cast<ptrdiff_t>(begin_), v_.end(), r.h.t_host_ns,
+                               [](int64_t t, const Record &x) { return t < x.h.t_host_ns; });
+    v_.insert(it, r);
+}
+
+ReplayReader::ReplayReader(std::string path, const std::string &gaze_stream, const std::string &head_stream)
+    : path_(std::move(path))
+{
     try {
-        rec = xdf::read_file(path);
+        outline_ = xdf::read_outline(path_);
     } catch (const xdf::Error &e) {
         throw std::runtime_error(e.what());
     }
-    ReplayScript out;
-    out.problems = rec.problems;
-    for (const auto &s : rec.streams) out.streams.push_back(s.name);
-    const xdf::Stream *g = gaze_stream.empty() ? nullptr : rec.find(gaze_stream);
-    const xdf::Stream *h = head_stream.empty() ? nullptr : rec.find(head_stream);
-    if (!g && !h) {
+    gaze_ = gaze_stream.empty() ? nullptr : outline_.find(gaze_stream);
+    head_ = head_stream.empty() ? nullptr : outline_.find(head_stream);
+    if (!gaze_ && !head_) {
         std::string have;
-        for (const auto &n : out.streams) have += (have.empty() ? "" : ", ") + n;
-        throw std::runtime_error(path + ": the recording has no \"" + gaze_stream + "\" or \"" + head_stream +
+        for (const auto &s : outline_.streams) have += (have.empty() ? "" : ", ") + s.header.name;
+        throw std::runtime_error(path_ + ": the recording has no \"" + gaze_stream + "\" or \"" + head_stream +
                                  "\" stream to replay (it has: " + (have.empty() ? "no streams" : have) + ")");
     }
-    if (g) out.gaze = rebuild<fovea_gaze_sample>(*g, FOVEA_REC_GAZE, path);
-    if (h) out.head = rebuild<fovea_head_pose>(*h, FOVEA_REC_HEAD_POSE, path);
-    if (out.gaze.empty() && out.head.empty())
-        throw std::runtime_error(path + ": the recorded streams hold no samples");
-    int64_t t0 = INT64_MAX, t1 = INT64_MIN;
-    for (const auto &r : out.gaze) t0 = std::min(t0, r.h.t_host_ns), t1 = std::max(t1, r.h.t_host_ns);
-    for (const auto &r : out.head) t0 = std::min(t0, r.h.t_host_ns), t1 = std::max(t1, r.h.t_host_ns);
-    out.t0_ns = t0;
-    out.t1_ns = t1;
-    return out;
+    if (gaze_) gaze_layout_ = check_layout(gaze_->header, FOVEA_REC_GAZE, path_);
+    if (head_) head_layout_ = check_layout(head_->header, FOVEA_REC_HEAD_POSE, path_);
+    if (gaze_count() == 0 && head_count() == 0) throw std::runtime_error(path_ + ": the recorded streams hold no samples");
+    gaze_index_ = index_of(outline_, gaze_);
+    head_index_ = index_of(outline_, head_);
+    rewind();
+    ReplayRecord first;
+    if (next(first)) t0_ns_ = first.t_host_ns();
+    rewind();
+}
+
+ReplayReader::~ReplayReader() = default;
+
+void ReplayReader::rewind()
+{
+    chunks_.reset();
+    src_.reset();
+    try {
+        src_ = std::make_unique<xdf::Source>(path_);
+        chunks_ = std::make_unique<xdf::ChunkReader>(*src_);
+    } catch (const xdf::Error &e) {
+        throw std::runtime_error(e.what());
+    }
+    eof_ = false;
+    gaze_q_.clear();
+    head_q_.clear();
+    newest_ = played_ = INT64_MIN;
+    late_ = 0;
+}
+
+void ReplayReader::read_chunk()
+{
+    try {
+        if (!chunks_->next(chunk_)) {
+            eof_ = true;
+            return;
+        }
+    } catch (const xdf::Error &e) {
+        throw std::runtime_error(e.what());
+    }
+    if (chunk_.tag != xdf::Tag::samples || (chunk_.stream != gaze_index_ && chunk_.stream != head_index_)) return;
+    const bool gaze = chunk_.stream == gaze_index_;
+    const sessions::RecordLayout &l = gaze ? *gaze_layout_ : *head_layout_;
+    const size_t n = l.channels.size();
+    const std::vector<double> &v = chunk_.samples.values;
+    for (size_t i = 0; i < v.size() / n; ++i) {
+        const std::span<const double> values(v.data() + i * n, n);
+        int64_t t = 0;
+        if (gaze) {
+            fovea_gaze_sample g;
+            sessions::from_values(l, values, &g);
+            gaze_q_.insert(g);
+            t = g.h.t_host_ns;
+        } else {
+            fovea_head_pose p;
+            sessions::from_values(l, values, &p);
+            head_q_.insert(p);
+            t = p.h.t_host_ns;
+        }
+        if (t < played_) ++late_;
+        newest_ = std::max(newest_, t);
+    }
+}
+
+// The earliest queued record can go: nothing later in the file can come before it.
+bool ReplayReader::ready() const
+{
+    if (eof_) return true;
+    if (gaze_q_.empty() && head_q_.empty()) return false;
+    int64_t earliest = INT64_MAX;
+    if (!gaze_q_.empty()) earliest = gaze_q_.front().h.t_host_ns;
+    if (!head_q_.empty()) earliest = std::min(earliest, head_q_.front().h.t_host_ns);
+    return newest_ > earliest && uint64_t(newest_) - uint64_t(earliest) >= uint64_t(kLookAheadNs);
+}
+
+bool ReplayReader::next(ReplayRecord &r)
+{
+    while (!ready()) read_chunk();
+    if (gaze_q_.empty() && head_q_.empty()) return false;
+    r.is_gaze = head_q_.empty() || (!gaze_q_.empty() && gaze_q_.front().h.t_host_ns <= head_q_.front().h.t_host_ns);
+    if (r.is_gaze) {
+        r.gaze = gaze_q_.front();
+        gaze_q_.pop();
+    } else {
+        r.head = head_q_.front();
+        head_q_.pop();
+    }
+    played_ = std::max(played_, r.t_host_ns());
+    return true;
 }
 
 } // namespace fovea::replay

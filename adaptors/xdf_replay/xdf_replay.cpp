@@ -34,17 +34,17 @@ ReplayOptions parse(const DeviceConfig& cfg) {
 
 class XdfReplay final : public Adaptor {
 public:
-    XdfReplay(const DeviceConfig& cfg, ReplayOptions o, replay::ReplayScript s)
-        : cfg_(cfg), o_(std::move(o)), s_(std::move(s)) {}
+    XdfReplay(const DeviceConfig& cfg, ReplayOptions o, std::unique_ptr<replay::ReplayReader> r)
+        : cfg_(cfg), o_(std::move(o)), r_(std::move(r)) {}
 
     Capabilities capabilities() const override {
         Capabilities c;
-        if (!s_.gaze.empty()) {
+        if (r_->gaze_count() > 0) {
             c.roles.bits |= kRoleEye;
             c.flags |= FOVEA_CAP_GAZE | FOVEA_CAP_BINOCULAR | FOVEA_CAP_PUPIL | FOVEA_CAP_RAW_MEASURE |
                        FOVEA_CAP_DEVICE_TIME;
         }
-        if (!s_.head.empty()) {
+        if (r_->head_count() > 0) {
             c.roles.bits |= kRoleHead;
             c.flags |= FOVEA_CAP_HEAD_POSE;
         }
@@ -63,39 +63,50 @@ public:
     void run(SampleSink& sink, const std::atomic<bool>& stop) override {
         if (o_.paused && !wait_for_play(sink, stop)) return;
         sink.status(FOVEA_DEV_STREAMING, 0, "replaying");
-        do {
-            const int64_t start = mono_ns();
-            replay::Cursor c;
-            while (!c.done(s_) && !stop.load(std::memory_order_relaxed)) {
-                const bool gaze = c.next_is_gaze(s_);
-                const int64_t t = gaze ? s_.gaze[c.gaze].h.t_host_ns : s_.head[c.head].h.t_host_ns;
-                if (o_.speed > 0) {
-                    const int64_t due = start + int64_t(double(t - s_.t0_ns) / o_.speed);
-                    if (due - mono_ns() > 50'000'000) { // a long pause in the recording: keep noticing stop
-                        sleep_until_ns(mono_ns() + 50'000'000);
-                        continue;
-                    }
-                    sleep_until_ns(due);
-                }
-                if (gaze) {
-                    fovea_gaze_sample g = s_.gaze[c.gaze++];
-                    g.h.device_id = cfg_.device_id;
-                    g.h.t_host_ns = start + (g.h.t_host_ns - s_.t0_ns);
-                    sink.gaze(g);
-                } else {
-                    fovea_head_pose p = s_.head[c.head++];
-                    p.h.device_id = cfg_.device_id;
-                    p.h.t_host_ns = start + (p.h.t_host_ns - s_.t0_ns);
-                    sink.head_pose(p);
-                }
-            }
-        } while (o_.loop && !stop.load());
+        try {
+            play(sink, stop);
+        } catch (const std::runtime_error& e) { // the file could not be read on
+            throw DeviceError(e.what());
+        }
         if (stop.load()) return;
         sink.status(FOVEA_DEV_STOPPED, 0, "replay finished");
         while (!stop.load()) sleep_for_ns(50'000'000); // done: the device loop must not reopen it
     }
 
 private:
+    void play(SampleSink& sink, const std::atomic<bool>& stop) {
+        do {
+            r_->rewind();
+            const int64_t start = mono_ns(), t0 = r_->t0_ns();
+            replay::ReplayRecord r;
+            bool have = r_->next(r);
+            while (have && !stop.load(std::memory_order_relaxed)) {
+                const int64_t t = r.t_host_ns();
+                if (o_.speed > 0) {
+                    const int64_t due = start + int64_t(double(t - t0) / o_.speed);
+                    if (due - mono_ns() > 50'000'000) { // a long pause in the recording: keep noticing stop
+                        sleep_until_ns(mono_ns() + 50'000'000);
+                        continue;
+                    }
+                    sleep_until_ns(due);
+                }
+                if (r.is_gaze) {
+                    r.gaze.h.device_id = cfg_.device_id;
+                    r.gaze.h.t_host_ns = start + (t - t0);
+                    sink.gaze(r.gaze);
+                } else {
+                    r.head.h.device_id = cfg_.device_id;
+                    r.head.h.t_host_ns = start + (t - t0);
+                    sink.head_pose(r.head);
+                }
+                have = r_->next(r);
+            }
+            if (r_->late() > 0)
+                sink.device_message(std::to_string(r_->late()) + " records came more than 2 s of recorded time late "
+                                    "in the file and were played when read");
+        } while (o_.loop && !stop.load());
+    }
+
     bool wait_for_play(SampleSink& sink, const std::atomic<bool>& stop) {
         sink.status(FOVEA_DEV_STREAMING, 0, "paused: send \"play\"");
         DeviceCommand c;
@@ -109,28 +120,29 @@ private:
         return false;
     }
 
+    // From the file's time stamps (the recorder's are t_host_ns in seconds).
     double rate() const {
-        const auto& v = s_.gaze;
-        if (v.size() < 2 || v.back().h.t_host_ns <= v.front().h.t_host_ns) return 0;
-        return double(v.size() - 1) * 1e9 / double(v.back().h.t_host_ns - v.front().h.t_host_ns);
+        const xdf::StreamOutline* g = r_->outline().find("gaze");
+        if (!g || g->samples < 2 || g->t_max <= g->t_min) return 0;
+        return double(g->samples - 1) / (g->t_max - g->t_min);
     }
 
     DeviceConfig cfg_;
     ReplayOptions o_;
-    replay::ReplayScript s_;
+    std::unique_ptr<replay::ReplayReader> r_;
 };
 
 } // namespace
 
 std::unique_ptr<Adaptor> make_xdf_replay(const DeviceConfig& cfg) {
     ReplayOptions o = parse(cfg);
-    replay::ReplayScript s;
+    std::unique_ptr<replay::ReplayReader> r;
     try {
-        s = replay::load_replay(o.path);
+        r = std::make_unique<replay::ReplayReader>(o.path);
     } catch (const std::exception& e) {
         config_fail(cfg.source, cfg.table->get("path"), "path", e.what());
     }
-    return std::make_unique<XdfReplay>(cfg, std::move(o), std::move(s));
+    return std::make_unique<XdfReplay>(cfg, std::move(o), std::move(r));
 }
 
 } // namespace fovea

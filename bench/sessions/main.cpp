@@ -119,11 +119,15 @@ int main(int argc, char** argv) {
             out["record_nosync"] = record(dir + "/live", dir + "/nosync.xdf", seconds, false);
         }
         const auto t0 = std::chrono::steady_clock::now();
-        const replay::ReplayScript s = replay::load_replay(dir + "/sync.xdf");
+        uint64_t read = 0;
+        {
+            replay::ReplayReader r(dir + "/sync.xdf"); // the outline pass, then every record in time order
+            for (replay::ReplayRecord rec; r.next(rec);) read += rec.is_gaze;
+        }
         const double load = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        out["replay_load"] = {{"samples", s.gaze.size()}, {"seconds", std::round(load * 1000) / 1000},
+        out["replay_load"] = {{"samples", read}, {"seconds", std::round(load * 1000) / 1000},
                               {"file_bytes", fs::file_size(dir + "/sync.xdf")},
-                              {"samples_per_s", std::round(double(s.gaze.size()) / load)}};
+                              {"samples_per_s", std::round(double(read) / load)}};
         {
             std::ofstream(dir + "/replay.toml") << "[udp]\nport = 0\n\n[[device]]\nname = \"replay\"\ndriver = "
                                                    "\"xdf_replay\"\npaused = true\nspeed = 0\npath = \""

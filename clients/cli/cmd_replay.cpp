@@ -104,27 +104,27 @@ int cmd_replay(const Args& a) {
     int rc = 0;
     const auto dir = std::filesystem::temp_directory_path() / ("fovea-replay-" + std::to_string(getpid()));
     try {
-        const xdf::Recording rec = xdf::read_file(s.path);
+        const xdf::Outline rec = xdf::read_outline(s.path); // one pass; the samples stay in the file
         for (const std::string& p : rec.problems)
             std::fprintf(stderr, "fovea replay: warning: %s: %s; replaying what comes before it\n", s.path.c_str(),
                          p.c_str());
-        const xdf::Stream* src = rec.find("gaze") ? rec.find("gaze") : rec.find("head");
+        const xdf::StreamOutline* src = rec.find("gaze") ? rec.find("gaze") : rec.find("head");
         if (!src) {
             std::string have;
-            for (const auto& st : rec.streams) have += (have.empty() ? "" : ", ") + st.name;
+            for (const auto& st : rec.streams) have += (have.empty() ? "" : ", ") + st.header.name;
             throw std::runtime_error(s.path + ": the recording has no \"gaze\" or \"head\" stream to replay (it has: " +
                                      (have.empty() ? "no streams" : have) + ")");
         }
-        if (src->sample_count() == 0) throw std::runtime_error(s.path + ": stream \"" + src->name + "\" holds no samples");
-        const uint64_t total = src->sample_count();
-        const double span = src->timestamps.back() - src->timestamps.front();
+        if (src->samples == 0) throw std::runtime_error(s.path + ": stream \"" + src->header.name + "\" holds no samples");
+        const uint64_t total = src->samples;
+        const double span = src->t_max - src->t_min;
 
         std::filesystem::create_directories(dir);
         const std::string config = (dir / "fovead.toml").string();
         std::ofstream(config) << sessions::replay_config(rec, s);
         pid = spawn_daemon(config, o.runtime_dir());
         auto client = connect(pid, o.runtime_dir());
-        const uint32_t id = client->stream(src->name);
+        const uint32_t id = client->stream(src->header.name);
         const auto status = nlohmann::json::parse(client->control(R"({"cmd":"status"})"));
         std::fprintf(stderr, "fovea replay: %s at %s through fovead pid %d (runtime %s, udp port %d)%s\n",
                      s.path.c_str(), s.speed == 0 ? "full speed" : fmt_speed(s.speed).c_str(), int(pid),

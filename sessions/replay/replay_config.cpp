@@ -7,12 +7,12 @@
 
 namespace fovea::sessions {
 
-std::string replay_config(const xdf::Recording &rec, const ReplaySettings &s)
+std::string replay_config(const xdf::Outline &rec, const ReplaySettings &s)
 {
     std::string recorded;
     for (const char *name : {"gaze", "head"})
-        if (const xdf::Stream *st = rec.find(name)) {
-            recorded = st->info.text_at("desc/fovea/config");
+        if (const xdf::StreamOutline *st = rec.find(name)) {
+            recorded = st->header.info.text_at("desc/fovea/config");
             break;
         }
     toml::table t;

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "sessions/xdf/reader.h"
+#include "sessions/xdf/outline.h"
 
 namespace fovea::sessions {
 
@@ -19,6 +19,6 @@ struct ReplaySettings {
 };
 
 // Throws std::runtime_error when the recorded configuration does not parse.
-std::string replay_config(const xdf::Recording &rec, const ReplaySettings &s);
+std::string replay_config(const xdf::Outline &rec, const ReplaySettings &s);
 
 } // namespace fovea::sessions

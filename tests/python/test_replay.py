@@ -3,6 +3,7 @@ recorded raw gaze unchanged (only the host times move, by one constant), the
 derived streams are recomputed, and two replays give identical streams.
 Damaged or unsuitable files get clear errors."""
 
+import os
 import pathlib
 import signal
 import subprocess
@@ -52,14 +53,7 @@ def replay_and_record(session, tmp_path, tag):
     run.mkdir()
     rep = subprocess.Popen([str(FOVEA), "replay", str(session), "--speed", "8", "--paused", "--keep",
                             "--runtime-dir", str(run)], stderr=subprocess.PIPE, text=True)
-
-    def client():
-        try:
-            return fovea.Client(str(run))
-        except fovea.FoveaError:
-            return None
-
-    c = wait_for(client)
+    c = wait_for(lambda: _client(run))
     out = tmp_path / f"replay-{tag}.xdf"
     rec = start_recorder(run, out)
     assert c.control({"cmd": "device", "name": "replay", "send": "play"})["ok"]
@@ -137,3 +131,39 @@ def test_truncated_recording_replays_its_complete_part_with_a_warning(session, t
                        text=True, timeout=60)
     assert p.returncode == 0, p.stderr
     assert "warning" in p.stderr and "beyond end of file" in p.stderr and "100%" in p.stderr, p.stderr
+
+
+def test_a_long_recording_replays_in_memory_that_does_not_grow_with_it(tmp_path):
+    """4 minutes of 2 kHz gaze (480 000 samples, 122 MB of file): the whole-file reader peaked at ~245 MB
+    on it (docs/sessions.md); the streaming one reads a chunk at a time, so the peak stays far below."""
+    fixture = BUILD / "bin" / "xdf_fixture"
+    if not FOVEA.exists() or not fixture.exists():
+        pytest.skip(f"{FOVEA} or {fixture} not built")
+    session = tmp_path / "long.xdf"
+    subprocess.run([str(fixture), "session", str(session), "240", "2000"], check=True, timeout=120)
+    assert session.stat().st_size > 100e6
+    run = tmp_path / "run-long"
+    run.mkdir()
+    rep = subprocess.Popen([str(FOVEA), "replay", str(session), "--fast", "--keep", "--runtime-dir", str(run)],
+                           stderr=subprocess.PIPE, text=True)
+    c = wait_for(lambda: _client(run))
+    wait_for(lambda: c.control({"cmd": "devices"})["devices"][0]["message"] == "replay finished", timeout=120)
+    published = wait_for(lambda: (lambda p: p if p["gaze"] >= 480_000 else None)(
+        {s["name"]: s["published"] for s in c.streams()}), timeout=10)
+    c.close()
+    rep.send_signal(signal.SIGINT)
+    err = rep.stderr.read()
+    _, status, usage = os.wait4(rep.pid, 0)  # ru_maxrss: the larger of fovea and its replay daemon (a waited-for child)
+    rep.returncode = os.waitstatus_to_exitcode(status)
+    session.unlink()
+    assert rep.returncode == 0, err
+    assert published["gaze"] == 480_000 and published["head"] == 24_000, published  # every record played
+    peak_mb = usage.ru_maxrss / 1024  # KiB on Linux
+    assert peak_mb < 64, f"peak RSS {peak_mb:.0f} MB replaying a 122 MB recording"
+
+
+def _client(run):
+    try:
+        return fovea.Client(str(run))
+    except fovea.FoveaError:
+        return None

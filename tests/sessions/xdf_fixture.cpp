@@ -1,6 +1,11 @@
 // xdf_fixture write PATH: a file with every channel format and known values
 // (the formulas are repeated in tests/python/test_xdf_pyxdf.py);
-// xdf_fixture dump PATH: what fovea::xdf::read_file sees, as JSON.
+// xdf_fixture dump PATH: what fovea::xdf::read_file sees, as JSON;
+// xdf_fixture session PATH SECONDS RATE_HZ: a Fovea recording (gaze at RATE_HZ,
+// head at 100 Hz, chunks every 50 ms as `fovea record` writes them) of any
+// length, for the replay tests (tests/python/test_replay.py).
+#include "fovea_protocol.h"
+#include "sessions/channels/record_channels.h"
 #include "sessions/xdf/reader.h"
 #include "sessions/xdf/writer.h"
 
@@ -73,6 +78,69 @@ static int write(const std::string &path)
     return 0;
 }
 
+static xdf::StreamInfo fovea_info(std::string name, uint32_t record_type, double rate)
+{
+    const fovea::sessions::RecordLayout *l = fovea::sessions::layout_for(record_type);
+    xdf::StreamInfo i;
+    i.name = name;
+    i.type = l->stream_type;
+    i.channel_count = uint32_t(l->channels.size());
+    i.nominal_srate = rate;
+    i.source_id = "fixture-" + name;
+    for (const auto &c : l->channels) i.channels.push_back({c.label, c.unit, c.type});
+    return i;
+}
+
+// Known values: gaze sample i has seq i, t_host_ns t0 + i / rate, x_norm
+// (i % 1000) / 1000 in both eyes; head sample k has seq k and position_m[0] = k.
+static int session(const std::string &path, double seconds, double rate)
+{
+    namespace ss = fovea::sessions;
+    const ss::RecordLayout *gl = ss::layout_for(FOVEA_REC_GAZE), *hl = ss::layout_for(FOVEA_REC_HEAD_POSE);
+    xdf::Writer w(path);
+    const auto gaze = w.add_stream(fovea_info("gaze", FOVEA_REC_GAZE, rate));
+    const auto head = w.add_stream(fovea_info("head", FOVEA_REC_HEAD_POSE, 100));
+    const int64_t t0 = 1'000'000'000'000, chunk_ns = 50'000'000;
+    const auto n = uint64_t(seconds * rate);
+    const uint64_t heads = uint64_t(seconds * 100);
+    uint64_t i = 0, k = 0;
+    std::vector<double> gts, gv, hts, hv;
+    for (int64_t end = t0 + chunk_ns; i < n || k < heads; end += chunk_ns) {
+        gts.clear(), gv.clear(), hts.clear(), hv.clear();
+        for (; i < n && t0 + int64_t(double(i) * 1e9 / rate) < end; ++i) {
+            fovea_gaze_sample g{};
+            g.h.seq = i;
+            g.h.t_host_ns = t0 + int64_t(double(i) * 1e9 / rate);
+            g.h.t_device_ns = g.h.t_host_ns - 5000;
+            for (auto &e : g.eye) {
+                e.x_norm = float(i % 1000) / 1000;
+                e.y_norm = 0.5f;
+                e.valid = 1;
+            }
+            g.source_seq = i;
+            gts.push_back(double(g.h.t_host_ns) * 1e-9);
+            gv.resize(gv.size() + gl->channels.size());
+            ss::to_values(*gl, &g, gv.data() + gv.size() - gl->channels.size());
+        }
+        for (; k < heads && t0 + int64_t(k) * 10'000'000 < end; ++k) {
+            fovea_head_pose p{};
+            p.h.seq = k;
+            p.h.t_host_ns = t0 + int64_t(k) * 10'000'000 + 1000;
+            p.position_m[0] = float(k);
+            p.orientation[0] = 1;
+            hts.push_back(double(p.h.t_host_ns) * 1e-9);
+            hv.resize(hv.size() + hl->channels.size());
+            ss::to_values(*hl, &p, hv.data() + hv.size() - hl->channels.size());
+        }
+        w.samples(gaze, gts, gv);
+        w.samples(head, hts, hv);
+        if ((end - t0) % 10'000'000'000 == 0) w.boundary();
+        if (w.bytes_buffered() > (4 << 20)) w.flush();
+    }
+    w.close();
+    return 0;
+}
+
 static int dump(const std::string &path)
 {
     const xdf::Recording r = xdf::read_file(path);
@@ -101,12 +169,13 @@ static int dump(const std::string &path)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        std::fprintf(stderr, "usage: xdf_fixture write|dump PATH\n");
+    if (argc != 3 && !(argc == 5 && std::string(argv[1]) == "session")) {
+        std::fprintf(stderr, "usage: xdf_fixture write|dump PATH | session PATH SECONDS RATE_HZ\n");
         return 2;
     }
     try {
         const std::string cmd = argv[1];
+        if (cmd == "session") return session(argv[2], std::stod(argv[3]), std::stod(argv[4]));
         if (cmd == "write") return write(argv[2]);
         if (cmd == "dump") return dump(argv[2]);
     } catch (const std::exception &e) {
