@@ -13,9 +13,9 @@ arch=$(dpkg --print-architecture)
 maint="Fovea developers <fovea@lists.example.org>"
 rm -rf "$out" && mkdir -p "$out/stage"
 
-# pkg component architecture section "short description" "long description" extra-depends
+# pkg component architecture section "short description" "long description" extra-depends [recommends]
 stage() {
-  local pkg=$1 comp=$2 pkgarch=$3 section=$4 short=$5 long=$6 depends=$7
+  local pkg=$1 comp=$2 pkgarch=$3 section=$4 short=$5 long=$6 depends=$7 recommends=${8:-}
   local root=$out/stage/$pkg
   DESTDIR=$root cmake --install "$build" --prefix /usr --component "$comp" > /dev/null
   mkdir -p "$root/DEBIAN" "$root/usr/share/doc/$pkg"
@@ -52,6 +52,7 @@ stage() {
     echo "Maintainer: $maint"
     echo "Installed-Size: $size"
     [ -n "$deps" ] && echo "Depends: $deps"
+    [ -n "$recommends" ] && echo "Recommends: $recommends"
     echo "Section: $section"
     echo "Priority: optional"
     echo "Homepage: https://github.com/fovea-project/fovea"
@@ -93,8 +94,8 @@ stage libfovea-dev dev "$arch" libdevel "Fovea eye-tracking client library (deve
 finish libfovea-dev
 
 stage python3-fovea python all python "Fovea eye-tracking client for Python 3" \
-  "$long_common This package holds the pure-Python client (import fovea): shared memory readers, UDP subscriber and control socket." \
-  "python3, python3-numpy"
+  "$long_common This package holds the pure-Python client (import fovea): shared memory readers, UDP subscriber and control socket; and fovea-plot and fovea-compare, the scanpath figures and comparison that fovea plot and fovea compare run (they read recordings with pyxdf, from PyPI)." \
+  "python3, python3-numpy" "python3-matplotlib"
 finish python3-fovea
 
 if [ -x "$build/bin/fovea-view" ]; then

@@ -26,6 +26,7 @@ want=(
   etc/fovea/fovead.toml
   usr/share/man/man8/fovead.8 usr/share/man/man1/fovea.1 usr/share/man/man1/fovea-sim.1
   usr/share/doc/fovea/service.md
+  usr/bin/fovea-plot usr/bin/fovea-compare usr/share/man/man1/fovea-plot.1 usr/share/man/man1/fovea-compare.1
 )
 if grep -q '^FOVEA_BUILD_RENDERER:BOOL=ON' "$build/CMakeCache.txt"; then
   want+=(usr/bin/fovea-view usr/share/man/man1/fovea-view.1)

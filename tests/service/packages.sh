@@ -28,6 +28,26 @@ has "$out/fovea_${v}_$arch.deb" etc/fovea/fovead.toml
 has "$out/libfovea1_${v}_$arch.deb" usr/lib/libfovea.so.1
 has "$out/libfovea-dev_${v}_$arch.deb" usr/lib/cmake/Fovea/FoveaConfig.cmake
 has "$out/python3-fovea_${v}_all.deb" usr/lib/python3/dist-packages/fovea/client.py
+# The Python package's console scripts (pyproject.toml [project.scripts]), which
+# `fovea plot` / `fovea compare` run from beside fovea or PATH: executable
+# launchers with man pages that run from the installed tree. Debian's python3
+# has no numpy on this machine (python3-numpy, a dependency, is not installed
+# here), so they run under the build's venv interpreter unless it has.
+tmp=$(mktemp -d /tmp/fovea-packages-XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+dpkg-deb -x "$out/python3-fovea_${v}_all.deb" "$tmp/py"
+py=/usr/bin/python3; "$py" -c 'import numpy' 2> /dev/null || py=$build/venv/bin/python
+for s in fovea-plot:scanpath2d fovea-compare:--grid; do
+  tool=${s%%:*} word=${s#*:}
+  has "$out/python3-fovea_${v}_all.deb" "usr/bin/$tool"
+  has "$out/python3-fovea_${v}_all.deb" "usr/share/man/man1/$tool.1.gz"
+  [ -x "$tmp/py/usr/bin/$tool" ] || fail "python3-fovea: $tool is not executable"
+  [ "$(head -1 "$tmp/py/usr/bin/$tool")" = "#!/usr/bin/python3" ] || fail "python3-fovea: $tool does not start #!/usr/bin/python3"
+  help=$(PYTHONPATH=$tmp/py/usr/lib/python3/dist-packages "$py" "$tmp/py/usr/bin/$tool" --help 2>&1) \
+    || fail "python3-fovea: $tool --help failed: $help"
+  printf '%s\n' "$help" | grep -q -- "$word" || fail "python3-fovea: $tool --help does not mention $word: $help"
+done
+dpkg-deb -f "$out/python3-fovea_${v}_all.deb" Recommends | grep -q python3-matplotlib || fail "python3-fovea must recommend matplotlib"
 dpkg-deb -f "$out/fovea_${v}_$arch.deb" Depends | grep -q "libfovea1 (= $v)" || fail "fovea must depend on its libfovea1"
 dpkg-deb -f "$out/fovea_${v}_$arch.deb" Depends | grep -q "libtomlplusplus3" || fail "shlibdeps did not run"
 dpkg-deb --ctrl-tarfile "$out/fovea_${v}_$arch.deb" | tar -xO ./conffiles | grep -x /etc/fovea/fovead.toml > /dev/null \
@@ -45,13 +65,14 @@ fi
 pkgs=(fovea libfovea1 libfovea-dev python3-fovea)
 [ -f "$out/fovea-view_${v}_$arch.deb" ] && pkgs+=(fovea-view)
 debs=(); for p in "${pkgs[@]}"; do debs+=("$out/${p}_${v}_"*.deb); done
-trap 'dpkg --purge "${pkgs[@]}" > /dev/null 2>&1 || true' EXIT
+trap 'dpkg --purge "${pkgs[@]}" > /dev/null 2>&1 || true; rm -rf "$tmp"' EXIT
 apt-get install -y -q "${debs[@]}" > "$out/dpkg.log" 2>&1 || { cat "$out/dpkg.log"; fail "install"; }
 getent passwd fovea > /dev/null || fail "no user fovea after install"
 getent group fovea-operator > /dev/null || fail "no group fovea-operator after install"
 [ "$(stat -c '%U:%G %a' /run/fovea)" = "fovea:fovea 750" ] || fail "/run/fovea: $(stat -c '%U:%G %a' /run/fovea)"
 /usr/bin/fovead --check-config /etc/fovea/fovead.toml > /dev/null || fail "installed config"
 /usr/bin/python3 -c 'import fovea' || fail "python3-fovea: Debian's python3 does not find it"
+/usr/bin/fovea-plot --help > /dev/null || fail "python3-fovea: the installed fovea-plot does not run"
 # postinst enabled the socket and the service (deb-systemd-helper, as dh_installsystemd does).
 [ -L /etc/systemd/system/sockets.target.wants/fovead.socket ] || fail "fovead.socket not enabled"
 [ -L /etc/systemd/system/multi-user.target.wants/fovead.service ] || fail "fovead.service not enabled"
