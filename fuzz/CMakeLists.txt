@@ -31,7 +31,7 @@ fovea_fuzzer(control SOURCES fuzz_control.cpp LIBS fovead_core)
 fovea_fuzzer(command SOURCES fuzz_command.cpp LIBS fovead_core)
 fovea_fuzzer(daemon_datagram SOURCES fuzz_daemon_datagram.cpp LIBS fovead_core)
 # Recordings given to fovea replay / fovea plot.
-fovea_fuzzer(xdf SOURCES fuzz_xdf.cpp LIBS fovea::xdf)
+fovea_fuzzer(xdf SOURCES fuzz_xdf.cpp LIBS fovea::xdf fovea::codec_xdf_replay)
 # The client library: datagrams reaching a UDP subscriber.
 fovea_fuzzer(client_datagram SOURCES fuzz_client_datagram.cpp LIBS fovea::client)
 # The renderer's inputs (its parsers only, not the GL library).
@@ -47,7 +47,8 @@ target_include_directories(fuzz_dem PRIVATE ${_render})
 # The seed corpora (a plain program; the flags above instrument it harmlessly).
 add_executable(fuzz_make_seeds make_seeds.cpp ${_render}/dem.cpp)
 target_include_directories(fuzz_make_seeds PRIVATE ${_render})
-target_link_libraries(fuzz_make_seeds PRIVATE fovea::transport fovea::codec_hid fovea::codec_mouse fovea::xdf)
+target_link_libraries(fuzz_make_seeds PRIVATE fovea::transport fovea::codec_hid fovea::codec_mouse fovea::xdf
+                      fovea::session_channels)
 set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz/bin)
 add_dependencies(fovea_fuzzers fuzz_make_seeds)
 

@@ -17,6 +17,8 @@
 #include "fovea_command.h"
 #include "hid/codec.h"
 #include "mouse/codec.h"
+#include "fovea_protocol.h"
+#include "sessions/channels/record_channels.h"
 #include "sessions/xdf/encode.h"
 #include "sessions/xdf/stream_info.h"
 
@@ -199,6 +201,40 @@ void control_requests(const fs::path& src) {
     put("control", "protocol-md-all", all);
 }
 
+// Gaze and head in Fovea's channel layout (what the replay codec takes), the
+// head's chunk written after the next gaze chunk, as the recorder may.
+std::string fovea_gaze_and_head() {
+    std::string f;
+    xdf::append_file_start(f);
+    for (uint32_t type : {uint32_t(FOVEA_REC_GAZE), uint32_t(FOVEA_REC_HEAD_POSE)}) {
+        const sessions::RecordLayout* l = sessions::layout_for(type);
+        xdf::StreamInfo i;
+        i.name = type == FOVEA_REC_GAZE ? "gaze" : "head";
+        i.type = l->stream_type;
+        i.channel_count = uint32_t(l->channels.size());
+        for (const auto& c : l->channels) i.channels.push_back({c.label, "", ""});
+        xdf::append_stream_header(f, type, xdf::stream_header_xml(i));
+    }
+    const sessions::RecordLayout *gl = sessions::layout_for(FOVEA_REC_GAZE), *hl = sessions::layout_for(FOVEA_REC_HEAD_POSE);
+    for (int k = 0; k < 3; ++k) {
+        std::vector<double> ts, v(gl->channels.size() * 2), hv(hl->channels.size());
+        fovea_gaze_sample g{};
+        for (int i = 0; i < 2; ++i) {
+            g.h.seq = uint64_t(k * 2 + i);
+            g.h.t_host_ns = 1'000'000'000 + (k * 2 + i) * 600'000'000ll;
+            ts.push_back(double(g.h.t_host_ns) * 1e-9);
+            sessions::to_values(*gl, &g, v.data() + i * gl->channels.size());
+        }
+        xdf::append_samples(f, FOVEA_REC_GAZE, xdf::Format::double64, uint32_t(gl->channels.size()), ts, v);
+        fovea_head_pose p{};
+        p.h.t_host_ns = 1'000'000'000 + k * 1'200'000'000ll - 100;
+        sessions::to_values(*hl, &p, hv.data());
+        ts.resize(1);
+        xdf::append_samples(f, FOVEA_REC_HEAD_POSE, xdf::Format::double64, uint32_t(hl->channels.size()), ts, hv);
+    }
+    return f;
+}
+
 // Recordings as `fovea record` writes them: a gaze stream with labels, a
 // string stream, an int16 stream, clock offsets, a boundary and footers.
 void xdf_recordings() {
@@ -245,6 +281,7 @@ void xdf_recordings() {
     xdf::append_stream_header(one, 0, xdf::stream_header_xml(gaze));
     xdf::append_samples(one, 0, xdf::Format::float32, 2, ts, xy);
     put("xdf", "float32", one);
+    put("xdf", "fovea-gaze-head", fovea_gaze_and_head());
 }
 
 void renderer_seeds() {
