@@ -4,8 +4,9 @@
 //   record_sync / record_nosync: samples, samples_per_s, bytes_per_s,
 //     cpu_us_per_sample (the recorder's user+system time / samples),
 //     flush_ms p50/p99 (one write + fdatasync of every stream's new samples), lost
-//   replay_load: the codec turning the file back into records (samples/s)
-//   replay_fast: the replay daemon publishing them flat out (samples/s)
+//   replay_load: the codec streaming the file back into records (samples/s)
+//   replay_fast: the replay daemon publishing them flat out (samples/s), and
+//     its peak RSS (VmHWM: the streaming reader keeps it flat in the length)
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -43,6 +44,14 @@ double cpu_s() {
 double pct(const std::vector<float>& v, double p) { // bench/common/stats.h's percentile, on floats
     std::vector<double> d(v.begin(), v.end());
     return bench::percentile(d, p);
+}
+
+// A live process's peak resident set (VmHWM), MB; -1 if unreadable.
+double peak_rss_mb(pid_t pid) {
+    std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(f, line);)
+        if (line.rfind("VmHWM:", 0) == 0) return std::round(std::stod(line.substr(6)) / 102.4) / 10;
+    return -1;
 }
 
 struct Daemon {
@@ -150,6 +159,7 @@ int main(int argc, char** argv) {
             const uint64_t n = c->streams().at(0).published;
             out["replay_fast"] = {{"samples", n}, {"seconds", std::round(wall * 1000) / 1000},
                                   {"samples_per_s", std::round(double(n) / wall)},
+                                  {"daemon_peak_rss_mb", peak_rss_mb(d.pid)},
                                   {"note", "every derived stage running; end seen by 2 ms polling of the device state"}};
         }
         fs::remove_all(dir);
