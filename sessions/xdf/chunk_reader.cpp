@@ -87,15 +87,14 @@ bool ChunkReader::read_one(Chunk &c, uint64_t start)
                             std::to_string(left) + " bytes left): the file is truncated");
         return false;
     }
-    decode(c, src_.view(body, static_cast<size_t>(len)), body);
+    decode(c, start, src_.view(body, static_cast<size_t>(len)), body);
     pos_ = body + len;
     return true;
 }
 
-void ChunkReader::decode(Chunk &out, std::span<const uint8_t> body, uint64_t at_body)
+void ChunkReader::decode(Chunk &out, uint64_t start, std::span<const uint8_t> body, uint64_t body_at)
 {
-    const uint64_t start = pos_;
-    Cursor c(body, at_body);
+    Cursor c(body, body_at);
     const auto tag = static_cast<Tag>(c.u16("tag"));
     if (first_ && tag != Tag::file_header)
         throw Error(at(start) + "the first chunk has tag " + std::to_string(static_cast<int>(tag)) +

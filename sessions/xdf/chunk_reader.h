@@ -56,7 +56,7 @@ class ChunkReader {
 
   private:
     bool read_one(Chunk &c, uint64_t start);
-    void decode(Chunk &c, std::span<const uint8_t> body, uint64_t at);
+    void decode(Chunk &c, uint64_t start, std::span<const uint8_t> body, uint64_t body_at);
     size_t stream(uint32_t id, uint64_t start) const;
     void header(Cursor c, uint64_t start);
     void samples(Chunk &out, Cursor c, uint64_t start);

@@ -2,7 +2,6 @@
 
 #include "sessions/xdf/chunk_reader.h"
 
-#include <algorithm>
 #include <cerrno>
 #include <fcntl.h>
 #include <sys/mman.h>

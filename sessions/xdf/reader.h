@@ -1,4 +1,6 @@
-// Reads an XDF 1.0 file (any writer: LabRecorder, pyxdf's fixtures, ours).
+// Reads an XDF 1.0 file (any writer: LabRecorder, pyxdf's fixtures, ours)
+// whole: every chunk of chunk_reader.h's parser collected into a Recording.
+// To read a long file in bounded memory, use ChunkReader or read_outline().
 // A truncated or damaged file is read up to its last complete chunk (and on
 // past damage from the next Boundary chunk); what was wrong is listed in
 // Recording::problems ("chunk at byte N: length beyond end of file"). A file

@@ -154,9 +154,8 @@ def test_a_long_recording_replays_in_memory_that_does_not_grow_with_it(tmp_path)
     rep.send_signal(signal.SIGINT)
     err = rep.stderr.read()
     _, status, usage = os.wait4(rep.pid, 0)  # ru_maxrss: the larger of fovea and its replay daemon (a waited-for child)
-    rep.returncode = os.waitstatus_to_exitcode(status)
     session.unlink()
-    assert rep.returncode == 0, err
+    assert os.waitstatus_to_exitcode(status) == 0, err
     assert published["gaze"] == 480_000 and published["head"] == 24_000, published  # every record played
     peak_mb = usage.ru_maxrss / 1024  # KiB on Linux
     assert peak_mb < 64, f"peak RSS {peak_mb:.0f} MB replaying a 122 MB recording"
