@@ -3,7 +3,6 @@ recorded raw gaze unchanged (only the host times move, by one constant), the
 derived streams are recomputed, and two replays give identical streams.
 Damaged or unsuitable files get clear errors."""
 
-import os
 import pathlib
 import signal
 import subprocess
@@ -134,8 +133,9 @@ def test_truncated_recording_replays_its_complete_part_with_a_warning(session, t
 
 
 def test_a_long_recording_replays_in_memory_that_does_not_grow_with_it(tmp_path):
-    """4 minutes of 2 kHz gaze (480 000 samples, 122 MB of file): the whole-file reader peaked at ~245 MB
-    on it (docs/sessions.md); the streaming one reads a chunk at a time, so the peak stays far below."""
+    """4 minutes of 2 kHz gaze (480 000 samples, 122 MB of file): the whole-file reader peaked at 306 MB
+    on it (docs/benchmarks.md "Replay memory"); the streaming one reads a chunk at a time, so the peak
+    stays far below."""
     fixture = BUILD / "bin" / "xdf_fixture"
     if not FOVEA.exists() or not fixture.exists():
         pytest.skip(f"{FOVEA} or {fixture} not built")
@@ -146,19 +146,30 @@ def test_a_long_recording_replays_in_memory_that_does_not_grow_with_it(tmp_path)
     run.mkdir()
     rep = subprocess.Popen([str(FOVEA), "replay", str(session), "--fast", "--keep", "--runtime-dir", str(run)],
                            stderr=subprocess.PIPE, text=True)
-    c = wait_for(lambda: _client(run))
-    wait_for(lambda: c.control({"cmd": "devices"})["devices"][0]["message"] == "replay finished", timeout=120)
-    published = wait_for(lambda: (lambda p: p if p["gaze"] >= 480_000 else None)(
-        {s["name"]: s["published"] for s in c.streams()}), timeout=10)
-    c.close()
-    rep.send_signal(signal.SIGINT)
-    err = rep.stderr.read()
-    _, status, usage = os.wait4(rep.pid, 0)  # ru_maxrss: the larger of fovea and its replay daemon (a waited-for child)
-    session.unlink()
-    assert os.waitstatus_to_exitcode(status) == 0, err
+    try:
+        c = wait_for(lambda: _client(run))
+        wait_for(lambda: c.control({"cmd": "devices"})["devices"][0]["message"] == "replay finished", timeout=120)
+        published = wait_for(lambda: (lambda p: p if p["gaze"] >= 480_000 else None)(
+            {s["name"]: s["published"] for s in c.streams()}), timeout=10)
+        # VmHWM of each process while it lives (not the rusage of the exited child: that also holds the
+        # RSS the forking test process had when the child was forked, ~130 MB late in the suite)
+        daemon = int((pathlib.Path("/proc") / str(rep.pid) / "task" / str(rep.pid) / "children").read_text().split()[0])
+        peaks = {name: _vm_hwm_mb(pid) for name, pid in (("fovea", rep.pid), ("fovead", daemon))}
+        c.close()
+    finally:
+        rep.send_signal(signal.SIGINT)
+        _, err = rep.communicate(timeout=30)
+        session.unlink()
+    assert rep.returncode == 0, err
     assert published["gaze"] == 480_000 and published["head"] == 24_000, published  # every record played
-    peak_mb = usage.ru_maxrss / 1024  # KiB on Linux
-    assert peak_mb < 64, f"peak RSS {peak_mb:.0f} MB replaying a 122 MB recording"
+    assert max(peaks.values()) < 64, f"peak RSS (MB) {peaks} replaying a 122 MB recording"
+
+
+def _vm_hwm_mb(pid):
+    for line in (pathlib.Path("/proc") / str(pid) / "status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    raise AssertionError(f"no VmHWM for pid {pid}")
 
 
 def _client(run):
