@@ -52,14 +52,7 @@ def replay_and_record(session, tmp_path, tag):
     run.mkdir()
     rep = subprocess.Popen([str(FOVEA), "replay", str(session), "--speed", "8", "--paused", "--keep",
                             "--runtime-dir", str(run)], stderr=subprocess.PIPE, text=True)
-
-    def client():
-        try:
-            return fovea.Client(str(run))
-        except fovea.FoveaError:
-            return None
-
-    c = wait_for(client)
+    c = wait_for(lambda: _client(run))
     out = tmp_path / f"replay-{tag}.xdf"
     rec = start_recorder(run, out)
     assert c.control({"cmd": "device", "name": "replay", "send": "play"})["ok"]
@@ -137,3 +130,50 @@ def test_truncated_recording_replays_its_complete_part_with_a_warning(session, t
                        text=True, timeout=60)
     assert p.returncode == 0, p.stderr
     assert "warning" in p.stderr and "beyond end of file" in p.stderr and "100%" in p.stderr, p.stderr
+
+
+def test_a_long_recording_replays_in_memory_that_does_not_grow_with_it(tmp_path):
+    """4 minutes of 2 kHz gaze (480 000 samples, 122 MB of file): the whole-file reader peaked at 306 MB
+    on it (docs/benchmarks.md "Replay memory"); the streaming one reads a chunk at a time, so the peak
+    stays far below."""
+    fixture = BUILD / "bin" / "xdf_fixture"
+    if not FOVEA.exists() or not fixture.exists():
+        pytest.skip(f"{FOVEA} or {fixture} not built")
+    session = tmp_path / "long.xdf"
+    subprocess.run([str(fixture), "session", str(session), "240", "2000"], check=True, timeout=120)
+    assert session.stat().st_size > 100e6
+    run = tmp_path / "run-long"
+    run.mkdir()
+    rep = subprocess.Popen([str(FOVEA), "replay", str(session), "--fast", "--keep", "--runtime-dir", str(run)],
+                           stderr=subprocess.PIPE, text=True)
+    try:
+        c = wait_for(lambda: _client(run))
+        wait_for(lambda: c.control({"cmd": "devices"})["devices"][0]["message"] == "replay finished", timeout=120)
+        published = wait_for(lambda: (lambda p: p if p["gaze"] >= 480_000 else None)(
+            {s["name"]: s["published"] for s in c.streams()}), timeout=10)
+        # VmHWM of each process while it lives (not the rusage of the exited child: that also holds the
+        # RSS the forking test process had when the child was forked, ~130 MB late in the suite)
+        daemon = int((pathlib.Path("/proc") / str(rep.pid) / "task" / str(rep.pid) / "children").read_text().split()[0])
+        peaks = {name: _vm_hwm_mb(pid) for name, pid in (("fovea", rep.pid), ("fovead", daemon))}
+        c.close()
+    finally:
+        rep.send_signal(signal.SIGINT)
+        _, err = rep.communicate(timeout=30)
+        session.unlink()
+    assert rep.returncode == 0, err
+    assert published["gaze"] == 480_000 and published["head"] == 24_000, published  # every record played
+    assert max(peaks.values()) < 64, f"peak RSS (MB) {peaks} replaying a 122 MB recording"
+
+
+def _vm_hwm_mb(pid):
+    for line in (pathlib.Path("/proc") / str(pid) / "status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    raise AssertionError(f"no VmHWM for pid {pid}")
+
+
+def _client(run):
+    try:
+        return fovea.Client(str(run))
+    except fovea.FoveaError:
+        return None
