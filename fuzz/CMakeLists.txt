@@ -23,8 +23,12 @@ fovea_fuzzer(fob SOURCES fuzz_fob.cpp LIBS fovea::codec_fob)
 fovea_fuzzer(hid_descriptor SOURCES fuzz_hid_descriptor.cpp LIBS fovea::codec_hid)
 fovea_fuzzer(hid_report SOURCES fuzz_hid_report.cpp LIBS fovea::codec_hid)
 fovea_fuzzer(mouse SOURCES fuzz_mouse.cpp LIBS fovea::codec_mouse)
-# Files: device logs, the daemon's configuration.
+# The motion seat's codecs: CANopen frames from the drives, Modbus feedback registers.
+fovea_fuzzer(seat_canopen SOURCES fuzz_seat_canopen.cpp LIBS fovea::codec_seat_canopen)
+fovea_fuzzer(seat_modbus SOURCES fuzz_seat_modbus.cpp LIBS fovea::codec_seat_modbus)
+# Files: device logs, CAN logs (candump), the daemon's configuration.
 fovea_fuzzer(device_log SOURCES fuzz_device_log.cpp LIBS fovea::transport)
+fovea_fuzzer(candump SOURCES fuzz_candump.cpp LIBS fovea::seat_can_bus)
 fovea_fuzzer(config SOURCES fuzz_config.cpp LIBS fovead_core)
 # A running daemon's sockets: control lines, command packets, datagrams.
 fovea_fuzzer(control SOURCES fuzz_control.cpp LIBS fovead_core)
@@ -47,7 +51,8 @@ target_include_directories(fuzz_dem PRIVATE ${_render})
 # The seed corpora (a plain program; the flags above instrument it harmlessly).
 add_executable(fuzz_make_seeds make_seeds.cpp ${_render}/dem.cpp)
 target_include_directories(fuzz_make_seeds PRIVATE ${_render})
-target_link_libraries(fuzz_make_seeds PRIVATE fovea::transport fovea::codec_hid fovea::codec_mouse fovea::xdf)
+target_link_libraries(fuzz_make_seeds PRIVATE fovea::transport fovea::codec_hid fovea::codec_mouse fovea::xdf
+                      fovea::seat_can_bus)
 set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz/bin)
 add_dependencies(fovea_fuzzers fuzz_make_seeds)
 

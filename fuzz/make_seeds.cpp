@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "canopen/candump_log.h"
 #include "dem.h"
 #include "device_log.h"
 #include "fovea_command.h"
@@ -74,18 +75,66 @@ std::string smi_format(const LogHeader& h) {
 }
 
 // CANopen seat logs carry a device-log header over a candump body
-// (docs/devices.md): raw bytes for the device-log target, nothing to decode.
+// (docs/devices.md): the candump reader's, and the drives' frames for the
+// CANopen codec.
 bool is_can_log(const std::string& text) { return text.find("\n# Transport: can\n") != std::string::npos; }
+
+// At most kSmall bytes of whole lines (a cut line would refuse the whole log).
+std::string whole_lines(const std::string& text) {
+    if (text.size() <= kSmall) return text;
+    return text.substr(0, text.rfind('\n', kSmall) + 1);
+}
+
+// fuzz_seat_canopen's input: nodes 1, 2 (the driver's default), homed bit
+// 15, e-stop bit 14 (each + 1), then the frames the drives sent.
+void can_log(const std::string& stem, const fs::path& path, const std::string& text) {
+    put("candump", stem, whole_lines(text));
+    const seat_canopen::CandumpLog log = seat_canopen::read_candump_log(path.string());
+    Bytes b{1, 2, 16, 15};
+    for (const auto& e : log.entries) {
+        if (e.kind != seat_canopen::CandumpEntry::Kind::Frame || e.tx) continue;
+        b.insert(b.end(), {uint8_t(e.frame.id), uint8_t(e.frame.id >> 8), e.frame.len});
+        b.insert(b.end(), e.frame.data, e.frame.data + e.frame.len);
+        if (b.size() > kSmall) break;
+    }
+    put("seat_canopen", stem, b);
+}
+
+// fuzz_seat_modbus's input: the default register map (int16 at 0.01 deg,
+// actual pitch and roll, status and alarm at 0..3 of the input registers,
+// status bits 0..4), then the feedback blocks the drive answered (FC 04
+// replies, TCP or RTU), 100 ms apart as recorded (rate_hz = 10).
+void modbus_log(const std::string& stem, const std::vector<Bytes>& to_host, bool tcp) {
+    Bytes b{0, 0, 0, 0, 1, 2, 3, 1, 2, 3, 4, 5};
+    const double per_deg = 100, offset = 0;
+    const auto* p = reinterpret_cast<const uint8_t*>(&per_deg);
+    b.insert(b.end(), p, p + 8);
+    p = reinterpret_cast<const uint8_t*>(&offset);
+    b.insert(b.end(), p, p + 8);
+    const size_t at = tcp ? 7 : 1; // the function code, after the MBAP header or the slave address
+    for (const Bytes& c : to_host) {
+        if (c.size() < at + 2 + 8 || c[at] != 0x04 || c[at + 1] != 8) continue; // a whole 4-register read reply
+        b.push_back(100);
+        for (int r = 0; r < 4; ++r) b.insert(b.end(), {c[at + 3 + 2 * r], c[at + 2 + 2 * r]}); // big- to little-endian
+        if (b.size() > kSmall) break;
+    }
+    put("seat_modbus", stem, b);
+}
 
 void device_logs(const fs::path& src) {
     for (const auto& e : fs::directory_iterator(src / "tests/data/devices")) {
         if (e.path().extension() != ".log") continue;
         const std::string stem = e.path().stem().string(), text = slurp(e.path());
         put("device_log", stem, text.substr(0, kSmall));
-        if (is_can_log(text)) continue;
+        if (is_can_log(text)) {
+            can_log(stem, e.path(), text);
+            continue;
+        }
         LogHeader h;
         const auto payload = to_host(e.path(), &h);
-        if (h.device == "iscan") {
+        if (h.device == "seat_modbus") {
+            modbus_log(stem, payload, h.transport == "tcp");
+        } else if (h.device == "iscan") {
             const size_t words = count_words(h.settings["words"]);
             put("iscan", stem, joined(payload, {uint8_t(words - 1), 1, 16}));
             put("iscan", stem + "-bytewise", joined(payload, {uint8_t(words - 1), 0, 0}));
@@ -174,9 +223,10 @@ void configs(const fs::path& src) {
         if (e.path().extension() == ".toml") put("config", e.path().stem().string(), slurp(e.path()));
     for (const auto& e : fs::directory_iterator(src / "tests/data/devices")) {
         // The device table each regression log was recorded with, as a config.
-        if (e.path().extension() != ".log" || is_can_log(slurp(e.path()))) continue;
+        if (e.path().extension() != ".log") continue;
         LogHeader h;
-        (void)to_host(e.path(), &h);
+        if (is_can_log(slurp(e.path()))) h = seat_canopen::read_candump_log(e.path().string()).header;
+        else (void)to_host(e.path(), &h);
         auto it = h.fields.find("Fovea-Config");
         if (it != h.fields.end()) put("config", "device-" + e.path().stem().string(), "device = [" + it->second + "]\n");
     }

@@ -99,12 +99,21 @@ TEST(CandumpLog, RefusesMalformedLinesSayingWhy) {
         {"(1.000000) can0 123##1", "CAN FD"},
         {"(1.000000) can0 123#00 X", "T or R"},
         {"(1.000000) can0 1G3#00", "bad hex in the identifier"},
+        // fuzz_candump: 13 digits of seconds overflowed int64 nanoseconds (UBSan); sscanf also took signs and blanks
+        {"(1797717869869.488989) unix0 602#2FC2600132000000 T", "1 to 10 digits of seconds"},
+        {"(9999999999.000000) can0 123#00", "64-bit nanoseconds"},
+        {"(-1.000000) can0 123#00", "1 to 10 digits of seconds"},
+        {"( 1.000000) can0 123#00", "1 to 10 digits of seconds"},
+        {"(1.-00001) can0 123#00", "6 decimal places"},
+        {"(1.+00001) can0 123#00", "6 decimal places"},
     };
     for (const auto& [line, reason] : bad) {
         std::string why;
         EXPECT_FALSE(parse_candump_line(line, e, &why)) << line;
         EXPECT_NE(why.find(reason), std::string::npos) << line << " -> " << why;
     }
+    ASSERT_TRUE(parse_candump_line("(9223372035.999999) can0 123#00", e, nullptr)); // the last second that fits
+    EXPECT_EQ(e.t_ns, 9'223'372'035'999'999'000);
     const std::string p = temp("bad");
     std::ofstream(p) << "# Transport: can\n(1.000000) can0 123#00 T\n(0.500000) can0 124#00 R\n";
     try {

@@ -281,6 +281,27 @@ TEST(SeatCanopenCodec, ExpeditedSdoBytesAreCia301s) {
     EXPECT_FALSE(co::parse_sdo(shortf));
 }
 
+// fuzz_seat_canopen: an upload request with size bits and a download
+// acknowledge carried their reserved bytes out as a value (a drive's ack to
+// a read would have given the host a position from reserved bytes).
+TEST(SeatCanopenCodec, RequestsAndAcknowledgesWithoutDataParseToNoValue) {
+    co::CanFrame up = co::sdo_upload(5, 0x6041, 0);
+    up.data[0] = 0x4F; // ccs 2 with the size bits of a 1-byte upload reply
+    for (int i = 4; i < 8; ++i) up.data[i] = 0xFF;
+    auto u = co::parse_sdo(up);
+    ASSERT_TRUE(u);
+    EXPECT_EQ(u->kind, co::Sdo::Upload);
+    EXPECT_EQ(u->size, 0);
+    EXPECT_EQ(u->value, 0u);
+    co::CanFrame ack = co::sdo_download_ack(5, 0x6064, 0);
+    for (int i = 4; i < 8; ++i) ack.data[i] = uint8_t(0x12 * i);
+    auto a = co::parse_sdo(ack);
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->kind, co::Sdo::DownloadAck);
+    EXPECT_EQ(a->value, 0u);
+    EXPECT_EQ(a->size, 0);
+}
+
 TEST(SeatCanopenCodec, NmtHeartbeatEmcyAndPdos) {
     auto n = co::nmt(co::kNmtStart, 3);
     EXPECT_EQ(n.id, 0u);

@@ -219,12 +219,54 @@ TEST(SeatCanopenE2E, ConfigErrorsNameTheKey) {
     EXPECT_THROW(sim::make_adaptor("{driver=\"seat_canopen\", bus=\"unix:/x\", nodes=[3, 3]}"), ConfigError);
     EXPECT_THROW(sim::make_adaptor("{driver=\"seat_canopen\", bus=\"unix:/x\", mode=\"csv\"}"), ConfigError);
     EXPECT_THROW(sim::make_adaptor("{driver=\"seat_canopen\", bus=\"unix:/x\", pitch={min=-70, max=10}}"), ConfigError);
+    // fuzz_seat_modbus: a denormal counts_per_deg turned every count into inf degrees
+    try {
+        sim::make_adaptor("{driver=\"seat_canopen\", bus=\"unix:/x\", counts_per_deg=1e-30}");
+        FAIL() << "counts_per_deg = 1e-30 must be refused";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("counts_per_deg"), std::string::npos) << e.what();
+    }
+    EXPECT_NO_THROW(sim::make_adaptor("{driver=\"seat_canopen\", bus=\"unix:/x\", counts_per_deg=-0.001}"));
     try {
         sim::make_adaptor("{driver=\"seat_canopen\", bus=\"unix:/x\", heartbeat_ms=200, consumer_timeout_ms=100}");
         FAIL();
     } catch (const ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("consumer_timeout_ms"), std::string::npos);
     }
+}
+
+// A drive that acknowledges every SDO request as a download, reads too (the
+// ack's reserved bytes 0xFF): the driver must refuse the answer, not take
+// 0xFFFFFFFF as the drive's position (fuzz_seat_canopen showed the codec
+// gave the reserved bytes out as a value; the driver took any answer).
+TEST(SeatCanopenE2E, ADownloadAcknowledgeToAReadIsRefusedNotTakenAsAValue) {
+    const std::string spec = "unix:" + unique_path("co-kind") + ".sock";
+    co::UnixCanListener listener(spec);
+    Background drive([&](std::atomic<bool>& stop) {
+        auto bus = listener.accept(5000);
+        if (!bus) return;
+        co::CanFrame f;
+        try {
+            while (!stop.load())
+                if (bus->recv(f, 20, nullptr))
+                    if (auto s = co::parse_sdo(f); s && (s->kind == co::Sdo::Download || s->kind == co::Sdo::Upload)) {
+                        co::CanFrame ack = co::sdo_download_ack(s->node, s->index, s->sub);
+                        for (int i = 4; i < 8; ++i) ack.data[i] = 0xFF;
+                        bus->send(ack);
+                    }
+        } catch (const DeviceError&) { // the driver hung up
+        }
+    });
+    auto a = sim::make_adaptor(fmt::format("{{driver=\"seat_canopen\", bus=\"{}\", nodes=[1, 2]}}", spec));
+    try {
+        a->open();
+        ADD_FAILURE() << "a read answered by a download acknowledge must fail the open";
+    } catch (const DeviceError& e) {
+        EXPECT_NE(std::string(e.what()).find("0x6064:00: a read answered by a download acknowledge"), std::string::npos)
+            << e.what();
+    }
+    a.reset();
+    drive.finish();
 }
 
 // SocketCAN: CAN_RAW on vcan0 where the kernel has it (modprobe vcan; ip link

@@ -199,6 +199,18 @@ void modbus_move(bool tcp) {
 TEST(SeatModbusE2E, TcpMoveMatchesTheModel) { modbus_move(true); }
 TEST(SeatModbusE2E, RtuOverAPtyMoveMatchesTheModel) { modbus_move(false); }
 
+// fuzz_seat_modbus: counts_per_deg = 1e-30 (or a denormal) passed the
+// config and decoded every nonzero count to inf degrees in seat.state.
+TEST(SeatModbusE2E, CountsPerDegreeBelowAThousandthIsAConfigError) {
+    try {
+        sim::make_adaptor("{driver=\"seat_modbus\", transport=\"tcp\", counts_per_deg=1e-30}");
+        FAIL() << "counts_per_deg = 1e-30 must be refused";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("counts_per_deg"), std::string::npos) << e.what();
+    }
+    EXPECT_NO_THROW(sim::make_adaptor("{driver=\"seat_modbus\", transport=\"tcp\", counts_per_deg=0.001}"));
+}
+
 TEST(SeatModbusE2E, LateMissingAndGarbledRepliesAreCommLossNotACrash) {
     auto o = modbus_opts(false, "mb-rtu-bad");
     o.seat.faults.drop_every = 7;

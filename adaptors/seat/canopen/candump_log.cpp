@@ -69,13 +69,25 @@ bool parse_candump_line(const std::string& line, CandumpEntry& e, std::string* e
         if (err) *err = why;
         return false;
     };
-    long long sec = 0, usec = 0;
-    int n = 0;
-    if (std::sscanf(line.c_str(), "(%lld.%lld)%n", &sec, &usec, &n) != 2 || n <= 0)
-        return fail("expected \"(SECONDS.MICROSECONDS) CHANNEL ID#DATA\"");
-    const size_t dot = line.find('.'), close = line.find(')');
-    if (close - dot != 7) return fail("the timestamp needs 6 decimal places");
-    size_t i = size_t(n);
+    // Digits only (sscanf's %lld took signs, blanks and 19-digit seconds
+    // whose nanoseconds overflow int64): up to 10 digits of seconds, as
+    // candump writes them, and exactly 6 of microseconds.
+    size_t i = 0;
+    auto digits = [&](size_t most, int64_t& v) {
+        const size_t from = i;
+        v = 0;
+        while (i < line.size() && i - from < most && line[i] >= '0' && line[i] <= '9') v = v * 10 + (line[i++] - '0');
+        return i - from;
+    };
+    int64_t sec = 0, usec = 0;
+    if (line.empty() || line[0] != '(') return fail("expected \"(SECONDS.MICROSECONDS) CHANNEL ID#DATA\"");
+    ++i;
+    if (digits(10, sec) == 0 || i >= line.size() || line[i] != '.')
+        return fail("the timestamp is (SECONDS.MICROSECONDS): 1 to 10 digits of seconds, a dot");
+    ++i;
+    if (digits(6, usec) != 6 || i >= line.size() || line[i] != ')') return fail("the timestamp needs 6 decimal places");
+    ++i;
+    if (sec > INT64_MAX / 1'000'000'000 - 1) return fail("the time does not fit in 64-bit nanoseconds");
     auto skip_ws = [&] {
         while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
     };

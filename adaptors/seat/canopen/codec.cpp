@@ -1,5 +1,7 @@
 #include "canopen/codec.h"
 
+#include "fovea_seat.h"
+
 namespace fovea::seat_canopen {
 
 namespace {
@@ -88,8 +90,11 @@ std::optional<Sdo> parse_sdo(const CanFrame& f) {
     else if (reply && ccs == 3) s.kind = Sdo::DownloadAck;
     else if (reply && ccs == 2 && expedited) s.kind = Sdo::UploadReply;
     else return std::nullopt; // segmented or block transfers: not the seat's
-    s.size = size;
-    if (size) s.value = mask(s.value, size);
+    // An upload request and a download acknowledge carry no data: their
+    // last four bytes are reserved, not a value.
+    const bool data = s.kind == Sdo::Download || s.kind == Sdo::UploadReply;
+    s.size = data ? size : 0;
+    s.value = !data ? 0 : size ? mask(s.value, size) : s.value;
     return s;
 }
 
@@ -214,6 +219,49 @@ State402 next_state(State402 s, uint16_t cw) {
     case State402::NotReady: return State402::SwitchOnDisabled;
     case State402::FaultReactionActive: return State402::Fault;
     }
+    return s;
+}
+
+bool take_frame(DriveFeedback& d, uint8_t node, const CanFrame& f, int64_t t) {
+    if (auto p = parse_tpdo1(f, node)) {
+        d.statusword = p->statusword;
+        d.state = decode_statusword(p->statusword);
+        d.position = p->position;
+        d.have_position = true;
+        d.last_tpdo = t;
+        d.fresh = true;
+        // Back in Operation enabled without the fault bit: the EMCY is over.
+        if (d.state == State402::OperationEnabled && d.emcy && !(p->statusword & 0x08)) d.emcy = 0;
+        return true;
+    }
+    if (auto e = parse_emcy(f); e && e->node == node) {
+        d.emcy = e->code; // 0x0000 = error reset / no error
+        return true;
+    }
+    if (auto h = parse_heartbeat(f); h && h->node == node) {
+        d.last_heartbeat = t;
+        return true;
+    }
+    return false;
+}
+
+namespace {
+bool sw_bit(uint16_t sw, int b) { return b >= 0 && b < 16 && ((sw >> b) & 1u); }
+} // namespace
+
+SeatStatus seat_status(const DriveFeedback (&drives)[2], int homed_bit, int estop_bit) {
+    SeatStatus s;
+    bool enabled = true, homed = true;
+    for (const DriveFeedback& d : drives) {
+        enabled = enabled && d.state == State402::OperationEnabled;
+        if (d.state == State402::Fault || d.state == State402::FaultReactionActive || d.emcy) s.flags |= FOVEA_SEAT_FAULT;
+        if (d.statusword & kSwInternalLimit) s.flags |= FOVEA_SEAT_LIMIT;
+        if (d.state == State402::QuickStopActive || sw_bit(d.statusword, estop_bit)) s.flags |= FOVEA_SEAT_ESTOP;
+        homed = homed && sw_bit(d.statusword, homed_bit);
+        if (d.emcy && !s.fault_code) s.fault_code = d.emcy;
+    }
+    if (enabled) s.flags |= FOVEA_SEAT_ENABLED;
+    if (homed) s.flags |= FOVEA_SEAT_HOMED;
     return s;
 }
 

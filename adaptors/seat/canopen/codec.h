@@ -104,4 +104,29 @@ constexpr uint16_t kCwShutdown = 0x0006, kCwSwitchOn = 0x0007, kCwEnableOperatio
 // driver, docs/seat.md).
 constexpr uint16_t kSwTargetReached = 1u << 10, kSwInternalLimit = 1u << 11, kSwSetpointAck = 1u << 12;
 
+// What the host knows of one drive from the frames it received: TPDO1
+// (statusword, position), EMCY (fault code) and heartbeats. Pure, so the
+// adaptor and the fuzz target (fuzz/fuzz_seat_canopen.cpp) run the same code.
+struct DriveFeedback {
+    State402 state = State402::NotReady;
+    uint16_t statusword = 0;
+    int32_t position = 0;
+    bool have_position = false;
+    uint16_t emcy = 0;
+    int64_t last_tpdo = 0, last_heartbeat = 0;
+    bool fresh = false; // a TPDO since the last publish (the caller clears it)
+};
+// Applies one received frame to drive `node`'s feedback (t: its receive
+// time); false if the frame is not that drive's TPDO1, EMCY or heartbeat.
+bool take_frame(DriveFeedback& d, uint8_t node, const CanFrame& f, int64_t t);
+
+// The seat.state flags (FOVEA_SEAT_ENABLED, HOMED, FAULT, LIMIT, ESTOP) and
+// fault code of two drives; homed_bit / estop_bit: the statusword's
+// manufacturer bits (-1 = not reported).
+struct SeatStatus {
+    uint32_t flags = 0;
+    uint16_t fault_code = 0;
+};
+SeatStatus seat_status(const DriveFeedback (&d)[2], int homed_bit, int estop_bit);
+
 } // namespace fovea::seat_canopen

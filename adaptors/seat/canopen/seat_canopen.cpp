@@ -82,7 +82,9 @@ Options parse(const DeviceConfig& cfg) {
     o.csp = mode == "csp";
     o.rate_hz = get_or<double>(t, f, "rate_hz", 100.0, 10.0, 1000.0);
     o.counts_per_deg = get_or<double>(t, f, "counts_per_deg", 1000.0, -1e7, 1e7);
-    if (o.counts_per_deg == 0) config_fail(f, t.get("counts_per_deg"), "counts_per_deg", "must not be 0");
+    if (!seat::counts_per_deg_ok(o.counts_per_deg))
+        config_fail(f, t.get("counts_per_deg"), "counts_per_deg",
+                    "must be at least 0.001 in magnitude (one count at most 1000 deg)");
     o.counts_offset = get_or<double>(t, f, "counts_offset", 0.0, -1e9, 1e9);
     o.heartbeat_ms = get_or<int>(t, f, "heartbeat_ms", 100, 10, 10000);
     o.consumer_timeout_ms = get_or<int>(t, f, "consumer_timeout_ms", 300, 0, 65535);
@@ -100,14 +102,8 @@ Options parse(const DeviceConfig& cfg) {
     return o;
 }
 
-struct Drive {
-    State402 state = State402::NotReady;
-    uint16_t statusword = 0;
-    int32_t position = 0;
-    bool have_position = false;
-    uint16_t emcy = 0;
-    int64_t last_tpdo = 0, last_heartbeat = 0;
-    bool fresh = false;        // a TPDO since the last publish
+// The feedback (codec.h) plus what the host's control side keeps per drive.
+struct Drive : DriveFeedback {
     bool fault_reset_sent = false;
     bool pp_pending = false;   // PP: new set-point raised, waiting for its acknowledge
     int32_t pp_target = 0;
@@ -244,7 +240,9 @@ private:
     void send(const CanFrame& f) { bus_->send(f); }
 
     // Waits for the SDO answer to (index, sub) from drive i, handling other
-    // frames meanwhile. Throws DeviceError on abort or timeout when must.
+    // frames meanwhile: an upload reply when value is given (a read), else a
+    // download acknowledge. Throws DeviceError on abort, an answer of the
+    // other kind or timeout when must.
     bool await_sdo(int i, uint16_t index, uint8_t sub, uint32_t* value, bool must) {
         const int64_t deadline = mono_ns() + int64_t(o_.sdo_timeout_ms) * 1'000'000;
         while (mono_ns() < deadline) {
@@ -260,6 +258,15 @@ private:
                 if (!must) return false;
                 throw DeviceError(fmt::format("{}: node {}: SDO {:#06x}:{:02x} aborted, code {:#010x}", o_.bus, o_.node[i],
                                               index, sub, s->value),
+                                  EPROTO);
+            }
+            // A download acknowledge to a read carries no value (its bytes are
+            // reserved), an upload reply to a write acknowledges nothing.
+            if (s->kind != (value ? Sdo::UploadReply : Sdo::DownloadAck)) {
+                if (!must) return false;
+                throw DeviceError(fmt::format("{}: node {}: SDO {:#06x}:{:02x}: a {} answered by a {}", o_.bus,
+                                              o_.node[i], index, sub, value ? "read" : "write",
+                                              value ? "download acknowledge" : "upload reply"),
                                   EPROTO);
             }
             if (value) *value = s->value;
@@ -409,28 +416,9 @@ private:
     }
 
     void handle(const CanFrame& f, int64_t t) {
-        for (int i = 0; i < 2; ++i) {
-            Drive& d = drive_[i];
-            if (auto p = parse_tpdo1(f, o_.node[i])) {
-                d.statusword = p->statusword;
-                d.state = decode_statusword(p->statusword);
-                d.position = p->position;
-                d.have_position = true;
-                d.last_tpdo = t;
-                d.fresh = true;
-                if (d.state == State402::OperationEnabled && d.emcy && !(p->statusword & 0x08)) d.emcy = 0;
-                return;
-            }
-            if (auto e = parse_emcy(f); e && e->node == o_.node[i]) {
-                d.emcy = e->code; // 0x0000 = error reset / no error
-                return;
-            }
-            if (auto h = parse_heartbeat(f); h && h->node == o_.node[i]) {
-                d.last_heartbeat = t;
-                return;
-            }
-        }
-        // Anything else on the bus (other nodes, stray SDO answers) is not ours.
+        // Anything not the drives' (other nodes, stray SDO answers) is not ours.
+        for (int i = 0; i < 2; ++i)
+            if (take_frame(drive_[i], o_.node[i], f, t)) return;
     }
 
     void publish(SampleSink& sink, int64_t t, const seat::RateEstimator& r, bool missing) {
@@ -443,19 +431,10 @@ private:
         } else {
             s.flags |= FOVEA_SEAT_COMM_LOSS;
         }
-        bool enabled = true, homed = true;
-        for (const Drive& d : drive_) {
-            enabled = enabled && d.state == State402::OperationEnabled;
-            if (d.state == State402::Fault || d.state == State402::FaultReactionActive || d.emcy) s.flags |= FOVEA_SEAT_FAULT;
-            if (d.statusword & kSwInternalLimit) s.flags |= FOVEA_SEAT_LIMIT;
-            if (d.state == State402::QuickStopActive ||
-                (o_.estop_bit >= 0 && (d.statusword >> o_.estop_bit) & 1u))
-                s.flags |= FOVEA_SEAT_ESTOP;
-            homed = homed && o_.homed_bit >= 0 && ((d.statusword >> o_.homed_bit) & 1u);
-            if (d.emcy && !s.fault_code) s.fault_code = d.emcy;
-        }
-        if (enabled) s.flags |= FOVEA_SEAT_ENABLED;
-        if (homed) s.flags |= FOVEA_SEAT_HOMED;
+        const DriveFeedback fb[2] = {drive_[0], drive_[1]};
+        const SeatStatus st = seat_status(fb, o_.homed_bit, o_.estop_bit);
+        s.flags |= st.flags;
+        s.fault_code = st.fault_code;
         sp_.fill(s);
         for (Drive& d : drive_) d.fresh = false;
         sink.publish(0, &s);

@@ -23,6 +23,12 @@ struct RangeScale {
     }
 };
 
+// The smallest |counts per degree| a configuration may give: one count is
+// at most 1000 deg, so any 32-bit count (and its rate over 0.1 ms) decodes to
+// degrees a seat.state float holds (a denormal per_deg made every count inf).
+constexpr double kMinCountsPerDeg = 1e-3;
+inline bool counts_per_deg_ok(double per_deg) { return std::fabs(per_deg) >= kMinCountsPerDeg; }
+
 struct LinearScale {
     double per_deg = 100; // counts per degree
     double offset = 0;    // counts at 0 deg

@@ -80,6 +80,13 @@ Feedback decode_feedback(const RegisterMap& m, const Block& b, const uint16_t* r
     return f;
 }
 
+void fill_measured(const Feedback& fb, const seat::RateEstimator& r, fovea_seat_state& s) {
+    s.flags |= fb.flags | (r.moving() ? FOVEA_SEAT_MOVING : 0);
+    s.fault_code = fb.alarm;
+    s.pitch_deg = float(fb.pitch), s.roll_deg = float(fb.roll);
+    s.pitch_rate_dps = float(r.pitch_rate()), s.roll_rate_dps = float(r.roll_rate());
+}
+
 uint16_t status_word(const RegisterMap& m, uint32_t flags) {
     uint16_t w = 0;
     auto set = [&](uint32_t flag, int b) {

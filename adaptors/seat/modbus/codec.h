@@ -19,6 +19,7 @@
 #include <string_view>
 
 #include "common/scale.h"
+#include "common/seat_axes.h"
 
 namespace fovea::seat_modbus {
 
@@ -64,6 +65,11 @@ struct Feedback {
 };
 // regs holds b.count registers read from b.start.
 Feedback decode_feedback(const RegisterMap& m, const Block& b, const uint16_t* regs);
+// The measured half of a seat.state from one feedback block and the rates
+// so far (the caller has updated r with fb's attitude): attitude, rates,
+// flags (MOVING from r), the alarm as fault code. Pure, so the adaptor and
+// the fuzz target (fuzz/fuzz_seat_modbus.cpp) run the same code.
+void fill_measured(const Feedback& fb, const seat::RateEstimator& r, fovea_seat_state& s);
 // The status word for FOVEA_SEAT_* flags (emulator side).
 uint16_t status_word(const RegisterMap& m, uint32_t flags);
 

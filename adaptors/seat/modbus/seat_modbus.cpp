@@ -128,7 +128,9 @@ Options parse(const DeviceConfig& cfg) {
     if (!seat_modbus::parse_value_type(vt, m.type))
         config_fail(f, t.get("value_type"), "value_type", "expected \"int16\", \"uint16\" or \"int32\"");
     m.counts_per_deg = get_or<double>(t, f, "counts_per_deg", 100.0, -1e9, 1e9);
-    if (m.counts_per_deg == 0) config_fail(f, t.get("counts_per_deg"), "counts_per_deg", "must not be 0");
+    if (!seat::counts_per_deg_ok(m.counts_per_deg))
+        config_fail(f, t.get("counts_per_deg"), "counts_per_deg",
+                    "must be at least 0.001 in magnitude (one count at most 1000 deg)");
     m.counts_offset = get_or<double>(t, f, "counts_offset", 0.0, -1e9, 1e9);
     if (seat_modbus::feedback_block(m).count > MODBUS_MAX_READ_REGISTERS)
         config_fail(f, &t, "actual_registers", "actual, status and alarm registers must lie within 125 registers of each other");
@@ -242,9 +244,7 @@ public:
                 const seat_modbus::Feedback fb = seat_modbus::decode_feedback(o_.map, block_, regs);
                 meas[0] = fb.pitch, meas[1] = fb.roll;
                 rates.update(t, meas[0], meas[1]);
-                s.flags = fb.flags | (rates.moving() ? FOVEA_SEAT_MOVING : 0), s.fault_code = fb.alarm;
-                s.pitch_deg = float(meas[0]), s.roll_deg = float(meas[1]);
-                s.pitch_rate_dps = float(rates.pitch_rate()), s.roll_rate_dps = float(rates.roll_rate());
+                seat_modbus::fill_measured(fb, rates, s);
             }
             if (got) last_ok = t;
             // Any late, missing or garbled reply flags the tick, the setpoint's
