@@ -28,7 +28,7 @@ std::string candump_line(int64_t t_ns, const CanFrame& f, bool tx) {
     char data[17] = {};
     for (int i = 0; i < f.len; ++i) std::snprintf(data + 2 * i, 3, "%02X", f.data[i]);
     char line[96];
-    std::snprintf(line, sizeof line, "(%" PRId64 ".%06" PRId64 ") can0 %03X#%s %c", t_ns / 1'000'000'000,
+    std::snprintf(line, sizeof line, "(%010" PRId64 ".%06" PRId64 ") can0 %03X#%s %c", t_ns / 1'000'000'000,
                   t_ns % 1'000'000'000 / 1000, unsigned(f.id), data, tx ? 'T' : 'R');
     return line;
 }
