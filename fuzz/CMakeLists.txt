@@ -23,8 +23,9 @@ fovea_fuzzer(fob SOURCES fuzz_fob.cpp LIBS fovea::codec_fob)
 fovea_fuzzer(hid_descriptor SOURCES fuzz_hid_descriptor.cpp LIBS fovea::codec_hid)
 fovea_fuzzer(hid_report SOURCES fuzz_hid_report.cpp LIBS fovea::codec_hid)
 fovea_fuzzer(mouse SOURCES fuzz_mouse.cpp LIBS fovea::codec_mouse)
-# The motion seat's codecs: CANopen frames from the drives, Modbus feedback registers.
+# The motion seat's codecs: CANopen frames from the drives, Modbus feedback registers, serial feedback strings.
 fovea_fuzzer(seat_canopen SOURCES fuzz_seat_canopen.cpp LIBS fovea::codec_seat_canopen)
+fovea_fuzzer(seat_serial SOURCES fuzz_seat_serial.cpp LIBS fovea::codec_seat_serial)
 fovea_fuzzer(seat_modbus SOURCES fuzz_seat_modbus.cpp LIBS fovea::codec_seat_modbus)
 # Files: device logs, CAN logs (candump), the daemon's configuration.
 fovea_fuzzer(device_log SOURCES fuzz_device_log.cpp LIBS fovea::transport)

@@ -65,6 +65,15 @@ size_t count_words(const std::string& list) {
     for (char c : list) n += c == ',';
     return n;
 }
+// KEY = "VALUE" from the log's Fovea-Config line ("" if absent).
+std::string config_string(const LogHeader& h, const std::string& key) {
+    auto it = h.fields.find("Fovea-Config");
+    if (it == h.fields.end()) return "";
+    size_t a = it->second.find(key + " = \"");
+    if (a == std::string::npos) return "";
+    a += key.size() + 4;
+    return it->second.substr(a, it->second.find('"', a) - a);
+}
 std::string smi_format(const LogHeader& h) {
     auto it = h.fields.find("Fovea-Config");
     if (it == h.fields.end()) return "%ET %TU %SX %SY %DX %DY %PD";
@@ -134,6 +143,13 @@ void device_logs(const fs::path& src) {
         const auto payload = to_host(e.path(), &h);
         if (h.device == "seat_modbus") {
             modbus_log(stem, payload, h.transport == "tcp");
+        } else if (h.device == "seat_serial") {
+            // fuzz_seat_serial's input: binary, 16 bits (the driver's default), a
+            // 16-byte read, the log's feedback template, then what the seat sent.
+            const std::string f = config_string(h, "feedback") + "\n";
+            Bytes head{uint8_t(8 << 2), 15};
+            head.insert(head.end(), f.begin(), f.end());
+            put("seat_serial", stem, joined(payload, head));
         } else if (h.device == "iscan") {
             const size_t words = count_words(h.settings["words"]);
             put("iscan", stem, joined(payload, {uint8_t(words - 1), 1, 16}));
