@@ -112,9 +112,9 @@ int run_latency(const LatencyOptions& o) {
         "[udp]\nport = 0\n\n[[device]]\nname = \"bench\"\ndriver = \"synthetic\"\nmode = \"random\"\n"
         "rate_hz = {}\nnoise_deg = 0.1\n", rate);
     std::string bindir = self_dir();
-    // A spinning reader must own its core, or the writer it waits for queues
-    // behind it: for that phase the daemon goes to CPU 0 and the reader to the
-    // others. Waiting readers run unpinned (a pinned, idle vCPU wakes slowly).
+    // A spinning (or paced) reader must own its core, or the writer it waits
+    // for queues behind it: for those phases the daemon goes to CPU 0 and the
+    // reader to the others. Waiting readers run unpinned (a pinned, idle vCPU wakes slowly).
     const int ncpu = int(std::thread::hardware_concurrency());
     const bool pin = ncpu >= 2 && o.pin;
     Cpus all_cpus, daemon_cpus{0}, spin_cpus;
@@ -132,9 +132,11 @@ int run_latency(const LatencyOptions& o) {
     };
     json out;
     for (const char* mode : {"shm_wait", "shm_spin", "shm_paced", "udp"}) {
-        const bool spin = pin && std::string(mode) == "shm_spin";
-        // A spinning reader keeps its own core awake; the daemon's core needs the spinner.
-        KeepAwake awake(o.keep_awake, spin ? daemon_cpus : Cpus{});
+        // A paced reader polls too (from just before each record is due).
+        const bool spin = pin && (std::string(mode) == "shm_spin" || std::string(mode) == "shm_paced");
+        // A spinning reader keeps its own core awake; the daemon's core needs the
+        // spinner (a paced reader's core idles while its timer runs: it gets one too).
+        KeepAwake awake(o.keep_awake, std::string(mode) == "shm_spin" && spin ? daemon_cpus : Cpus{});
         if (spin) set_process_affinity(d.pid, daemon_cpus);
         std::string text = run_capture(reader(mode), spin ? spin_cpus : Cpus{});
         if (spin) set_process_affinity(d.pid, all_cpus);
