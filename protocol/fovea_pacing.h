@@ -12,8 +12,10 @@
  * average; after that an alpha-beta filter follows the phase (1/8 of each
  * error) and the period (1/64), and one late record barely moves either.
  * The margin starts at period/8 and stays in [20 µs, period/2]: doubled when
- * the timer woke after the record was in, shrunk by 1/16 when the record came
- * during the poll.
+ * the timer woke after the record was in, shrunk by 1/64 when the record came
+ * during the poll. (Doubling and shrinking settle where about 1 wait in 45
+ * oversleeps, ln 2 = 44 ln(64/63); with 1/16 it was 1 in 12, and each
+ * oversleep costs that record some latency.)
  */
 #ifndef FOVEA_PACING_H
 #define FOVEA_PACING_H
@@ -92,7 +94,7 @@ static inline int64_t fovea_pacing_give_up(const fovea_pacing *p)
 /* The timer woke after the record was in: wake earlier next time. */
 static inline void fovea_pacing_overslept(fovea_pacing *p) { p->margin_ns = fovea_pacing_clamp(p, p->margin_ns * 2); }
 /* The record came while polling: creep back towards less polling. */
-static inline void fovea_pacing_caught(fovea_pacing *p) { p->margin_ns = fovea_pacing_clamp(p, p->margin_ns - p->margin_ns / 16); }
+static inline void fovea_pacing_caught(fovea_pacing *p) { p->margin_ns = fovea_pacing_clamp(p, p->margin_ns - p->margin_ns / 64); }
 
 #ifdef __cplusplus
 }

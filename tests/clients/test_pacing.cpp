@@ -100,7 +100,7 @@ TEST(Pacing, CatchingShrinksTheMarginSlowlyDownTo20Us) {
     Pacing p = learnt();
     const int64_t m0 = p.margin_ns();
     p.caught();
-    EXPECT_EQ(p.margin_ns(), m0 - m0 / 16);
+    EXPECT_EQ(p.margin_ns(), m0 - m0 / 64);
     for (int i = 0; i < 1000; ++i) p.caught();
     EXPECT_EQ(p.margin_ns(), Pacing::kMinMarginNs);
 }

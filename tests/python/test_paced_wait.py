@@ -65,7 +65,7 @@ def test_the_margin_doubles_on_oversleep_and_creeps_back():
     assert p.give_up_ns() == p.due_ns() + PERIOD // 2
     q = learnt()
     q.caught()
-    assert q.margin_ns == m0 - m0 // 16
+    assert q.margin_ns == m0 - m0 // 64
     for _ in range(1000):
         q.caught()
     assert q.margin_ns == MIN_MARGIN_NS

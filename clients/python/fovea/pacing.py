@@ -74,7 +74,7 @@ class Pacing:
         self.margin_ns = self._clamp(self.margin_ns * 2)
 
     def caught(self) -> None:
-        self.margin_ns = self._clamp(self.margin_ns - _div(self.margin_ns, 16))
+        self.margin_ns = self._clamp(self.margin_ns - _div(self.margin_ns, 64))
 
     def _clamp(self, m: int) -> int:
         hi = max(_div(self.period_ns, 2), MIN_MARGIN_NS)
