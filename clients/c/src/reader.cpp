@@ -1,6 +1,6 @@
 // Stream readers over the shared-memory rings: latest, read-new with loss
-// count, and futex, spin or paced waits. Never writes to the segment (but
-// for the wait file's counts).
+// count, and futex, spin or paced waits. Never writes to the segment; the
+// wait file's counts are the only shared memory it writes.
 #include <sys/prctl.h>
 #include <time.h>
 
