@@ -2,8 +2,8 @@
  * The paced wait's arithmetic (docs/protocol.md §4.5, "Paced"): from a
  * stream's record times, when its next record is due and how early a reader
  * should stop sleeping for it. Plain C, no clock and no system calls, so the
- * same rules serve libfovea's fovea_wait_paced, the daemon's UDP publisher
- * and any other reader, and are tested with made-up times.
+ * same rules serve libfovea's fovea_wait_paced and any other reader (the
+ * Python client mirrors them), and are tested with made-up times.
  *
  * Devices are clocked: record k comes at about t0 + k * period, each one late
  * by its own jitter. Predicting from the last record's stamp would carry that
