@@ -40,15 +40,20 @@ TEST(Demand, FilterIdleWithoutSubscribersAndStartsWithinOneSample) {
     auto filtered = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE_FILTERED);
     fovea_shm_header before = c.header();
     EXPECT_EQ(before.streams[FOVEA_STREAM_GAZE_FILTERED].write_seq, 0u);
+    const uint64_t raw_asked = before.streams[FOVEA_STREAM_GAZE].write_seq;
     c.subscribe(FOVEA_STREAM_GAZE_FILTERED); // returns after the daemon switched the stage on
     uint64_t raw_next = c.header().streams[FOVEA_STREAM_GAZE].write_seq;
     ASSERT_TRUE(filtered.wait(std::chrono::milliseconds(1000)));
     fovea_gaze_sample buf[16];
     auto got = filtered.read_new(buf);
     ASSERT_FALSE(got.empty());
-    // The first filtered record comes from at most one raw sample after the ack.
+    // The first filtered record comes from at most one raw sample after the
+    // ack, and from none published before the request. (Not "at most one
+    // before the ack was read": the daemon switches the stage on before it
+    // answers, and a client slow to read write_seq after the answer, as under
+    // ASan, sees more raw samples than one since the switch.)
     EXPECT_LE(got[0].source_seq, raw_next + 1);
-    EXPECT_GE(got[0].source_seq + 1, raw_next);
+    EXPECT_GE(got[0].source_seq, raw_asked);
     EXPECT_TRUE(filter_active(d));
     EXPECT_EQ(d.status()["streams"][FOVEA_STREAM_GAZE_FILTERED]["demand"], 1);
 
