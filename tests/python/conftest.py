@@ -13,6 +13,15 @@ import fovea
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD = pathlib.Path(os.environ.get("FOVEA_BUILD_DIR", ROOT / "build"))
+
+
+def sanitized_build() -> bool:
+    """True for a build made by make test-asan/test-tsan (its memory use is the sanitizer's)."""
+    try:
+        cache = (BUILD / "CMakeCache.txt").read_text()
+    except OSError:
+        return False
+    return any(line.startswith("CMAKE_CXX_FLAGS:") and "-fsanitize" in line for line in cache.splitlines())
 FOVEAD = BUILD / "bin" / "fovead"
 
 TARGETS = ((0.25, 0.5), (0.75, 0.5))  # the scripted gaze path, normalized screen units

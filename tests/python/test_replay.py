@@ -13,7 +13,7 @@ import pytest
 
 import fovea
 
-from conftest import BUILD, scripted_config
+from conftest import BUILD, sanitized_build, scripted_config
 
 pyxdf = pytest.importorskip("pyxdf", reason="pyxdf not installed (scripts/bootstrap.sh installs it)")
 FOVEA = BUILD / "bin" / "fovea"
@@ -139,6 +139,8 @@ def test_a_long_recording_replays_in_memory_that_does_not_grow_with_it(tmp_path)
     fixture = BUILD / "bin" / "xdf_fixture"
     if not FOVEA.exists() or not fixture.exists():
         pytest.skip(f"{FOVEA} or {fixture} not built")
+    if sanitized_build():  # ASan's shadow memory and quarantine (up to 256 MB of freed blocks) are in the RSS
+        pytest.skip("a sanitized build's peak RSS is the sanitizer's, not the reader's (make test checks it)")
     session = tmp_path / "long.xdf"
     subprocess.run([str(fixture), "session", str(session), "240", "2000"], check=True, timeout=120)
     assert session.stat().st_size > 100e6
