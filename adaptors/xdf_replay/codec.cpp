@@ -49,19 +49,12 @@ template <class Record> void TimeQueue<Record>::insert(const Record &r)
 ReplayReader::ReplayReader(std::string path, const std::string &gaze_stream, const std::string &head_stream)
     : path_(std::move(path))
 {
-    try {
-        outline_ = xdf::read_outline(path_);
-    } catch (const xdf::Error &e) {
-        throw std::runtime_error(e.what());
-    }
+    outline_ = xdf::read_outline(path_); // xdf::Error is a std::runtime_error naming the file
     gaze_ = gaze_stream.empty() ? nullptr : outline_.find(gaze_stream);
     head_ = head_stream.empty() ? nullptr : outline_.find(head_stream);
-    if (!gaze_ && !head_) {
-        std::string have;
-        for (const auto &s : outline_.streams) have += (have.empty() ? "" : ", ") + s.header.name;
+    if (!gaze_ && !head_)
         throw std::runtime_error(path_ + ": the recording has no \"" + gaze_stream + "\" or \"" + head_stream +
-                                 "\" stream to replay (it has: " + (have.empty() ? "no streams" : have) + ")");
-    }
+                                 "\" stream to replay (it has: " + outline_.stream_names() + ")");
     if (gaze_) gaze_layout_ = check_layout(gaze_->header, FOVEA_REC_GAZE, path_);
     if (head_) head_layout_ = check_layout(head_->header, FOVEA_REC_HEAD_POSE, path_);
     if (gaze_count() == 0 && head_count() == 0) throw std::runtime_error(path_ + ": the recorded streams hold no samples");
@@ -79,12 +72,8 @@ void ReplayReader::rewind()
 {
     chunks_.reset();
     src_.reset();
-    try {
-        src_ = std::make_unique<xdf::Source>(path_);
-        chunks_ = std::make_unique<xdf::ChunkReader>(*src_);
-    } catch (const xdf::Error &e) {
-        throw std::runtime_error(e.what());
-    }
+    src_ = std::make_unique<xdf::Source>(path_);
+    chunks_ = std::make_unique<xdf::ChunkReader>(*src_);
     eof_ = false;
     gaze_q_.clear();
     head_q_.clear();
@@ -94,13 +83,9 @@ void ReplayReader::rewind()
 
 void ReplayReader::read_chunk()
 {
-    try {
-        if (!chunks_->next(chunk_)) {
-            eof_ = true;
-            return;
-        }
-    } catch (const xdf::Error &e) {
-        throw std::runtime_error(e.what());
+    if (!chunks_->next(chunk_)) {
+        eof_ = true;
+        return;
     }
     if (chunk_.tag != xdf::Tag::samples || (chunk_.stream != gaze_index_ && chunk_.stream != head_index_)) return;
     const bool gaze = chunk_.stream == gaze_index_;

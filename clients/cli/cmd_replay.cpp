@@ -109,12 +109,9 @@ int cmd_replay(const Args& a) {
             std::fprintf(stderr, "fovea replay: warning: %s: %s; replaying what comes before it\n", s.path.c_str(),
                          p.c_str());
         const xdf::StreamOutline* src = rec.find("gaze") ? rec.find("gaze") : rec.find("head");
-        if (!src) {
-            std::string have;
-            for (const auto& st : rec.streams) have += (have.empty() ? "" : ", ") + st.header.name;
+        if (!src)
             throw std::runtime_error(s.path + ": the recording has no \"gaze\" or \"head\" stream to replay (it has: " +
-                                     (have.empty() ? "no streams" : have) + ")");
-        }
+                                     rec.stream_names() + ")");
         if (src->samples == 0) throw std::runtime_error(s.path + ": stream \"" + src->header.name + "\" holds no samples");
         const uint64_t total = src->samples;
         const double span = src->t_max - src->t_min;

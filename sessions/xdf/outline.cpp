@@ -13,6 +13,13 @@ const StreamOutline *Outline::find(std::string_view name) const
     return nullptr;
 }
 
+std::string Outline::stream_names() const
+{
+    std::string have;
+    for (const StreamOutline &s : streams) have += (have.empty() ? "" : ", ") + s.header.name;
+    return have.empty() ? "no streams" : have;
+}
+
 Outline read_outline(const std::string &path)
 {
     try {

@@ -21,6 +21,8 @@ struct Outline {
     uint64_t bytes = 0, bytes_read = 0;
 
     const StreamOutline *find(std::string_view name) const;
+    // "gaze, head, events", or "no streams": for messages that list them.
+    std::string stream_names() const;
 };
 
 // Throws Error naming the path, as read_file() does.
