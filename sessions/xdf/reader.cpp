@@ -5,7 +5,6 @@
 #include <cerrno>
 #include <fcntl.h>
 #include <sys/mman.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 namespace fovea::xdf {
@@ -66,14 +65,7 @@ Recording collect(ChunkReader &r)
 Recording read_file(const std::string &path)
 {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
-    struct stat st{};
-    if (::fstat(fd, &st) != 0) {
-        const int err = errno;
-        ::close(fd);
-        throw Error(path + ": cannot stat: " + std::strerror(err));
-    }
-    const auto size = static_cast<size_t>(st.st_size);
+    const auto size = static_cast<size_t>(opened_file_size(fd, path));
     if (size == 0) {
         ::close(fd);
         throw Error(path + ": not an XDF file: it is empty");

@@ -14,16 +14,21 @@ Source::Source(const std::string &path, size_t window)
 {
 }
 
-Source::Source(int fd, std::string name, size_t window) : fd_(fd), name_(std::move(name)), window_(std::max<size_t>(window, 16))
+uint64_t opened_file_size(int fd, const std::string &name)
 {
-    if (fd_ < 0) throw Error(name_ + ": cannot open: " + std::strerror(errno));
+    if (fd < 0) throw Error(name + ": cannot open: " + std::strerror(errno));
     struct stat st{};
-    if (::fstat(fd_, &st) != 0) {
+    if (::fstat(fd, &st) != 0) {
         const int err = errno;
-        ::close(fd_);
-        throw Error(name_ + ": cannot stat: " + std::strerror(err));
+        ::close(fd);
+        throw Error(name + ": cannot stat: " + std::strerror(err));
     }
-    size_ = static_cast<uint64_t>(st.st_size);
+    return static_cast<uint64_t>(st.st_size);
+}
+
+Source::Source(int fd, std::string name, size_t window)
+    : size_(opened_file_size(fd, name)), fd_(fd), name_(std::move(name)), window_(std::max<size_t>(window, 16))
+{
 }
 
 Source::~Source()

@@ -17,6 +17,10 @@ struct IoError : Error {
     using Error::Error;
 };
 
+// The size of fd, a file just opened for name (fd < 0: the open failed, and
+// errno says why). On failure fd is closed and an Error names the file.
+uint64_t opened_file_size(int fd, const std::string &name);
+
 class Source {
   public:
     static constexpr size_t kWindow = size_t(1) << 20;
