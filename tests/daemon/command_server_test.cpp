@@ -44,6 +44,40 @@ fovea_command set_target(uint64_t seq) {
     return c;
 }
 
+// One byte carrying one file descriptor (SCM_RIGHTS), both ways.
+struct FdMessage {
+    char byte = 0;
+    iovec iov{&byte, 1};
+    alignas(cmsghdr) char ctl[CMSG_SPACE(sizeof(int))] = {};
+    msghdr m{};
+    FdMessage() {
+        m.msg_iov = &iov;
+        m.msg_iovlen = 1;
+        m.msg_control = ctl;
+        m.msg_controllen = sizeof ctl;
+    }
+    FdMessage(const FdMessage&) = delete;
+};
+
+bool send_fd(int sock, int fd) {
+    FdMessage f;
+    cmsghdr* cm = CMSG_FIRSTHDR(&f.m);
+    cm->cmsg_level = SOL_SOCKET;
+    cm->cmsg_type = SCM_RIGHTS;
+    cm->cmsg_len = CMSG_LEN(sizeof(int));
+    std::memcpy(CMSG_DATA(cm), &fd, sizeof fd);
+    return sendmsg(sock, &f.m, 0) == 1;
+}
+
+// The descriptor a send_fd put on sock, or -1 (nothing there yet).
+int recv_fd(int sock) {
+    FdMessage f;
+    int fd = -1;
+    if (recvmsg(sock, &f.m, MSG_DONTWAIT) == 1 && CMSG_FIRSTHDR(&f.m))
+        std::memcpy(&fd, CMSG_DATA(CMSG_FIRSTHDR(&f.m)), sizeof fd);
+    return fd;
+}
+
 class CommandServerTest : public ::testing::Test {
 protected:
     void SetUp() override {
@@ -102,36 +136,13 @@ protected:
             if (setresgid(gid, gid, gid) != 0 || setresuid(uid, uid, uid) != 0) _exit(2);
             int fd = connect_fd();
             if (fd < 0) _exit(3);
-            char byte = 0;
-            iovec iov{&byte, 1};
-            alignas(cmsghdr) char ctl[CMSG_SPACE(sizeof(int))] = {};
-            msghdr m{};
-            m.msg_iov = &iov;
-            m.msg_iovlen = 1;
-            m.msg_control = ctl;
-            m.msg_controllen = sizeof ctl;
-            cmsghdr* cm = CMSG_FIRSTHDR(&m);
-            cm->cmsg_level = SOL_SOCKET;
-            cm->cmsg_type = SCM_RIGHTS;
-            cm->cmsg_len = CMSG_LEN(sizeof(int));
-            std::memcpy(CMSG_DATA(cm), &fd, sizeof fd);
-            _exit(sendmsg(sp[1], &m, 0) == 1 ? 0 : 4);
+            _exit(send_fd(sp[1], fd) ? 0 : 4);
         }
         close(sp[1]);
         int status = -1;
         waitpid(pid, &status, 0);
         EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
-        char byte;
-        iovec iov{&byte, 1};
-        alignas(cmsghdr) char ctl[CMSG_SPACE(sizeof(int))] = {};
-        msghdr m{};
-        m.msg_iov = &iov;
-        m.msg_iovlen = 1;
-        m.msg_control = ctl;
-        m.msg_controllen = sizeof ctl;
-        int fd = -1;
-        if (recvmsg(sp[0], &m, MSG_DONTWAIT) == 1 && CMSG_FIRSTHDR(&m))
-            std::memcpy(&fd, CMSG_DATA(CMSG_FIRSTHDR(&m)), sizeof fd);
+        const int fd = recv_fd(sp[0]);
         close(sp[0]);
         if (fd >= 0) fds_.push_back(fd);
         spin();
