@@ -22,18 +22,23 @@ json probe(std::vector<std::string> args) {
     return json::parse(out.str());
 }
 std::string verdict(const json& j, const char* cap) { return j["capabilities"][cap]["verdict"]; }
-} // namespace
-
-TEST(Probe, IscanBinocularWithPupil) {
-    std::string link = unique_path("probe-iscan");
-    sim::IscanEmuOptions o;
+// fovea probe of an emulated ISCAN on its own pty (emulator options o,
+// link set here), claimed at 240 Hz with both eyes' words and pupils.
+json probe_iscan(const std::string& name, sim::IscanEmuOptions o) {
+    std::string link = unique_path(name);
     o.serial.link = link;
-    o.serial.rate_hz = 240;
     sim::IscanEmulator e(o);
     e.start();
     Background b([&](std::atomic<bool>& s) { e.run(s); });
-    json j = probe({"iscan", "path=\"" + link + "\"", "rate_hz=240",
-                    "words=[\"por_h\",\"por_v\",\"pupil_d\",\"por_h2\",\"por_v2\",\"pupil_d2\"]"});
+    return probe({"iscan", "path=\"" + link + "\"", "rate_hz=240",
+                  "words=[\"por_h\",\"por_v\",\"pupil_d\",\"por_h2\",\"por_v2\",\"pupil_d2\"]"});
+}
+} // namespace
+
+TEST(Probe, IscanBinocularWithPupil) {
+    sim::IscanEmuOptions o;
+    o.serial.rate_hz = 240;
+    json j = probe_iscan("probe-iscan", o);
     EXPECT_EQ(verdict(j, "gaze"), "ok");
     EXPECT_EQ(verdict(j, "binocular"), "ok");
     EXPECT_EQ(verdict(j, "pupil"), "ok");
@@ -43,32 +48,20 @@ TEST(Probe, IscanBinocularWithPupil) {
 
 TEST(Probe, IscanSlowerThanClaimedIsOff) {
     // The tracker sends 150 Hz where 240 are claimed: the rate verdict says so.
-    std::string link = unique_path("probe-iscan-slow");
     sim::IscanEmuOptions o;
-    o.serial.link = link;
     o.serial.rate_hz = 150;
-    sim::IscanEmulator e(o);
-    e.start();
-    Background b([&](std::atomic<bool>& s) { e.run(s); });
-    json j = probe({"iscan", "path=\"" + link + "\"", "rate_hz=240",
-                    "words=[\"por_h\",\"por_v\",\"pupil_d\",\"por_h2\",\"por_v2\",\"pupil_d2\"]"});
+    json j = probe_iscan("probe-iscan-slow", o);
     EXPECT_EQ(j["rate"]["verdict"], "off by more than 20%") << j.dump();
     EXPECT_NEAR(j["rate"]["measured_hz"].get<double>(), 150, 30) << j.dump();
 }
 
 TEST(Probe, IscanOutageIsReportedApartFromTheRate) {
     // The tracker stops for 300 ms mid-probe: an outage, not a slow rate.
-    std::string link = unique_path("probe-iscan-stall");
     sim::IscanEmuOptions o;
-    o.serial.link = link;
     o.serial.rate_hz = 240;
     o.serial.faults.stall_at_s = 0.3;
     o.serial.faults.stall_ms = 300;
-    sim::IscanEmulator e(o);
-    e.start();
-    Background b([&](std::atomic<bool>& s) { e.run(s); });
-    json j = probe({"iscan", "path=\"" + link + "\"", "rate_hz=240",
-                    "words=[\"por_h\",\"por_v\",\"pupil_d\",\"por_h2\",\"por_v2\",\"pupil_d2\"]"});
+    json j = probe_iscan("probe-iscan-stall", o);
     EXPECT_EQ(j["rate"]["verdict"], "ok") << j.dump();
     EXPECT_EQ(j["rate"]["clock"], "host") << "ISCAN records carry no device time";
     EXPECT_GE(j["rate"]["outages"].get<int>(), 1) << j.dump();
