@@ -1,7 +1,6 @@
 // One reader process of the latency bench: observes records of the raw gaze
 // stream and prints {"n","p50_us","p90_us","p99_us"} of stamp -> observe, the
 // CPU it used (share of one core) and, for shm_paced, what its waits did.
-#include <sys/resource.h>
 #include <time.h>
 
 #include <algorithm>
@@ -10,6 +9,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "cpu_time.h"
 #include "fovea/fovea.hpp"
 #include "fovea_os.h"
 #include "latency.h"
@@ -19,12 +19,6 @@ namespace fovea::bench {
 
 namespace {
 constexpr size_t kWarmup = 200; // first records include page faults and wake-up of caches
-
-double cpu_seconds() { // this process's user + system time
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
-    return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
-}
 } // namespace
 
 int run_reader(const ReaderOptions& o) {
@@ -69,7 +63,7 @@ int run_reader(const ReaderOptions& o) {
         return 1;
     }
     nlohmann::json out = summary_us(std::move(lat));
-    out["cpu"] = std::round(cpu_seconds() / seconds * 1000) / 1000; // of one core, over the phase
+    out["cpu"] = std::round(process_cpu_seconds() / seconds * 1000) / 1000; // of one core, over the phase
     if (paced.size) {
         const double waits = double(std::max<uint64_t>(paced.waits, 1));
         out["paced"] = {{"period_us", double(paced.period_ns) * 1e-3}, {"margin_us", double(paced.margin_ns) * 1e-3},

@@ -8,7 +8,6 @@
 //   replay_fast: the replay daemon publishing them flat out (samples/s), and
 //     its peak RSS (VmHWM: the streaming reader keeps it flat in the length)
 #include <signal.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,6 +23,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "cpu_time.h"
 #include "sessions/record/recorder.h"
 #include "stats.h"
 #include "subprocess.h"
@@ -34,12 +34,6 @@ using nlohmann::json;
 using namespace fovea;
 
 namespace {
-
-double cpu_s() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + double(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
-}
 
 double pct(const std::vector<float>& v, double p) { // bench/common/stats.h's percentile, on floats
     std::vector<double> d(v.begin(), v.end());
@@ -78,12 +72,12 @@ json record(const std::string& rt, const std::string& path, double seconds, bool
     o.path = path;
     o.sync = sync;
     sessions::Recorder rec(c, o);
-    const double c0 = cpu_s();
+    const double c0 = bench::process_cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
     while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds) rec.step(10);
     rec.finish();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double cpu = cpu_s() - c0;
+    const double cpu = bench::process_cpu_seconds() - c0;
     const auto p = rec.progress();
     uint64_t n = 0, lost = 0;
     json per = json::object();
