@@ -94,7 +94,8 @@ std::optional<Sdo> parse_sdo(const CanFrame& f) {
     // last four bytes are reserved, not a value.
     const bool data = s.kind == Sdo::Download || s.kind == Sdo::UploadReply;
     s.size = data ? size : 0;
-    s.value = !data ? 0 : size ? mask(s.value, size) : s.value;
+    if (!data) s.value = 0;
+    else if (size) s.value = mask(s.value, size);
     return s;
 }
 
