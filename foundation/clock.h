@@ -13,11 +13,7 @@ namespace fovea {
 
 inline int64_t mono_ns() { return fovea_mono_ns(); }
 
-inline void sleep_until_ns(int64_t t) {
-    timespec ts{time_t(t / 1000000000), long(t % 1000000000)};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
-}
+inline void sleep_until_ns(int64_t t) { fovea_sleep_until_ns(t); }
 
 inline void sleep_for_ns(int64_t d) { sleep_until_ns(mono_ns() + d); }
 

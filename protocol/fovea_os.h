@@ -1,16 +1,19 @@
 /*
  * The few operating-system pieces every Fovea implementation (daemon, C
  * client, adaptors, tools) needs, in one place: the monotonic clock all
- * timestamps use, the default runtime folder, and futex wait/wake on the
- * ring's 32-bit notify words (docs/protocol.md §4.5). Linux, libc only.
+ * timestamps use and sleeps on it, the default runtime folder, and futex
+ * wait/wake on the ring's 32-bit notify words (docs/protocol.md §4.5).
+ * Linux, libc only.
  */
 #ifndef FOVEA_OS_H
 #define FOVEA_OS_H
 
+#include <errno.h>
 #include <linux/futex.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/prctl.h>
 #include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
@@ -25,6 +28,22 @@ static inline int64_t fovea_mono_ns(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+/* Sleeps until CLOCK_MONOTONIC reaches t_ns (a signal does not cut it short). */
+static inline void fovea_sleep_until_ns(int64_t t_ns)
+{
+    struct timespec ts = {(time_t)(t_ns / 1000000000), (long)(t_ns % 1000000000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
+    }
+}
+
+/* Gives the calling thread a 1 µs timer slack: for a thread whose timer
+ * sleeps are a clock (a timer-paced device, a paced waiter), where the
+ * default 50 µs would make every wake-up late by as much. Best effort. */
+static inline void fovea_precise_timers(void)
+{
+    prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
 }
 
 /* $FOVEA_RUNTIME_DIR, else $XDG_RUNTIME_DIR/fovea, else /run/fovea. */

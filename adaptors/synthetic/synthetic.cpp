@@ -1,7 +1,5 @@
 #include "synthetic.h"
 
-#include <sys/prctl.h>
-
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -133,7 +131,7 @@ public:
         sim::Observer obs(o_.observer); // restart = fresh, reproducible path
         // A timer-paced device: the default 50 µs timer slack would make a
         // 2 kHz tracker's samples jitter by a tenth of a period.
-        prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
+        fovea_precise_timers();
         const int64_t period = int64_t(std::llround(1e9 / o_.rate_hz));
         int64_t start = mono_ns();
         uint64_t k = 0;

@@ -1,7 +1,6 @@
 // Stream readers over the shared-memory rings: latest, read-new with loss
 // count, and futex, spin or paced waits. Never writes to the segment; the
 // wait file's counts are the only shared memory it writes.
-#include <sys/prctl.h>
 #include <time.h>
 
 #include <algorithm>
@@ -146,17 +145,14 @@ bool poll_until(const fovea_reader* r, int64_t until) {
 }
 
 // A timer sleep: nobody has to wake us, so the daemon's publish makes no
-// syscall. The thread's timer slack (50 µs by default) would make every
-// wake-up late by that much, so a paced waiter's thread gets 1 µs, once.
+// syscall. A paced waiter's thread gets precise timers, once.
 void sleep_until(int64_t t_ns) {
-    static thread_local bool slack_set = false;
-    if (!slack_set) {
-        prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL); // best effort: a failure only costs precision
-        slack_set = true;
+    static thread_local bool precise = false;
+    if (!precise) {
+        fovea_precise_timers();
+        precise = true;
     }
-    const struct timespec ts = {time_t(t_ns / 1'000'000'000), long(t_ns % 1'000'000'000)};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
+    fovea_sleep_until_ns(t_ns);
 }
 
 int paced_ok(fovea_reader* r, uint64_t fovea_wait_stats::*counter) {
