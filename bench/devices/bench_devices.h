@@ -6,10 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "keep_awake.h"
+
 namespace fovea::bench {
 
 nlohmann::json decode_cost(int records);
-// keep_awake: SCHED_IDLE spinners keep every vCPU out of idle meanwhile.
-nlohmann::json pty_latency(int samples, double rate_hz, const std::string& bin_dir, bool keep_awake);
+// keep_awake: how the CPUs are kept out of idle meanwhile (bench/common/keep_awake.h).
+nlohmann::json pty_latency(int samples, double rate_hz, const std::string& bin_dir, Awake keep_awake);
 
 } // namespace fovea::bench

@@ -6,8 +6,8 @@
 // real fovead owning the slave, read by a shared-memory client waiting on
 // the gaze stream's futex. The daemon's share is (c) minus (a); fovead's own
 // histograms split it into read -> record in the ring and read -> after the
-// wakes and the stage graph. keep_awake: SCHED_IDLE spinners keep the vCPUs
-// out of idle during every path (bench/common/keep_awake.h).
+// wakes and the stage graph. keep_awake: the CPUs are kept out of idle during
+// every path (bench/common/keep_awake.h).
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -226,12 +226,12 @@ nlohmann::json daemon_path(int samples, double rate, const std::string& link, co
 
 } // namespace
 
-nlohmann::json pty_latency(int samples, double rate, const std::string& bin_dir, bool keep_awake) {
+nlohmann::json pty_latency(int samples, double rate, const std::string& bin_dir, Awake keep_awake) {
     std::string link = fmt::format("/tmp/fovea-bench-pty-{}", getpid());
     KeepAwake awake(keep_awake);
     nlohmann::json out;
     out["rate_hz"] = rate;
-    out["keep_awake"] = keep_awake;
+    out["keep_awake"] = to_string(keep_awake);
     out["pty_write_to_read"] = plain_read(samples, rate, link);
     out["adaptor_in_process"] = adaptor_path(samples, rate, link);
     out["fovead_shm_client"] = daemon_path(samples, rate, link, bin_dir, "");

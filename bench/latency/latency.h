@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "keep_awake.h"
+
 namespace fovea::bench {
 
 struct LatencyOptions {
@@ -12,7 +14,7 @@ struct LatencyOptions {
     int readers = 0;      // 0 = the sweep 1, 8, 32
     bool pin = true;      // pin the spinning-reader phase
     bool json = false;    // one line instead of indented
-    bool keep_awake = false; // SCHED_IDLE spinners keep the vCPUs out of idle (see docs/benchmarks.md)
+    Awake keep_awake = Awake::off; // bench/common/keep_awake.h, docs/benchmarks.md
 };
 
 struct ReaderOptions {

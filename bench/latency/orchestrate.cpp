@@ -1,6 +1,6 @@
 // The latency bench: starts fovead with a synthetic tracker at the given
 // rate in a private runtime folder, runs reader processes phase by phase, and
-// prints one JSON object with shm_wait, shm_spin, udp, lsl (pylsl to pylsl), lsl_native and
+// prints one JSON object with shm_wait, shm_spin, shm_paced, udp, the machine's floor for them, lsl (pylsl to pylsl), lsl_native and
 // lsl_bridge (Fovea's gaze through `fovea lsl` / a Python bridge to a pylsl inlet) and the writer-cost
 // sweep over reader counts.
 #include <pthread.h>
@@ -24,6 +24,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "floor.h"
 #include "fovea/fovea.hpp"
 #include "keep_awake.h"
 #include "latency.h"
@@ -144,6 +145,10 @@ int run_latency(const LatencyOptions& o) {
         if (out[mode].is_discarded()) out[mode] = {{"error", "reader produced no result"}};
     }
 
+    // The same hand-offs with no Fovea code between, while the daemon and its
+    // tracker run as they did for the phases above.
+    out["floor"] = machine_floor(seconds, rate, o.keep_awake);
+
     // LSL reference: pylsl outlet -> inlet in two processes, loopback only.
     std::string py = python_for_lsl();
     std::string script = std::string(FOVEA_SOURCE_DIR) + "/bench/lsl_latency.py";
@@ -207,7 +212,7 @@ int run_latency(const LatencyOptions& o) {
     std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
     out["meta"] = {{"rate_hz", rate}, {"seconds_per_phase", seconds}, {"date", date},
                    {"spin_phase_pinned", pin},
-                   {"keep_awake", o.keep_awake},
+                   {"keep_awake", to_string(o.keep_awake)},
                    {"machine", fmt::format("{} {} {} cpus", u.machine, u.release, std::thread::hardware_concurrency())}};
     std::printf("%s\n", out.dump(o.json ? -1 : 2).c_str());
     return 0;

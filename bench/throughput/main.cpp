@@ -19,14 +19,15 @@ int main(int argc, char** argv) {
     app.add_option("--rounds", g.rounds, "rounds (the rate is their median)")->check(CLI::Range(1, 1000));
     app.add_option("--readers", w.readers, "reader counts of the writer-cost sweep");
     app.add_option("--seconds", w.seconds, "seconds per reader count")->check(CLI::Range(0.1, 600.0));
-    app.add_flag("--keep-awake", w.keep_awake,
-                 "writer-cost sweep with SCHED_IDLE spinners keeping the vCPUs out of idle (as latency --keep-awake)");
+    std::string keep_awake;
+    fovea::bench::add_keep_awake_option(app, keep_awake, "the writer-cost sweep");
     app.add_flag("--no-pin", no_pin, "do not pin the graph phase to CPU 0");
     app.add_flag("--no-callgrind", no_callgrind, "skip the instruction counts");
     app.add_option("--phase", phase, "(internal, for callgrind) run one phase: graph|publish")
         ->check(CLI::IsMember({"graph", "publish"}));
     CLI11_PARSE(app, argc, argv);
     g.pin = !no_pin;
+    w.keep_awake = fovea::bench::resolve_keep_awake(keep_awake);
     try {
         if (!phase.empty()) { // one measured run, nothing else
             g.graph = phase == "graph";

@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "keep_awake.h"
+
 namespace fovea::bench {
 
 struct GraphRateOptions {
@@ -32,7 +34,7 @@ struct WriterCostOptions {
     std::vector<int> readers{1, 8, 32, 64};
     double seconds = 2;  // per reader count
     double rate_hz = 2000;
-    bool keep_awake = false; // SCHED_IDLE spinners keep the vCPUs out of idle (bench/common/keep_awake.h)
+    Awake keep_awake = Awake::off; // bench/common/keep_awake.h
     bool paced = false;      // readers wait with fovea_wait_paced instead of the futex
 };
 nlohmann::json writer_cost(const WriterCostOptions& o);

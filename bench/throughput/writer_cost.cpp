@@ -134,7 +134,7 @@ nlohmann::json writer_cost(const WriterCostOptions& o) {
             row["reader_futex_waits_per_publish"] = per(futex_waits.load());
         }
         row["wake_syscalls_per_publish"] = std::round(double(seg.wake_calls(FOVEA_STREAM_GAZE)) / double(count) * 1000) / 1000;
-        row["keep_awake"] = o.keep_awake;
+        row["keep_awake"] = to_string(o.keep_awake);
         row["reads_per_reader_per_publish"] = std::round(double(got.load()) / double(n) / double(count) * 1000) / 1000;
         out.push_back(row);
     }

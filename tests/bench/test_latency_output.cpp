@@ -30,6 +30,13 @@ TEST(BenchLatency, PrintsEveryPhaseAsJson) {
                     pw["futex"].get<double>(),
                 1.0, 1e-9);
     for (const char* k : {"shm_wait", "shm_spin", "shm_paced"}) EXPECT_TRUE(j[k]["cpu"].is_number()) << k;
+    // The machine's floor for those phases, measured in the same run.
+    for (const char* k : {"futex_wake", "cache_line", "udp_loopback"}) {
+        ASSERT_TRUE(j["floor"].contains(k)) << j["floor"].dump();
+        EXPECT_GT(j["floor"][k]["n"].get<int>(), 0) << k;
+        EXPECT_TRUE(j["floor"][k]["p99_us"].is_number()) << k;
+    }
+    EXPECT_EQ(j["meta"]["keep_awake"], "off");
     ASSERT_TRUE(j.contains("lsl")); // a result, or the reason it was skipped
     EXPECT_TRUE(j["lsl"].contains("p50_us") || j["lsl"].contains("skipped")) << j["lsl"].dump();
     ASSERT_EQ(j["readers"].size(), 1u);
