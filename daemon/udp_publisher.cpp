@@ -348,13 +348,15 @@ void UdpPublisher::drain_streams(int64_t now) {
             lost_.fetch_add(end - cursor_[i] - d.slot_count);
             cursor_[i] = end - d.slot_count;
         }
-        for (; cursor_[i] < end; ++cursor_[i]) {
+        for (bool first = true; cursor_[i] < end; ++cursor_[i]) {
             fovea_ring_status st = fovea_ring_read(seg_.base(), &d, cursor_[i], rec, seg_.spec(i).record_size);
             if (st == FOVEA_RING_NOT_YET) break;
             if (st == FOVEA_RING_OVERWRITTEN) {
                 lost_.fetch_add(1);
                 continue;
             }
+            if (first) wake_lag_ns_.record(now - reinterpret_cast<const fovea_record_header*>(rec)->t_host_ns);
+            first = false;
             for (auto& sub : subs_)
                 if (sub.used && sub.wants[i]) offer(sub, i, rec, seg_.spec(i).record_size, cursor_[i], now);
         }
@@ -379,6 +381,7 @@ void UdpPublisher::offer(Subscriber& sub, uint32_t stream, const uint8_t* rec, u
     uint32_t cap = std::min<uint32_t>(sub.batch, uint32_t((FOVEA_DGRAM_MAX - hsize) / size));
     if (ps.count == 0) ps.first_seq = seq;
     std::memcpy(ps.buf + hsize + size_t(ps.count) * size, rec, size);
+    ps.newest_t_ns = reinterpret_cast<const fovea_record_header*>(rec)->t_host_ns;
     ++ps.count;
     if (!sub.max_rate_hz) ps.last_sent_ns = now;
     if (ps.count >= cap) flush(sub, stream);
@@ -402,8 +405,10 @@ void UdpPublisher::flush(Subscriber& sub, uint32_t stream) {
     size_t len = fovea_dgram_header_size(&h) + size_t(ps.count) * sp.record_size;
     if (sendto(sock_, ps.buf, len, 0, reinterpret_cast<const sockaddr*>(&sub.addr), sizeof sub.addr) < 0)
         dropped_.fetch_add(1); // full socket buffer: the client sees a dgram_seq gap
-    else
+    else {
         sent_.fetch_add(1);
+        send_lag_ns_.record(mono_ns() - ps.newest_t_ns);
+    }
     ps.count = 0;
 }
 
@@ -424,7 +429,9 @@ nlohmann::json UdpPublisher::describe() const {
             {"bad_datagrams", bad_.load()},
             {"challenges_sent", challenges_.load()},
             {"time_replies", time_replies_.load()},
-            {"records_lost", lost_.load()}};
+            {"records_lost", lost_.load()},
+            {"wake_lag_hist", wake_lag_ns_.json()},
+            {"send_lag_hist", send_lag_ns_.json()}};
 }
 
 } // namespace fovea

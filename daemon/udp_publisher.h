@@ -15,6 +15,7 @@
 
 #include "config.h"
 #include "fovea_protocol.h"
+#include "histogram.h"
 #include "segment.h"
 #include "udp_cookie.h"
 
@@ -37,6 +38,7 @@ private:
         int64_t last_sent_ns = 0;
         uint16_t count = 0;
         uint64_t first_seq = 0;
+        int64_t newest_t_ns = 0; // t_host_ns of the last record batched (send_lag_hist)
         alignas(8) uint8_t buf[FOVEA_DGRAM_MAX];
     };
     struct Subscriber {
@@ -89,6 +91,10 @@ private:
     std::vector<uint64_t> cursor_;   // next seq to send, by stream id
     std::vector<int> watchers_;      // subscribers, by stream id
     std::atomic<uint64_t> sent_{0}, dropped_{0}, bad_{0}, lost_{0};
+    // Where a datagram's latency goes (status, docs/protocol.md §6): a new
+    // record's stamp -> this thread draining it (the wake of the publisher),
+    // and the newest record's stamp -> its datagram's sendto returned.
+    Histogram wake_lag_ns_, send_lag_ns_;
     std::atomic<uint64_t> time_replies_{0}; // clock-sync exchanges answered
     std::atomic<uint32_t> n_subs_{0};
     std::atomic<uint64_t> challenges_{0}; // CHALLENGEs sent (subscribes from other hosts without a good cookie)

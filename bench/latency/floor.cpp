@@ -1,8 +1,9 @@
 // Three bare hand-offs between a producer thread and a consumer thread, each
 // the least a Fovea phase can cost on this machine:
 //   futex_wake   - the shm_wait floor: a stamp, a FUTEX_WAKE, the sleeper runs;
-//   cache_line   - the shm_spin floor: a 256-byte record and a sequence store
-//                  seen by a poller on another CPU (both pinned, as that phase);
+//   cache_line   - the shm_spin floor: a 256-byte record in a 64-slot ring and
+//                  a sequence store seen by a poller on another CPU, which
+//                  copies each record it saw (both pinned, as that phase);
 //   udp_loopback - the udp floor: one sendto over 127.0.0.1, a blocking recv.
 // The producer paces itself at the phase's rate, as the tracker does.
 #include "floor.h"
@@ -45,7 +46,7 @@ void pin_self(int cpu) {
 struct Handoff {
     alignas(64) std::atomic<uint32_t> seq{0};
     alignas(64) int64_t stamp[64] = {};
-    alignas(64) unsigned char record[256] = {};
+    alignas(64) unsigned char ring[64][256] = {}; // cache_line's records, as ring slots
 };
 
 // Runs produce(k) at the rate for `seconds`; consume() returns the sequence
@@ -106,10 +107,15 @@ nlohmann::json cache_line(double seconds, double rate) {
     return paced_handoff(
         seconds, rate, true, h,
         [&](uint32_t k) {
-            std::memset(h.record, int(k), sizeof h.record); // as a ring slot is written before its seq
+            std::memset(h.ring[k % 64], int(k), sizeof h.ring[0]); // a ring slot is written before its seq
             h.seq.store(k, std::memory_order_release);
         },
         [&](uint32_t last) {
+            // The reader copies the record it saw (after its stamp, as the
+            // latency bench's reader does), so the writer finds slots shared.
+            unsigned char copy[256];
+            std::memcpy(copy, h.ring[last % 64], sizeof copy);
+            asm volatile("" : : "r"(copy) : "memory");
             uint32_t k;
             while ((k = h.seq.load(std::memory_order_acquire)) == last) __builtin_ia32_pause();
             return k;

@@ -65,16 +65,28 @@ json wait_status(const std::string& runtime, int timeout_ms) {
     throw std::runtime_error("fovead did not come up within " + std::to_string(timeout_ms) + " ms");
 }
 
-std::map<int64_t, uint64_t> pipeline_hist(const std::string& runtime) {
-    std::map<int64_t, uint64_t> h;
-    json st = wait_status(runtime, 2000);
-    for (const auto& d : st["devices"])
-        for (const auto& b : d["pipeline_hist"]) h[b[0].get<int64_t>()] += b[1].get<uint64_t>();
+using Hist = std::map<int64_t, uint64_t>;
+
+Hist add_buckets(Hist h, const json& sparse) {
+    for (const auto& b : sparse) h[b[0].get<int64_t>()] += b[1].get<uint64_t>();
     return h;
 }
 
+Hist pipeline_hist(const std::string& runtime) {
+    Hist h;
+    const json st = wait_status(runtime, 2000);
+    for (const auto& d : st["devices"]) h = add_buckets(std::move(h), d["pipeline_hist"]);
+    return h;
+}
+
+// The UDP publisher's own split of a datagram's latency (docs/protocol.md §6).
+std::pair<Hist, Hist> udp_hists(const std::string& runtime) {
+    const json udp = wait_status(runtime, 2000)["udp"];
+    return {add_buckets({}, udp["wake_lag_hist"]), add_buckets({}, udp["send_lag_hist"])};
+}
+
 // Percentiles of the writer's per-sample cost between two histogram snapshots.
-json hist_delta(const std::map<int64_t, uint64_t>& a, const std::map<int64_t, uint64_t>& b) {
+json hist_delta(const Hist& a, const Hist& b) {
     std::vector<std::pair<int64_t, uint64_t>> d;
     uint64_t total = 0;
     for (auto& [k, v] : b) {
@@ -139,10 +151,16 @@ int run_latency(const LatencyOptions& o) {
         // spinner (a paced reader's core idles while its timer runs: it gets one too).
         KeepAwake awake(o.keep_awake, std::string(mode) == "shm_spin" && spin ? daemon_cpus : Cpus{});
         if (spin) set_process_affinity(d.pid, daemon_cpus);
+        const auto udp_before = udp_hists(d.runtime);
         std::string text = run_capture(reader(mode), spin ? spin_cpus : Cpus{});
         if (spin) set_process_affinity(d.pid, all_cpus);
         out[mode] = json::parse(text, nullptr, false);
         if (out[mode].is_discarded()) out[mode] = {{"error", "reader produced no result"}};
+        else if (std::string(mode) == "udp") { // fovead's side of it, ns bucket bounds
+            const auto udp_after = udp_hists(d.runtime);
+            out[mode]["publisher_wake_ns"] = hist_delta(udp_before.first, udp_after.first);
+            out[mode]["sendto_done_ns"] = hist_delta(udp_before.second, udp_after.second);
+        }
     }
 
     // The same hand-offs with no Fovea code between, while the daemon and its

@@ -30,6 +30,9 @@ TEST(BenchLatency, PrintsEveryPhaseAsJson) {
                     pw["futex"].get<double>(),
                 1.0, 1e-9);
     for (const char* k : {"shm_wait", "shm_spin", "shm_paced"}) EXPECT_TRUE(j[k]["cpu"].is_number()) << k;
+    // fovead's own split of the UDP phase: the publisher's wake, and its sendto.
+    for (const char* k : {"publisher_wake_ns", "sendto_done_ns"})
+        EXPECT_GT(j["udp"][k]["samples"].get<int>(), 0) << k << ": " << j["udp"].dump();
     // The machine's floor for those phases, measured in the same run.
     for (const char* k : {"futex_wake", "cache_line", "udp_loopback"}) {
         ASSERT_TRUE(j["floor"].contains(k)) << j["floor"].dump();

@@ -129,6 +129,14 @@ def test_udp_matches_shm(fovead, runtime_dir):
     common, iu, ish = np.intersect1d(raw["h"]["seq"], shm_batch["h"]["seq"], return_indices=True)
     assert len(common) > 300
     assert raw[iu].tobytes() == shm_batch[ish].tobytes()
+    # fovead timed every datagram it sent (status.udp, docs/protocol.md §6);
+    # the subscriber is gone, so the counts no longer move.
+    time.sleep(0.1)
+    with fovea.Client(str(runtime_dir)) as c:
+        udp = c.control({"cmd": "status"})["udp"]
+    assert sum(n for _, n in udp["send_lag_hist"]) == udp["datagrams_sent"] > 300 / 4
+    assert sum(n for _, n in udp["wake_lag_hist"]) > 0
+    assert all(upper > 0 for upper, _ in udp["send_lag_hist"] + udp["wake_lag_hist"])
 
 
 def test_slow_reader_loses_records_while_the_writer_keeps_its_rate(fovead, runtime_dir):
