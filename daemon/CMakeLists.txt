@@ -28,6 +28,7 @@ add_library(fovead_core STATIC
   config_check.cpp
   connection_limits.cpp
   control_server.cpp
+  cpu_latency.cpp
   daemon.cpp
   device_runner.cpp
   device_set.cpp

@@ -20,6 +20,13 @@ const toml::table* subtable(const toml::table& root, const std::string& file, st
     return n->as_table();
 }
 
+void parse_daemon(const toml::table& t, const std::string& f, DaemonTable& d) {
+    reject_unknown_keys(t, f, {"cpu_wake_latency_us"}, "[daemon]");
+    if (t.contains("cpu_wake_latency_us"))
+        d.cpu_wake_latency_us =
+            get_or<int32_t>(t, f, "cpu_wake_latency_us", 0, 0, DaemonTable::kMaxCpuWakeLatencyUs);
+}
+
 void parse_screen(const toml::table& t, const std::string& f, Screen& s) {
     reject_unknown_keys(t, f, {"width_px", "height_px", "width_m", "height_m", "distance_m"}, "[screen]");
     s.width_px = get_or<double>(t, f, "width_px", s.width_px, 1.0, 100000.0);
@@ -215,8 +222,9 @@ DaemonConfig parse_config_table(std::shared_ptr<toml::table> parsed, const std::
     cfg.source = source;
     cfg.root = std::move(parsed);
     toml::table& root = *cfg.root;
-    reject_unknown_keys(root, source, {"screen", "udp", "shm", "filter", "vergence", "events", "access", "device"},
+    reject_unknown_keys(root, source, {"daemon", "screen", "udp", "shm", "filter", "vergence", "events", "access", "device"},
                         "the top level");
+    if (auto* d = subtable(root, source, "daemon")) parse_daemon(*d, source, cfg.daemon);
     if (auto* s = subtable(root, source, "screen")) parse_screen(*s, source, cfg.screen);
     if (auto* u = subtable(root, source, "udp")) parse_udp(*u, source, cfg.udp);
     if (auto* m = subtable(root, source, "shm")) parse_shm(*m, source, cfg.shm);

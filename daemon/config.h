@@ -31,6 +31,14 @@ struct ShmConfig {
     int64_t unannounced_wake_us = 100'000;
 };
 
+// [daemon]: the fovead process itself.
+struct DaemonTable {
+    // A PM QoS CPU wake-latency request held while fovead runs (cpu_latency.h);
+    // absent = none.
+    std::optional<int32_t> cpu_wake_latency_us;
+    static constexpr int32_t kMaxCpuWakeLatencyUs = 1'000'000; // deeper than any idle state's exit latency
+};
+
 // gaze.filtered (docs/accuracy.md chooses the defaults from the jitter-lag curve).
 struct FilterConfig {
     std::string kind = "one_euro"; // one_euro | moving_average | kalman | stampe | none
@@ -84,6 +92,7 @@ struct DeviceEntry {
 struct DaemonConfig {
     std::string source = "<built-in defaults>";
     std::string text; // the TOML as read (for recordings: the `session` control query)
+    DaemonTable daemon;
     Screen screen;
     UdpConfig udp;
     ShmConfig shm;

@@ -80,6 +80,7 @@ Daemon::Daemon(DaemonOptions opt)
             seats_->session_closed(session);
         },
         next_session_);
+    cpu_latency_.set(cfg_.daemon.cpu_wake_latency_us); // last: a configuration refused above holds nothing
 }
 
 Daemon::~Daemon() {
@@ -228,6 +229,10 @@ std::string Daemon::reload() {
     stop_devices();
     router_.devices_replaced();
     access_ = Access(cfg_.access);
+    // A changed value is written to the held descriptor; one that failed before is tried again
+    // (an admin may have granted the device since); no key drops the request.
+    if (cfg_.daemon.cpu_wake_latency_us != prev.daemon.cpu_wake_latency_us || !cpu_latency_.held())
+        cpu_latency_.set(cfg_.daemon.cpu_wake_latency_us);
     if (same_set) {
         if (plan.eye_rate_hz > 0) cfg_.eye_rate_hz = plan.eye_rate_hz;
         graph_->configure(cfg_);
@@ -358,7 +363,8 @@ nlohmann::json Daemon::status_json() const {
               {"shm", seg_->name()},
               {"command_socket", command_ ? command_->path() : ""},
               {"primary_eye", primary_eye_},
-              {"primary_head", primary_head_}}},
+              {"primary_head", primary_head_},
+              {"cpu_wake_latency", cpu_latency_.describe()}}},
             {"devices", devices_json()},
             {"streams", streams_json()},
             {"stages", graph_->describe()},

@@ -16,6 +16,7 @@
 #include "command_server.h"
 #include "config.h"
 #include "control_server.h"
+#include "cpu_latency.h"
 #include "device_runner.h"
 #include "device_set.h"
 #include "event_loop.h"
@@ -88,6 +89,7 @@ private:
     std::unique_ptr<SeatService> seats_; // leases and watchdogs of the seats
     int signal_fd_ = -1;
     SystemdNotifier notify_; // readiness and the watchdog (no-op outside systemd)
+    CpuLatencyRequest cpu_latency_; // [daemon] cpu_wake_latency_us, held while the daemon runs
     bool running_ = true;
     int64_t last_tick_ = 0;
 };

@@ -1,7 +1,8 @@
 // fovea doctor: what stands between this user and a working setup, each
 // finding with its fix. Checks in the order a connection needs them: the
 // runtime folder, the control socket, the daemon's answer, the segment, the
-// user's groups, the configured device nodes, realtime limits.
+// user's groups, the configured device nodes, the CPU wake-latency request,
+// realtime limits.
 #include <fcntl.h>
 #include <grp.h>
 #include <pwd.h>
@@ -268,6 +269,21 @@ void check_devices(Report& r, const std::string& config_path, const nlohmann::js
     }
 }
 
+// [daemon] cpu_wake_latency_us: whether the running daemon holds what it was asked to.
+void check_cpu_latency(Report& r, const nlohmann::json& status) {
+    const auto& d = status["daemon"];
+    if (!d.contains("cpu_wake_latency") || d["cpu_wake_latency"].value("requested_us", nlohmann::json()).is_null())
+        return;
+    const auto& c = d["cpu_wake_latency"];
+    const int us = c["requested_us"].get<int>();
+    if (c.value("held", false))
+        r.ok(fmt::format("cpu wake latency {} us held through {}", us, c.value("device", "")));
+    else
+        r.fail(fmt::format("cpu_wake_latency_us = {} is configured but not held: {}", us, c.value("error", "")),
+               "give group fovea the device with a udev rule (docs/service.md \"CPU wake latency\"), then "
+               "sudo systemctl reload fovead");
+}
+
 void check_realtime(Report& r) {
     rlimit rl{};
     getrlimit(RLIMIT_RTPRIO, &rl);
@@ -306,6 +322,7 @@ int cmd_doctor(const Args& a) {
     std::string config = o.value("--config").value_or(
         up ? status["daemon"].value("config", "/etc/fovea/fovead.toml") : std::string("/etc/fovea/fovead.toml"));
     check_devices(r, config, up ? &status : nullptr);
+    if (up) check_cpu_latency(r, status);
     check_realtime(r);
     std::printf(r.problems ? "%d problem%s found\n" : "no problems found\n", r.problems, r.problems == 1 ? "" : "s");
     return r.problems ? 1 : 0;

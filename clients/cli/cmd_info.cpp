@@ -45,6 +45,18 @@ void print_streams(const nlohmann::json& ss) {
                     (unsigned long long)s["published"].get<uint64_t>(), s["demand"].get<int>());
 }
 
+// [daemon] cpu_wake_latency_us (absent from daemons that predate it).
+void print_cpu_latency(const nlohmann::json& d) {
+    if (!d.contains("cpu_wake_latency") || d["cpu_wake_latency"]["requested_us"].is_null()) return;
+    const auto& c = d["cpu_wake_latency"];
+    if (c["held"].get<bool>())
+        std::printf("cpu wake latency: %d us held (%s)\n", c["requested_us"].get<int>(),
+                    c["device"].get<std::string>().c_str());
+    else
+        std::printf("cpu wake latency: %d us requested, NOT held: %s\n", c["requested_us"].get<int>(),
+                    c.value("error", std::string()).c_str());
+}
+
 } // namespace
 
 int cmd_status(const Args& a) {
@@ -75,6 +87,7 @@ int cmd_status(const Args& a) {
                         (unsigned long long)u["bad_datagrams"].get<uint64_t>());
         else
             std::printf("udp: disabled\n");
+        print_cpu_latency(d);
     });
 }
 

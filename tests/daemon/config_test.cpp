@@ -132,3 +132,28 @@ TEST(Config, HeadWorldStreamsFollowTheDerivedRules) {
               std::string::npos);
     EXPECT_NE(refusal("[vergence]\ntransmitter = \"seat\"\n" + fob_a).find("needs a seat device"), std::string::npos);
 }
+
+// [daemon] cpu_wake_latency_us: an integer the kernel's s32 holds, 0 to 1 s; absent = no request.
+TEST(Config, CpuWakeLatencyIsAnIntegerFromZeroToOneSecond) {
+    EXPECT_FALSE(parse_config("", "t.toml").daemon.cpu_wake_latency_us.has_value());
+    EXPECT_EQ(parse_config("[daemon]\ncpu_wake_latency_us = 0\n", "t.toml").daemon.cpu_wake_latency_us, 0);
+    EXPECT_EQ(parse_config("[daemon]\ncpu_wake_latency_us = 1000000\n", "t.toml").daemon.cpu_wake_latency_us,
+              1'000'000);
+    const std::pair<const char*, const char*> bad[] = {
+        {"-1", "t.toml:2:23: key 'cpu_wake_latency_us': -1 is out of range [0, 1000000]"},
+        {"1000001", "key 'cpu_wake_latency_us': 1000001 is out of range [0, 1000000]"},
+        {"4294967296", "key 'cpu_wake_latency_us': integer out of range"},
+        {"2.5", "key 'cpu_wake_latency_us': expected an integer"},
+        {"\"0\"", "key 'cpu_wake_latency_us': expected an integer"},
+        {"true", "key 'cpu_wake_latency_us': expected an integer"},
+    };
+    for (auto [value, want] : bad) {
+        SCOPED_TRACE(value);
+        const std::string err = refusal(std::string("[daemon]\ncpu_wake_latency_us = ") + value + "\n");
+        EXPECT_NE(err.find(want), std::string::npos) << err;
+    }
+    EXPECT_NE(refusal("[daemon]\ncpu_wake_latency = 0\n").find("t.toml:2:1: key 'cpu_wake_latency': unknown key in "
+                                                               "[daemon]"),
+              std::string::npos);
+    EXPECT_NE(refusal("daemon = 0\n").find("key 'daemon': expected a table"), std::string::npos);
+}
