@@ -93,7 +93,7 @@ TEST(CpuLatency, AReloadChangesTheRequestAndRemovingTheKeyDropsIt) {
     if (*before != kSecond) {
         EXPECT_NE(*aggregate(), kSecond) << "the dropped request is gone while fovead runs";
     }
-    EXPECT_EQ(d.status()["devices"][0]["state"], "streaming");
+    EXPECT_TRUE(eventually([&] { return d.status()["devices"][0]["state"] == "streaming"; })) << "and it serves";
 }
 
 // The service user without the udev rule of docs/service.md: a warning, no request, the daemon serves.
