@@ -55,7 +55,7 @@ const char* kUnreadable = "/dev/cpu_dma_latency is absent or not readable: readi
 
 } // namespace
 
-TEST(CpuLatency, FoveadHoldsTheRequestWhileItRunsAndNotAfter) {
+TEST(CpuLatencyE2E, FoveadHoldsTheRequestWhileItRunsAndNotAfter) {
     const auto before = aggregate();
     if (!before) GTEST_SKIP() << kUnreadable;
     constexpr int32_t kMine = 7;
@@ -72,7 +72,7 @@ TEST(CpuLatency, FoveadHoldsTheRequestWhileItRunsAndNotAfter) {
     }
 }
 
-TEST(CpuLatency, AReloadChangesTheRequestAndRemovingTheKeyDropsIt) {
+TEST(CpuLatencyE2E, AReloadChangesTheRequestAndRemovingTheKeyDropsIt) {
     const auto before = aggregate();
     if (!before) GTEST_SKIP() << kUnreadable;
     constexpr int32_t kFirst = 6, kSecond = 4;
@@ -97,7 +97,7 @@ TEST(CpuLatency, AReloadChangesTheRequestAndRemovingTheKeyDropsIt) {
 }
 
 // The service user without the udev rule of docs/service.md: a warning, no request, the daemon serves.
-TEST(CpuLatency, ADaemonThatMayNotOpenTheDeviceWarnsAndServes) {
+TEST(CpuLatencyE2E, ADaemonThatMayNotOpenTheDeviceWarnsAndServes) {
     if (geteuid() != 0 || !getpwnam("nobody") || !getgrnam("nogroup") || access("/usr/bin/setpriv", X_OK) != 0)
         GTEST_SKIP() << "needs root, setpriv and the nobody/nogroup ids to run fovead as a second uid";
     struct stat st{};
