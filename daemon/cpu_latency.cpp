@@ -40,11 +40,8 @@ void CpuLatencyRequest::set(std::optional<int32_t> us) {
         fd_ = open(path_.c_str(), O_WRONLY | O_CLOEXEC);
         if (fd_ < 0) return fail("cannot open", errno);
     }
-    // The kernel ABI: exactly 4 bytes are a native s32 (other lengths are parsed as hex text).
-    const int32_t value = *us;
-    ssize_t n = write(fd_, &value, sizeof value);
-    if (n != ssize_t(sizeof value)) return fail("cannot write the request to", n < 0 ? errno : EIO);
-    log_info("cpu wake latency: {} {} µs through {}", opened ? "holding" : "now", value, path_);
+    if (const int err = write_cpu_latency(fd_, *us)) return fail("cannot write the request to", err);
+    log_info("cpu wake latency: {} {} µs through {}", opened ? "holding" : "now", *us, path_);
 }
 
 nlohmann::json CpuLatencyRequest::describe() const {

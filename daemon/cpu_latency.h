@@ -1,10 +1,7 @@
-// A CPU wake-latency request held through the kernel's PM QoS interface
-// (Documentation/power/pm_qos_interface.rst): while the file descriptor of
-// /dev/cpu_dma_latency stays open with a value written to it, the cpuidle
-// governor picks no idle state slower to leave than that many microseconds
-// (0: the POLL state, so a wake needs no IPI; docs/service.md gives the
-// numbers and the cost). Closing the descriptor drops the request, so a
-// crashed daemon leaves nothing behind.
+// fovead's CPU wake-latency request ([daemon] cpu_wake_latency_us): held
+// for the daemon's life, changed on reload, reported in status
+// (foundation/cpu_latency_qos.h says what the kernel does with it;
+// docs/service.md gives the numbers and the cost).
 #pragma once
 
 #include <cstdint>
@@ -13,9 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace fovea {
+#include "foundation/cpu_latency_qos.h"
 
-inline constexpr const char* kCpuLatencyDevice = "/dev/cpu_dma_latency";
+namespace fovea {
 
 class CpuLatencyRequest {
 public:

@@ -12,24 +12,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "foundation/cpu_latency_qos.h"
+
 namespace fovea::bench {
 
 namespace {
 
-constexpr const char* kQosPath = "/dev/cpu_dma_latency";
-
-// The request lives as long as the fd (Documentation/power/pm_qos_interface.rst).
-int hold_zero_latency() {
-    int fd = open(kQosPath, O_WRONLY | O_CLOEXEC);
-    if (fd < 0) return -errno;
-    const int32_t zero = 0;
-    if (write(fd, &zero, sizeof zero) != ssize_t(sizeof zero)) {
-        const int e = errno;
-        close(fd);
-        return -e;
-    }
-    return fd;
-}
+// Every CPU polls while the request is held (foundation/cpu_latency_qos.h).
+int hold_zero_latency() { return hold_cpu_latency(0); }
 
 void spin_idle_on(int cpu, const std::atomic<bool>& stop) {
     sched_param sp{};
@@ -59,7 +49,7 @@ Awake resolve_keep_awake(const std::string& value) {
     if (value == "spinners") return Awake::spinners;
     const int fd = hold_zero_latency();
     if (fd < 0) {
-        std::fprintf(stderr, "--keep-awake: cannot hold %s (%s); using SCHED_IDLE spinners instead\n", kQosPath,
+        std::fprintf(stderr, "--keep-awake: cannot hold %s (%s); using SCHED_IDLE spinners instead\n", kCpuLatencyDevice,
                      std::strerror(-fd));
         return Awake::spinners;
     }
@@ -80,7 +70,7 @@ KeepAwake::KeepAwake(Awake how, const Cpus& cpus) {
     if (how == Awake::qos) {
         qos_fd_ = hold_zero_latency(); // resolve_keep_awake() found it writable
         if (qos_fd_ >= 0) return;
-        std::fprintf(stderr, "--keep-awake: %s refused now (%s); spinners for this phase\n", kQosPath,
+        std::fprintf(stderr, "--keep-awake: %s refused now (%s); spinners for this phase\n", kCpuLatencyDevice,
                      std::strerror(-qos_fd_));
     }
     if (how == Awake::off) return;
