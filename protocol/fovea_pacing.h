@@ -11,6 +11,12 @@
  * the first FOVEA_PACING_AVERAGE_STEPS steps give the period as a plain
  * average; after that an alpha-beta filter follows the phase (1/8 of each
  * error) and the period (1/64), and one late record barely moves either.
+ * A record more than half a period off its slot moves neither: after a host
+ * stall the device's backlog arrives in a burst, and taking its first record
+ * as an error of 50 ms would grow a 0.5 ms period by 0.8 ms (the reader then
+ * slept through records for hundreds of periods). FOVEA_PACING_RELEARN_AFTER
+ * such records in a row are a new clock (a new rate, or records lost for
+ * good): the rate is learnt again.
  * The margin starts at period/8 and stays in [20 µs, period/2]: doubled when
  * the timer woke after the record was in, shrunk by 1/64 when the record came
  * during the poll. (Doubling and shrinking settle where about 1 wait in 45
@@ -29,6 +35,7 @@ extern "C" {
 #define FOVEA_PACING_MIN_MARGIN_NS 20000     /* below this a timer wake-up is never on time */
 #define FOVEA_PACING_MAX_GAP_NS 1000000000   /* a longer gap is a pause, not the rate */
 #define FOVEA_PACING_AVERAGE_STEPS 16
+#define FOVEA_PACING_RELEARN_AFTER 16        /* records off their slots in a row */
 
 typedef struct fovea_pacing {
     int have;             /* a record was seen */
@@ -36,6 +43,7 @@ typedef struct fovea_pacing {
     int64_t t, first_t;   /* t: where record seq belongs on the device's clock */
     int64_t period_ns;    /* 0 = not known yet */
     int64_t margin_ns;
+    uint32_t off_slot;    /* records more than half a period off their slots, in a row */
 } fovea_pacing;           /* zero-initialise */
 
 static inline int64_t fovea_pacing_clamp(const fovea_pacing *p, int64_t m)
@@ -72,6 +80,18 @@ static inline void fovea_pacing_saw(fovea_pacing *p, uint64_t seq, int64_t t_ns)
     }
     const int64_t n = (int64_t)(seq - p->seq);
     const int64_t err = t_ns - (p->t + n * p->period_ns);
+    if (err > p->period_ns / 2 || err < -p->period_ns / 2) { /* not evidence about the clock */
+        if (++p->off_slot >= FOVEA_PACING_RELEARN_AFTER) {
+            p->off_slot = 0;
+            p->period_ns = 0;
+            fovea_pacing_start(p, seq, t_ns);
+            return;
+        }
+        p->t += n * p->period_ns;
+        p->seq = seq;
+        return;
+    }
+    p->off_slot = 0;
     p->t += n * p->period_ns + err / 8;
     p->period_ns += err / (64 * n);
     if (p->period_ns <= 0) { /* a nonsense rate: learn it again */

@@ -60,9 +60,55 @@ TEST(Pacing, SkippedRecordsCountAsThatManyPeriods) {
 TEST(Pacing, TheFirstStepsAverageThenOneLateRecordMovesPhaseAndPeriodLittle) {
     Pacing p = learnt(20); // past the averaging steps: period exact, phase on schedule
     EXPECT_EQ(p.period_ns(), kPeriod);
-    p.saw(20, 20 * kPeriod + 800 * kUs); // 800 µs late
-    EXPECT_EQ(p.period_ns(), kPeriod + 800 * kUs / 64);
-    EXPECT_EQ(p.due_ns(), 20 * kPeriod + 800 * kUs / 8 + kPeriod + 800 * kUs / 64);
+    p.saw(20, 20 * kPeriod + 200 * kUs); // 200 µs late: within half a period of its slot
+    EXPECT_EQ(p.period_ns(), kPeriod + 200 * kUs / 64);
+    EXPECT_EQ(p.due_ns(), 20 * kPeriod + 200 * kUs / 8 + kPeriod + 200 * kUs / 64);
+}
+
+// More than half a period off its slot says nothing about the device's clock
+// (a stall, a lost record): the schedule goes on as if it had been on time.
+TEST(Pacing, ARecordFarOffItsSlotMovesNeitherPhaseNorPeriod) {
+    Pacing p = learnt(20);
+    p.saw(20, 20 * kPeriod + 800 * kUs);
+    EXPECT_EQ(p.period_ns(), kPeriod);
+    EXPECT_EQ(p.due_ns(), 21 * kPeriod);
+    p.saw(21, 21 * kPeriod); // back on schedule: an ordinary step again
+    EXPECT_EQ(p.period_ns(), kPeriod);
+    EXPECT_EQ(p.due_ns(), 22 * kPeriod);
+}
+
+// The host stalls 50 ms; the device's backlog then arrives in a burst, each
+// record stamped as it is read, and the reader sees them a few at a time.
+// Taken as errors, the first would have grown the period by 50 ms / 64
+// (1.28 ms for a 0.5 ms stream, so the reader slept through records for
+// hundreds of periods: the milliseconds p99 of the latency bench's paced phase).
+TEST(Pacing, AStallAndTheBurstAfterItLeaveThePeriodAlone) {
+    Pacing p = learnt(100);
+    const int64_t resumed = 100 * kPeriod + 50'000 * kUs; // 100 records were due meanwhile
+    p.saw(100, resumed); // a poller sees the first on its own
+    for (uint64_t k = 133; k < 200; k += 33) p.saw(k, resumed + int64_t(k - 100) * 2 * kUs);
+    EXPECT_EQ(p.period_ns(), kPeriod);
+    for (uint64_t k = 210; k < 220; ++k) p.saw(k, int64_t(k) * kPeriod); // the device's own schedule again
+    EXPECT_EQ(p.period_ns(), kPeriod);
+    EXPECT_EQ(p.due_ns(), 220 * kPeriod);
+}
+
+// Off the slot many times in a row is a new clock (a device that lost
+// records for good, or changed its rate): it is learnt again. (A faster
+// clock soon stamps a record before its predicted slot, which starts over
+// at once.)
+TEST(Pacing, OffTheSlotSixteenTimesInARowLearnsTheRateAgain) {
+    Pacing p = learnt(20);
+    const int64_t slow = kPeriod * 2; // the device now sends at 1 kHz
+    int64_t t = 19 * kPeriod;
+    uint64_t k = 20;
+    for (int i = 1; i < FOVEA_PACING_RELEARN_AFTER; ++i) p.saw(k++, t += slow);
+    EXPECT_EQ(p.period_ns(), kPeriod); // a burst this long would still be a burst
+    p.saw(k++, t += slow);
+    EXPECT_FALSE(p.known()); // the sixteenth: start over
+    for (int i = 0; i < 2; ++i) p.saw(k++, t += slow);
+    EXPECT_EQ(p.period_ns(), slow);
+    EXPECT_EQ(p.due_ns(), t + slow);
 }
 
 // Each record late by its own jitter (0 or 200 µs, alternating): the due

@@ -5,7 +5,7 @@ tests/clients/test_pacing.cpp, and a real fovead's stream read to the end."""
 import numpy as np
 
 import fovea
-from fovea.pacing import MIN_MARGIN_NS, Pacing
+from fovea.pacing import MIN_MARGIN_NS, RELEARN_AFTER, Pacing
 from gaze_checks import assert_contiguous
 
 US = 1000
@@ -41,9 +41,37 @@ def test_skipped_late_paused_and_restarted_streams():
 
 def test_past_the_averaging_steps_a_late_record_moves_phase_and_period_little():
     p = learnt(20)
-    p.saw(20, 20 * PERIOD + 800 * US)
-    assert p.period_ns == PERIOD + 800 * US // 64
-    assert p.due_ns() == 20 * PERIOD + 800 * US // 8 + PERIOD + 800 * US // 64
+    p.saw(20, 20 * PERIOD + 200 * US)
+    assert p.period_ns == PERIOD + 200 * US // 64
+    assert p.due_ns() == 20 * PERIOD + 200 * US // 8 + PERIOD + 200 * US // 64
+
+
+def test_a_stall_and_its_burst_leave_the_clock_alone():
+    p = learnt(100)
+    resumed = 100 * PERIOD + 50_000 * US  # 50 ms stall; the backlog comes at once
+    p.saw(100, resumed)
+    for k in range(133, 200, 33):
+        p.saw(k, resumed + (k - 100) * 2 * US)
+    for k in range(210, 220):
+        p.saw(k, k * PERIOD)
+    assert p.period_ns == PERIOD and p.due_ns() == 220 * PERIOD
+
+
+def test_a_slower_clock_is_learnt_again_after_sixteen_records_off_their_slots():
+    p = learnt(20)
+    t, k = 19 * PERIOD, 20
+    for _ in range(RELEARN_AFTER - 1):
+        t += 2 * PERIOD
+        p.saw(k, t)
+        k += 1
+    assert p.period_ns == PERIOD
+    t += 2 * PERIOD
+    p.saw(k, t)
+    assert not p.known()
+    for k in range(k + 1, k + 3):
+        t += 2 * PERIOD
+        p.saw(k, t)
+    assert p.period_ns == 2 * PERIOD and p.due_ns() == t + 2 * PERIOD
 
 
 def test_a_jittery_clocked_stream_keeps_its_schedule():

@@ -7,6 +7,7 @@ from __future__ import annotations
 MIN_MARGIN_NS = 20_000  # below this a timer wake-up is never on time
 MAX_GAP_NS = 1_000_000_000  # a longer gap is a pause, not the rate
 AVERAGE_STEPS = 16  # steps averaged for the period before the filter takes over
+RELEARN_AFTER = 16  # records more than half a period off their slots in a row: a new clock
 
 
 def _div(a: int, b: int) -> int:
@@ -19,7 +20,9 @@ class Pacing:
     """Devices are clocked: record k comes at about t0 + k * period, each late
     by its own jitter. The first AVERAGE_STEPS steps give the period as a
     plain average; then an alpha-beta filter follows phase (1/8 of each
-    error) and period (1/64), so one late record barely moves either."""
+    error) and period (1/64), so one late record barely moves either. A
+    record more than half a period off its slot (a stall's burst, a lost
+    record) moves neither; RELEARN_AFTER of them in a row are a new clock."""
 
     def __init__(self) -> None:
         self.seq = None
@@ -28,6 +31,7 @@ class Pacing:
         self.first_t = 0
         self.period_ns = 0
         self.margin_ns = 0
+        self.off_slot = 0
 
     def saw(self, seq: int, t_ns: int) -> None:
         """The newest record is seq, stamped t_ns. A restart, time going back
@@ -45,6 +49,17 @@ class Pacing:
             self.seq, self.t = seq, t_ns
             return
         err = t_ns - (self.t + n * self.period_ns)
+        if abs(err) > _div(self.period_ns, 2):  # not evidence about the clock
+            self.off_slot += 1
+            if self.off_slot >= RELEARN_AFTER:
+                self.off_slot = 0
+                self.period_ns = 0
+                self._start(seq, t_ns)
+                return
+            self.t += n * self.period_ns
+            self.seq = seq
+            return
+        self.off_slot = 0
         self.t += n * self.period_ns + _div(err, 8)
         self.period_ns += _div(err, 64 * n)
         if self.period_ns <= 0:
