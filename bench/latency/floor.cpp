@@ -4,7 +4,10 @@
 //   cache_line   - the shm_spin floor: a 256-byte record in a 64-slot ring and
 //                  a sequence store seen by a poller on another CPU, which
 //                  copies each record it saw (both pinned, as that phase);
-//   udp_loopback - the udp floor: one sendto over 127.0.0.1, a blocking recv.
+//   udp_loopback - the udp floor: one sendto over 127.0.0.1, a blocking recv;
+//   timer        - the shm_paced floor: how late a clock_nanosleep to an
+//                  absolute time returns (1 µs slack), which a paced reader
+//                  pays whenever its timer, not its poll, finds the record.
 // The producer paces itself at the phase's rate, as the tracker does.
 #include "floor.h"
 
@@ -154,6 +157,23 @@ nlohmann::json udp_loopback(double seconds, double rate) {
     return out;
 }
 
+nlohmann::json timer_lateness(double seconds, double rate) {
+    std::vector<double> late;
+    const uint32_t count = uint32_t(seconds * rate);
+    late.reserve(count);
+    std::thread sleeper([&] { // its own thread, as a paced reader's: the timer slack is per thread
+        fovea_precise_timers();
+        const int64_t period = int64_t(1e9 / rate);
+        int64_t due = fovea_mono_ns() + period;
+        for (uint32_t k = 0; k < count; ++k, due += period) {
+            fovea_sleep_until_ns(due);
+            if (k >= uint32_t(kWarmup)) late.push_back(double(fovea_mono_ns() - due) * 1e-3);
+        }
+    });
+    sleeper.join();
+    return summary_us(std::move(late));
+}
+
 } // namespace
 
 nlohmann::json machine_floor(double seconds, double rate, Awake keep_awake) {
@@ -169,6 +189,10 @@ nlohmann::json machine_floor(double seconds, double rate, Awake keep_awake) {
     {
         KeepAwake awake(keep_awake);
         out["udp_loopback"] = udp_loopback(seconds, rate);
+    }
+    {
+        KeepAwake awake(keep_awake);
+        out["timer"] = timer_lateness(seconds, rate);
     }
     return out;
 }

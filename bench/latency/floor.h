@@ -9,7 +9,8 @@
 namespace fovea::bench {
 
 // {"futex_wake", "cache_line", "udp_loopback"}: stamp -> observe between two
-// threads at rate_hz for `seconds` each, with no Fovea code in between.
+// threads at rate_hz for `seconds` each, with no Fovea code in between;
+// "timer": how late a timer sleep to each of those times returns.
 nlohmann::json machine_floor(double seconds, double rate_hz, Awake keep_awake);
 
 } // namespace fovea::bench

@@ -34,7 +34,7 @@ TEST(BenchLatency, PrintsEveryPhaseAsJson) {
     for (const char* k : {"publisher_wake_ns", "sendto_done_ns"})
         EXPECT_GT(j["udp"][k]["samples"].get<int>(), 0) << k << ": " << j["udp"].dump();
     // The machine's floor for those phases, measured in the same run.
-    for (const char* k : {"futex_wake", "cache_line", "udp_loopback"}) {
+    for (const char* k : {"futex_wake", "cache_line", "udp_loopback", "timer"}) {
         ASSERT_TRUE(j["floor"].contains(k)) << j["floor"].dump();
         EXPECT_GT(j["floor"][k]["n"].get<int>(), 0) << k;
         EXPECT_TRUE(j["floor"][k]["p99_us"].is_number()) << k;
