@@ -33,4 +33,16 @@ inline int hold_cpu_latency(int32_t us, const char* path = kCpuLatencyDevice) {
     return fd;
 }
 
+// The request the CPUs honour now (the smallest any process holds; the
+// kernel's default is 2000000000), or -errno where it cannot be read (root only on Debian).
+inline int64_t read_cpu_latency(const char* path = kCpuLatencyDevice) {
+    const int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return -errno;
+    int32_t v = 0;
+    const ssize_t n = read(fd, &v, sizeof v);
+    const int err = errno;
+    close(fd);
+    return n == ssize_t(sizeof v) ? v : n < 0 ? -err : -EIO;
+}
+
 } // namespace fovea

@@ -34,12 +34,9 @@ std::vector<int32_t> words_of(const std::string& path) {
 
 // The kernel's aggregate request, or nothing when the device cannot be read.
 std::optional<int32_t> aggregate() {
-    int fd = open(kCpuLatencyDevice, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return std::nullopt;
-    int32_t v = 0;
-    const bool ok = read(fd, &v, sizeof v) == ssize_t(sizeof v);
-    close(fd);
-    return ok ? std::optional<int32_t>(v) : std::nullopt;
+    const int64_t v = read_cpu_latency();
+    if (v < 0) errno = int(-v);
+    return v >= 0 ? std::optional<int32_t>(int32_t(v)) : std::nullopt;
 }
 
 struct TempFile {

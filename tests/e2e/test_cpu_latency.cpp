@@ -17,21 +17,18 @@
 #include <cstring>
 
 #include "daemon_process.h"
+#include "foundation/cpu_latency_qos.h"
 
 using namespace fovea::test;
 
 namespace {
 
-const char* kDevice = "/dev/cpu_dma_latency";
+const char* kDevice = fovea::kCpuLatencyDevice;
 
 // The smallest request any process holds, or nothing when it cannot be read.
 std::optional<int32_t> aggregate() {
-    int fd = open(kDevice, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return std::nullopt;
-    int32_t v = 0;
-    const bool ok = read(fd, &v, sizeof v) == ssize_t(sizeof v);
-    close(fd);
-    return ok ? std::optional<int32_t>(v) : std::nullopt;
+    const int64_t v = fovea::read_cpu_latency();
+    return v >= 0 ? std::optional<int32_t>(int32_t(v)) : std::nullopt;
 }
 
 // How many of pid's descriptors are open on the device.
