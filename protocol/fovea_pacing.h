@@ -17,11 +17,16 @@
  * slept through records for hundreds of periods). FOVEA_PACING_RELEARN_AFTER
  * such records in a row are a new clock (a new rate, or records lost for
  * good): the rate is learnt again.
- * The margin starts at period/8 and stays in [20 µs, period/2]: doubled when
+ * The margin starts at period/8 (at most FOVEA_PACING_MAX_POLL_NS) and stays in [20 µs, period/2]: doubled when
  * the timer woke after the record was in, shrunk by 1/64 when the record came
  * during the poll. (Doubling and shrinking settle where about 1 wait in 45
  * oversleeps, ln 2 = 44 ln(64/63); with 1/16 it was 1 in 12, and each
  * oversleep costs that record some latency.)
+ * A margin past FOVEA_PACING_MAX_POLL_NS means the records come too unevenly
+ * for polling to pay (a jittery link, or cores shared with the device's own
+ * threads, which the poller then delays): the reader waits on the futex, and
+ * each such wait shrinks the margin as a catch does, so polling is tried
+ * again now and then.
  */
 #ifndef FOVEA_PACING_H
 #define FOVEA_PACING_H
@@ -36,6 +41,7 @@ extern "C" {
 #define FOVEA_PACING_MAX_GAP_NS 1000000000   /* a longer gap is a pause, not the rate */
 #define FOVEA_PACING_AVERAGE_STEPS 16
 #define FOVEA_PACING_RELEARN_AFTER 16        /* records off their slots in a row */
+#define FOVEA_PACING_MAX_POLL_NS 200000      /* a margin past this costs more than a futex wake */
 
 typedef struct fovea_pacing {
     int have;             /* a record was seen */
@@ -73,7 +79,9 @@ static inline void fovea_pacing_saw(fovea_pacing *p, uint64_t seq, int64_t t_ns)
     }
     if (seq - p->first_seq <= FOVEA_PACING_AVERAGE_STEPS) { /* learning: the average step so far */
         p->period_ns = (t_ns - p->first_t) / (int64_t)(seq - p->first_seq);
-        if (!p->margin_ns) p->margin_ns = fovea_pacing_clamp(p, p->period_ns / 8);
+        if (!p->margin_ns) /* period/8, but a slow stream starts where polling still pays */
+            p->margin_ns = fovea_pacing_clamp(p, p->period_ns / 8 < FOVEA_PACING_MAX_POLL_NS ? p->period_ns / 8
+                                                                                             : FOVEA_PACING_MAX_POLL_NS);
         p->seq = seq;
         p->t = t_ns;
         return;
@@ -115,6 +123,13 @@ static inline int64_t fovea_pacing_give_up(const fovea_pacing *p)
 static inline void fovea_pacing_overslept(fovea_pacing *p) { p->margin_ns = fovea_pacing_clamp(p, p->margin_ns * 2); }
 /* The record came while polling: creep back towards less polling. */
 static inline void fovea_pacing_caught(fovea_pacing *p) { p->margin_ns = fovea_pacing_clamp(p, p->margin_ns - p->margin_ns / 64); }
+/* Whether polling pays: the rate is known and the margin within FOVEA_PACING_MAX_POLL_NS. */
+static inline int fovea_pacing_worth_polling(const fovea_pacing *p)
+{
+    return fovea_pacing_known(p) && p->margin_ns <= FOVEA_PACING_MAX_POLL_NS;
+}
+/* A wait went to the futex because polling did not pay: creep back, as a catch does. */
+static inline void fovea_pacing_unpolled(fovea_pacing *p) { fovea_pacing_caught(p); }
 
 #ifdef __cplusplus
 }

@@ -18,6 +18,8 @@ struct Pacing {
     int64_t give_up_ns() const { return fovea_pacing_give_up(&p); }
     void overslept() { fovea_pacing_overslept(&p); }
     void caught() { fovea_pacing_caught(&p); }
+    bool worth_polling() const { return fovea_pacing_worth_polling(&p); }
+    void unpolled() { fovea_pacing_unpolled(&p); }
 };
 
 constexpr int64_t kUs = 1000;
@@ -140,6 +142,29 @@ TEST(Pacing, OversleepingDoublesTheMarginUpToHalfAPeriod) {
     EXPECT_EQ(p.margin_ns(), 2 * m0);
     for (int i = 0; i < 10; ++i) p.overslept();
     EXPECT_EQ(p.margin_ns(), kPeriod / 2);
+}
+
+// Polling for more than 200 µs a record costs more than a futex wake: such a
+// margin (records too uneven) sends the waits to the futex, and each of
+// those shrinks it as a catch does, so polling is tried again.
+TEST(Pacing, AMarginPast200UsIsNotWorthPollingUntilItShrinksBack) {
+    Pacing p = learnt();
+    EXPECT_TRUE(p.worth_polling());
+    p.overslept();
+    p.overslept(); // 62.5 -> 250 µs
+    EXPECT_FALSE(p.worth_polling());
+    int waits = 0;
+    while (!p.worth_polling() && waits < 100) p.unpolled(), ++waits;
+    EXPECT_EQ(waits, 15); // 250 * (63/64)^15 < 200 µs
+    EXPECT_LE(p.margin_ns(), FOVEA_PACING_MAX_POLL_NS);
+}
+
+TEST(Pacing, ASlowStreamStartsWithAMarginWherePollingPays) {
+    Pacing p;
+    p.saw(0, 0);
+    p.saw(1, 4'000 * kUs); // 250 Hz: period/8 would be 500 µs
+    EXPECT_EQ(p.margin_ns(), FOVEA_PACING_MAX_POLL_NS);
+    EXPECT_TRUE(p.worth_polling());
 }
 
 TEST(Pacing, CatchingShrinksTheMarginSlowlyDownTo20Us) {

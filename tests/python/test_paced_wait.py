@@ -5,7 +5,7 @@ tests/clients/test_pacing.cpp, and a real fovead's stream read to the end."""
 import numpy as np
 
 import fovea
-from fovea.pacing import MIN_MARGIN_NS, RELEARN_AFTER, Pacing
+from fovea.pacing import MAX_POLL_NS, MIN_MARGIN_NS, RELEARN_AFTER, Pacing
 from gaze_checks import assert_contiguous
 
 US = 1000
@@ -80,6 +80,23 @@ def test_a_jittery_clocked_stream_keeps_its_schedule():
         p.saw(k, k * PERIOD + (200 * US if k % 2 else 0))
     assert abs(p.period_ns - PERIOD) < 0.01 * PERIOD
     assert 400 * PERIOD + 50 * US <= p.due_ns() <= 400 * PERIOD + 150 * US
+
+
+def test_a_margin_past_200_us_is_not_worth_polling_until_it_shrinks_back():
+    p = learnt()
+    assert p.worth_polling()
+    p.overslept()
+    p.overslept()
+    assert not p.worth_polling()
+    waits = 0
+    while not p.worth_polling() and waits < 100:
+        p.unpolled()
+        waits += 1
+    assert waits == 15
+    q = Pacing()
+    q.saw(0, 0)
+    q.saw(1, 4_000 * US)  # 250 Hz: period/8 would be 500 us
+    assert q.margin_ns == MAX_POLL_NS and q.worth_polling()
 
 
 def test_the_margin_doubles_on_oversleep_and_creeps_back():

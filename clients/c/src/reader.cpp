@@ -291,7 +291,8 @@ int fovea_wait_paced(fovea_reader* r, int timeout_ms) {
         learn_rate(r);
         if (fovea_ring_write_seq(r->d) > r->cursor) return paced_ok(r, &fovea_wait_stats::ready);
         fovea_pacing* p = &r->pace;
-        if (fovea_pacing_known(p) && mono_ns() < fovea_pacing_give_up(p)) { // a record is due soon (not a pause)
+        if (fovea_pacing_known(p) && !fovea_pacing_worth_polling(p)) fovea_pacing_unpolled(p); // too uneven: the futex
+        else if (fovea_pacing_known(p) && mono_ns() < fovea_pacing_give_up(p)) { // a record is due soon (not a pause)
             if (const int64_t wake = std::min(fovea_pacing_wake(p), deadline); wake > mono_ns()) {
                 sleep_until(wake);
                 if (fovea_ring_write_seq(r->d) > r->cursor) {

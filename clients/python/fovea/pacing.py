@@ -8,6 +8,7 @@ MIN_MARGIN_NS = 20_000  # below this a timer wake-up is never on time
 MAX_GAP_NS = 1_000_000_000  # a longer gap is a pause, not the rate
 AVERAGE_STEPS = 16  # steps averaged for the period before the filter takes over
 RELEARN_AFTER = 16  # records more than half a period off their slots in a row: a new clock
+MAX_POLL_NS = 200_000  # a margin past this costs more than a futex wake
 
 
 def _div(a: int, b: int) -> int:
@@ -45,7 +46,7 @@ class Pacing:
         if seq - self.first_seq <= AVERAGE_STEPS:
             self.period_ns = _div(t_ns - self.first_t, seq - self.first_seq)
             if not self.margin_ns:
-                self.margin_ns = self._clamp(_div(self.period_ns, 8))
+                self.margin_ns = self._clamp(min(_div(self.period_ns, 8), MAX_POLL_NS))
             self.seq, self.t = seq, t_ns
             return
         err = t_ns - (self.t + n * self.period_ns)
@@ -90,6 +91,15 @@ class Pacing:
 
     def caught(self) -> None:
         self.margin_ns = self._clamp(self.margin_ns - _div(self.margin_ns, 64))
+
+    def worth_polling(self) -> bool:
+        """The rate is known and the margin within MAX_POLL_NS: past it the records
+        come too unevenly for polling to pay, and the reader waits on the futex."""
+        return self.known() and self.margin_ns <= MAX_POLL_NS
+
+    def unpolled(self) -> None:
+        """A wait went to the futex because polling did not pay: creep back."""
+        self.caught()
 
     def _clamp(self, m: int) -> int:
         hi = max(_div(self.period_ns, 2), MIN_MARGIN_NS)

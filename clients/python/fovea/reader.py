@@ -246,7 +246,9 @@ class Reader:
         if self._write_seq() > self.cursor:
             return self._paced_ok("ready")
         p = self._pace
-        if p.known() and time.monotonic_ns() < p.give_up_ns():  # a record is due soon (not a pause)
+        if p.known() and not p.worth_polling():  # too uneven: the futex
+            p.unpolled()
+        elif p.known() and time.monotonic_ns() < p.give_up_ns():  # a record is due soon (not a pause)
             wake = p.wake_ns() if deadline is None else min(p.wake_ns(), deadline)
             now = time.monotonic_ns()
             if wake > now:
