@@ -18,9 +18,6 @@ namespace fovea::bench {
 
 namespace {
 
-// Every CPU polls while the request is held (foundation/cpu_latency_qos.h).
-int hold_zero_latency() { return hold_cpu_latency(0); }
-
 void spin_idle_on(int cpu, const std::atomic<bool>& stop) {
     sched_param sp{};
     pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp);
@@ -47,7 +44,7 @@ void add_keep_awake_option(CLI::App& app, std::string& value, const std::string&
 Awake resolve_keep_awake(const std::string& value) {
     if (value.empty()) return Awake::off;
     if (value == "spinners") return Awake::spinners;
-    const int fd = hold_zero_latency();
+    const int fd = hold_cpu_latency(0); // every CPU polls while it is held
     if (fd < 0) {
         std::fprintf(stderr, "--keep-awake: cannot hold %s (%s); using SCHED_IDLE spinners instead\n", kCpuLatencyDevice,
                      std::strerror(-fd));
@@ -68,7 +65,7 @@ const char* to_string(Awake a) {
 
 KeepAwake::KeepAwake(Awake how, const Cpus& cpus) {
     if (how == Awake::qos) {
-        qos_fd_ = hold_zero_latency(); // resolve_keep_awake() found it writable
+        qos_fd_ = hold_cpu_latency(0); // resolve_keep_awake() found it writable
         if (qos_fd_ >= 0) return;
         std::fprintf(stderr, "--keep-awake: %s refused now (%s); spinners for this phase\n", kCpuLatencyDevice,
                      std::strerror(-qos_fd_));

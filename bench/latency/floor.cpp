@@ -1,5 +1,5 @@
-// Three bare hand-offs between a producer thread and a consumer thread, each
-// the least a Fovea phase can cost on this machine:
+// The least each Fovea phase can cost on this machine: three bare hand-offs
+// between a producer thread and a consumer thread, and the timer:
 //   futex_wake   - the shm_wait floor: a stamp, a FUTEX_WAKE, the sleeper runs;
 //   cache_line   - the shm_spin floor: a 256-byte record in a 64-slot ring and
 //                  a sequence store seen by a poller on another CPU, which
@@ -52,8 +52,9 @@ struct Handoff {
     alignas(64) unsigned char ring[64][256] = {}; // cache_line's records, as ring slots
 };
 
-// Runs produce(k) at the rate for `seconds`; consume() returns the sequence
-// it observed (kStop to end) and the latency is taken against its stamp.
+// Runs publish(k) at the rate for `seconds`; observe(last) returns the
+// sequence it saw after last (kStop to end), and the latency is taken
+// against that sequence's stamp.
 nlohmann::json paced_handoff(double seconds, double rate, bool pinned, Handoff& h,
                              const std::function<void(uint32_t)>& publish,
                              const std::function<uint32_t(uint32_t last)>& observe) {
