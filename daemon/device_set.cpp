@@ -88,10 +88,12 @@ DevicePlan build_devices(const DaemonConfig& cfg) {
 
     plan.streams = classic_streams();
     const auto classic = classic_streams();
+    // Every stream has a slot in the wait file, where its sleeping readers announce themselves.
+    constexpr size_t kMaxStreams = FOVEA_WAIT_SLOTS;
     auto add = [&](StreamSpec s) {
-        if (plan.streams.size() >= FOVEA_MAX_STREAMS)
+        if (plan.streams.size() >= kMaxStreams)
             throw ConfigError(fmt::format("{}: the devices need more than {} streams (stream \"{}\")", cfg.source,
-                                          FOVEA_MAX_STREAMS, s.name));
+                                          kMaxStreams, s.name));
         plan.streams.push_back(std::move(s));
         return StreamId(plan.streams.size() - 1);
     };

@@ -290,11 +290,9 @@ void UdpPublisher::unsubscribe(const sockaddr_in& from) {
         if (s.used && same_addr(s.addr, from)) set_subscriber(&s, none);
 }
 
-// The graph keeps demand for the classic streams; a stream beyond them is
-// produced whether or not anyone reads it (until the graph's table grows).
-void UdpPublisher::set_demand(StreamId id, int delta) {
-    if (id < FOVEA_STREAM_COUNT) graph_.set_demand(fovea_stream_id(id), delta);
-}
+// A UDP subscriber is demand as a control-socket subscriber is: a derived
+// stream nobody demands is not computed (docs/protocol.md §6), whatever its id.
+void UdpPublisher::set_demand(StreamId id, int delta) { graph_.set_demand(id, delta); }
 
 void UdpPublisher::set_subscriber(Subscriber* sub, const std::vector<bool>& wants) {
     bool any = false;

@@ -25,6 +25,8 @@ const char* type_name(uint32_t t) {
     case FOVEA_REC_EVENT: return "event";
     case FOVEA_REC_METRICS: return "metrics";
     case FOVEA_REC_DEVICE_STATUS: return "device_status";
+    case FOVEA_REC_GAZE_PREDICTION: return "gaze_prediction";
+    case FOVEA_REC_SEAT_STATE: return "seat_state";
     default: return nullptr;
     }
 }

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "daemon_process.h"
+#include "fovea/fovea.hpp"
 #include "segment_view.h"
 
 using namespace fovea::test;
@@ -19,7 +20,69 @@ std::string one(double rate) {
     return fmt::format("[udp]\nenabled = false\n\n[[device]]\nname = \"a\"\ndriver = \"synthetic\"\nrate_hz = {}\n", rate);
 }
 uint64_t generation(DaemonProcess& d) { return d.status()["daemon"]["generation"].get<uint64_t>(); }
+
+// n synthetic trackers e1..en, each fixating x = k / 25, the others with
+// their own filtered gaze and events: 8 + 3 (n - 1) streams (the classic
+// seven and gaze.predicted).
+std::string trackers(int n) {
+    std::string cfg = "[udp]\nport = 0\n";
+    for (int k = 1; k <= n; ++k)
+        cfg += fmt::format("\n[[device]]\nname = \"e{}\"\ndriver = \"synthetic\"\nmode = \"constant\"\nx = {}\n"
+                           "y = 0.5\nrate_hz = 250\n{}",
+                           k, k / 25.0, k == 1 ? "" : "derived = [\"gaze.filtered\", \"events\"]\n");
+    return cfg;
+}
 } // namespace
+
+// Past the 16 descriptors a 1.0 header holds inline: eight trackers need 29
+// streams, and the last tracker's are read over shared memory and UDP (whose
+// subscription is the demand that has its filtered gaze computed).
+TEST(StreamTable, EightTrackersGetTheirStreamsPastTheInlineSixteen) {
+    DaemonProcess d(trackers(8));
+    SegmentView v(d.runtime());
+    const auto raw = v.find("gaze@e8"), filtered = v.find("gaze.filtered@e8");
+    ASSERT_TRUE(raw && filtered);
+    EXPECT_GE(*filtered, FOVEA_MAX_STREAMS);
+    EXPECT_EQ(d.status()["streams"].size(), 8u + 3u * 7u);
+    ASSERT_TRUE(eventually([&] { return v.write_seq(*raw) > 20; }));
+    EXPECT_NEAR(v.latest<fovea_gaze_sample>(*raw)->eye[1].x_norm, 0.32, 0.02);
+
+    fovea_udp_config cfg{};
+    cfg.size = sizeof cfg;
+    cfg.port = d.status()["udp"]["port"].get<uint16_t>();
+    fovea::UdpSubscriber u(cfg, {*filtered}); // asking for it is the demand that computes it
+    size_t got = 0;
+    for (int i = 0; i < 40 && got < 20; ++i)
+        if (auto b = u.recv(std::chrono::milliseconds(100))) {
+            ASSERT_EQ(b->stream, *filtered);
+            for (const auto& g : b->as<fovea_gaze_sample>()) {
+                EXPECT_NEAR(g.eye[1].x_norm, 0.32, 0.02);
+                ++got;
+            }
+        }
+    EXPECT_GE(got, 20u) << "the filtered gaze of the eighth tracker over UDP";
+
+    // `fovea streams` lists them all, and names every record type it was built with.
+    const std::string cmd = bin("fovea") + " streams --json --runtime-dir " + d.runtime();
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string text;
+    char buf[4096];
+    while (size_t n = fread(buf, 1, sizeof buf, p)) text.append(buf, n);
+    ASSERT_EQ(pclose(p), 0) << text;
+    const auto listed = nlohmann::json::parse(text)["streams"];
+    ASSERT_EQ(listed.size(), 8u + 3u * 7u);
+    for (const auto& st : listed) EXPECT_TRUE(st["record_type_name"].is_string()) << st.dump();
+    EXPECT_EQ(listed[*filtered]["name"], "gaze.filtered@e8");
+}
+
+TEST(StreamTable, MoreStreamsThanTheWaitFileHoldsIsAConfigError) {
+    // 8 + 3 * 19 = 65 streams: a refusal naming the limit and the stream past it.
+    TempDir t;
+    auto [code, out] = run_fovead({"--config", t.file("many.toml", trackers(20)), "--runtime-dir", t.path + "/run"});
+    EXPECT_EQ(code, 2) << out;
+    EXPECT_NE(out.find("the devices need more than 64 streams (stream \"events@e20\")"), std::string::npos) << out;
+}
 
 TEST(StreamTable, AReloadThatAddsASourceStartsANewGeneration) {
     DaemonProcess d(one(250));
