@@ -103,6 +103,34 @@ json hist_delta(const Hist& a, const Hist& b) {
     return {{"samples", total}, {"p50_ns", pct(50)}, {"p99_ns", pct(99)}};
 }
 
+// Issue 8's latency targets against this run's figures and the machine's
+// floor for each (a target under its floor cannot be met on this machine).
+json judge_targets(const json& out) {
+    struct Target {
+        const char* phase;
+        const char* stat;
+        double limit_us;
+        const char* floor;
+    };
+    static const Target targets[] = {{"shm_spin", "p50_us", 0.5, "cache_line"},
+                                     {"shm_wait", "p99_us", 20, "futex_wake"},
+                                     {"udp", "p99_us", 60, "udp_loopback"}};
+    json j = json::object();
+    for (const Target& t : targets) {
+        const json& got = out[t.phase];
+        const json& floor = out["floor"][t.floor];
+        if (!got.contains(t.stat) || !got[t.stat].is_number()) continue;
+        const double v = got[t.stat].get<double>();
+        json row{{"stat", t.stat}, {"limit_us", t.limit_us}, {"value_us", v}, {"met", v <= t.limit_us}};
+        if (floor.contains(t.stat) && floor[t.stat].is_number()) {
+            row["floor_us"] = floor[t.stat];
+            row["floor_under_limit"] = floor[t.stat].get<double>() <= t.limit_us;
+        }
+        j[t.phase] = row;
+    }
+    return j;
+}
+
 std::string python_for_lsl() {
     std::string venv = FOVEA_VENV_PYTHON;
     return access(venv.c_str(), X_OK) == 0 ? venv : "python3";
@@ -220,6 +248,7 @@ int run_latency(const LatencyOptions& o) {
     d.stop();
     fs::remove_all(d.runtime);
 
+    out["targets"] = judge_targets(out);
     if (out["shm_wait"].contains("p50_us") && out["lsl"].contains("p50_us"))
         out["lsl_over_shm_wait_p50"] =
             std::round(out["lsl"]["p50_us"].get<double>() / out["shm_wait"]["p50_us"].get<double>() * 10) / 10;

@@ -40,6 +40,14 @@ TEST(BenchLatency, PrintsEveryPhaseAsJson) {
         EXPECT_TRUE(j["floor"][k]["p99_us"].is_number()) << k;
     }
     EXPECT_EQ(j["meta"]["keep_awake"], "off");
+    // Each target judged against this run's figure, with the floor beside it.
+    for (const char* k : {"shm_spin", "shm_wait", "udp"}) {
+        const auto& t = j["targets"][k];
+        ASSERT_TRUE(t.contains("met")) << k << ": " << j["targets"].dump();
+        EXPECT_EQ(t["value_us"], j[k][t["stat"].get<std::string>()]) << k;
+        EXPECT_EQ(t["met"].get<bool>(), t["value_us"].get<double>() <= t["limit_us"].get<double>()) << k;
+        EXPECT_TRUE(t["floor_us"].is_number()) << k;
+    }
     ASSERT_TRUE(j.contains("lsl")); // a result, or the reason it was skipped
     EXPECT_TRUE(j["lsl"].contains("p50_us") || j["lsl"].contains("skipped")) << j["lsl"].dump();
     ASSERT_EQ(j["readers"].size(), 1u);
