@@ -17,9 +17,9 @@
  * slept through records for hundreds of periods). FOVEA_PACING_RELEARN_AFTER
  * such records in a row are a new clock (a new rate, or records lost for
  * good): the rate is learnt again.
- * The margin starts at period/8 (at most FOVEA_PACING_MAX_POLL_NS) and stays in [20 µs, period/2]: doubled when
- * the timer woke after the record was in, shrunk by 1/64 when the record came
- * during the poll. (Doubling and shrinking settle where about 1 wait in 45
+ * The margin starts at period/8 (at most FOVEA_PACING_MAX_POLL_NS) and stays
+ * in [20 µs, period/2]: doubled when the timer woke after the record was in,
+ * shrunk by 1/64 when the record came during the poll. (Doubling and shrinking settle where about 1 wait in 45
  * oversleeps, ln 2 = 44 ln(64/63); with 1/16 it was 1 in 12, and each
  * oversleep costs that record some latency.)
  * A margin past FOVEA_PACING_MAX_POLL_NS means the records come too unevenly
