@@ -81,10 +81,7 @@ Options parse(const DeviceConfig& cfg) {
     if (mode != "csp" && mode != "pp") config_fail(f, t.get("mode"), "mode", "expected \"csp\" (cyclic synchronous position, SYNC) or \"pp\" (profile position)");
     o.csp = mode == "csp";
     o.rate_hz = get_or<double>(t, f, "rate_hz", 100.0, 10.0, 1000.0);
-    o.counts_per_deg = get_or<double>(t, f, "counts_per_deg", 1000.0, -1e7, 1e7);
-    if (!seat::counts_per_deg_ok(o.counts_per_deg))
-        config_fail(f, t.get("counts_per_deg"), "counts_per_deg",
-                    "must be at least 0.001 in magnitude (one count at most 1000 deg)");
+    o.counts_per_deg = seat::parse_counts_per_deg(t, f, 1000.0, 1e7);
     o.counts_offset = get_or<double>(t, f, "counts_offset", 0.0, -1e9, 1e9);
     o.heartbeat_ms = get_or<int>(t, f, "heartbeat_ms", 100, 10, 10000);
     o.consumer_timeout_ms = get_or<int>(t, f, "consumer_timeout_ms", 300, 0, 65535);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "common/scale.h"
 #include "config_error.h"
 
 namespace fovea::seat {
@@ -25,6 +26,14 @@ AxisSpec parse_axis(const toml::table& t, const std::string& f, const char* name
 
 std::array<AxisSpec, 2> parse_axes(const toml::table& t, const std::string& file) {
     return {parse_axis(t, file, "pitch"), parse_axis(t, file, "roll")};
+}
+
+double parse_counts_per_deg(const toml::table& t, const std::string& f, double def, double limit) {
+    const double v = get_or<double>(t, f, "counts_per_deg", def, -limit, limit);
+    if (!counts_per_deg_ok(v))
+        config_fail(f, t.get("counts_per_deg"), "counts_per_deg",
+                    "must be at least 0.001 in magnitude (one count at most 1000 deg)");
+    return v;
 }
 
 Capabilities seat_capabilities(const std::array<AxisSpec, 2>& axes, double rate_hz, std::string model) {

@@ -23,6 +23,10 @@ enum Axis { kPitch = 0, kRoll = 1 };
 // Parses the optional `pitch` and `roll` tables (defaults: +-30 deg, 40 deg/s).
 std::array<AxisSpec, 2> parse_axes(const toml::table& t, const std::string& file);
 
+// `counts_per_deg` (default def, |value| <= limit) of a drive's position
+// scale; below 0.001 in magnitude is refused (common/scale.h says why).
+double parse_counts_per_deg(const toml::table& t, const std::string& file, double def, double limit);
+
 // Capabilities every seat shares: role actuator, the two axes, output 0 =
 // "seat.state" (FOVEA_REC_SEAT_STATE).
 Capabilities seat_capabilities(const std::array<AxisSpec, 2>& axes, double rate_hz, std::string model);

@@ -127,10 +127,7 @@ Options parse(const DeviceConfig& cfg) {
     const std::string vt = get_or<std::string>(t, f, "value_type", "int16");
     if (!seat_modbus::parse_value_type(vt, m.type))
         config_fail(f, t.get("value_type"), "value_type", "expected \"int16\", \"uint16\" or \"int32\"");
-    m.counts_per_deg = get_or<double>(t, f, "counts_per_deg", 100.0, -1e9, 1e9);
-    if (!seat::counts_per_deg_ok(m.counts_per_deg))
-        config_fail(f, t.get("counts_per_deg"), "counts_per_deg",
-                    "must be at least 0.001 in magnitude (one count at most 1000 deg)");
+    m.counts_per_deg = seat::parse_counts_per_deg(t, f, 100.0, 1e9);
     m.counts_offset = get_or<double>(t, f, "counts_offset", 0.0, -1e9, 1e9);
     if (seat_modbus::feedback_block(m).count > MODBUS_MAX_READ_REGISTERS)
         config_fail(f, &t, "actual_registers", "actual, status and alarm registers must lie within 125 registers of each other");
