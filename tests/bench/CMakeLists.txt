@@ -1,2 +1,2 @@
-fovea_gtest(test_bench_latency_output SOURCES test_latency_output.cpp LIBS nlohmann_json::nlohmann_json)
+fovea_gtest(test_bench_latency_output SOURCES test_latency_output.cpp LIBS fovea_test_support)
 add_dependencies(test_bench_latency_output fovea-bench-latency fovea_cli)

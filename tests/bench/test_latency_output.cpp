@@ -6,14 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "daemon_process.h"
+
 TEST(BenchLatency, PrintsEveryPhaseAsJson) {
-    std::string cmd = std::string(FOVEA_BIN_DIR) + "/fovea bench latency --json --seconds 0.5 --rate 1000 --readers 2";
-    FILE* p = popen(cmd.c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::string out;
-    char buf[4096];
-    while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-    ASSERT_EQ(pclose(p), 0) << out;
+    const auto [status, out] =
+        fovea::test::run_stdout(fovea::test::bin("fovea") + " bench latency --json --seconds 0.5 --rate 1000 --readers 2");
+    ASSERT_EQ(status, 0) << out;
     auto j = nlohmann::json::parse(out);
     for (const char* k : {"shm_wait", "shm_spin", "shm_paced", "udp"}) {
         ASSERT_TRUE(j.contains(k)) << k;

@@ -63,13 +63,8 @@ TEST(StreamTable, EightTrackersGetTheirStreamsPastTheInlineSixteen) {
     EXPECT_GE(got, 20u) << "the filtered gaze of the eighth tracker over UDP";
 
     // `fovea streams` lists them all, and names every record type it was built with.
-    const std::string cmd = bin("fovea") + " streams --json --runtime-dir " + d.runtime();
-    FILE* p = popen(cmd.c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::string text;
-    char buf[4096];
-    while (size_t n = fread(buf, 1, sizeof buf, p)) text.append(buf, n);
-    ASSERT_EQ(pclose(p), 0) << text;
+    const auto [status, text] = run_stdout(bin("fovea") + " streams --json --runtime-dir " + d.runtime());
+    ASSERT_EQ(status, 0) << text;
     const auto listed = nlohmann::json::parse(text)["streams"];
     ASSERT_EQ(listed.size(), 8u + 3u * 7u);
     for (const auto& st : listed) EXPECT_TRUE(st["record_type_name"].is_string()) << st.dump();

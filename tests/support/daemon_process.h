@@ -190,6 +190,17 @@ inline std::pair<int, std::string> run_fovead(const std::vector<std::string>& ar
     return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, read_file(log)};
 }
 
+// Runs a shell command to completion: its exit status (as pclose gives it,
+// 0 = success) and its standard output.
+inline std::pair<int, std::string> run_stdout(const std::string& cmd) {
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return {-1, ""};
+    std::string out;
+    char buf[4096];
+    while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    return {pclose(p), out};
+}
+
 // Waits until pred() is true or the timeout passes.
 template <typename F>
 bool eventually(F pred, std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
