@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -46,16 +47,25 @@ struct Reader {
     }
 };
 
+// A private runtime folder, the daemon's Segment in it, running, and a
+// libfovea gaze reader of it.
+class PacedWait : public ::testing::Test {
+protected:
+    Dir d{"paced"};
+    Segment seg{d.path, classic_streams()};
+    std::unique_ptr<Reader> rd;
+    void SetUp() override {
+        seg.mark_running(); // libfovea attaches only to a running segment
+        rd = std::make_unique<Reader>(d.path);
+        ASSERT_NE(rd->r, nullptr) << fovea_last_error();
+    }
+};
+
 } // namespace
 
 // Records stamped on a 1 kHz schedule and published on it: the reader gets
 // each one, in order, and learns the period from the stamps exactly.
-TEST(PacedWait, DeliversEveryRecordInOrderAndLearnsTheRate) {
-    Dir d("paced");
-    Segment seg(d.path, classic_streams());
-    seg.mark_running();
-    Reader rd(d.path);
-    ASSERT_NE(rd.r, nullptr) << fovea_last_error();
+TEST_F(PacedWait, DeliversEveryRecordInOrderAndLearnsTheRate) {
     constexpr int kRecords = 300;
     const int64_t t0 = mono_ns() + 20 * kMs;
     std::thread producer([&] {
@@ -68,18 +78,18 @@ TEST(PacedWait, DeliversEveryRecordInOrderAndLearnsTheRate) {
     fovea_gaze_sample s[16];
     int oks = 0;
     while (int(stamps.size()) < kRecords) {
-        const int res = fovea_wait_paced(rd.r, 10'000);
+        const int res = fovea_wait_paced(rd->r, 10'000);
         ASSERT_EQ(res, FOVEA_OK) << fovea_last_error() << " after " << stamps.size() << " records";
         ++oks;
         size_t n = 0;
         uint64_t lost = 0;
-        ASSERT_EQ(fovea_read_new(rd.r, s, sizeof s, &n, &lost), FOVEA_OK);
+        ASSERT_EQ(fovea_read_new(rd->r, s, sizeof s, &n, &lost), FOVEA_OK);
         ASSERT_EQ(lost, 0u);
         for (size_t i = 0; i < n; ++i) stamps.push_back(s[i].h.t_host_ns);
     }
     producer.join();
     for (int k = 0; k < kRecords; ++k) ASSERT_EQ(stamps[size_t(k)], t0 + k * kMs) << "record " << k;
-    const fovea_wait_stats st = rd.stats();
+    const fovea_wait_stats st = rd->stats();
     EXPECT_EQ(st.waits, uint64_t(oks));
     EXPECT_EQ(st.ready + st.caught + st.overslept + st.futex, st.waits);
     EXPECT_EQ(st.period_ns, kMs);
@@ -90,15 +100,10 @@ TEST(PacedWait, DeliversEveryRecordInOrderAndLearnsTheRate) {
 // Once the rate is known the reader sleeps on a timer until just before the
 // next record is due. A record published during that sleep is found when the
 // timer fires, and no announced sleeper means no wake-up syscall for it.
-TEST(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
-    Dir d("paced");
-    Segment seg(d.path, classic_streams());
+TEST_F(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
     seg.set_unannounced_wake_ns(int64_t(1) << 62); // only the first publish probes for silent sleepers
-    seg.mark_running();
     WaitView sleepers(d.path);
     ASSERT_NE(sleepers.w, nullptr);
-    Reader rd(d.path);
-    ASSERT_NE(rd.r, nullptr) << fovea_last_error();
     // Two records 1 s apart, the second stamped 50 ms ahead: the next is due
     // 1 s after it, so the reader's timer sleeps ~0.9 s, well past the publish.
     const int64_t base = mono_ns() + 50 * kMs;
@@ -106,8 +111,8 @@ TEST(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
     publish_at(seg, base);
     fovea_gaze_sample s[4];
     size_t n = 0;
-    ASSERT_EQ(fovea_wait_paced(rd.r, 1000), FOVEA_OK) << fovea_last_error();
-    ASSERT_EQ(fovea_read_new(rd.r, s, sizeof s, &n, nullptr), FOVEA_OK);
+    ASSERT_EQ(fovea_wait_paced(rd->r, 1000), FOVEA_OK) << fovea_last_error();
+    ASSERT_EQ(fovea_read_new(rd->r, s, sizeof s, &n, nullptr), FOVEA_OK);
     const uint64_t wakes = seg.wake_calls(FOVEA_STREAM_GAZE);
     std::atomic<bool> done{false};
     std::atomic<int> res{1};
@@ -115,7 +120,7 @@ TEST(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
     std::atomic<long> slack{0};
     std::thread reader([&] {
         tid = pid_t(syscall(SYS_gettid));
-        res = fovea_wait_paced(rd.r, 5000);
+        res = fovea_wait_paced(rd->r, 5000);
         slack = prctl(PR_GET_TIMERSLACK, 0, 0, 0, 0);
         done = true;
     });
@@ -127,7 +132,7 @@ TEST(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
     EXPECT_EQ(seg.wake_calls(FOVEA_STREAM_GAZE), wakes) << "the publish made a wake-up syscall";
     reader.join();
     ASSERT_EQ(res.load(), FOVEA_OK) << fovea_last_error();
-    const fovea_wait_stats st = rd.stats();
+    const fovea_wait_stats st = rd->stats();
     EXPECT_EQ(st.overslept, 1u);
     EXPECT_EQ(st.futex, 0u);
     EXPECT_EQ(slack.load(), 1000) << "the timer sleeping thread keeps the default 50 µs timer slack";
@@ -135,23 +140,18 @@ TEST(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
 
 // A stream that stops is not polled for: past the due time the reader
 // announces a futex sleep, and the next record wakes it as fovea_wait's would.
-TEST(PacedWait, APauseFallsBackToTheFutex) {
-    Dir d("paced");
-    Segment seg(d.path, classic_streams());
-    seg.mark_running();
+TEST_F(PacedWait, APauseFallsBackToTheFutex) {
     WaitView sleepers(d.path);
     ASSERT_NE(sleepers.w, nullptr);
-    Reader rd(d.path);
-    ASSERT_NE(rd.r, nullptr) << fovea_last_error();
     const int64_t now = mono_ns();
     publish_at(seg, now - 2 * kMs);
     publish_at(seg, now - 1 * kMs); // 1 kHz, the next was due a moment ago
     fovea_gaze_sample s[4];
     size_t n = 0;
-    ASSERT_EQ(fovea_wait_paced(rd.r, 1000), FOVEA_OK);
-    ASSERT_EQ(fovea_read_new(rd.r, s, sizeof s, &n, nullptr), FOVEA_OK);
+    ASSERT_EQ(fovea_wait_paced(rd->r, 1000), FOVEA_OK);
+    ASSERT_EQ(fovea_read_new(rd->r, s, sizeof s, &n, nullptr), FOVEA_OK);
     std::atomic<int> res{1};
-    std::thread reader([&] { res = fovea_wait_paced(rd.r, 10'000); });
+    std::thread reader([&] { res = fovea_wait_paced(rd->r, 10'000); });
     bool announced = false;
     for (int i = 0; i < 5000 && !announced; ++i) {
         announced = sleepers.gaze() == 1;
@@ -163,29 +163,24 @@ TEST(PacedWait, APauseFallsBackToTheFutex) {
     EXPECT_EQ(seg.wake_calls(FOVEA_STREAM_GAZE), wakes + (announced ? 1 : 0));
     reader.join();
     EXPECT_EQ(res.load(), FOVEA_OK) << fovea_last_error();
-    EXPECT_EQ(rd.stats().futex, 1u);
+    EXPECT_EQ(rd->stats().futex, 1u);
 }
 
 // The timeout holds when the next record is due after it.
-TEST(PacedWait, TimesOutBeforeARecordDueLater) {
-    Dir d("paced");
-    Segment seg(d.path, classic_streams());
-    seg.mark_running();
-    Reader rd(d.path);
-    ASSERT_NE(rd.r, nullptr) << fovea_last_error();
+TEST_F(PacedWait, TimesOutBeforeARecordDueLater) {
     const int64_t base = mono_ns() + 10 * kMs;
     publish_at(seg, base - 2000 * kMs / 4);
     publish_at(seg, base); // next due 500 ms after base
     fovea_gaze_sample s[4];
     size_t n = 0;
-    ASSERT_EQ(fovea_wait_paced(rd.r, 1000), FOVEA_OK);
-    ASSERT_EQ(fovea_read_new(rd.r, s, sizeof s, &n, nullptr), FOVEA_OK);
+    ASSERT_EQ(fovea_wait_paced(rd->r, 1000), FOVEA_OK);
+    ASSERT_EQ(fovea_read_new(rd->r, s, sizeof s, &n, nullptr), FOVEA_OK);
     const int64_t t0 = mono_ns();
-    EXPECT_EQ(fovea_wait_paced(rd.r, 30), FOVEA_ERR_TIMEOUT);
+    EXPECT_EQ(fovea_wait_paced(rd->r, 30), FOVEA_ERR_TIMEOUT);
     const int64_t took = mono_ns() - t0;
     EXPECT_GE(took, 30 * kMs);
     EXPECT_LT(took, 400 * kMs) << "it slept towards the due time instead of the timeout";
     fovea_wait_stats st{};
     st.size = 8; // a caller that knows only size + reserved is refused cleanly
-    EXPECT_EQ(fovea_wait_paced_stats(rd.r, &st), FOVEA_ERR_ARGUMENT);
+    EXPECT_EQ(fovea_wait_paced_stats(rd->r, &st), FOVEA_ERR_ARGUMENT);
 }
