@@ -155,11 +155,17 @@ void sleep_until(int64_t t_ns) {
     fovea_sleep_until_ns(t_ns);
 }
 
-int paced_ok(fovea_reader* r, uint64_t fovea_wait_stats::*counter) {
-    learn_rate(r);
+// A paced wait ended with a record there: how it ended, counted.
+int count_wait(fovea_reader* r, uint64_t fovea_wait_stats::*counter) {
     ++(r->paced.*counter);
     ++r->paced.waits;
     return FOVEA_OK;
+}
+
+// The same for a record that came during the wait: its stamp is learnt first.
+int paced_ok(fovea_reader* r, uint64_t fovea_wait_stats::*counter) {
+    learn_rate(r);
+    return count_wait(r, counter);
 }
 
 int ms_left(int64_t deadline) {
@@ -289,7 +295,7 @@ int fovea_wait_paced(fovea_reader* r, int timeout_ms) {
     if (r->bound && r->epoch == r->c->epoch) pass_wake_on(r);
     if (follow(r) == FOVEA_OK) {
         learn_rate(r);
-        if (fovea_ring_write_seq(r->d) > r->cursor) return paced_ok(r, &fovea_wait_stats::ready);
+        if (fovea_ring_write_seq(r->d) > r->cursor) return count_wait(r, &fovea_wait_stats::ready); // just learnt
         fovea_pacing* p = &r->pace;
         if (fovea_pacing_known(p) && !fovea_pacing_worth_polling(p)) fovea_pacing_unpolled(p); // too uneven: the futex
         else if (fovea_pacing_known(p) && mono_ns() < fovea_pacing_give_up(p)) { // a record is due soon (not a pause)

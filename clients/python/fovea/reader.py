@@ -244,7 +244,7 @@ class Reader:
         self._follow()
         self._learn_rate()
         if self._write_seq() > self.cursor:
-            return self._paced_ok("ready")
+            return self._count_wait("ready")  # just learnt
         p = self._pace
         if p.known() and not p.worth_polling():  # too uneven: the futex
             p.unpolled()
@@ -278,7 +278,11 @@ class Reader:
         return dict(self._paced, period_ns=self._pace.period_ns, margin_ns=self._pace.margin_ns)
 
     def _paced_ok(self, how: str) -> bool:
+        """A record came during the wait: learn its stamp, then count how."""
         self._learn_rate()
+        return self._count_wait(how)
+
+    def _count_wait(self, how: str) -> bool:
         self._paced[how] += 1
         self._paced["waits"] += 1
         return True
