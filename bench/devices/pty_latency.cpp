@@ -28,6 +28,7 @@
 #include "harness.h"
 #include "iscan/codec.h"
 #include "keep_awake.h"
+#include "paced_stats.h"
 #include "foundation/clock.h"
 #include "pty.h"
 #include "serial_port.h"
@@ -207,12 +208,7 @@ nlohmann::json daemon_path(int samples, double rate, const std::string& link, co
         }
         out = summary_us(us);
         out["fovead_pipeline_read_to_publish"] = daemon_pipeline(dir + "/run");
-        if (paced) {
-            const fovea_wait_stats st = r.paced_stats();
-            const double waits = double(std::max<uint64_t>(st.waits, 1));
-            out["paced"] = {{"margin_us", double(st.margin_ns) * 1e-3}, {"caught", st.caught / waits},
-                            {"overslept", st.overslept / waits}, {"futex", st.futex / waits}};
-        }
+        if (paced) out["paced"] = paced_json(r.paced_stats());
     } catch (const std::exception& e) {
         out = {{"error", e.what()}};
     }

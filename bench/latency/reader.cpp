@@ -13,6 +13,7 @@
 #include "fovea/fovea.hpp"
 #include "fovea_os.h"
 #include "latency.h"
+#include "paced_stats.h"
 #include "stats.h"
 
 namespace fovea::bench {
@@ -64,12 +65,7 @@ int run_reader(const ReaderOptions& o) {
     }
     nlohmann::json out = summary_us(std::move(lat));
     out["cpu"] = std::round(process_cpu_seconds() / seconds * 1000) / 1000; // of one core, over the phase
-    if (paced.size) {
-        const double waits = double(std::max<uint64_t>(paced.waits, 1));
-        out["paced"] = {{"period_us", double(paced.period_ns) * 1e-3}, {"margin_us", double(paced.margin_ns) * 1e-3},
-                        {"caught", paced.caught / waits},         {"overslept", paced.overslept / waits},
-                        {"ready", paced.ready / waits},           {"futex", paced.futex / waits}};
-    }
+    if (paced.size) out["paced"] = paced_json(paced);
     std::printf("%s\n", out.dump().c_str());
     return 0;
 }
