@@ -21,10 +21,7 @@ namespace {
 void spin_idle_on(int cpu, const std::atomic<bool>& stop) {
     sched_param sp{};
     pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp);
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    set_thread_affinity({cpu});
     while (!stop.load(std::memory_order_relaxed)) {
     }
 }

@@ -22,17 +22,19 @@ std::vector<char*> c_argv(const std::vector<std::string>& argv) {
     return v;
 }
 
+cpu_set_t cpu_set_of(const Cpus& cpus) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    for (int c : cpus) CPU_SET(c, &set);
+    return set;
+}
+
 pid_t fork_exec(const std::vector<std::string>& argv, int out_fd, bool quiet, const Cpus& cpus = {}) {
     auto v = c_argv(argv);
     pid_t pid = fork();
     if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
     if (pid == 0) {
-        if (!cpus.empty()) {
-            cpu_set_t set;
-            CPU_ZERO(&set);
-            for (int c : cpus) CPU_SET(c, &set);
-            sched_setaffinity(0, sizeof set, &set);
-        }
+        if (!cpus.empty()) set_thread_affinity(cpus);
         if (out_fd >= 0) dup2(out_fd, STDOUT_FILENO);
         if (quiet) {
             int null = open("/dev/null", O_WRONLY);
@@ -92,12 +94,15 @@ int run_status(const std::vector<std::string>& argv) {
 }
 
 void set_process_affinity(pid_t pid, const Cpus& cpus) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    for (int c : cpus) CPU_SET(c, &set);
+    const cpu_set_t set = cpu_set_of(cpus);
     std::error_code ec;
     for (auto& t : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec))
         sched_setaffinity(pid_t(std::stol(t.path().filename().string())), sizeof set, &set);
+}
+
+void set_thread_affinity(const Cpus& cpus) {
+    const cpu_set_t set = cpu_set_of(cpus);
+    sched_setaffinity(0, sizeof set, &set); // 0: the calling thread
 }
 
 void exec_replace(const std::vector<std::string>& argv) {

@@ -13,7 +13,6 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
-#include <pthread.h>
 #include <sys/socket.h>
 #include <sys/time.h>
 #include <unistd.h>
@@ -27,6 +26,7 @@
 
 #include "fovea_os.h"
 #include "stats.h"
+#include "subprocess.h"
 
 namespace fovea::bench {
 
@@ -35,14 +35,6 @@ namespace {
 constexpr int kWarmup = 200;
 constexpr uint32_t kStop = UINT32_MAX;
 constexpr timeval kRecvTimeout{1, 0}; // a lost datagram ends the phase instead of hanging it
-
-void pin_self(int cpu) {
-    if (int(std::thread::hardware_concurrency()) <= cpu) return;
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    pthread_setaffinity_np(pthread_self(), sizeof set, &set);
-}
 
 // The stamp of hand-off k lives in its own slot, so a consumer that falls
 // behind reads the stamp of the sequence it saw, not a newer one.
@@ -62,7 +54,7 @@ nlohmann::json paced_handoff(double seconds, double rate, bool pinned, Handoff& 
     const uint32_t count = uint32_t(seconds * rate);
     lat.reserve(count);
     std::thread consumer([&] {
-        if (pinned) pin_self(1);
+        if (pinned) set_thread_affinity({1});
         uint32_t last = 0;
         for (;;) {
             const uint32_t k = observe(last);
@@ -73,7 +65,7 @@ nlohmann::json paced_handoff(double seconds, double rate, bool pinned, Handoff& 
         }
     });
     std::thread producer([&] { // its own thread: pinning it must not pin the caller
-        if (pinned) pin_self(0);
+        if (pinned) set_thread_affinity({0});
         fovea_precise_timers();
         const int64_t period = int64_t(1e9 / rate);
         int64_t due = fovea_mono_ns() + 10'000'000; // the consumer is waiting by then

@@ -16,6 +16,7 @@
 #include "observer.h"
 #include "segment.h"
 #include "stats.h"
+#include "subprocess.h"
 #include "throughput.h"
 
 namespace fovea::bench {
@@ -76,13 +77,6 @@ fovea_head_pose still_head() {
     return p;
 }
 
-void pin_to_cpu0() {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(0, &set);
-    sched_setaffinity(0, sizeof set, &set);
-}
-
 } // namespace
 
 nlohmann::json graph_rate(const GraphRateOptions& o) {
@@ -103,7 +97,7 @@ nlohmann::json graph_rate(const GraphRateOptions& o) {
     if (o.graph) {
         for (uint32_t i = 0; i < FOVEA_STREAM_COUNT; ++i) graph.set_demand(fovea_stream_id(i), +1);
     }
-    if (o.pin) pin_to_cpu0();
+    if (o.pin) set_thread_affinity({0});
 
     const std::vector<fovea_gaze_sample> samples = make_samples(cfg.screen, 20'000);
     fovea_head_pose head = still_head();
