@@ -290,10 +290,6 @@ void UdpPublisher::unsubscribe(const sockaddr_in& from) {
         if (s.used && same_addr(s.addr, from)) set_subscriber(&s, none);
 }
 
-// A UDP subscriber is demand as a control-socket subscriber is: a derived
-// stream nobody demands is not computed (docs/protocol.md §6), whatever its id.
-void UdpPublisher::set_demand(StreamId id, int delta) { graph_.set_demand(id, delta); }
-
 void UdpPublisher::set_subscriber(Subscriber* sub, const std::vector<bool>& wants) {
     bool any = false;
     for (StreamId i = 0; i < seg_.stream_count(); ++i) {
@@ -308,11 +304,11 @@ void UdpPublisher::set_subscriber(Subscriber* sub, const std::vector<bool>& want
             sub->s[i].dgram_seq = 0;
             sub->s[i].last_sent_ns = 0;
             sub->s[i].count = 0;
-            set_demand(i, +1);
+            graph_.set_demand(i, +1); // demand, as a control-socket subscription is, whatever the id
         } else {
             flush(*sub, i);
             if (--watchers_[i] == 0) seg_.set_watched(i, false);
-            set_demand(i, -1);
+            graph_.set_demand(i, -1);
         }
         sub->wants[i] = has;
     }

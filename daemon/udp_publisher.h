@@ -79,7 +79,6 @@ private:
     void expire(int64_t now);
     // Applies a new stream set (empty = remove), keeping demand and watch in step.
     void set_subscriber(Subscriber* sub, const std::vector<bool>& wants);
-    void set_demand(StreamId id, int delta);
 
     UdpConfig cfg_;
     Segment& seg_;
