@@ -48,6 +48,7 @@ add_library(fovead_core STATIC
   systemd_notify.cpp
   udp_cookie.cpp
   udp_publisher.cpp
+  udp_streams.cpp
   udp_time.cpp
   unix_listener.cpp)
 target_include_directories(fovead_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

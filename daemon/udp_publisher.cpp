@@ -18,6 +18,7 @@
 #include "graph/stage_graph.h"
 #include "log.h"
 #include "segment.h"
+#include "udp_streams.h"
 #include "udp_time.h"
 
 namespace fovea {
@@ -146,6 +147,13 @@ void UdpPublisher::on_datagram(const uint8_t* p, size_t n, const sockaddr_in& fr
         const int64_t t1 = mono_ns();
         if (answer_time_request(sock_, h, p + hsize, n - hsize, from, seg_.header().generation, t1)) {
             time_replies_.fetch_add(1);
+        } else {
+            bad_.fetch_add(1);
+            reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+        }
+    } else if (h.kind == FOVEA_DGRAM_STREAMS_REQUEST) { // stream table: no larger than the request (udp_streams.h)
+        if (answer_streams_request(sock_, h, body, body_len, n, from, seg_)) {
+            streams_replies_.fetch_add(1);
         } else {
             bad_.fetch_add(1);
             reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
@@ -423,6 +431,7 @@ nlohmann::json UdpPublisher::describe() const {
             {"bad_datagrams", bad_.load()},
             {"challenges_sent", challenges_.load()},
             {"time_replies", time_replies_.load()},
+            {"streams_replies", streams_replies_.load()},
             {"records_lost", lost_.load()},
             {"wake_lag_hist", wake_lag_ns_.json()},
             {"send_lag_hist", send_lag_ns_.json()}};

@@ -95,6 +95,7 @@ private:
     // and the newest record's stamp -> its datagram's sendto returned.
     Histogram wake_lag_ns_, send_lag_ns_;
     std::atomic<uint64_t> time_replies_{0}; // clock-sync exchanges answered
+    std::atomic<uint64_t> streams_replies_{0}; // stream-table pages answered (§5.3)
     std::atomic<uint32_t> n_subs_{0};
     std::atomic<uint64_t> challenges_{0}; // CHALLENGEs sent (subscribes from other hosts without a good cookie)
     UdpCookies cookies_;

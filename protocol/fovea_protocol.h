@@ -400,7 +400,9 @@ typedef enum fovea_dgram_kind {
     FOVEA_DGRAM_CHALLENGE = 6,   /* daemon -> client: fovea_challenge_body */
     FOVEA_DGRAM_SUBSCRIBE_COOKIE = 7, /* client -> daemon: fovea_cookie_body, then a SUBSCRIBE body */
     FOVEA_DGRAM_TIME_REQUEST = 8, /* 1.1, client -> daemon: fovea_time_body (t0 set) */
-    FOVEA_DGRAM_TIME_REPLY = 9    /* 1.1, daemon -> client: the request's body with t1, t2 */
+    FOVEA_DGRAM_TIME_REPLY = 9,   /* 1.1, daemon -> client: the request's body with t1, t2 */
+    FOVEA_DGRAM_STREAMS_REQUEST = 10, /* 1.1, client -> daemon: fovea_streams_body, then padding */
+    FOVEA_DGRAM_STREAMS_REPLY = 11    /* 1.1, daemon -> client: fovea_streams_body, fovea_stream_entry[count] */
 } fovea_dgram_kind;
 
 /* Header of every datagram (40 bytes). 1.0 had u16 version and u16 kind; 1.1
@@ -494,6 +496,41 @@ typedef struct fovea_time_body {
     int64_t t2_daemon_ns;  /* REPLY: daemon CLOCK_MONOTONIC when the reply left */
 } fovea_time_body;
 
+/* STREAMS_REQUEST / STREAMS_REPLY (docs/protocol.md §5.3): the daemon's
+ * stream table over UDP, for a client with no segment to read (another host).
+ * The request names the first stream id it wants and is padded with zeros to
+ * the size of the reply it can take; the reply holds the entries from `first`
+ * on that fit in the request's length (never more than FOVEA_DGRAM_MAX), so a
+ * reply is never larger than its request: nothing to amplify, no state kept.
+ * A 56-byte request learns `total` alone; a client pages by `first`. */
+typedef struct fovea_streams_body {
+    uint64_t client_nonce; /* echoed */
+    uint32_t first;        /* REQUEST: first stream id wanted; REPLY: id of the first entry */
+    uint16_t total;        /* REPLY: streams the daemon has (REQUEST: 0) */
+    uint16_t count;        /* REPLY: entries following (REQUEST: 0) */
+} fovea_streams_body;
+
+/* One stream of a STREAMS_REPLY (48 bytes); entries are in id order. */
+typedef struct fovea_stream_entry {
+    char name[32];         /* NUL-terminated, as in fovea_stream_desc */
+    uint32_t stream_id;
+    uint32_t record_type;  /* fovea_record_type; may be one a client does not know */
+    uint32_t record_size;  /* bytes of one record in the daemon's segment */
+    uint32_t flags;        /* FOVEA_STREAM_ACTIVE while its producer runs */
+} fovea_stream_entry;
+
+/* Entries a request of `request_len` datagram bytes (header included) gets,
+ * and the request length that asks for `entries` of them. */
+#define FOVEA_STREAMS_FIT(request_len)                                                              \
+    ((request_len) < sizeof(fovea_dgram_header) + sizeof(fovea_streams_body)                         \
+         ? 0u                                                                                       \
+         : (uint32_t)(((request_len) - sizeof(fovea_dgram_header) - sizeof(fovea_streams_body)) /   \
+                      sizeof(fovea_stream_entry)))
+#define FOVEA_STREAMS_REQUEST_LEN(entries) \
+    (sizeof(fovea_dgram_header) + sizeof(fovea_streams_body) + (size_t)(entries) * sizeof(fovea_stream_entry))
+/* Entries per full-size (FOVEA_DGRAM_MAX) request: 23. */
+#define FOVEA_STREAMS_PER_DGRAM FOVEA_STREAMS_FIT(FOVEA_DGRAM_MAX)
+
 typedef enum fovea_dgram_error {
     FOVEA_DGRAM_OK = 0,
     FOVEA_DGRAM_EBADSTREAM = 1,  /* mask names no known stream */
@@ -548,6 +585,9 @@ FOVEA_STATIC_ASSERT(sizeof(fovea_challenge_body) == 24, "challenge body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_cookie_body) == 16, "cookie body");
 
 FOVEA_STATIC_ASSERT(sizeof(fovea_time_body) == 32, "time body");
+FOVEA_STATIC_ASSERT(sizeof(fovea_streams_body) == 16, "streams body");
+FOVEA_STATIC_ASSERT(sizeof(fovea_stream_entry) == 48, "stream entry");
+FOVEA_STATIC_ASSERT(offsetof(fovea_stream_entry, stream_id) == 32, "stream entry id");
 
 /* Record size by type; 0 for an unknown type. */
 static inline uint32_t fovea_record_size(uint32_t type)
