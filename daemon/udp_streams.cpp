@@ -25,7 +25,7 @@ bool answer_streams_request(int sock, const fovea_dgram_header& h, const uint8_t
     } m{};
     m.h = fovea_dgram_header_make_1_1(FOVEA_DGRAM_STREAMS_REPLY);
     m.h.generation = seg.header().generation;
-    m.b = {req.client_nonce, first, uint16_t(total), uint16_t(count)};
+    m.b = {req.client_nonce, first, uint16_t(total), uint16_t(count), uint16_t(sizeof(fovea_stream_entry)), 0, 0};
     for (uint32_t i = 0; i < count; ++i) {
         const StreamSpec& spec = seg.spec(first + i);
         fovea_stream_entry& e = m.e[i];

@@ -502,15 +502,20 @@ typedef struct fovea_time_body {
  * the size of the reply it can take; the reply holds the entries from `first`
  * on that fit in the request's length (never more than FOVEA_DGRAM_MAX), so a
  * reply is never larger than its request: nothing to amplify, no state kept.
- * A 56-byte request learns `total` alone; a client pages by `first`. */
+ * A 64-byte request learns `total` alone; a client pages by `first`. Entries
+ * start right after this body (24 bytes) and are entry_size apart: a later
+ * minor may lengthen entries, not this body. */
 typedef struct fovea_streams_body {
     uint64_t client_nonce; /* echoed */
     uint32_t first;        /* REQUEST: first stream id wanted; REPLY: id of the first entry */
     uint16_t total;        /* REPLY: streams the daemon has (REQUEST: 0) */
     uint16_t count;        /* REPLY: entries following (REQUEST: 0) */
+    uint16_t entry_size;   /* REPLY: bytes per entry, >= sizeof(fovea_stream_entry) (REQUEST: 0) */
+    uint16_t reserved16;
+    uint32_t reserved;
 } fovea_streams_body;
 
-/* One stream of a STREAMS_REPLY (48 bytes); entries are in id order. */
+/* One stream of a STREAMS_REPLY (48 bytes in 1.1); entries are in id order. */
 typedef struct fovea_stream_entry {
     char name[32];         /* NUL-terminated, as in fovea_stream_desc */
     uint32_t stream_id;
@@ -519,8 +524,9 @@ typedef struct fovea_stream_entry {
     uint32_t flags;        /* FOVEA_STREAM_ACTIVE while its producer runs */
 } fovea_stream_entry;
 
-/* Entries a request of `request_len` datagram bytes (header included) gets,
- * and the request length that asks for `entries` of them. */
+/* Entries of this minor's size that a request of `request_len` datagram
+ * bytes (header included) gets, and the request length that asks for
+ * `entries` of them. */
 #define FOVEA_STREAMS_FIT(request_len)                                                              \
     ((request_len) < sizeof(fovea_dgram_header) + sizeof(fovea_streams_body)                         \
          ? 0u                                                                                       \
@@ -585,7 +591,7 @@ FOVEA_STATIC_ASSERT(sizeof(fovea_challenge_body) == 24, "challenge body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_cookie_body) == 16, "cookie body");
 
 FOVEA_STATIC_ASSERT(sizeof(fovea_time_body) == 32, "time body");
-FOVEA_STATIC_ASSERT(sizeof(fovea_streams_body) == 16, "streams body");
+FOVEA_STATIC_ASSERT(sizeof(fovea_streams_body) == 24, "streams body");
 FOVEA_STATIC_ASSERT(sizeof(fovea_stream_entry) == 48, "stream entry");
 FOVEA_STATIC_ASSERT(offsetof(fovea_stream_entry, stream_id) == 32, "stream entry id");
 
