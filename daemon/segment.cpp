@@ -24,16 +24,14 @@ namespace fovea {
 std::vector<StreamSpec> classic_streams() {
     // Ring sizes: >= 2 s of the fastest source (2 kHz gaze) so a reader that
     // blinks does not lose data; rare streams get small rings. Names and ids
-    // are protocol 1.0's.
-    return {
-        {"gaze", FOVEA_REC_GAZE, sizeof(fovea_gaze_sample), 8192},
-        {"gaze.filtered", FOVEA_REC_GAZE_FILTERED, sizeof(fovea_gaze_sample), 8192},
-        {"gaze.3d", FOVEA_REC_GAZE_3D, sizeof(fovea_gaze3d), 4096},
-        {"head", FOVEA_REC_HEAD_POSE, sizeof(fovea_head_pose), 4096},
-        {"events", FOVEA_REC_EVENT, sizeof(fovea_event), 1024},
-        {"metrics", FOVEA_REC_METRICS, sizeof(fovea_metrics), 1024},
-        {"status", FOVEA_REC_DEVICE_STATUS, sizeof(fovea_device_status), 256},
-    };
+    // are protocol 1.0's (fovea_protocol.h).
+    const uint32_t slots[FOVEA_STREAM_COUNT] = {8192, 8192, 4096, 4096, 1024, 1024, 256};
+    std::vector<StreamSpec> out;
+    for (uint32_t id = 0; id < FOVEA_STREAM_COUNT; ++id) {
+        const uint32_t type = fovea_stream_record_type(id);
+        out.push_back({fovea_stream_classic_name(id), type, fovea_record_size(type), slots[id]});
+    }
+    return out;
 }
 
 std::string stream_name_error(std::string_view name) {

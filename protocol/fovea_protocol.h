@@ -672,6 +672,14 @@ static inline uint32_t fovea_stream_record_type(uint32_t stream_id)
     }
 }
 
+/* Name of each classic stream (ids 0..6); NULL otherwise. */
+static inline const char *fovea_stream_classic_name(uint32_t stream_id)
+{
+    static const char *const names[FOVEA_STREAM_COUNT] = {"gaze", "gaze.filtered", "gaze.3d", "head",
+                                                          "events", "metrics", "status"};
+    return stream_id < FOVEA_STREAM_COUNT ? names[stream_id] : NULL;
+}
+
 #ifdef __cplusplus
 }
 #endif

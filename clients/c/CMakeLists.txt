@@ -9,7 +9,8 @@ if(NOT FOVEA_ABI_VERSION MATCHES "^[0-9]+$")
 endif()
 add_library(fovea_client SHARED
   src/api.cpp src/client.cpp src/clock_fit.cpp src/clock_sync.cpp src/command.cpp src/decode.cpp src/error.cpp
-  src/layout.cpp src/predict.cpp src/reader.cpp src/seat.cpp src/sigbus_guard.cpp src/udp.cpp src/wait_file.cpp)
+  src/layout.cpp src/predict.cpp src/reader.cpp src/seat.cpp src/sigbus_guard.cpp src/udp.cpp
+  src/udp_socket.cpp src/udp_streams.cpp src/wait_file.cpp)
 add_library(fovea::client ALIAS fovea_client)
 set_target_properties(fovea_client PROPERTIES
   OUTPUT_NAME fovea

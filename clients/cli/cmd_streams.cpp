@@ -1,8 +1,12 @@
 // fovea streams: every stream of the daemon, read from its segment through
 // libfovea's listing (name, record type and size, active, published), with
-// the demand the control socket reports. --json for scripts.
+// the demand the control socket reports; or, with --udp HOST[:PORT], from the
+// daemon's stream table over UDP (another host: name, record, active only).
+// --json for scripts.
 #include <cstdio>
+#include <cstdlib>
 #include <map>
+#include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -42,29 +46,62 @@ std::map<std::string, int> demands(Client& c) {
     return out;
 }
 
+// "HOST" or "HOST:PORT" (port 0 = the default).
+std::pair<std::string, uint16_t> host_port(const std::string& v) {
+    const auto colon = v.rfind(':');
+    if (colon == std::string::npos) return {v, 0};
+    const std::string port = v.substr(colon + 1);
+    char* end = nullptr;
+    const unsigned long n = std::strtoul(port.c_str(), &end, 10);
+    if (port.empty() || *end || n > 65535) throw std::invalid_argument("--udp expects HOST[:PORT], got '" + v + "'");
+    return {v.substr(0, colon), uint16_t(n)};
+}
+
+nlohmann::json row(const fovea_stream_info& s, nlohmann::json slot_count, nlohmann::json published,
+                   nlohmann::json demand) {
+    const char* tn = type_name(s.record_type);
+    return {{"id", s.id},
+            {"name", s.name},
+            {"record_type", s.record_type},
+            {"record_type_name", tn ? nlohmann::json(tn) : nlohmann::json(nullptr)},
+            {"record_size", s.record_size},
+            {"known_size", s.known_size},
+            {"slot_count", std::move(slot_count)},
+            {"active", s.active != 0},
+            {"published", std::move(published)},
+            {"demand", std::move(demand)}};
+}
+
+// Over UDP the listing has no ring size, no count and no demand.
+nlohmann::json udp_rows(const std::string& where) {
+    const auto [host, port] = host_port(where);
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& s : udp_streams(host, port)) out.push_back(row(s, nullptr, nullptr, nullptr));
+    return out;
+}
+
+nlohmann::json shm_rows(const std::string& runtime_dir) {
+    Client c(runtime_dir);
+    auto list = c.streams();
+    auto demand = demands(c);
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& s : list) {
+        auto d = demand.find(s.name);
+        out.push_back(row(s, s.slot_count, s.published,
+                          d == demand.end() ? nlohmann::json(nullptr) : nlohmann::json(d->second)));
+    }
+    return out;
+}
+
+std::string dash_or(const nlohmann::json& v) { return v.is_null() ? "-" : v.dump(); }
+
 } // namespace
 
 int cmd_streams(const Args& a) {
     Options o(a);
     try {
-        Client c(o.runtime_dir());
-        auto list = c.streams();
-        auto demand = demands(c);
-        nlohmann::json out = nlohmann::json::array();
-        for (const auto& s : list) {
-            const char* tn = type_name(s.record_type);
-            auto d = demand.find(s.name);
-            out.push_back({{"id", s.id},
-                           {"name", s.name},
-                           {"record_type", s.record_type},
-                           {"record_type_name", tn ? nlohmann::json(tn) : nlohmann::json(nullptr)},
-                           {"record_size", s.record_size},
-                           {"known_size", s.known_size},
-                           {"slot_count", s.slot_count},
-                           {"active", s.active != 0},
-                           {"published", s.published},
-                           {"demand", d == demand.end() ? nlohmann::json(nullptr) : nlohmann::json(d->second)}});
-        }
+        auto udp = o.value("--udp");
+        const nlohmann::json out = udp ? udp_rows(*udp) : shm_rows(o.runtime_dir());
         if (o.flag("--json")) {
             std::printf("%s\n", nlohmann::json({{"ok", true}, {"streams", out}}).dump(2).c_str());
             return 0;
@@ -75,11 +112,10 @@ int cmd_streams(const Args& a) {
             std::string type = s["record_type_name"].is_null()
                                    ? fmt::format("type {} (?)", s["record_type"].get<uint32_t>())
                                    : s["record_type_name"].get<std::string>();
-            std::string dem = s["demand"].is_null() ? "-" : std::to_string(s["demand"].get<int>());
-            std::printf("  %2u %-20s %-14s %6u %-6s %12llu %6s\n", s["id"].get<uint32_t>(),
+            std::printf("  %2u %-20s %-14s %6u %-6s %12s %6s\n", s["id"].get<uint32_t>(),
                         s["name"].get<std::string>().c_str(), type.c_str(), s["record_size"].get<uint32_t>(),
-                        s["active"].get<bool>() ? "active" : "idle", (unsigned long long)s["published"].get<uint64_t>(),
-                        dem.c_str());
+                        s["active"].get<bool>() ? "active" : "idle", dash_or(s["published"]).c_str(),
+                        dash_or(s["demand"]).c_str());
         }
         return 0;
     } catch (const std::exception& e) {

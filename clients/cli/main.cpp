@@ -16,7 +16,7 @@ struct Command {
 const Command kCommands[] = {
     {"status", fovea::cli::cmd_status, "daemon, devices, streams, stages and UDP state"},
     {"devices", fovea::cli::cmd_devices, "devices with capabilities and state"},
-    {"streams", fovea::cli::cmd_streams, "streams [--json]: every stream (name, record, state, published, demand)"},
+    {"streams", fovea::cli::cmd_streams, "streams [--udp HOST[:PORT]] [--json]: every stream (name, record, state, published, demand)"},
     {"tail", fovea::cli::cmd_tail, "tail STREAM [--json] [--count N] [--seconds S]: live records"},
     {"calibrate", fovea::cli::cmd_calibrate, "calibrate [--points 5|9|13] [--dwell-ms N] [--settle-ms N] [--no-apply] | --clear"},
     {"validate", fovea::cli::cmd_validate, "validate [--points 5|9|13] [--dwell-ms N] [--settle-ms N]: accuracy and precision"},

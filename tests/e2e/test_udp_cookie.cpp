@@ -70,3 +70,44 @@ TEST(UdpCookie, SubscriberOffTheHostAnswersTheChallengeAndGetsData) {
     bool gone = eventually([&] { return d.status()["udp"]["subscribers"].get<int>() == 0; }, std::chrono::seconds(2));
     EXPECT_TRUE(gone);
 }
+
+// From another host the stream table needs no cookie (its reply is never
+// longer than the request), and a subscription by name then proves the
+// address as any other: "gaze@hmd" arrives.
+TEST(UdpCookie, OffTheHostStreamsAreListedAndSubscribedByName) {
+    const std::string lan = lan_address();
+    if (lan.empty()) GTEST_SKIP() << "no non-loopback IPv4 address on this machine";
+    std::string cfg = scripted_config(500, "\n[[device]]\nname = \"hmd\"\ndriver = \"synthetic\"\nmode = \"constant\"\n"
+                                           "x = 0.8\ny = 0.5\nrate_hz = 250\n");
+    cfg.replace(cfg.find("port = 0"), 8, "port = 0\nbind = \"0.0.0.0\"");
+    DaemonProcess d(cfg);
+    fovea_udp_query q{};
+    q.size = sizeof q;
+    q.host = lan.c_str();
+    q.port = uint16_t(d.udp_port());
+    fovea_stream_info infos[16];
+    size_t total = 0;
+    ASSERT_EQ(fovea_udp_streams(&q, infos, sizeof infos[0], 16, &total), FOVEA_OK) << fovea_last_error();
+    ASSERT_EQ(total, 9u);
+    EXPECT_STREQ(infos[8].name, "gaze@hmd");
+    EXPECT_EQ(d.status()["udp"]["challenges_sent"].get<int>(), 0) << "listing needs no proof of address";
+
+    const char* names[] = {"gaze@hmd"};
+    fovea_udp_config c{};
+    c.size = sizeof c;
+    c.host = lan.c_str();
+    c.port = q.port;
+    c.stream_names = names;
+    c.stream_name_count = 1;
+    fovea_udp* u = nullptr;
+    ASSERT_EQ(fovea_udp_open_config(&u, &c), FOVEA_OK) << fovea_last_error();
+    fovea_gaze_sample buf[8];
+    uint32_t sid = 99;
+    size_t n = 0;
+    ASSERT_EQ(fovea_udp_recv(u, buf, sizeof buf, &sid, &n, nullptr, 2000), FOVEA_OK) << fovea_last_error();
+    EXPECT_EQ(sid, infos[8].id);
+    ASSERT_GE(n, 1u);
+    EXPECT_NEAR(buf[0].eye[1].x_norm, 0.8, 0.02);
+    EXPECT_GE(d.status()["udp"]["challenges_sent"].get<int>(), 1);
+    fovea_udp_close(u);
+}

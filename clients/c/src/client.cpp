@@ -138,11 +138,13 @@ int check_stale(fovea_client* c) {
                 "hung?)", pid, c->runtime_dir, still);
 }
 
-uint32_t known_size(const fovea_stream_desc& d) {
-    const uint32_t known = fovea_record_size(d.record_type);
-    if (!known) return d.record_size;
-    return d.record_size >= known ? known : 0;
+uint32_t known_size(uint32_t record_type, uint32_t record_size) {
+    const uint32_t known = fovea_record_size(record_type);
+    if (!known) return record_size;
+    return record_size >= known ? known : 0;
 }
+
+uint32_t known_size(const fovea_stream_desc& d) { return known_size(d.record_type, d.record_size); }
 
 void detach(fovea_client* c) {
     unmap_waits(c);

@@ -64,6 +64,7 @@ void redeclare(fovea_client* c);
 // Bytes a reader copies of stream d's records: all of an unknown type's, the
 // known prefix of a longer known one; 0 if a known type's is too short.
 uint32_t known_size(const fovea_stream_desc& d);
+uint32_t known_size(uint32_t record_type, uint32_t record_size);
 // FOVEA_ERR_STALE when the daemon's heartbeat has not moved for
 // FOVEA_STALE_MS (a stopped or hung daemon), else FOVEA_OK.
 int check_stale(fovea_client* c);

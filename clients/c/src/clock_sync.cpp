@@ -1,7 +1,6 @@
 // Clock sync over UDP: the client half of the NTP-style exchange
 // (docs/protocol.md §5.1). Its own socket, so it never mixes with a
 // fovea_udp's data; the arithmetic is clock_fit.cpp's.
-#include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -12,11 +11,11 @@
 #include <cstring>
 #include <deque>
 #include <new>
-#include <random>
 
 #include "client.h"
 #include "clock_fit.h"
 #include "error.h"
+#include "udp_socket.h"
 
 using namespace fovea::client;
 
@@ -89,22 +88,12 @@ int fovea_clock_sync_open(fovea_clock_sync** out, const fovea_clock_config* cfg)
     if (cfg->history) s->history = cfg->history;
     s->clock = cfg->clock;
     s->clock_ctx = cfg->clock_ctx;
-    s->nonce = std::random_device{}() | (uint64_t(std::random_device{}()) << 32);
+    s->nonce = random_nonce();
     s->est.size = sizeof s->est;
-    const char* host = cfg->host ? cfg->host : "127.0.0.1";
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(cfg->port ? cfg->port : FOVEA_UDP_DEFAULT_PORT);
-    s->where = std::string(host) + ":" + std::to_string(ntohs(a.sin_port));
-    if (inet_pton(AF_INET, host, &a.sin_addr) != 1) {
-        delete s;
-        return fail(FOVEA_ERR_ARGUMENT, "'{}' is not an IPv4 address", host);
-    }
-    s->fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    if (s->fd < 0 || connect(s->fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-        const int e = errno;
+    const int r = udp_connect(cfg->host, cfg->port, "clock sync", s->fd, s->where);
+    if (r != FOVEA_OK) {
         fovea_clock_sync_close(s);
-        return fail(FOVEA_ERR_SYSTEM, "clock sync: udp connect {}: {}", s->where, std::strerror(e));
+        return r;
     }
     *out = s;
     return FOVEA_OK;

@@ -57,6 +57,27 @@ int check_subscribe(const fovea_dgram_header* hdr, const uint8_t* body, size_t b
     return FOVEA_OK;
 }
 
+// STREAMS_REQUEST / REPLY (1.1 kinds): a reply's entries, entry_size apart,
+// must lie inside the datagram and be at least as long as this minor's.
+int check_streams(const fovea_dgram_header* hdr, const uint8_t* body, size_t body_len) {
+    if (hdr->minor == 0) return fail(FOVEA_ERR_PROTOCOL, "1.0 datagram of kind {} (a 1.1 kind)", hdr->kind);
+    if (body_len < sizeof(fovea_streams_body))
+        return fail(FOVEA_ERR_PROTOCOL, "streams body of {} bytes (needs {})", body_len, sizeof(fovea_streams_body));
+    if (hdr->kind == FOVEA_DGRAM_STREAMS_REQUEST) return FOVEA_OK;
+    fovea_streams_body b;
+    std::memcpy(&b, body, sizeof b);
+    if (b.count && b.entry_size < sizeof(fovea_stream_entry))
+        return fail(FOVEA_ERR_PROTOCOL, "streams reply with {}-byte entries (needs {})", b.entry_size,
+                    sizeof(fovea_stream_entry));
+    if (size_t(b.count) * b.entry_size > body_len - sizeof b)
+        return fail(FOVEA_ERR_PROTOCOL, "streams reply of {} body bytes does not hold {} entries of {}", body_len,
+                    b.count, b.entry_size);
+    if (b.count > b.total || b.first > uint32_t(b.total) - b.count)
+        return fail(FOVEA_ERR_PROTOCOL, "streams reply entries {}..{} outside the {} streams it counts", b.first,
+                    uint64_t(b.first) + b.count, b.total);
+    return FOVEA_OK;
+}
+
 } // namespace
 
 extern "C" {
@@ -95,6 +116,8 @@ int fovea_decode_datagram(const void* buf, size_t len, fovea_dgram_header* hdr, 
     case FOVEA_DGRAM_TIME_REPLY:
         if (hdr->minor == 0) return fail(FOVEA_ERR_PROTOCOL, "1.0 datagram of kind {} (a 1.1 kind)", hdr->kind);
         return check_body(hdr, *body_len, sizeof(fovea_time_body), "time");
+    case FOVEA_DGRAM_STREAMS_REQUEST:
+    case FOVEA_DGRAM_STREAMS_REPLY: return check_streams(hdr, bytes + hsize, *body_len);
     default: return fail(FOVEA_ERR_PROTOCOL, "unknown datagram kind {}", hdr->kind);
     }
 }

@@ -1,6 +1,7 @@
 // UDP subscriber: subscribe with a lease, renew it at half-time, receive and
-// validate data datagrams, and count losses from gaps in dgram_seq.
-#include <arpa/inet.h>
+// validate data datagrams, and count losses from gaps in dgram_seq. Streams
+// named by the caller are found in the daemon's stream table (udp_streams.h)
+// for each daemon generation.
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -10,18 +11,24 @@
 #include <cerrno>
 #include <cstring>
 #include <new>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "client.h"
 #include "error.h"
+#include "udp_socket.h"
+#include "udp_streams.h"
 
 using namespace fovea::client;
 
 struct fovea_udp {
     int fd = -1;
+    std::string where;          // host:port, for messages
     uint32_t max_rate_hz = 0, batch = 0, lease_req_ms = 5000;
+    std::vector<uint32_t> given_ids; // wanted by id or by classic name
+    std::vector<std::string> names;  // wanted by any other name: looked up per daemon generation
+    uint64_t resolved_generation = 0; // the generation whose ids `ids` holds for names
+    int64_t resolve_after_ns = 0;     // after a failed lookup, the next try
     std::vector<uint32_t> ids;  // wanted streams
     bool minor1 = false;        // subscribes in 1.1 (some id is not a classic stream)
     uint64_t nonce = 0;
@@ -30,6 +37,7 @@ struct fovea_udp {
     uint64_t generation = 0;
     std::vector<uint64_t> expect; // by stream id, up to the largest wanted
     std::vector<bool> seen;
+    std::vector<bool> wanted;     // by stream id: data of any other id is not delivered
     uint64_t cookie = 0;        // from the daemon's CHALLENGE (§5.1): a daemon on another host wants it
     bool have_cookie = false;
 };
@@ -74,6 +82,51 @@ int send_subscribe(fovea_udp* u) {
     return FOVEA_OK;
 }
 
+// Subscribes to these ids from now on (the next SUBSCRIBE names them).
+void set_ids(fovea_udp* u, std::vector<uint32_t> ids) {
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    u->ids = std::move(ids);
+    u->minor1 = u->ids.back() >= FOVEA_STREAM_COUNT;
+    u->expect.assign(size_t(u->ids.back()) + 1, 0);
+    u->seen.assign(size_t(u->ids.back()) + 1, false);
+    u->wanted.assign(size_t(u->ids.back()) + 1, false);
+    for (uint32_t id : u->ids) u->wanted[id] = true;
+}
+
+// The ids of the wanted names in the daemon's current stream table, with the
+// given ids: data of another generation must not be taken for ours.
+int resolve(fovea_udp* u) {
+    UdpStreamList list;
+    std::vector<uint32_t> ids = u->given_ids;
+    int r = udp_list_streams(u->fd, u->where, 300, list);
+    if (r == FOVEA_OK) r = udp_resolve_names(list, u->names, ids);
+    if (r != FOVEA_OK) return r;
+    if (ids.size() > FOVEA_SUBSCRIBE_MAX_IDS)
+        return fail(FOVEA_ERR_ARGUMENT, "{} streams: one subscription names at most {}", ids.size(),
+                    FOVEA_SUBSCRIBE_MAX_IDS);
+    set_ids(u, std::move(ids));
+    u->resolved_generation = list.generation;
+    return FOVEA_OK;
+}
+
+// A datagram of a generation whose ids the names were not looked up in (the
+// daemon restarted and may have renumbered its streams): look them up again
+// and resubscribe. True when the datagram must be dropped.
+bool stale_names(fovea_udp* u, const fovea_dgram_header& h, int& result) {
+    result = FOVEA_OK;
+    if (u->names.empty() || h.generation == u->resolved_generation) return false;
+    const int64_t now = mono_ns();
+    if (now < u->resolve_after_ns) return true;
+    result = resolve(u);
+    if (result != FOVEA_OK) {
+        u->resolve_after_ns = now + int64_t(u->lease_ms) * 500'000; // retried at the next renewal
+        return true;
+    }
+    result = send_subscribe(u);
+    return true;
+}
+
 // A CHALLENGE of ours: keep its cookie and subscribe again with it at once.
 // false if it is not for this subscription.
 bool take_challenge(fovea_udp* u, const void* body) {
@@ -113,47 +166,50 @@ int fovea_udp_open(fovea_udp** out, const fovea_udp_options* opt) {
 int fovea_udp_open_config(fovea_udp** out, const fovea_udp_config* given) {
     if (!out || !given) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
     *out = nullptr;
-    // This is the struct's first version; a newer caller's longer one is read up to what we know.
-    if (given->size < sizeof(fovea_udp_config))
+    // A caller's older, shorter struct is read up to its size (the rest stays
+    // zero); a newer, longer one up to what this library knows.
+    if (given->size < FOVEA_UDP_CONFIG_MIN_SIZE)
         return fail(FOVEA_ERR_ARGUMENT, "fovea_udp_config.size {} is too small (set it to sizeof)", given->size);
-    const fovea_udp_config* opt = given;
-    if (!opt->stream_ids || opt->stream_id_count == 0 || opt->stream_id_count > FOVEA_SUBSCRIBE_MAX_IDS)
-        return fail(FOVEA_ERR_ARGUMENT, "stream_id_count {} must be 1..{}", opt->stream_id_count,
-                    FOVEA_SUBSCRIBE_MAX_IDS);
+    fovea_udp_config cfg{};
+    std::memcpy(&cfg, given, std::min(given->size, sizeof cfg));
+    const fovea_udp_config* opt = &cfg;
+    const size_t wanted = opt->stream_id_count + opt->stream_name_count;
+    if ((opt->stream_id_count && !opt->stream_ids) || (opt->stream_name_count && !opt->stream_names) || wanted == 0 ||
+        wanted > FOVEA_SUBSCRIBE_MAX_IDS)
+        return fail(FOVEA_ERR_ARGUMENT, "stream_id_count {} + stream_name_count {} must be 1..{} (with their arrays)",
+                    opt->stream_id_count, opt->stream_name_count, FOVEA_SUBSCRIBE_MAX_IDS);
     auto* u = new (std::nothrow) fovea_udp;
     if (!u) return fail(FOVEA_ERR_SYSTEM, "out of memory");
-    u->ids.assign(opt->stream_ids, opt->stream_ids + opt->stream_id_count);
-    uint32_t top = 0;
-    for (uint32_t id : u->ids) {
-        top = std::max(top, id);
-        u->minor1 |= id >= FOVEA_STREAM_COUNT;
+    if (opt->stream_id_count) u->given_ids.assign(opt->stream_ids, opt->stream_ids + opt->stream_id_count);
+    for (size_t i = 0; i < opt->stream_name_count; ++i) {
+        if (!opt->stream_names[i]) {
+            delete u;
+            return fail(FOVEA_ERR_ARGUMENT, "stream_names[{}] is NULL", i);
+        }
+        const std::string name = opt->stream_names[i];
+        const uint32_t id = classic_stream_id(name); // the classic seven have their ids in every daemon
+        if (id != UINT32_MAX) u->given_ids.push_back(id);
+        else u->names.push_back(name);
     }
-    u->expect.assign(size_t(top) + 1, 0);
-    u->seen.assign(size_t(top) + 1, false);
     u->max_rate_hz = opt->max_rate_hz;
     u->batch = opt->batch;
     u->lease_req_ms = opt->lease_ms ? opt->lease_ms : 5000;
     u->lease_ms = u->lease_req_ms;
-    u->nonce = std::random_device{}() | (uint64_t(std::random_device{}()) << 32);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(opt->port ? opt->port : FOVEA_UDP_DEFAULT_PORT);
-    const char* host = opt->host ? opt->host : "127.0.0.1";
-    if (inet_pton(AF_INET, host, &a.sin_addr) != 1) {
-        delete u;
-        return fail(FOVEA_ERR_ARGUMENT, "'{}' is not an IPv4 address", host);
+    u->nonce = random_nonce();
+    int r = udp_connect(opt->host, opt->port, "udp subscribe", u->fd, u->where);
+    if (r == FOVEA_OK) {
+        int rcvbuf = 1 << 20;
+        setsockopt(u->fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+        if (u->names.empty()) set_ids(u, u->given_ids);
+        else r = resolve(u);
     }
-    u->fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    int rcvbuf = 1 << 20;
-    setsockopt(u->fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
-    if (u->fd < 0 || connect(u->fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-        int e = errno;
+    if (r != FOVEA_OK) {
         fovea_udp_close(u);
-        return fail(FOVEA_ERR_SYSTEM, "udp connect {}:{}: {}", host, ntohs(a.sin_port), std::strerror(e));
+        return r;
     }
     // Wait for the ACK (three tries, 300 ms each): a missing daemon is an error now.
     for (int attempt = 0; attempt < 3; ++attempt) {
-        int r = send_subscribe(u);
+        r = send_subscribe(u);
         if (r != FOVEA_OK) {
             fovea_udp_close(u);
             return r;
@@ -191,8 +247,9 @@ int fovea_udp_open_config(fovea_udp** out, const fovea_udp_config* given) {
             }
         }
     }
+    const std::string where = u->where;
     fovea_udp_close(u);
-    return fail(FOVEA_ERR_NO_DAEMON, "no answer from a Fovea daemon at {}:{}", host, ntohs(a.sin_port));
+    return fail(FOVEA_ERR_NO_DAEMON, "no answer from a Fovea daemon at {}", where);
 }
 
 void fovea_udp_close(fovea_udp* u) {
@@ -249,6 +306,10 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
             take_challenge(u, payload);
             continue;
         }
+        if (stale_names(u, h, r)) {
+            if (r != FOVEA_OK) return r; // the message says why; the next call goes on
+            continue;
+        }
         if (h.kind == FOVEA_DGRAM_ACK) {
             fovea_ack_body b;
             std::memcpy(&b, payload, sizeof b);
@@ -257,7 +318,8 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
             continue;
         }
         if (h.kind != FOVEA_DGRAM_DATA) continue;
-        if (h.stream_id >= u->seen.size()) continue; // not one we asked for
+        // Not one we ask for now (the daemon's datagrams of an earlier subscription).
+        if (h.stream_id >= u->wanted.size() || !u->wanted[h.stream_id]) continue;
         const uint32_t type = h.minor == 0 ? fovea_stream_record_type(h.stream_id)
                                            : reinterpret_cast<const fovea_dgram_ext*>(buf + sizeof h)->record_type;
         const uint32_t known = fovea_record_size(type);

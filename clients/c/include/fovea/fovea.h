@@ -184,8 +184,8 @@ typedef struct fovea_udp_options {
 /* Protocol 1.0's options (classic streams, by mask). */
 FOVEA_API int fovea_udp_open(fovea_udp **out, const fovea_udp_options *opt);
 
-/* Options of fovea_udp_open_config: any stream, by id. Zero-initialise, set
- * size = sizeof(fovea_udp_config), then what you need. */
+/* Options of fovea_udp_open_config: any stream, by id or by name. Zero-
+ * initialise, set size = sizeof(fovea_udp_config), then what you need. */
 typedef struct fovea_udp_config {
     size_t size;                /* sizeof(fovea_udp_config) as the caller was compiled */
     const char *host;           /* daemon address, NULL = 127.0.0.1 */
@@ -193,13 +193,24 @@ typedef struct fovea_udp_config {
     uint32_t max_rate_hz;       /* 0 = every record */
     uint32_t batch;             /* records per datagram, 0 = 1 */
     uint32_t lease_ms;          /* 0 = 5000 */
-    const uint32_t *stream_ids; /* wanted streams (ids from fovea_stream_find or the daemon's list) */
-    size_t stream_id_count;     /* 1 .. FOVEA_SUBSCRIBE_MAX_IDS */
+    const uint32_t *stream_ids; /* wanted streams by id (of one daemon generation); may be NULL */
+    size_t stream_id_count;
+    /* Added after the first version (a caller built with that shorter struct
+     * leaves these out, and is served as before): wanted streams by name ("gaze", "gaze@hmd"); classic names map to their
+     * ids, others are looked up in the daemon's stream table over UDP before
+     * subscribing and again after a daemon restart (ids may move). */
+    const char *const *stream_names;
+    size_t stream_name_count;
 } fovea_udp_config;
 
-/* Subscribes in protocol 1.0 when every id is a classic stream (any daemon
- * answers), else in 1.1. Records of types this library does not know are
- * skipped; longer records than it knows arrive as their known prefix. */
+/* The first version's size (up to stream_id_count): still accepted. */
+#define FOVEA_UDP_CONFIG_MIN_SIZE offsetof(fovea_udp_config, stream_names)
+
+/* Subscribes to stream_ids and stream_names together (1 ..
+ * FOVEA_SUBSCRIBE_MAX_IDS streams): in protocol 1.0 when every one is a
+ * classic stream (any daemon answers), else in 1.1. Records of types this
+ * library does not know are skipped; longer records than it knows arrive as
+ * their known prefix. */
 FOVEA_API int fovea_udp_open_config(fovea_udp **out, const fovea_udp_config *cfg);
 FOVEA_API void fovea_udp_close(fovea_udp *u);
 
@@ -208,6 +219,21 @@ FOVEA_API void fovea_udp_close(fovea_udp *u);
 FOVEA_API int fovea_udp_recv(fovea_udp *u, void *records, size_t cap, uint32_t *stream_id,
                              size_t *n, uint64_t *lost, int timeout_ms);
 FOVEA_API int fovea_udp_fd(const fovea_udp *u);
+
+/* Options of fovea_udp_streams. Zero-initialise, set size. */
+typedef struct fovea_udp_query {
+    size_t size;          /* sizeof(fovea_udp_query) as the caller was compiled */
+    const char *host;     /* daemon address, NULL = 127.0.0.1 */
+    uint16_t port;        /* 0 = FOVEA_UDP_DEFAULT_PORT */
+    uint32_t timeout_ms;  /* per try (three per page), 0 = 300 */
+} fovea_udp_query;
+
+/* The daemon's streams over UDP (docs/protocol.md §5.3), for a client that
+ * has no segment to read (another host): *total = how many the daemon has;
+ * infos[0 .. min(cap, total)) are filled, info_size bytes apart (pass
+ * sizeof(fovea_stream_info)). Over UDP, slot_count and published are 0. */
+FOVEA_API int fovea_udp_streams(const fovea_udp_query *q, fovea_stream_info *infos, size_t info_size, size_t cap,
+                                size_t *total);
 
 /* ----------------------------------------------------------- clock sync */
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <optional>
@@ -173,6 +174,24 @@ private:
     std::unique_ptr<fovea_client, detail::ClientDeleter> c_;
 };
 
+// The daemon's streams over UDP (fovea_udp_streams), for a client on another
+// host; in id order. host empty = 127.0.0.1, port 0 = the default.
+inline std::vector<fovea_stream_info> udp_streams(const std::string& host = "", uint16_t port = 0) {
+    fovea_udp_query q{};
+    q.size = sizeof q;
+    q.host = host.empty() ? nullptr : host.c_str();
+    q.port = port;
+    size_t total = 0;
+    std::vector<fovea_stream_info> out(FOVEA_WAIT_SLOTS);
+    detail::check(fovea_udp_streams(&q, out.data(), sizeof(fovea_stream_info), out.size(), &total));
+    if (total > out.size()) { // a daemon of a later minor with more streams than this one's limit
+        out.resize(total);
+        detail::check(fovea_udp_streams(&q, out.data(), sizeof(fovea_stream_info), out.size(), &total));
+    }
+    out.resize(std::min(total, out.size()));
+    return out;
+}
+
 // A UDP subscription; records of all subscribed streams arrive in one queue.
 class UdpSubscriber {
 public:
@@ -183,12 +202,22 @@ public:
     }
     // Any streams, by id (cfg.stream_ids is overwritten with ids).
     UdpSubscriber(fovea_udp_config cfg, const std::vector<uint32_t>& ids) {
-        cfg.size = sizeof cfg;
         cfg.stream_ids = ids.data();
         cfg.stream_id_count = ids.size();
-        fovea_udp* u = nullptr;
-        detail::check(fovea_udp_open_config(&u, &cfg));
-        u_.reset(u);
+        open(cfg);
+    }
+    // Any streams, by name ("gaze", "gaze@hmd"): looked up in the daemon's
+    // stream table over UDP, again after a daemon restart (cfg's stream
+    // fields are overwritten). A named function: a braced id list would
+    // otherwise be ambiguous with the constructor above.
+    static UdpSubscriber by_name(fovea_udp_config cfg, const std::vector<std::string>& names) {
+        std::vector<const char*> p;
+        for (const auto& n : names) p.push_back(n.c_str());
+        cfg.stream_ids = nullptr;
+        cfg.stream_id_count = 0;
+        cfg.stream_names = p.data();
+        cfg.stream_name_count = p.size();
+        return UdpSubscriber(cfg);
     }
     struct Batch {
         uint32_t stream = 0;
@@ -210,6 +239,13 @@ public:
     uint64_t lost() const { return lost_; }
 
 private:
+    explicit UdpSubscriber(fovea_udp_config cfg) { open(cfg); }
+    void open(fovea_udp_config& cfg) {
+        cfg.size = sizeof cfg;
+        fovea_udp* u = nullptr;
+        detail::check(fovea_udp_open_config(&u, &cfg));
+        u_.reset(u);
+    }
     std::unique_ptr<fovea_udp, detail::UdpDeleter> u_;
     alignas(8) uint8_t buf_[FOVEA_DGRAM_MAX];
     uint64_t lost_ = 0;
