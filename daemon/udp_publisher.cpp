@@ -27,6 +27,14 @@ namespace {
 bool same_addr(const sockaddr_in& a, const sockaddr_in& b) {
     return a.sin_addr.s_addr == b.sin_addr.s_addr && a.sin_port == b.sin_port;
 }
+
+// The client_nonce that opens the time and streams bodies, for an ERROR the
+// client can match to its request (0 when the body is too short to hold one).
+uint64_t leading_nonce(const uint8_t* body, size_t len) {
+    uint64_t nonce = 0;
+    if (len >= sizeof nonce) std::memcpy(&nonce, body, sizeof nonce);
+    return nonce;
+}
 } // namespace
 
 UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph)
@@ -145,18 +153,18 @@ void UdpPublisher::on_datagram(const uint8_t* p, size_t n, const sockaddr_in& fr
         else bad_.fetch_add(1); // a forged unsubscribe kicks nobody
     } else if (h.kind == FOVEA_DGRAM_TIME_REQUEST) { // clock sync: answered at once (udp_time.h)
         const int64_t t1 = mono_ns();
-        if (answer_time_request(sock_, h, p + hsize, n - hsize, from, seg_.header().generation, t1)) {
+        if (answer_time_request(sock_, h, body, body_len, from, seg_.header().generation, t1)) {
             time_replies_.fetch_add(1);
         } else {
             bad_.fetch_add(1);
-            reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+            reply(from, minor, FOVEA_DGRAM_ERROR, leading_nonce(body, body_len), 0, FOVEA_DGRAM_EBADREQUEST);
         }
     } else if (h.kind == FOVEA_DGRAM_STREAMS_REQUEST) { // stream table: no larger than the request (udp_streams.h)
         if (answer_streams_request(sock_, h, body, body_len, n, from, seg_)) {
             streams_replies_.fetch_add(1);
         } else {
             bad_.fetch_add(1);
-            reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+            reply(from, minor, FOVEA_DGRAM_ERROR, leading_nonce(body, body_len), 0, FOVEA_DGRAM_EBADREQUEST);
         }
     } else {
         bad_.fetch_add(1);

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <fmt/format.h>
@@ -189,6 +190,7 @@ TEST(UdpStreams, MalformedRequestsAreRefusedAndCounted) {
         fovea_ack_body a;
         std::memcpy(&a, body, sizeof a);
         EXPECT_EQ(a.status, uint32_t(FOVEA_DGRAM_EBADREQUEST));
+        EXPECT_EQ(a.client_nonce, uint64_t(k + 1)) << "the client can tell which request was refused";
         EXPECT_LE(r.size(), sizeof(fovea_dgram_header) + sizeof(fovea_ack_body));
     }
     auto udp = d.status()["udp"];
@@ -304,4 +306,42 @@ TEST(UdpStreams, AFirstVersionConfigStillSubscribes) {
     fovea_udp_close(u);
     cfg.size = FOVEA_UDP_CONFIG_MIN_SIZE - 1;
     EXPECT_EQ(fovea_udp_open_config(&u, &cfg), FOVEA_ERR_ARGUMENT);
+}
+
+// A daemon that predates §5.3 answers kind 10 as any unknown kind: ERROR,
+// status 3, nonce 0. The listing reports the refusal at once, not a timeout.
+TEST(UdpStreams, ADaemonWithoutTheListingRefusesAtOnce) {
+    int peer = socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    ASSERT_EQ(bind(peer, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    socklen_t len = sizeof a;
+    getsockname(peer, reinterpret_cast<sockaddr*>(&a), &len);
+    std::thread old_daemon([peer] {
+        pollfd p{peer, POLLIN, 0};
+        if (poll(&p, 1, 5000) != 1) return;
+        uint8_t buf[2048];
+        sockaddr_in from{};
+        socklen_t fl = sizeof from;
+        if (recvfrom(peer, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &fl) < 0) return;
+        struct {
+            fovea_dgram_header h;
+            fovea_ack_body b;
+        } m{fovea_dgram_header_make_1_1(FOVEA_DGRAM_ERROR), {0, 0, FOVEA_DGRAM_EBADREQUEST}};
+        m.h.generation = 42;
+        sendto(peer, &m, sizeof m, 0, reinterpret_cast<sockaddr*>(&from), sizeof from);
+    });
+    fovea_udp_query q{};
+    q.size = sizeof q;
+    q.port = ntohs(a.sin_port);
+    q.timeout_ms = 3000; // a timeout would take 9 s
+    size_t total = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(fovea_udp_streams(&q, nullptr, 0, 0, &total), FOVEA_ERR_DAEMON);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3)) << "taken for its answer";
+    EXPECT_NE(std::string(fovea_last_error()).find("refused the streams request (status 3)"), std::string::npos)
+        << fovea_last_error();
+    old_daemon.join();
+    close(peer);
 }

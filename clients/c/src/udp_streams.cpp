@@ -47,7 +47,8 @@ int list_page(int fd, const std::string& where, int try_ms, uint32_t first, uint
             if (rh.kind != FOVEA_DGRAM_STREAMS_REPLY && rh.kind != FOVEA_DGRAM_ERROR) continue; // data, acks
             uint64_t nonce;
             std::memcpy(&nonce, body, sizeof nonce);
-            if (nonce != b.client_nonce) continue;
+            // An ERROR of nonce 0: a daemon that predates §5.3 refusing the kind.
+            if (nonce != b.client_nonce && !(rh.kind == FOVEA_DGRAM_ERROR && nonce == 0)) continue;
             if (rh.kind == FOVEA_DGRAM_ERROR) {
                 fovea_ack_body a;
                 std::memcpy(&a, body, sizeof a);
