@@ -9,11 +9,12 @@ decode/encode functions. Layout sizes and offsets are checked at import.
 from .constants import *  # noqa: F401,F403
 from .layout import (ACK_BODY, CHALLENGE_BODY, COOKIE_BODY, DEVICE_STATUS, DGRAM_EXT, DGRAM_HEADER, DGRAM_HEADER_1_1, EVENT, EYE,  # noqa: F401
                      GAZE3D, GAZE_SAMPLE, HEAD_POSE, METRICS, RECORD_HEADER, RECORD_LAYOUTS, SEAT_STATE, SHM_HEADER,
-                     STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, TIME_BODY, WAIT_COUNTS, Field, Layout, ack_body_dtype,
-                     dgram_header_size, device_status_dtype,
+                     STREAM_DESC, STREAM_ENTRY, STREAMS_BODY, STREAMS_PER_DGRAM, SUBSCRIBE_BODY, SUBSCRIBE_EXT,
+                     TIME_BODY, WAIT_COUNTS, Field, Layout, ack_body_dtype, dgram_header_size, device_status_dtype,
                      dgram_header_dtype, eye_dtype, event_dtype, gaze3d_dtype, gaze_sample_dtype,
                      head_pose_dtype, metrics_dtype, record_header_dtype, record_size, seat_state_dtype, shm_header_dtype,
-                     stream_desc_dtype, stream_record_type, subscribe_body_dtype, udp_max_records)
+                     stream_desc_dtype, stream_record_type, streams_fit, streams_request_len, subscribe_body_dtype,
+                     udp_max_records)
 from .codec import (decode, decode_datagram, decode_record, decode_shm_header,  # noqa: F401
                     decode_stream_desc, encode, encode_datagram, encode_record, encode_shm_header,
                     encode_stream_desc, record_layout)

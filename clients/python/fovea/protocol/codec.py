@@ -14,7 +14,8 @@ from typing import Any, Dict, Iterator, List
 
 from . import constants as C
 from .layout import (ACK_BODY, CHALLENGE_BODY, COOKIE_BODY, DGRAM_EXT, DGRAM_HEADER, RECORD_HEADER, RECORD_LAYOUTS, SHM_HEADER,
-                     STREAM_DESC, SUBSCRIBE_BODY, SUBSCRIBE_EXT, TIME_BODY, Field, Layout, dgram_header_size)
+                     STREAM_DESC, STREAM_ENTRY, STREAMS_BODY, SUBSCRIBE_BODY, SUBSCRIBE_EXT, TIME_BODY, Field, Layout,
+                     dgram_header_size)
 
 from ..errors import ProtocolError
 
@@ -131,7 +132,9 @@ def decode_datagram(data) -> Dict[str, Any]:
     """Decodes a whole datagram of any minor of major 1: {"header": {...}} plus
     "ext" (1.1 DATA), "records" (DATA; None for a record type this client does
     not know; each the known prefix of a longer record), "subscribe" and
-    "stream_ids" (SUBSCRIBE), "ack" (ACK / ERROR) or "time" (TIME_*). Checks magic, major
+    "stream_ids" (SUBSCRIBE), "ack" (ACK / ERROR), "time" (TIME_*) or "streams"
+    (STREAMS_*: the body; "padding", the request's zero bytes after it; "entries",
+    the reply's stream entries). Checks magic, major
     version, the header's own size and that the length matches the header."""
     h = decode(DGRAM_HEADER, data)
     if h["magic"] != C.DGRAM_MAGIC:
@@ -196,6 +199,23 @@ def decode_datagram(data) -> Dict[str, Any]:
         if minor == 0:
             raise ProtocolError(f"1.0 datagram of kind {kind} (a 1.1 kind)")
         out["time"] = body(TIME_BODY, "TIME")
+    elif kind in (C.DGRAM_STREAMS_REQUEST, C.DGRAM_STREAMS_REPLY):
+        if minor == 0:
+            raise ProtocolError(f"1.0 datagram of kind {kind} (a 1.1 kind)")
+        out["streams"] = b = body(STREAMS_BODY, "STREAMS")
+        rest = n - STREAMS_BODY.size
+        if kind == C.DGRAM_STREAMS_REQUEST:
+            out["padding"] = rest
+        else:  # entries of a later minor may be longer: their known prefix is decoded
+            step = b["entry_size"]
+            if step < STREAM_ENTRY.size:
+                raise ProtocolError(f"STREAMS_REPLY entry_size {step}, protocol 1.{C.PROTOCOL_MINOR} has "
+                                    f"{STREAM_ENTRY.size}")
+            if rest < b["count"] * step:
+                raise ProtocolError(f"STREAMS_REPLY says {b['count']} entries of {step} bytes "
+                                    f"but {rest} bytes follow its body")
+            at = hsize + STREAMS_BODY.size
+            out["entries"] = [decode(STREAM_ENTRY, data, at + i * step) for i in range(b["count"])]
     elif kind == C.DGRAM_UNSUBSCRIBE:
         if n != 0 and minor == 0:
             raise ProtocolError(f"UNSUBSCRIBE carries {n} body bytes, protocol 1.0 has none")
@@ -225,4 +245,9 @@ def encode_datagram(d: Dict[str, Any]) -> bytes:
         out.append(encode(ACK_BODY, d["ack"]))
     elif "time" in d:
         out.append(encode(TIME_BODY, d["time"]))
+    elif "streams" in d:  # STREAMS_REQUEST: body and zero padding; STREAMS_REPLY: body and entries
+        out.append(encode(STREAMS_BODY, d["streams"]))
+        pad = bytes(max(0, d["streams"]["entry_size"] - STREAM_ENTRY.size))
+        out += [encode(STREAM_ENTRY, e) + pad for e in d.get("entries", ())]
+        out.append(bytes(d.get("padding", 0)))
     return b"".join(out)

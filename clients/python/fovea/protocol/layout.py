@@ -201,6 +201,17 @@ TIME_BODY = Layout("fovea_time_body", [
     _f("client_nonce", "u8"), _f("t0_client_ns", "i8"), _f("t1_daemon_ns", "i8"), _f("t2_daemon_ns", "i8"),
 ])
 
+# STREAMS_REQUEST / STREAMS_REPLY body and the reply's entries (the stream
+# table over UDP, docs/protocol.md section 5.3): entries start right after the
+# body, entry_size apart (a later minor may lengthen them, not the body).
+STREAMS_BODY = Layout("fovea_streams_body", [
+    _f("client_nonce", "u8"), _f("first", "u4"), _f("total", "u2"), _f("count", "u2"),
+    _f("entry_size", "u2"), _f("reserved16", "u2"), _f("reserved", "u4"),
+])
+STREAM_ENTRY = Layout("fovea_stream_entry", [
+    _f("name", "S32"), _f("stream_id", "u4"), _f("record_type", "u4"), _f("record_size", "u4"), _f("flags", "u4"),
+])
+
 # Layout of each record type (fovea_record_size's table).
 RECORD_LAYOUTS: Dict[int, Layout] = {
     C.REC_GAZE: GAZE_SAMPLE,
@@ -250,6 +261,20 @@ def stream_record_type(stream_id: int) -> int:
     return C.STREAM_RECORD_TYPE.get(stream_id, 0)
 
 
+def streams_fit(request_len: int) -> int:
+    """FOVEA_STREAMS_FIT: entries a STREAMS_REQUEST of request_len datagram bytes gets at most."""
+    fixed = DGRAM_HEADER.size + STREAMS_BODY.size
+    return 0 if request_len < fixed else (request_len - fixed) // STREAM_ENTRY.size
+
+
+def streams_request_len(entries: int) -> int:
+    """FOVEA_STREAMS_REQUEST_LEN: the request length that asks for `entries` entries."""
+    return DGRAM_HEADER.size + STREAMS_BODY.size + entries * STREAM_ENTRY.size
+
+
+STREAMS_PER_DGRAM = streams_fit(C.DGRAM_MAX)  # FOVEA_STREAMS_PER_DGRAM: 23
+
+
 def udp_max_records(rec_size: int) -> int:
     """FOVEA_UDP_MAX_RECORDS: records of rec_size bytes that fit in one datagram."""
     return (C.DGRAM_MAX - DGRAM_HEADER.size) // rec_size
@@ -261,7 +286,7 @@ _PINNED_SIZES = [
     (RECORD_HEADER, 32), (EYE, 48), (GAZE_SAMPLE, 136), (GAZE3D, 136), (HEAD_POSE, 64), (EVENT, 88),
     (METRICS, 88), (DEVICE_STATUS, 152), (GAZE_PREDICTION, 136), (SEAT_STATE, 80), (STREAM_DESC, 96), (SHM_HEADER, 104 + 16 * 96),
     (DGRAM_HEADER, 40), (SUBSCRIBE_BODY, 24), (ACK_BODY, 16), (DGRAM_EXT, 8), (SUBSCRIBE_EXT, 8),
-    (CHALLENGE_BODY, 24), (COOKIE_BODY, 16), (TIME_BODY, 32),
+    (CHALLENGE_BODY, 24), (COOKIE_BODY, 16), (TIME_BODY, 32), (STREAMS_BODY, 24), (STREAM_ENTRY, 48),
 ]
 _PINNED_OFFSETS = [
     (GAZE_SAMPLE, "eye", 32), (GAZE_SAMPLE, "source_seq", 128), (GAZE3D, "source_seq", 128),
@@ -271,7 +296,7 @@ _PINNED_OFFSETS = [
     (SEAT_STATE, "command_seq", 40), (SEAT_STATE, "cmd_roll_rate_dps", 76),
     (SHM_HEADER, "streams", 104), (SHM_HEADER, "heartbeat_ns", 40),
     (SHM_HEADER, "minor_version", 72), (SHM_HEADER, "stream_table_offset", 80),
-    (SHM_HEADER, "stream_desc_size", 88), (DGRAM_HEADER, "kind", 6),
+    (SHM_HEADER, "stream_desc_size", 88), (DGRAM_HEADER, "kind", 6), (STREAM_ENTRY, "stream_id", 32),
 ]
 
 
