@@ -147,7 +147,8 @@ def test_nobody_listening():
         fovea.UdpSubscriber("127.0.0.1", port, ["gaze"])
 
 
-@pytest.mark.parametrize("streams", [[], ["nope"], [-1], [2**32], [True], "gaze.3d.x"])
+@pytest.mark.parametrize("streams", [[], [-1], [2**32], [True], [""], ["x" * 32], [1.5]])
 def test_bad_streams(streams):
+    """Refused before anything is sent (a name the daemon lacks is its to say: test_udp_streams.py)."""
     with pytest.raises(fovea.ArgumentError):
         fovea.UdpSubscriber("127.0.0.1", 1, streams)

@@ -21,5 +21,6 @@ from .names import default_runtime_dir, shm_name  # noqa: F401
 from .predict import GazeEstimate, predict_gaze  # noqa: F401
 from .reader import Reader  # noqa: F401
 from .udp import UdpSubscriber  # noqa: F401
+from .udp_streams import StreamList, udp_streams  # noqa: F401
 
 __version__ = "0.1.0"

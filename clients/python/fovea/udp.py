@@ -1,9 +1,11 @@
 """fovea.UdpSubscriber: subscribe to streams over UDP with a lease, renew it
 at half time, validate data datagrams, count losses from dgram_seq gaps
 (like libfovea's fovea_udp). Classic streams are subscribed in protocol 1.0
-(any daemon answers); any other stream id in 1.1. Datagrams of any minor are
-read: records of unknown types are skipped, longer ones arrive as their
-known prefix."""
+(any daemon answers); any other stream id in 1.1. Streams may be named: a
+name that is not classic is looked up in the daemon's listing (udp_streams)
+before subscribing, and again whenever the daemon's generation changes.
+Datagrams of any minor are read: records of unknown types are skipped,
+longer ones arrive as their known prefix."""
 
 from __future__ import annotations
 
@@ -12,12 +14,13 @@ import select
 import socket
 import struct
 import time
-from typing import Iterable, List, Optional, Tuple, Union
+from typing import Dict, Iterable, List, Optional, Tuple, Union
 
 import numpy as np
 
 from . import protocol as P
 from .errors import ArgumentError, DaemonError, FoveaTimeout, NoDaemonError, ProtocolError
+from .udp_streams import stream_listing
 
 _HDR = struct.Struct(P.DGRAM_HEADER.fmt)
 _SUB = struct.Struct(P.SUBSCRIBE_BODY.fmt)
@@ -33,23 +36,45 @@ ACK_TRIES = 3
 ACK_WAIT_S = 0.3
 
 
-def stream_ids(streams: Iterable[Union[int, str]]) -> List[int]:
-    """Sorted stream ids of classic names or ids (any id: names of other
-    streams come from the daemon, e.g. Client.stream("gaze@hmd"))."""
+def _stream_list(streams: Iterable[Union[int, str]]) -> List[Union[int, str]]:
     if isinstance(streams, (int, str)):
         streams = [streams]
-    ids = set()
+    streams = list(streams)
+    if not streams:
+        raise ArgumentError("subscribe to at least one stream")
     for s in streams:
         if isinstance(s, str):
-            if s not in P.STREAM_NAMES:
-                raise ArgumentError(f"unknown stream {s!r} (classic: {', '.join(P.STREAM_NAMES)}; "
-                                    f"others by id from Client.stream())")
-            s = P.STREAM_NAMES.index(s)
-        if isinstance(s, bool) or not isinstance(s, int) or not 0 <= s <= 0xFFFFFFFF:
-            raise ArgumentError(f"bad stream {s!r}: a classic name or an id")
+            if not s or len(s.encode("utf-8")) >= P.STREAM_NAME_MAX:
+                raise ArgumentError(f"bad stream name {s!r}: 1 to {P.STREAM_NAME_MAX - 1} bytes")
+        elif isinstance(s, bool) or not isinstance(s, int) or not 0 <= s <= 0xFFFFFFFF:
+            raise ArgumentError(f"bad stream {s!r}: a name or an id")
+    return streams
+
+
+def needs_listing(streams: Iterable[Union[int, str]]) -> bool:
+    """True when some stream is named by a name that is not classic: only the
+    daemon's listing (udp_streams) knows its id."""
+    return any(isinstance(s, str) and s not in P.STREAM_NAMES for s in _stream_list(streams))
+
+
+def stream_ids(streams: Iterable[Union[int, str]], table: Optional[Dict[str, int]] = None,
+               where: str = "") -> List[int]:
+    """Sorted stream ids of names or ids. Classic names map locally; any
+    other name by table (name -> id, of one daemon generation: udp_streams)."""
+    ids = set()
+    for s in _stream_list(streams):
+        if isinstance(s, str):
+            if s in P.STREAM_NAMES:
+                s = P.STREAM_NAMES.index(s)
+            elif table is not None and s in table:
+                s = table[s]
+            elif table is None:
+                raise ArgumentError(f"stream {s!r} is not classic ({', '.join(P.STREAM_NAMES)}): its id needs "
+                                    f"the daemon's listing")
+            else:
+                raise ArgumentError(f"the daemon at {where} has no stream named {s!r} "
+                                    f"(it has: {', '.join(table)})")
         ids.add(s)
-    if not ids:
-        raise ArgumentError("subscribe to at least one stream")
     if len(ids) > _MAX_IDS:
         raise ArgumentError(f"{len(ids)} streams: one subscription names at most {_MAX_IDS}")
     return sorted(ids)
@@ -68,12 +93,21 @@ _MAX_IDS = (P.DGRAM_MAX - _HSZ - _SUB.size - _SUB_EXT.size) // 4
 
 
 class UdpSubscriber:
+    """streams: names or ids. Classic names map to their ids here; any other
+    name ("gaze@hmd") is looked up in the daemon's listing on this host and
+    port (udp_streams) before subscribing, and again when the daemon's
+    generation changes: a restart may renumber the streams. .stream_names maps
+    the current ids of the streams given by name to their names."""
+
     def __init__(self, host: str = "127.0.0.1", port: int = P.UDP_DEFAULT_PORT,
                  streams: Iterable[Union[int, str]] = ("gaze",), max_rate_hz: int = 0, batch: int = 1,
                  lease_ms: int = 5000):
-        self.stream_ids = stream_ids(streams)
-        self.mask = stream_mask(self.stream_ids)
-        self.minor = 0 if max(self.stream_ids) < P.STREAM_COUNT else 1  # 1.0 whenever it suffices
+        self.streams = _stream_list(streams)
+        self.named = needs_listing(self.streams)  # ids come from the daemon's listing, per generation
+        self.stream_names: Dict[int, str] = {}
+        self.stream_ids: List[int] = []
+        if not self.named:
+            self._set_ids(stream_ids(self.streams))
         for name, v in (("max_rate_hz", max_rate_hz), ("batch", batch), ("lease_ms", lease_ms)):
             if not isinstance(v, int) or not 0 <= v <= 0xFFFFFFFF:
                 raise ArgumentError(f"{name} must be an integer in [0, 2^32), not {v!r}")
@@ -86,21 +120,71 @@ class UdpSubscriber:
         self.generation = 0
         self.lost = 0  # datagrams missed (gaps in dgram_seq), over all streams
         self._expect = {}  # stream id -> next dgram_seq
+        self._retired = set()  # named: generations left behind (their late data is dropped unlooked-up)
         self._buf = bytearray(P.DGRAM_MAX + 64)
         self._next_renew = 0.0
+        self._list_sock: Optional[socket.socket] = None  # its own, so listing replies and data never meet
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._poll = select.poll()
         self._poll.register(self.sock, select.POLLIN)
         try:
             self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
             self.sock.connect((host, self.port))
+            if self.named:
+                self._resolve()
             self._handshake()
         except OSError as e:
-            self.sock.close()
+            self._close_sockets()
             raise NoDaemonError(f"udp {host}:{self.port}: {e.strerror or e}") from None
         except BaseException:
-            self.sock.close()
+            self._close_sockets()
             raise
+
+    def _set_ids(self, ids: List[int]) -> None:
+        self.stream_ids = ids
+        self._id_set = frozenset(ids)
+        self.mask = stream_mask(ids)
+        self.minor = 0 if max(ids) < P.STREAM_COUNT else 1  # 1.0 whenever it suffices
+
+    def _resolve(self) -> bool:
+        """Maps the names to ids by the daemon's listing, of the listing's
+        generation, which becomes ours. True if the ids changed."""
+        where = f"{self.host}:{self.port}"
+        if self._list_sock is None:
+            self._list_sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            self._list_sock.connect((self.host, self.port))
+        table = stream_listing(self._list_sock, where, ACK_WAIT_S)
+        by_name = {e["name"]: e["id"] for e in table}
+        ids = stream_ids(self.streams, by_name, where)  # ArgumentError for a name the daemon lacks
+        self.stream_names = {by_name[s]: s for s in self.streams if isinstance(s, str)}
+        if self.generation and self.generation != table.generation:
+            if len(self._retired) >= 16:
+                self._retired.clear()
+            self._retired.add(self.generation)
+        self.generation = table.generation
+        self._expect = {}
+        changed = ids != self.stream_ids
+        self._set_ids(ids)
+        return changed
+
+    def _new_generation(self, gen: int) -> bool:
+        """The daemon's generation changed (it restarted, or reloaded another
+        stream set): sequences start over, and named streams are resolved
+        again, with a new subscription if their ids moved. True if data of
+        generation gen may be delivered now."""
+        if not self.named:
+            self.generation = gen
+            self._expect = {}
+            return True
+        if gen in self._retired:
+            return False  # late data of a generation already left
+        try:
+            if self._resolve():
+                self._send_subscribe()
+        except ArgumentError:
+            self._retired.add(gen)  # a stream gone in gen: said once, its data then dropped
+            raise
+        return self.generation == gen
 
     def _send_subscribe(self) -> None:
         words = 5 if self.minor else 0
@@ -141,12 +225,16 @@ class UdpSubscriber:
                 if nonce != self.nonce:
                     continue
                 if kind == P.DGRAM_ERROR:
+                    if self.named and gen != self.generation and self._new_generation(gen):
+                        until = time.monotonic() + ACK_WAIT_S  # renumbered since the listing: asked again
+                        continue
                     raise DaemonError(f"daemon at {self.host}:{self.port} refused the subscription "
                                       f"(status {status})")
                 if kind == P.DGRAM_ACK:
                     self.lease_ms = lease
-                    self.generation = gen
                     self._next_renew = time.monotonic() + lease / 2000
+                    if gen != self.generation:  # named: restarted since the listing
+                        self._new_generation(gen)
                     return
         raise NoDaemonError(f"no answer from a Fovea daemon at {self.host}:{self.port}")
 
@@ -176,7 +264,13 @@ class UdpSubscriber:
                                              0, 0, 0, 0, 0, 0) + _COOKIE.pack(self.cookie, 0))
             except OSError:
                 pass
-            self.sock.close()
+        self._close_sockets()
+
+    def _close_sockets(self) -> None:
+        self.sock.close()
+        if self._list_sock is not None:
+            self._list_sock.close()
+            self._list_sock = None
 
     def __enter__(self) -> "UdpSubscriber":
         return self
@@ -228,9 +322,15 @@ class UdpSubscriber:
             if body != _ACK.size if minor == 0 else body < _ACK.size:
                 raise ProtocolError(f"ack body of {body} bytes (expected {_ACK.size})")
             nonce, lease, status = _ACK.unpack_from(buf, hsize)
-            if kind == P.DGRAM_ACK and nonce == self.nonce:
+            if nonce != self.nonce:
+                return sid, None
+            if kind == P.DGRAM_ACK:
                 self.lease_ms = lease
                 self._next_renew = time.monotonic() + lease / 2000
+            # A restarted daemon answers the renewal: its ids may differ (an
+            # id it lacks gets an ERROR), so named streams are resolved again.
+            if self.named and gen != self.generation:
+                self._new_generation(gen)
             return sid, None
         if kind == P.DGRAM_CHALLENGE:  # the cookie's epochs ran out: renew with the new one
             self._take_challenge(hsize, n)
@@ -254,9 +354,10 @@ class UdpSubscriber:
             raise ProtocolError(f"{body} body bytes do not hold {count} records of {rsize}")
         if dtype is None:
             return sid, None  # a record type this client does not know: skipped
-        if gen != self.generation:  # daemon restarted: sequences start over
-            self.generation = gen
-            self._expect = {}
+        if gen != self.generation and not self._new_generation(gen):  # daemon restarted
+            return sid, None  # of a generation whose ids we have not resolved
+        if self.named and sid not in self._id_set:
+            return sid, None  # sent for the ids we asked for before a restart renumbered them
         exp = self._expect.get(sid)
         if exp is not None and dseq > exp:
             self.lost += dseq - exp
