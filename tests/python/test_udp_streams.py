@@ -4,6 +4,7 @@ fovead with more streams than one reply holds, raw requests of several
 lengths (a reply is never longer than its request), malformed requests, and
 UdpSubscriber by stream name, across a restart that renumbers the streams."""
 
+import collections
 import math
 import socket
 import struct
@@ -153,8 +154,11 @@ class TablePeer:
     for an id its table lacks, ERRORs) each subscribe in the current
     generation, and records the ids subscribed. Sends data only when told."""
 
-    def __init__(self, tables, generation=1):
+    def __init__(self, tables, generation=1, restarts_mid_listing=0, refuse_listing=False):
         self.tables, self.generation = tables, generation
+        self.restarts_mid_listing = restarts_mid_listing  # times to "restart" right after a first page
+        self.refuse_listing = refuse_listing  # answer listings as a daemon before them does: ERROR 3
+        self.pages = 0
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
         self.sock.settimeout(0.05)
@@ -179,13 +183,19 @@ class TablePeer:
             named = {i: n for n, i in self.tables[self.generation].items()}
             table = [(named.get(i, f"other{i}"), i) for i in range(max(named) + 1)]  # ids are dense
             kind = d["header"]["kind"]
-            if kind == P.DGRAM_STREAMS_REQUEST:
+            if kind == P.DGRAM_STREAMS_REQUEST and self.refuse_listing:
+                self.sock.sendto(self.hdr(P.DGRAM_ERROR) + ACK.pack(0, 0, P.DGRAM_EBADREQUEST), addr)
+            elif kind == P.DGRAM_STREAMS_REQUEST:
                 b = d["streams"]
                 page = [(n, i) for n, i in table if i >= b["first"]][:P.streams_fit(len(data))]
                 out = self.hdr(P.DGRAM_STREAMS_REPLY) + body(b["client_nonce"], b["first"], len(table), len(page),
                                                           ENTRY.size)
                 out += b"".join(ENTRY.pack(n.encode(), i, P.REC_GAZE, P.GAZE_SAMPLE.size, 1) for n, i in page)
                 self.sock.sendto(out, addr)
+                self.pages += 1
+                if b["first"] == 0 and self.restarts_mid_listing:
+                    self.restarts_mid_listing -= 1
+                    self.generation += 1
             elif kind == P.DGRAM_SUBSCRIBE:
                 self.client = addr
                 ids = d["stream_ids"]
@@ -220,6 +230,27 @@ def table_peer():
 
 OLD = {"gaze": 0, "gaze@hmd": 8}
 NEW = {"gaze": 0, "gaze@a": 8, "gaze@hmd": 14}  # a tracker added before hmd took its id
+
+
+def test_a_restart_between_pages_starts_the_listing_over(table_peer):
+    p = table_peer({1: {"gaze": 0, "gaze@hmd": 30}, 2: {"gaze": 0, "gaze@hmd": 28}}, restarts_mid_listing=1)
+    got = fovea.udp_streams("127.0.0.1", p.port)
+    assert got.generation == 2 and len(got) == 29 and got[28]["name"] == "gaze@hmd"
+    assert [s["id"] for s in got] == list(range(29))
+    assert p.pages == 4  # gen 1 from 0, gen 2 from 23 (abandoned), then gen 2 from 0 and from 23
+
+
+def test_a_daemon_restarting_during_every_listing_is_given_up_on(table_peer):
+    p = table_peer(collections.defaultdict(lambda: {"gaze": 0, "gaze@hmd": 30}), restarts_mid_listing=100)
+    with pytest.raises(fovea.NoDaemonError, match=f"127.0.0.1:{p.port}: the daemon restarted during each of 4"):
+        fovea.udp_streams("127.0.0.1", p.port)
+    assert p.pages == 8  # four listings, each abandoned at its second page
+
+
+def test_a_refused_listing_is_a_daemon_error(table_peer):
+    p = table_peer({1: OLD}, refuse_listing=True)
+    with pytest.raises(fovea.DaemonError, match="refused the stream listing .status 3"):
+        fovea.udp_streams("127.0.0.1", p.port)
 
 
 def received(sub, n, timeout=3.0):
