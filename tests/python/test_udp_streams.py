@@ -142,6 +142,12 @@ def test_listing_of_a_malformed_reply_is_a_protocol_error():
         t.join()
 
 
+@pytest.mark.parametrize("timeout", [0, -1, "1", None, True])
+def test_listing_refuses_a_bad_timeout(timeout):
+    with pytest.raises(fovea.ArgumentError, match="timeout"):
+        fovea.udp_streams("127.0.0.1", 1, timeout=timeout)
+
+
 def test_listing_with_nobody_there_names_host_and_port():
     port = free_udp_port()
     with pytest.raises(fovea.NoDaemonError, match=f"127.0.0.1:{port}"):
@@ -440,3 +446,21 @@ def test_a_restart_that_renumbers_the_streams_is_followed(fovead, runtime_dir):
     assert {int(r["h"]["device_id"]) for r in got} == {hmd_dev}
     # Never a record of gaze@a (now at hmd's old id) passed off as hmd's.
     assert all(r["eye"][0]["x_norm"] == pytest.approx(X["hmd"], abs=0.01) for r in got + meanwhile)
+
+
+def test_listing_and_naming_from_another_address(fovead, runtime_dir):
+    """As from a lab PC: the listing needs no proven address (its reply
+    amplifies nothing); the subscription by name then answers the challenge."""
+    from test_hostile_udp import LAN
+    if LAN is None:
+        pytest.skip("no non-loopback IPv4 address on this machine")
+    d = fovead(config().replace("port = 0", 'port = 0\nbind = "0.0.0.0"'))
+    with fovea.Client(str(runtime_dir)) as c:
+        sid = c.stream("gaze@hmd")
+        names = [s["name"] for s in c.streams()]
+    assert [s["name"] for s in fovea.udp_streams(LAN, d.udp_port)] == names
+    with fovea.UdpSubscriber(LAN, d.udp_port, ["gaze@hmd"]) as sub:
+        assert sub.cookie is not None and sub.stream_ids == [sid]
+        got, other = hmd_records(sub, sid, n=5)
+    assert len(got) == 5 and not other
+    assert all(r["eye"][0]["x_norm"] == pytest.approx(X["hmd"], abs=0.01) for r in got)

@@ -21,7 +21,7 @@ import time
 from typing import Any, Dict, List, Optional, Tuple
 
 from . import protocol as P
-from .errors import DaemonError, NoDaemonError, ProtocolError
+from .errors import ArgumentError, DaemonError, NoDaemonError, ProtocolError
 from .segment import known_size
 
 _HDR = struct.Struct(P.DGRAM_HEADER.fmt)
@@ -45,6 +45,8 @@ def udp_streams(host: str = "127.0.0.1", port: int = P.UDP_DEFAULT_PORT, timeout
     when nothing answers; DaemonError when the daemon refuses the request (a
     daemon before protocol 1.1's stream listing)."""
     port = port or P.UDP_DEFAULT_PORT
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not timeout > 0:
+        raise ArgumentError(f"timeout must be a positive number of seconds, not {timeout!r}")
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         try:
             sock.connect((host, port))
