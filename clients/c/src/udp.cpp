@@ -28,6 +28,7 @@ struct fovea_udp {
     std::vector<uint32_t> given_ids; // wanted by id or by classic name
     std::vector<std::string> names;  // wanted by any other name: looked up per daemon generation
     uint64_t resolved_generation = 0; // the generation whose ids `ids` holds for names
+    uint64_t retired_generation = 0;  // the one before: its late datagrams are dropped, not looked up
     int64_t resolve_after_ns = 0;     // after a failed lookup, the next try
     std::vector<uint32_t> ids;  // wanted streams
     bool minor1 = false;        // subscribes in 1.1 (some id is not a classic stream)
@@ -106,6 +107,7 @@ int resolve(fovea_udp* u) {
         return fail(FOVEA_ERR_ARGUMENT, "{} streams: one subscription names at most {}", ids.size(),
                     FOVEA_SUBSCRIBE_MAX_IDS);
     set_ids(u, std::move(ids));
+    if (list.generation != u->resolved_generation) u->retired_generation = u->resolved_generation;
     u->resolved_generation = list.generation;
     return FOVEA_OK;
 }
@@ -116,6 +118,7 @@ int resolve(fovea_udp* u) {
 bool stale_names(fovea_udp* u, const fovea_dgram_header& h, int& result) {
     result = FOVEA_OK;
     if (u->names.empty() || h.generation == u->resolved_generation) return false;
+    if (h.generation == u->retired_generation) return true; // sent before the restart, arrived after
     const int64_t now = mono_ns();
     if (now < u->resolve_after_ns) return true;
     result = resolve(u);
