@@ -138,6 +138,33 @@ TEST_F(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
     EXPECT_EQ(slack.load(), 1000) << "the timer sleeping thread keeps the default 50 µs timer slack";
 }
 
+// A record published while the reader polls for it (here 100 ms after it was
+// due) owes it nothing either: a polling reader is not announced.
+TEST_F(PacedWait, ARecordFoundWhilePollingOwesNoWake) {
+    seg.set_unannounced_wake_ns(int64_t(1) << 62); // only the first publish probes for silent sleepers
+    WaitView sleepers(d.path);
+    ASSERT_NE(sleepers.w, nullptr);
+    const int64_t base = mono_ns() + 20 * kMs;
+    publish_at(seg, base - 1000 * kMs);
+    publish_at(seg, base); // the next is due at base + 1 s; the reader polls until 250 ms past that
+    fovea_gaze_sample s[4];
+    size_t n = 0;
+    ASSERT_EQ(fovea_wait_paced(rd->r, 1000), FOVEA_OK) << fovea_last_error();
+    ASSERT_EQ(fovea_read_new(rd->r, s, sizeof s, &n, nullptr), FOVEA_OK);
+    const uint64_t wakes = seg.wake_calls(FOVEA_STREAM_GAZE);
+    std::atomic<int> res{1};
+    std::thread reader([&] { res = fovea_wait_paced(rd->r, 5000); });
+    sleep_until_ns(base + 1100 * kMs);
+    EXPECT_EQ(sleepers.gaze(), 0u) << "a polling reader is not announced";
+    publish_at(seg, base + 1000 * kMs);
+    EXPECT_EQ(seg.wake_calls(FOVEA_STREAM_GAZE), wakes) << "the publish made a wake-up syscall";
+    reader.join();
+    ASSERT_EQ(res.load(), FOVEA_OK) << fovea_last_error();
+    const fovea_wait_stats st = rd->stats();
+    EXPECT_EQ(st.caught, 1u);
+    EXPECT_EQ(st.overslept + st.futex, 0u);
+}
+
 // A stream that stops is not polled for: past the due time the reader
 // announces a futex sleep, and the next record wakes it as fovea_wait's would.
 TEST_F(PacedWait, APauseFallsBackToTheFutex) {

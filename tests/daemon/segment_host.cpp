@@ -3,7 +3,9 @@
 // "seat.state" of a type 1.0 does not know). Publishes gaze records 0..9 on
 // "gaze" (x_norm = seq / 16) and on "gaze@hmd" (x_norm = 0.5 + seq / 16),
 // marks the segment running, prints "ready" and holds it until stdin closes.
-// For the test that runs protocol 1.0's own Python client against it.
+// A line "gaze T" on stdin publishes one more gaze record stamped T (ns,
+// CLOCK_MONOTONIC) and answers "published". For the test that runs protocol
+// 1.0's own Python client against it, and the Python paced-wait tests.
 #include <cstdio>
 #include <cstring>
 
@@ -34,7 +36,16 @@ int main(int argc, char** argv) {
         seg.mark_running();
         std::printf("ready\n");
         std::fflush(stdout);
-        while (std::fgetc(stdin) != EOF) {
+        char line[128];
+        while (std::fgets(line, sizeof line, stdin)) {
+            long long t = 0;
+            if (std::sscanf(line, "gaze %lld", &t) != 1) continue;
+            fovea_gaze_sample g{};
+            g.h.t_host_ns = t;
+            g.eye[0].valid = FOVEA_EYE_GAZE;
+            seg.publish(FOVEA_STREAM_GAZE, &g);
+            std::printf("published\n");
+            std::fflush(stdout);
         }
         return 0;
     } catch (const std::exception& e) {

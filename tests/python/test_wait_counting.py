@@ -6,6 +6,7 @@ when it wakes, so the daemon wakes it (and skips wakes nobody needs)."""
 import mmap
 import subprocess
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -18,14 +19,26 @@ SEGMENT_HOST = BUILD / "bin" / "fovea-test-segment-host"
 
 
 @pytest.fixture
-def host(runtime_dir):
+def host_proc(runtime_dir):
+    """The segment host and its process: a line "gaze T" on its stdin publishes a gaze record stamped T."""
     if not SEGMENT_HOST.exists():
         pytest.skip(f"{SEGMENT_HOST} not built (cmake --build build --target {SEGMENT_HOST.name})")
     proc = subprocess.Popen([str(SEGMENT_HOST), str(runtime_dir)], stdin=subprocess.PIPE, stdout=subprocess.PIPE)
     assert proc.stdout.readline() == b"ready\n"
-    yield runtime_dir
+    yield runtime_dir, proc
     proc.stdin.close()
     proc.wait(5)
+
+
+@pytest.fixture
+def host(host_proc):
+    return host_proc[0]
+
+
+def publish_gaze(proc, t_ns):
+    proc.stdin.write(f"gaze {t_ns}\n".encode())
+    proc.stdin.flush()
+    assert proc.stdout.readline() == b"published\n"
 
 
 def gaze_waiters(runtime_dir):
@@ -70,3 +83,30 @@ def test_futex_add_is_an_atomic_add_from_python():
     assert words[0] == 8000
     futex_add(addr, -1)
     assert words[0] == 7999
+
+
+def test_a_paced_python_reader_sleeps_on_a_timer_unannounced(host_proc):
+    """Once the rate is known, Reader.wait_paced sleeps on a timer until just
+    before the next record is due, not announced (the daemon owes it no
+    wake-up); a record published during that sleep is found when it ends."""
+    runtime_dir, proc = host_proc
+    c = fovea.Client(str(runtime_dir))
+    r = c.reader("gaze")
+    r.read_new()
+    count = gaze_waiters(runtime_dir)
+    base = time.monotonic_ns() + 20_000_000
+    publish_gaze(proc, base - 500_000_000)
+    publish_gaze(proc, base)  # the next is due at base + 0.5 s
+    assert r.wait_paced(timeout=0.9)
+    r.read_new()
+    done = []
+    t = threading.Thread(target=lambda: done.append((r.wait_paced(timeout=0.9), time.monotonic_ns())))
+    t.start()
+    threading.Event().wait(0.1)  # well inside the ~0.45 s sleep
+    assert t.is_alive() and count() == 0, "a paced timer sleep is not announced"
+    publish_gaze(proc, base + 500_000_000)  # ~0.4 s before it is due
+    t.join()
+    assert done[0][0], "the record did not end the wait"
+    assert done[0][1] >= base + 500_000_000 - 200_000, "the timer sleep ended before its due time less the margin"
+    st = r.paced_stats()
+    assert st["overslept"] == 1 and st["futex"] == 0, st
