@@ -1,8 +1,10 @@
 // Datagrams to the daemon's UDP port (daemon/udp_publisher.cpp: SUBSCRIBE
-// and UNSUBSCRIBE parsing), from a real socket of a running fovead's lab
-// network. The input is one datagram; then an UNSUBSCRIBE clears what it
-// may have set up, and a probe SUBSCRIBE (no streams, a random nonce) must be
-// answered: the daemon kept serving and handled the datagrams in order.
+// and UNSUBSCRIBE parsing, the time and streams requests), from a real
+// socket of a running fovead's lab network. The input is one datagram; then
+// an UNSUBSCRIBE clears what it may have set up, and a probe SUBSCRIBE (no
+// streams, a random nonce) must be answered: the daemon kept serving and
+// handled the datagrams in order. A reply to a stateless request (time,
+// streams) is never longer than the input: nothing amplifies.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/random.h>
@@ -59,6 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         fovea_dgram_header r;
         if (size_t(n) < sizeof r + sizeof(fovea_ack_body)) continue;
         std::memcpy(&r, buf, sizeof r);
+        if (r.kind == FOVEA_DGRAM_TIME_REPLY || r.kind == FOVEA_DGRAM_STREAMS_REPLY) FUZZ_CHECK(size_t(n) <= size);
         if (r.kind != FOVEA_DGRAM_ERROR) continue;
         fovea_ack_body a;
         const size_t hs = fovea_dgram_header_size(&r);
