@@ -4,9 +4,7 @@
 // daemon's stream table over UDP (another host: name, record, active only).
 // --json for scripts.
 #include <cstdio>
-#include <cstdlib>
 #include <map>
-#include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -46,17 +44,6 @@ std::map<std::string, int> demands(Client& c) {
     return out;
 }
 
-// "HOST" or "HOST:PORT" (port 0 = the default).
-std::pair<std::string, uint16_t> host_port(const std::string& v) {
-    const auto colon = v.rfind(':');
-    if (colon == std::string::npos) return {v, 0};
-    const std::string port = v.substr(colon + 1);
-    char* end = nullptr;
-    const unsigned long n = std::strtoul(port.c_str(), &end, 10);
-    if (port.empty() || *end || n > 65535) throw std::invalid_argument("--udp expects HOST[:PORT], got '" + v + "'");
-    return {v.substr(0, colon), uint16_t(n)};
-}
-
 nlohmann::json row(const fovea_stream_info& s, nlohmann::json slot_count, nlohmann::json published,
                    nlohmann::json demand) {
     const char* tn = type_name(s.record_type);
@@ -74,7 +61,7 @@ nlohmann::json row(const fovea_stream_info& s, nlohmann::json slot_count, nlohma
 
 // Over UDP the listing has no ring size, no count and no demand.
 nlohmann::json udp_rows(const std::string& where) {
-    const auto [host, port] = host_port(where);
+    const auto [host, port] = udp_address(where);
     nlohmann::json out = nlohmann::json::array();
     for (const auto& s : udp_streams(host, port)) out.push_back(row(s, nullptr, nullptr, nullptr));
     return out;

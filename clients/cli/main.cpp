@@ -17,7 +17,7 @@ const Command kCommands[] = {
     {"status", fovea::cli::cmd_status, "daemon, devices, streams, stages and UDP state"},
     {"devices", fovea::cli::cmd_devices, "devices with capabilities and state"},
     {"streams", fovea::cli::cmd_streams, "streams [--udp HOST[:PORT]] [--json]: every stream (name, record, state, published, demand)"},
-    {"tail", fovea::cli::cmd_tail, "tail STREAM [--json] [--count N] [--seconds S]: live records"},
+    {"tail", fovea::cli::cmd_tail, "tail STREAM [--udp HOST[:PORT]] [--json] [--count N] [--seconds S]: live records"},
     {"calibrate", fovea::cli::cmd_calibrate, "calibrate [--points 5|9|13] [--dwell-ms N] [--settle-ms N] [--no-apply] | --clear"},
     {"validate", fovea::cli::cmd_validate, "validate [--points 5|9|13] [--dwell-ms N] [--settle-ms N]: accuracy and precision"},
     {"seat", fovea::cli::cmd_seat, "seat status|acquire|move P R|burst P R|neutral|stop|watch [--seat NAME] [--hold S]: the motion seat"},

@@ -1,14 +1,27 @@
 // Tiny option parsing shared by the subcommands (flags and --key value).
 #pragma once
 
+#include <cstdint>
 #include <cstdlib>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "commands.h"
 
 namespace fovea::cli {
+
+// --udp's "HOST" or "HOST:PORT" (port 0 = the default).
+inline std::pair<std::string, uint16_t> udp_address(const std::string& v) {
+    const auto colon = v.rfind(':');
+    if (colon == std::string::npos) return {v, 0};
+    const std::string port = v.substr(colon + 1);
+    char* end = nullptr;
+    const unsigned long n = std::strtoul(port.c_str(), &end, 10);
+    if (port.empty() || *end || n > 65535) throw std::invalid_argument("--udp expects HOST[:PORT], got '" + v + "'");
+    return {v.substr(0, colon), uint16_t(n)};
+}
 
 class Options {
 public:

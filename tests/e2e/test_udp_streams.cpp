@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -344,4 +345,35 @@ TEST(UdpStreams, ADaemonWithoutTheListingRefusesAtOnce) {
         << fovea_last_error();
     old_daemon.join();
     close(peer);
+}
+
+// `fovea tail --udp` subscribes by name from wherever the daemon is reachable
+// and labels each record with the name it asked for.
+TEST(UdpStreams, FoveaTailSubscribesByNameOverUdp) {
+    DaemonProcess d(trackers({"e1", "hmd"}));
+    const auto [status, text] = run_stdout(
+        fmt::format("{} tail gaze@hmd,gaze --udp 127.0.0.1:{} --json --count 40 --seconds 10", bin("fovea"), d.udp_port()));
+    ASSERT_EQ(status, 0) << text;
+    std::istringstream lines(text);
+    int from_hmd = 0, primary = 0;
+    for (std::string line; std::getline(lines, line);) {
+        const auto j = nlohmann::json::parse(line);
+        const std::string stream = j["stream"];
+        ASSERT_TRUE(stream == "gaze@hmd" || stream == "gaze") << line;
+        EXPECT_NEAR(j["right"]["x_norm"].get<double>(), stream == "gaze@hmd" ? 0.8 : 0.1, 0.02) << line;
+        ++(stream == "gaze@hmd" ? from_hmd : primary);
+    }
+    EXPECT_EQ(from_hmd + primary, 40);
+    EXPECT_GT(from_hmd, 0);
+    EXPECT_GT(primary, 0);
+}
+
+// A zero timeout takes what is queued without blocking, and says so when nothing is.
+TEST(UdpStreams, AZeroTimeoutReceiveTakesWhatIsQueued) {
+    DaemonProcess d(trackers({"e1"}));
+    auto u = fovea::UdpSubscriber::by_name(udp_config(d.udp_port()), {"gaze"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(100)); // 250 Hz: about 25 datagrams queue up
+    int got = 0;
+    while (u.recv(std::chrono::milliseconds(0))) ++got;
+    EXPECT_GE(got, 5) << "queued datagrams were not taken";
 }

@@ -111,6 +111,18 @@ def test_gaps_count_as_lost_and_generations_restart_the_count(peer):
         assert u.generation == 78 and u.lost == 2
 
 
+def test_a_zero_timeout_takes_what_is_queued_without_blocking(peer):
+    p = peer()
+    with fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze"]) as u:
+        for k in range(3):
+            p.data(k, 100 + k)
+        time.sleep(0.2)  # all three are in the socket's queue
+        got = [int(u.recv(0)[1]["h"]["seq"][0]) for _ in range(3)]
+        assert got == [100, 101, 102]
+        with pytest.raises(fovea.FoveaTimeout):
+            u.recv(0)
+
+
 @pytest.mark.parametrize("kw,message", [
     ({"record_size": 100}, "record size 100"),
     ({"count": 2, "extra": b""}, "do not hold"),

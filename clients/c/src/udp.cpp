@@ -281,16 +281,20 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
     *n = 0;
     const int64_t deadline = timeout_ms < 0 ? INT64_MAX : mono_ns() + int64_t(timeout_ms) * 1'000'000;
     alignas(8) uint8_t buf[FOVEA_DGRAM_MAX + 64];
-    for (;;) {
+    // Past the deadline (at once for timeout 0) what is already queued is still
+    // read, up to a bound, so that a zero timeout means "without blocking".
+    for (int after_deadline = 0;;) {
         int64_t now = mono_ns();
         if (now >= u->next_renew_ns) {
             int r = send_subscribe(u);
             if (r != FOVEA_OK) return r;
         }
-        if (now >= deadline) return fail(FOVEA_ERR_TIMEOUT, "no datagram within {} ms", timeout_ms);
-        int64_t wait_ns = std::min(deadline, u->next_renew_ns) - now;
+        const bool late = now >= deadline;
+        if (late && ++after_deadline > 64) return fail(FOVEA_ERR_TIMEOUT, "no datagram within {} ms", timeout_ms);
+        const int64_t wait_ns = late ? 0 : std::min(deadline, u->next_renew_ns) - now;
         pollfd p{u->fd, POLLIN, 0};
         int pr = poll(&p, 1, int((wait_ns + 999'999) / 1'000'000));
+        if (pr <= 0 && late) return fail(FOVEA_ERR_TIMEOUT, "no datagram within {} ms", timeout_ms);
         if (pr <= 0) continue;
         ssize_t len = recv(u->fd, buf, sizeof buf, 0);
         if (len < 0) continue; // ICMP port unreachable while the daemon restarts

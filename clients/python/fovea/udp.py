@@ -281,17 +281,25 @@ class UdpSubscriber:
     def recv(self, timeout: Optional[float] = None) -> Tuple[int, np.ndarray]:
         """The records of the next data datagram: (stream_id, numpy batch).
         Renews the lease when due; raises FoveaTimeout after timeout seconds and
-        ProtocolError for a datagram that does not follow the protocol."""
+        ProtocolError for a datagram that does not follow the protocol. Past
+        the deadline (at once for timeout=0) what is already queued is still
+        read, up to 64 datagrams: timeout=0 takes it without blocking."""
         deadline = None if timeout is None else time.monotonic() + timeout
         buf = self._buf
+        after_deadline = 0
         while True:
             now = time.monotonic()
             if now >= self._next_renew:
                 self._send_subscribe()
-            if deadline is not None and now >= deadline:
-                raise FoveaTimeout(f"no datagram within {timeout:g} s")
-            wait = self._next_renew - now if deadline is None else min(deadline, self._next_renew) - now
+            late = deadline is not None and now >= deadline
+            if late:
+                after_deadline += 1
+                if after_deadline > 64:
+                    raise FoveaTimeout(f"no datagram within {timeout:g} s")
+            wait = 0 if late else (self._next_renew if deadline is None else min(deadline, self._next_renew)) - now
             if not self._poll.poll(max(0, int(wait * 1000 + 0.999))):
+                if late:
+                    raise FoveaTimeout(f"no datagram within {timeout:g} s")
                 continue
             try:
                 n = self.sock.recv_into(buf)

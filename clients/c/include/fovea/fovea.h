@@ -215,7 +215,8 @@ FOVEA_API int fovea_udp_open_config(fovea_udp **out, const fovea_udp_config *cfg
 FOVEA_API void fovea_udp_close(fovea_udp *u);
 
 /* Receive one datagram's records (renewing the lease when due). *stream_id and
- * *n describe what arrived; *lost accumulates datagrams missed. */
+ * *n describe what arrived; *lost accumulates datagrams missed. timeout_ms 0
+ * takes what is already there without blocking; < 0 waits for ever. */
 FOVEA_API int fovea_udp_recv(fovea_udp *u, void *records, size_t cap, uint32_t *stream_id,
                              size_t *n, uint64_t *lost, int timeout_ms);
 FOVEA_API int fovea_udp_fd(const fovea_udp *u);

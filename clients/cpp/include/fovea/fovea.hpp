@@ -237,6 +237,7 @@ public:
         return b;
     }
     uint64_t lost() const { return lost_; }
+    fovea_udp* get() { return u_.get(); }
 
 private:
     explicit UdpSubscriber(fovea_udp_config cfg) { open(cfg); }
