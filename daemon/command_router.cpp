@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "foundation/clock.h"
 #include "log.h"
 #include "seat/seat_link.h"
 #include "seat/seat_service.h"
@@ -128,11 +129,23 @@ fovea_command_reply CommandRouter::execute(const fovea_command& c, const Peer& p
             cmd.target[i] = cl;
         }
     }
-    // One controller per actuator; stop is an emergency stop, open to every operator.
+    // One controller per actuator; stop is an emergency stop, open to every
+    // operator. A controller silent past idle_ns_ has lapsed: a connection
+    // that hangs open must not hold the actuator for ever.
+    const int64_t now = mono_ns();
     auto owner = owners_.find(name);
-    if (c.op != FOVEA_CMD_STOP && owner != owners_.end() && owner->second.session != session)
-        return refuse(c, FOVEA_CMD_EBUSY, fmt::format("\"{}\" is controlled by another connection ({}) until it "
-                                                       "releases or disconnects", name, owner->second.who));
+    if (c.op != FOVEA_CMD_STOP && owner != owners_.end() && owner->second.session != session) {
+        if (idle_ns_ <= 0 || now - owner->second.last_ns < idle_ns_)
+            return refuse(c, FOVEA_CMD_EBUSY,
+                          idle_ns_ > 0 ? fmt::format("\"{}\" is controlled by another connection ({}); {:g} s idle "
+                                                     "frees it", name, owner->second.who, double(idle_ns_) / 1e9)
+                                       : fmt::format("\"{}\" is controlled by another connection ({}) until it "
+                                                     "releases or disconnects", name, owner->second.who));
+        log_info("actuator {}: control by {} lapsed after {:.1f} s without a command", name, owner->second.who,
+                 double(now - owner->second.last_ns) / 1e9);
+        owners_.erase(owner);
+        owner = owners_.end();
+    }
     if (!dev->streaming())
         return refuse(c, FOVEA_CMD_EDEVICE, fmt::format("device \"{}\" is not streaming: {} not sent", name, op));
     // Release: the device holds, as after a stop.
@@ -143,10 +156,12 @@ fovea_command_reply CommandRouter::execute(const fovea_command& c, const Peer& p
         return refuse(c, FOVEA_CMD_EQUEUE, fmt::format("device \"{}\" is not taking commands (queue full)", name));
     }
     if (c.op == FOVEA_CMD_SET_TARGET || c.op == FOVEA_CMD_NEUTRAL) {
-        if (owner == owners_.end()) owners_.emplace(name, Owner{session, peer.describe()});
-    } else if (c.op == FOVEA_CMD_RELEASE && owner != owners_.end()) {
+        if (owner == owners_.end()) owners_.emplace(name, Owner{session, peer.describe(), now});
+    } else if (c.op == FOVEA_CMD_RELEASE && owner != owners_.end() && owner->second.session == session) {
         owners_.erase(owner);
+        owner = owners_.end();
     }
+    if (owner != owners_.end() && owner->second.session == session) owner->second.last_ns = now; // any command feeds it
     r.status = clamp_note.empty() ? FOVEA_CMD_ACCEPTED : FOVEA_CMD_CLAMPED;
     r.command_seq = cmd.seq;
     r.axis_count = cmd.axis_count;

@@ -27,6 +27,9 @@ public:
     CommandRouter(std::vector<std::unique_ptr<DeviceRunner>>& devices, const Access& access)
         : devices_(devices), access_(&access) {}
     void set_access(const Access& a) { access_ = &a; }
+    // A controller silent this long loses a (non-seat) actuator to the next
+    // operator's command; 0 = it keeps it until release or disconnect.
+    void set_controller_idle_ns(int64_t ns) { idle_ns_ = ns; }
     // Seats' commands go through their envelope and lease (seat/seat_service.h).
     void set_seats(SeatService* s) { seats_ = s; }
 
@@ -50,6 +53,7 @@ private:
     struct Owner {
         uint64_t session;
         std::string who;
+        int64_t last_ns; // its last command
     };
     DeviceRunner* find(std::string_view name) const;
     static fovea_command_reply refuse(const fovea_command& c, uint32_t error, std::string reason);
@@ -57,6 +61,7 @@ private:
     std::vector<std::unique_ptr<DeviceRunner>>& devices_;
     const Access* access_;
     SeatService* seats_ = nullptr;
+    int64_t idle_ns_ = 0;
     std::map<std::string, Owner, std::less<>> owners_; // actuator name -> controller
 };
 

@@ -21,7 +21,8 @@ const toml::table* subtable(const toml::table& root, const std::string& file, st
 }
 
 void parse_daemon(const toml::table& t, const std::string& f, DaemonTable& d) {
-    reject_unknown_keys(t, f, {"cpu_wake_latency_us"}, "[daemon]");
+    reject_unknown_keys(t, f, {"cpu_wake_latency_us", "controller_idle_s"}, "[daemon]");
+    d.controller_idle_s = get_or<double>(t, f, "controller_idle_s", d.controller_idle_s, 0.0, 86400.0);
     if (t.contains("cpu_wake_latency_us"))
         d.cpu_wake_latency_us =
             get_or<int32_t>(t, f, "cpu_wake_latency_us", 0, 0, DaemonTable::kMaxCpuWakeLatencyUs);

@@ -37,6 +37,9 @@ struct DaemonTable {
     // absent = none.
     std::optional<int32_t> cpu_wake_latency_us;
     static constexpr int32_t kMaxCpuWakeLatencyUs = 1'000'000; // deeper than any idle state's exit latency
+    // A generic actuator's controller that sends nothing for this long loses
+    // control to the next operator (0 = never); seats have their watchdog.
+    double controller_idle_s = 30;
 };
 
 // gaze.filtered (docs/accuracy.md chooses the defaults from the jitter-lag curve).

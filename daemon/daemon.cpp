@@ -80,6 +80,7 @@ Daemon::Daemon(DaemonOptions opt)
             seats_->session_closed(session);
         },
         next_session_);
+    router_.set_controller_idle_ns(int64_t(cfg_.daemon.controller_idle_s * 1e9));
     cpu_latency_.set(cfg_.daemon.cpu_wake_latency_us); // last: a configuration refused above holds nothing
 }
 
@@ -229,6 +230,7 @@ std::string Daemon::reload() {
     stop_devices();
     router_.devices_replaced();
     access_ = Access(cfg_.access);
+    router_.set_controller_idle_ns(int64_t(cfg_.daemon.controller_idle_s * 1e9));
     // A changed value is written to the held descriptor; one that failed before is tried again
     // (an admin may have granted the device since); no key drops the request.
     if (cfg_.daemon.cpu_wake_latency_us != prev.daemon.cpu_wake_latency_us || !cpu_latency_.held())

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
 
 #include "command_client.h"
 #include "fovea/fovea.hpp"
@@ -35,7 +36,8 @@ axes = [{name = "pitch", unit = "deg", min = -20, max = 20, max_rate = 40, neutr
 )";
 
 struct Rig {
-    DaemonProcess d{kConfig};
+    explicit Rig(const std::string& config = kConfig) : d(config) {}
+    DaemonProcess d;
     bool up = eventually([this] {
         auto st = d.status();
         for (auto& dev : st["devices"])
@@ -170,6 +172,24 @@ TEST(Commands, OneControllerPerActuatorAndStopFromAnyone) {
     a.reset();
     ASSERT_TRUE(eventually([&] { return set_target(b, {-5, 0})["status"] == "accepted"; }));
     EXPECT_TRUE(r.wait_for(0, [](auto& x) { return std::fabs(x.position[0] + 5) < 1e-3; }));
+}
+
+// A controller whose connection stays open but sends nothing loses the
+// actuator after [daemon] controller_idle_s; the next operator takes it.
+TEST(Commands, ASilentControllerLapses) {
+    Rig r(std::string("[daemon]\ncontroller_idle_s = 2\n\n") + kConfig);
+    ASSERT_TRUE(r.up && r.has_state);
+    Control a(r.d.runtime()), b(r.d.runtime());
+    ASSERT_EQ(set_target(a, {5, 0})["status"], "accepted");
+    auto busy = set_target(b, {-5, 0});
+    EXPECT_EQ(busy["code"], "busy") << busy.dump();
+    EXPECT_NE(busy["error"].get<std::string>().find("; 2 s idle frees it"), std::string::npos) << busy.dump();
+    std::this_thread::sleep_for(2200ms); // a says nothing
+    auto taken = set_target(b, {-5, 0});
+    ASSERT_EQ(taken["status"], "accepted") << taken.dump();
+    EXPECT_TRUE(r.wait_for(taken["command_seq"], [](auto& x) { return std::fabs(x.position[0] + 5) < 1e-3; }));
+    EXPECT_EQ(set_target(a, {5, 0})["code"], "busy") << "b controls it now";
+    EXPECT_NE(r.d.log().find("control by uid"), std::string::npos) << "the lapse is logged: " << r.d.log();
 }
 
 TEST(Commands, BinaryPathAcceptsClampsAndRefuses) {
