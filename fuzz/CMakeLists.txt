@@ -27,6 +27,7 @@ fovea_fuzzer(mouse SOURCES fuzz_mouse.cpp LIBS fovea::codec_mouse)
 fovea_fuzzer(seat_canopen SOURCES fuzz_seat_canopen.cpp LIBS fovea::codec_seat_canopen)
 fovea_fuzzer(seat_serial SOURCES fuzz_seat_serial.cpp LIBS fovea::codec_seat_serial)
 fovea_fuzzer(seat_modbus SOURCES fuzz_seat_modbus.cpp LIBS fovea::codec_seat_modbus)
+fovea_fuzzer(skeleton SOURCES fuzz_skeleton.cpp LIBS fovea::codec_skeleton)
 # Files: device logs, CAN logs (candump), the daemon's configuration.
 fovea_fuzzer(device_log SOURCES fuzz_device_log.cpp LIBS fovea::transport)
 fovea_fuzzer(candump SOURCES fuzz_candump.cpp LIBS fovea::seat_can_bus)
@@ -53,7 +54,7 @@ target_include_directories(fuzz_dem PRIVATE ${_render})
 add_executable(fuzz_make_seeds make_seeds.cpp ${_render}/dem.cpp)
 target_include_directories(fuzz_make_seeds PRIVATE ${_render})
 target_link_libraries(fuzz_make_seeds PRIVATE fovea::transport fovea::codec_hid fovea::codec_mouse fovea::xdf
-                      fovea::session_channels fovea::seat_can_bus)
+                      fovea::session_channels fovea::seat_can_bus fovea::codec_skeleton)
 set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz/bin)
 add_dependencies(fovea_fuzzers fuzz_make_seeds)
 

@@ -22,6 +22,7 @@
 #include "sessions/channels/record_channels.h"
 #include "sessions/xdf/encode.h"
 #include "sessions/xdf/stream_info.h"
+#include "skeleton/codec.h"
 
 namespace fs = std::filesystem;
 using namespace fovea;
@@ -213,6 +214,15 @@ void protocol_vectors(const fs::path& src) {
     }
 }
 
+// The skeleton's line protocol (its own encoder), with its start answer and
+// the faults the decoder must count: byte 0 is the read size.
+void skeleton_lines() {
+    std::string text = "\x10OK\r\n";
+    for (int k = 0; k < 4; ++k) text += skeleton::encode({1000 * k, 960.5 + k, 540.25 - k, 3.5});
+    text += "G 1 2 3\nG x 1 2 3\nG 5 nan 1 3\nG 6 1 2 99\n" + std::string(120, 'G') + "\n";
+    put("skeleton", "lines-and-faults", text);
+}
+
 // The 1.1 stateless requests (clock sync, the stream table, §5.2-5.3) and a
 // streams reply of two entries, which the vectors do not have.
 void udp_requests() {
@@ -393,6 +403,7 @@ int main(int argc, char** argv) {
     hid_and_mouse();
     protocol_vectors(src);
     udp_requests();
+    skeleton_lines();
     commands();
     control_requests(src);
     configs(src);
