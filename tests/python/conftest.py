@@ -3,6 +3,7 @@ runtime folder under tmp_path, stopped with SIGTERM at the end."""
 
 import os
 import pathlib
+import shutil
 import signal
 import subprocess
 import time
@@ -77,6 +78,11 @@ class Daemon:
     def udp_port(self) -> int:
         return self.status["udp"]["port"]
 
+    def status_now(self) -> dict:
+        """The daemon's status answer now (self.status is the one at start)."""
+        with fovea.Client(str(self.runtime_dir)) as c:
+            return c.control({"cmd": "status"})
+
     def stop(self, sig=signal.SIGTERM, timeout=5.0) -> int:
         if self.proc is None or self.proc.poll() is not None:
             return self.proc.returncode if self.proc else 0
@@ -125,3 +131,45 @@ def fovead(tmp_path, runtime_dir):
     yield start
     for d in started:
         d.stop()
+
+
+class RemoteHost:
+    """A network namespace behind a veth pair: a "remote host" at .2 that
+    reaches this one at .1 (host_addr), bounded to the pair, removed after."""
+
+    def __init__(self, ns: str, net: str):
+        self.ns, self.host_addr, self.addr = ns, f"{net}.1", f"{net}.2"
+
+    def run(self, argv, timeout=30):
+        """argv run inside the namespace: the CompletedProcess (text)."""
+        return subprocess.run(["ip", "netns", "exec", self.ns, *argv], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture
+def remote_host():
+    if os.geteuid() != 0 or not shutil.which("ip"):
+        pytest.skip("network namespaces need root and iproute2's ip")
+    ns, tag = f"fovea-remote-{os.getpid()}", f"{os.getpid() % 100000}"
+    host_if, ns_if = f"fra{tag}", f"frb{tag}"
+    net = f"10.{200 + os.getpid() % 50}.{os.getpid() % 250}"
+
+    def ip(*a, ok=False):
+        r = subprocess.run(["ip", *a], capture_output=True, text=True, timeout=10)
+        if r.returncode and not ok:
+            raise RuntimeError(f"ip {' '.join(a)}: {r.stderr.strip()}")
+
+    try:
+        try:
+            ip("netns", "add", ns)
+        except RuntimeError as e:
+            pytest.skip(f"network namespaces unavailable here: {e}")
+        ip("link", "add", host_if, "type", "veth", "peer", "name", ns_if)
+        ip("link", "set", ns_if, "netns", ns)
+        ip("addr", "add", f"{net}.1/30", "dev", host_if)
+        ip("link", "set", host_if, "up")
+        ip("-n", ns, "addr", "add", f"{net}.2/30", "dev", ns_if)
+        ip("-n", ns, "link", "set", ns_if, "up")
+        yield RemoteHost(ns, net)
+    finally:
+        ip("netns", "del", ns, ok=True)
+        ip("link", "del", host_if, ok=True)

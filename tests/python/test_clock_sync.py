@@ -6,10 +6,7 @@ this host's CLOCK_MONOTONIC, so the truth is exact. Also: an asymmetric path
 daemon, and a remote host in a network namespace over a veth pair."""
 
 import json
-import os
-import shutil
 import socket
-import subprocess
 import sys
 import threading
 import time
@@ -172,37 +169,11 @@ print(json.dumps(out))
 """
 
 
-def test_remote_host_in_a_network_namespace(fovead, tmp_path):
+def test_remote_host_in_a_network_namespace(fovead, remote_host):
     """The daemon in this namespace, the client in another behind a veth pair."""
-    if os.geteuid() != 0 or not shutil.which("ip"):
-        pytest.skip("network namespaces need root and iproute2's ip")
-    ns, tag = f"fovea-sync-{os.getpid()}", f"{os.getpid() % 100000}"
-    host_if, ns_if = f"fsa{tag}", f"fsb{tag}"
-    net = f"10.{200 + os.getpid() % 50}.{os.getpid() % 250}"
-
-    def ip(*a, ok=False):
-        r = subprocess.run(["ip", *a], capture_output=True, text=True, timeout=10)
-        if r.returncode and not ok:
-            raise RuntimeError(f"ip {' '.join(a)}: {r.stderr.strip()}")
-
-    try:
-        try:
-            ip("netns", "add", ns)
-        except RuntimeError as e:
-            pytest.skip(f"network namespaces unavailable here: {e}")
-        ip("link", "add", host_if, "type", "veth", "peer", "name", ns_if)
-        ip("link", "set", ns_if, "netns", ns)
-        ip("addr", "add", f"{net}.1/30", "dev", host_if)
-        ip("link", "set", host_if, "up")
-        ip("-n", ns, "addr", "add", f"{net}.2/30", "dev", ns_if)
-        ip("-n", ns, "link", "set", ns_if, "up")
-        d = fovead(scripted_config(100).replace("[udp]\nport = 0", f'[udp]\nbind = "{net}.1"\nport = 0'))
-        r = subprocess.run(["ip", "netns", "exec", ns, sys.executable, "-c", NETNS_CLIENT,
-                            str(ROOT / "clients" / "python"), f"{net}.1", str(d.udp_port)],
-                           capture_output=True, text=True, timeout=30)
-        assert r.returncode == 0, r.stderr
-        for run in json.loads(r.stdout):
-            assert abs(run["err"]) <= run["bound"], run
-    finally:
-        ip("netns", "del", ns, ok=True)
-        ip("link", "del", host_if, ok=True)
+    h = remote_host
+    d = fovead(scripted_config(100).replace("[udp]\nport = 0", f'[udp]\nbind = "{h.host_addr}"\nport = 0'))
+    r = h.run([sys.executable, "-c", NETNS_CLIENT, str(ROOT / "clients" / "python"), h.host_addr, str(d.udp_port)])
+    assert r.returncode == 0, r.stderr
+    for run in json.loads(r.stdout):
+        assert abs(run["err"]) <= run["bound"], run

@@ -5,9 +5,11 @@ lengths (a reply is never longer than its request), malformed requests, and
 UdpSubscriber by stream name, across a restart that renumbers the streams."""
 
 import collections
+import json
 import math
 import socket
 import struct
+import sys
 import threading
 import time
 
@@ -464,3 +466,48 @@ def test_listing_and_naming_from_another_address(fovead, runtime_dir):
         got, other = hmd_records(sub, sid, n=5)
     assert len(got) == 5 and not other
     assert all(r["eye"][0]["x_norm"] == pytest.approx(X["hmd"], abs=0.01) for r in got)
+
+
+REMOTE_CLIENT = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import fovea
+host, port = sys.argv[2], int(sys.argv[3])
+names = [s["name"] for s in fovea.udp_streams(host, port)]
+with fovea.UdpSubscriber(host, port, ["gaze@hmd"]) as sub:
+    xs = []
+    while len(xs) < 5:
+        sid, batch = sub.recv(5.0)
+        xs += [float(x) for x in batch["eye"][:, 0]["x_norm"]]
+    print(json.dumps({"names": names, "ids": sub.stream_ids, "cookie": sub.cookie is not None, "x": xs}))
+"""
+
+
+def test_a_remote_host_lists_and_subscribes_by_name(fovead, runtime_dir, remote_host):
+    """From another host (a network namespace behind a veth pair): the C CLI
+    (fovea streams / fovea tail --udp) and the Python client list the streams
+    and subscribe to gaze@hmd by name; the daemon asks them to prove their
+    address (§5.1), the listing needs no proof."""
+    from conftest import BUILD, ROOT
+    h = remote_host
+    d = fovead(config(("main", "hmd")).replace("port = 0", f'port = 0\nbind = "{h.host_addr}"'))
+    where = f"{h.host_addr}:{d.udp_port}"
+    with fovea.Client(str(runtime_dir)) as c:
+        local = [s["name"] for s in c.streams()]
+        sid = c.stream("gaze@hmd")
+    fovea_cli = str(BUILD / "bin" / "fovea")
+    r = h.run([fovea_cli, "streams", "--udp", where, "--json"])
+    assert r.returncode == 0, r.stderr
+    assert [s["name"] for s in json.loads(r.stdout)["streams"]] == local
+    assert d.status_now()["udp"]["challenges_sent"] == 0, "the listing needs no cookie"
+    r = h.run([fovea_cli, "tail", "gaze@hmd", "--udp", where, "--json", "--count", "5", "--seconds", "10"])
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(line) for line in r.stdout.splitlines()]
+    assert len(rows) == 5 and all(row["stream"] == "gaze@hmd" for row in rows)
+    assert all(row["left"]["x_norm"] == pytest.approx(X["hmd"], abs=0.01) for row in rows)
+    r = h.run([sys.executable, "-c", REMOTE_CLIENT, str(ROOT / "clients" / "python"), h.host_addr, str(d.udp_port)])
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["names"] == local and out["ids"] == [sid] and out["cookie"]
+    assert all(x == pytest.approx(X["hmd"], abs=0.01) for x in out["x"])
+    assert d.status_now()["udp"]["challenges_sent"] >= 2, "both subscribers proved their address"
