@@ -8,6 +8,7 @@
 #include "calibration_service.h"
 #include "device_loop.h"
 #include "foundation/clock.h"
+#include "foundation/thread_name.h"
 #include "graph/stage_graph.h"
 #include "log.h"
 #include "seat/seat_link.h"
@@ -38,7 +39,10 @@ DeviceRunner::~DeviceRunner() { stop(); }
 
 void DeviceRunner::start() {
     stop_ = false;
-    thread_ = std::thread([this] { loop(); });
+    thread_ = std::thread([this] {
+        set_thread_name("dev:" + name()); // "dev:eye": one per device, for top -H and pinning
+        loop();
+    });
 }
 
 void DeviceRunner::stop() {

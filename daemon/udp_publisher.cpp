@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "foundation/clock.h"
+#include "foundation/thread_name.h"
 #include "fovea_ring.h"
 #include "graph/stage_graph.h"
 #include "log.h"
@@ -76,7 +77,12 @@ UdpPublisher::~UdpPublisher() {
     close(stop_fd_);
 }
 
-void UdpPublisher::start() { thread_ = std::thread([this] { loop(); }); }
+void UdpPublisher::start() {
+    thread_ = std::thread([this] {
+        set_thread_name("udp-publisher");
+        loop();
+    });
+}
 
 void UdpPublisher::stop() {
     if (!thread_.joinable()) return;

@@ -7,6 +7,8 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <random>
 #include <thread>
 
@@ -228,4 +230,20 @@ TEST(Robustness, OneDaemonPerRuntimeFolder) {
     EXPECT_EQ(code, 1);
     EXPECT_NE(out.find("already runs in"), std::string::npos) << out;
     EXPECT_EQ(d.request({{"cmd", "ping"}})["ok"], true);
+}
+
+// Each device's thread and the UDP publisher carry names (top -H, ps -L,
+// taskset by name): "dev:" and the device's name, cut to the kernel's 15 bytes.
+TEST(Robustness, DaemonThreadsAreNamed) {
+    DaemonProcess d(scripted_config(250, "\n[[device]]\nname = \"a-long-device-name\"\ndriver = \"synthetic\"\n"));
+    std::vector<std::string> names;
+    for (const auto& t : std::filesystem::directory_iterator("/proc/" + std::to_string(d.pid()) + "/task")) {
+        std::string n = read_file(t.path() / "comm");
+        if (!n.empty() && n.back() == '\n') n.pop_back();
+        names.push_back(n);
+    }
+    auto has = [&](const std::string& n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+    EXPECT_TRUE(has("dev:scripted")) << ::testing::PrintToString(names);
+    EXPECT_TRUE(has("dev:a-long-devi")) << ::testing::PrintToString(names);
+    EXPECT_TRUE(has("udp-publisher")) << ::testing::PrintToString(names);
 }
