@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "fovea/fovea.h"
 #include "fovea_names.h"
 #include "fovea_os.h"
 #include "options.h"
@@ -284,6 +285,33 @@ void check_cpu_latency(Report& r, const nlohmann::json& status) {
                "sudo systemctl reload fovead");
 }
 
+// The UDP port answers the stream table (docs/protocol.md §5.3) as a client
+// on another host would ask it, and lists what the control socket lists. A
+// bind of 0.0.0.0 is asked on loopback, which it includes.
+void check_udp(Report& r, const nlohmann::json& status) {
+    const auto& u = status["udp"];
+    if (!u.contains("port")) return; // [udp] enabled = false
+    std::string host = u.value("bind", "127.0.0.1");
+    if (host == "0.0.0.0") host = "127.0.0.1";
+    const uint16_t port = u["port"].get<uint16_t>();
+    fovea_udp_query q{};
+    q.size = sizeof q;
+    q.host = host.c_str();
+    q.port = port;
+    size_t total = 0;
+    if (fovea_udp_streams(&q, nullptr, 0, 0, &total) != FOVEA_OK) {
+        r.fail(fmt::format("UDP {}:{} does not answer the stream listing: {}", host, port, fovea_last_error()),
+               "a firewall on the port? (UDP clients on other hosts need it open; docs/service.md)");
+        return;
+    }
+    const size_t listed = status["streams"].size();
+    if (total != listed)
+        r.fail(fmt::format("UDP {}:{} lists {} streams, the control socket {}", host, port, total, listed),
+               "another daemon on that port? (fovea status names this one's)");
+    else
+        r.ok(fmt::format("UDP {}:{} answers ({} streams listed)", host, port, total));
+}
+
 void check_realtime(Report& r) {
     rlimit rl{};
     getrlimit(RLIMIT_RTPRIO, &rl);
@@ -323,6 +351,7 @@ int cmd_doctor(const Args& a) {
         up ? status["daemon"].value("config", "/etc/fovea/fovead.toml") : std::string("/etc/fovea/fovead.toml"));
     check_devices(r, config, up ? &status : nullptr);
     if (up) check_cpu_latency(r, status);
+    if (up) check_udp(r, status);
     check_realtime(r);
     std::printf(r.problems ? "%d problem%s found\n" : "no problems found\n", r.problems, r.problems == 1 ? "" : "s");
     return r.problems ? 1 : 0;

@@ -3,7 +3,8 @@
 # no daemon at all; then a running daemon whose device node the unit's
 # DevicePolicy would not allow (/dev/null is a "mem" node) and that is not streaming,
 # and whether it holds its CPU wake-latency request (held as root; not held,
-# with the udev fix, where this user may not open /dev/cpu_dma_latency).
+# with the udev fix, where this user may not open /dev/cpu_dma_latency), and
+# that its UDP port answers the stream listing.
 set -euo pipefail
 bin=$1
 tmp=$(mktemp -d /tmp/fovea-doctor-XXXXXX)
@@ -23,6 +24,7 @@ grep -q "^ok    fovead .* answers on $tmp/run/control" "$tmp/o2" || fail "$(cat 
 grep -q "^ok    segment /dev/shm/fovea\..* readable" "$tmp/o2" || fail "$(cat "$tmp/o2")"
 grep -q "^FAIL  device m: /dev/null is a mem node the service's DevicePolicy does not allow" "$tmp/o2" || fail "$(cat "$tmp/o2")"
 grep -q "fix: sudo systemctl edit fovead   # add: DeviceAllow=char-mem rw" "$tmp/o2" || fail "$(cat "$tmp/o2")"
+grep -q "^ok    UDP 127.0.0.1:[0-9]* answers (8 streams listed)" "$tmp/o2" || fail "$(cat "$tmp/o2")"
 if [ -w /dev/cpu_dma_latency ]; then
   grep -q "^ok    cpu wake latency 5 us held through /dev/cpu_dma_latency" "$tmp/o2" || fail "$(cat "$tmp/o2")"
   "$bin/fovea" status --runtime-dir "$tmp/run" | grep -q "^cpu wake latency: 5 us held" || fail "fovea status: no request"
