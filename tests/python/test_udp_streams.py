@@ -199,11 +199,13 @@ class TablePeer:
                 out = self.hdr(P.DGRAM_STREAMS_REPLY) + body(b["client_nonce"], b["first"], len(table), len(page),
                                                           ENTRY.size)
                 out += b"".join(ENTRY.pack(n.encode(), i, P.REC_GAZE, P.GAZE_SAMPLE.size, 1) for n, i in page)
-                self.sock.sendto(out, addr)
+                # Counted and "restarted" before the reply leaves: the client may
+                # return (and the test read pages) the moment it arrives.
                 self.pages += 1
                 if b["first"] == 0 and self.restarts_mid_listing:
                     self.restarts_mid_listing -= 1
                     self.generation += 1
+                self.sock.sendto(out, addr)
             elif kind == P.DGRAM_SUBSCRIBE:
                 self.client = addr
                 ids = d["stream_ids"]
