@@ -40,19 +40,28 @@ std::string lan_address() {
     return out;
 }
 
+// A daemon bound to every address, as a lab's is for its other hosts.
+std::string bound_to_all(std::string cfg) {
+    cfg.replace(cfg.find("port = 0"), 8, "port = 0\nbind = \"0.0.0.0\"");
+    return cfg;
+}
+
+fovea_udp_config from_lan(const std::string& lan, int port) {
+    fovea_udp_config c{};
+    c.size = sizeof c;
+    c.host = lan.c_str();
+    c.port = uint16_t(port);
+    return c;
+}
+
 } // namespace
 
 TEST(UdpCookie, SubscriberOffTheHostAnswersTheChallengeAndGetsData) {
     const std::string lan = lan_address();
     if (lan.empty()) GTEST_SKIP() << "no non-loopback IPv4 address on this machine";
-    std::string cfg = scripted_config(500);
-    cfg.replace(cfg.find("port = 0"), 8, "port = 0\nbind = \"0.0.0.0\"");
-    DaemonProcess d(cfg);
+    DaemonProcess d(bound_to_all(scripted_config(500)));
     const uint32_t ids[] = {FOVEA_STREAM_GAZE};
-    fovea_udp_config c{};
-    c.size = sizeof c;
-    c.host = lan.c_str();
-    c.port = uint16_t(d.udp_port());
+    fovea_udp_config c = from_lan(lan, d.udp_port());
     c.stream_ids = ids;
     c.stream_id_count = 1;
     fovea_udp* u = nullptr;
@@ -77,10 +86,8 @@ TEST(UdpCookie, SubscriberOffTheHostAnswersTheChallengeAndGetsData) {
 TEST(UdpCookie, OffTheHostStreamsAreListedAndSubscribedByName) {
     const std::string lan = lan_address();
     if (lan.empty()) GTEST_SKIP() << "no non-loopback IPv4 address on this machine";
-    std::string cfg = scripted_config(500, "\n[[device]]\nname = \"hmd\"\ndriver = \"synthetic\"\nmode = \"constant\"\n"
-                                           "x = 0.8\ny = 0.5\nrate_hz = 250\n");
-    cfg.replace(cfg.find("port = 0"), 8, "port = 0\nbind = \"0.0.0.0\"");
-    DaemonProcess d(cfg);
+    DaemonProcess d(bound_to_all(scripted_config(
+        500, "\n[[device]]\nname = \"hmd\"\ndriver = \"synthetic\"\nmode = \"constant\"\nx = 0.8\ny = 0.5\nrate_hz = 250\n")));
     fovea_udp_query q{};
     q.size = sizeof q;
     q.host = lan.c_str();
@@ -93,10 +100,7 @@ TEST(UdpCookie, OffTheHostStreamsAreListedAndSubscribedByName) {
     EXPECT_EQ(d.status()["udp"]["challenges_sent"].get<int>(), 0) << "listing needs no proof of address";
 
     const char* names[] = {"gaze@hmd"};
-    fovea_udp_config c{};
-    c.size = sizeof c;
-    c.host = lan.c_str();
-    c.port = q.port;
+    fovea_udp_config c = from_lan(lan, q.port);
     c.stream_names = names;
     c.stream_name_count = 1;
     fovea_udp* u = nullptr;
