@@ -128,11 +128,32 @@ def encode_stream_desc(d: Dict[str, Any]) -> bytes:
     return encode(STREAM_DESC, d)
 
 
+def _subscription(data, at: int, minor: int, what: str):
+    """The SUBSCRIBE body at data[at:] to the datagram's end (a SUBSCRIBE_COOKIE's
+    after its cookie): exactly fovea_subscribe_body in 1.0; from 1.1 on, at
+    least that and fovea_subscribe_ext, then id_count stream ids (later minors
+    may append after them). Returns the body and the ids."""
+    n = len(data) - at
+    if n != SUBSCRIBE_BODY.size if minor == 0 else n < SUBSCRIBE_BODY.size:
+        raise ProtocolError(f"{what} body is {n} bytes, protocol 1.{minor} has {SUBSCRIBE_BODY.size}")
+    sub = decode(SUBSCRIBE_BODY, data, at)
+    if minor == 0:
+        return sub, []
+    if n < SUBSCRIBE_BODY.size + SUBSCRIBE_EXT.size:
+        raise ProtocolError(f"1.{minor} {what} body is {n} bytes")
+    cnt = decode(SUBSCRIBE_EXT, data, at + SUBSCRIBE_BODY.size)["id_count"]
+    at += SUBSCRIBE_BODY.size + SUBSCRIBE_EXT.size
+    if cnt > (len(data) - at) // 4:
+        raise ProtocolError(f"{what} lists {cnt} stream ids in {n} bytes")
+    return sub, list(struct.unpack_from(f"<{cnt}I", data, at))
+
+
 def decode_datagram(data) -> Dict[str, Any]:
     """Decodes a whole datagram of any minor of major 1: {"header": {...}} plus
     "ext" (1.1 DATA), "records" (DATA; None for a record type this client does
     not know; each the known prefix of a longer record), "subscribe" and
-    "stream_ids" (SUBSCRIBE), "ack" (ACK / ERROR), "time" (TIME_*) or "streams"
+    "stream_ids" (SUBSCRIBE; SUBSCRIBE_COOKIE after its "cookie"), "ack" (ACK /
+    ERROR), "challenge" (CHALLENGE), "time" (TIME_*) or "streams"
     (STREAMS_*: the body; "padding", the request's zero bytes after it; "entries",
     the reply's stream entries). Checks magic, major
     version, the header's own size and that the length matches the header."""
@@ -175,26 +196,17 @@ def decode_datagram(data) -> Dict[str, Any]:
                                 f"(stream {h['stream_id']} records are {lay.size if lay else 'of unknown type ' + str(rtype)})")
         out["records"] = None if lay is None else [decode(lay, data, hsize + i * rsize) for i in range(h["count"])]
     elif kind == C.DGRAM_SUBSCRIBE:
-        out["subscribe"] = body(SUBSCRIBE_BODY, "SUBSCRIBE")
-        ids: List[int] = []
-        if minor > 0:
-            if n < SUBSCRIBE_BODY.size + SUBSCRIBE_EXT.size:
-                raise ProtocolError(f"1.{minor} SUBSCRIBE body is {n} bytes")
-            cnt = decode(SUBSCRIBE_EXT, data, hsize + SUBSCRIBE_BODY.size)["id_count"]
-            at = hsize + SUBSCRIBE_BODY.size + SUBSCRIBE_EXT.size
-            if cnt > (len(data) - at) // 4:
-                raise ProtocolError(f"SUBSCRIBE lists {cnt} stream ids in {n} bytes")
-            ids = list(struct.unpack_from(f"<{cnt}I", data, at))
-        out["stream_ids"] = ids
+        out["subscribe"], out["stream_ids"] = _subscription(data, hsize, minor, "SUBSCRIBE")
     elif kind in (C.DGRAM_ACK, C.DGRAM_ERROR):
         out["ack"] = body(ACK_BODY, "ACK/ERROR")
     elif kind == C.DGRAM_CHALLENGE:
         out["challenge"] = body(CHALLENGE_BODY, "CHALLENGE")
-    elif kind == C.DGRAM_SUBSCRIBE_COOKIE:
-        if n < COOKIE_BODY.size + SUBSCRIBE_BODY.size:
-            raise ProtocolError(f"SUBSCRIBE_COOKIE body is {n} bytes (needs {COOKIE_BODY.size + SUBSCRIBE_BODY.size})")
+    elif kind == C.DGRAM_SUBSCRIBE_COOKIE:  # the cookie, then the body a SUBSCRIBE of this minor carries
+        if n < COOKIE_BODY.size:
+            raise ProtocolError(f"SUBSCRIBE_COOKIE body is {n} bytes (needs {COOKIE_BODY.size} for the cookie)")
         out["cookie"] = decode(COOKIE_BODY, data, hsize)
-        out["subscribe"] = decode(SUBSCRIBE_BODY, data, hsize + COOKIE_BODY.size)
+        out["subscribe"], out["stream_ids"] = _subscription(data, hsize + COOKIE_BODY.size, minor,
+                                                            "SUBSCRIBE_COOKIE")
     elif kind in (C.DGRAM_TIME_REQUEST, C.DGRAM_TIME_REPLY):
         if minor == 0:
             raise ProtocolError(f"1.0 datagram of kind {kind} (a 1.1 kind)")
@@ -226,7 +238,8 @@ def decode_datagram(data) -> Dict[str, Any]:
 
 def encode_datagram(d: Dict[str, Any]) -> bytes:
     """Inverse of decode_datagram for datagrams of this client's minors (the
-    header as given; 1.1 DATA takes "ext", 1.1 SUBSCRIBE "stream_ids")."""
+    header as given; 1.1 DATA takes "ext", 1.1 SUBSCRIBE and SUBSCRIBE_COOKIE
+    "stream_ids")."""
     h = d["header"]
     out = [encode(DGRAM_HEADER, h)]
     if "ext" in d:
@@ -236,6 +249,8 @@ def encode_datagram(d: Dict[str, Any]) -> bytes:
         lay = record_layout(rtype)
         out += [encode(lay, r) for r in d["records"]]
     elif "subscribe" in d:
+        if "cookie" in d:  # SUBSCRIBE_COOKIE
+            out.append(encode(COOKIE_BODY, d["cookie"]))
         out.append(encode(SUBSCRIBE_BODY, d["subscribe"]))
         if h.get("minor", 0) > 0:
             ids = d.get("stream_ids", [])
@@ -243,6 +258,8 @@ def encode_datagram(d: Dict[str, Any]) -> bytes:
             out.append(struct.pack(f"<{len(ids)}I", *ids))
     elif "ack" in d:
         out.append(encode(ACK_BODY, d["ack"]))
+    elif "challenge" in d:
+        out.append(encode(CHALLENGE_BODY, d["challenge"]))
     elif "time" in d:
         out.append(encode(TIME_BODY, d["time"]))
     elif "streams" in d:  # STREAMS_REQUEST: body and zero padding; STREAMS_REPLY: body and entries
