@@ -1,4 +1,4 @@
-add_executable(fovea-make-vectors make_vectors.cpp)
+add_executable(fovea-make-vectors make_vectors.cpp dgram_vectors.cpp)
 target_include_directories(fovea-make-vectors PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fovea-make-vectors PRIVATE fovea::protocol nlohmann_json::nlohmann_json)
 

@@ -1,100 +1,32 @@
 // Writes protocol/vectors/*.bin and *.json: each record type, a shm header and
-// datagrams (single- and multi-record, subscribe, ack). Values are set member
-// by member here; the JSON is read back through the field tables, so a layout
-// change shows up as a diff against the committed vectors.
+// the datagrams (dgram_vectors.cpp). Values are set member by member here; the
+// JSON is read back through the field tables, so a layout change shows up as a
+// diff against the committed vectors.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <string>
-#include <vector>
 
+#include "dgram_vectors.h"
 #include "fovea_protocol.h"
 #include "fovea_seat.h"
+#include "sample_records.h"
 #include "vector_json.h"
+#include "vector_writer.h"
 
 using namespace fovea::vectors;
 using nlohmann::ordered_json;
 
 namespace {
 
-std::string g_dir;
-
-void write(const std::string& name, const std::string& what, const std::vector<uint8_t>& bin, ordered_json j) {
-    ordered_json out;
-    out["description"] = what;
-    for (auto& [k, v] : j.items()) out[k] = v;
-    std::ofstream(g_dir + "/" + name + ".bin", std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), long(bin.size()));
-    std::ofstream(g_dir + "/" + name + ".json") << out.dump(2) << "\n";
-}
-
 template <typename T>
-std::vector<uint8_t> bytes(const T& v) {
-    std::vector<uint8_t> b(sizeof v);
-    std::memcpy(b.data(), &v, sizeof v);
-    return b;
-}
-
-template <typename T>
-void record(const std::string& name, const std::string& what, const T& rec) {
+void record(const VectorWriter& w, const std::string& name, const std::string& what, const T& rec) {
     ordered_json j;
     j["layout"] = "record";
     j["record_type"] = rec.h.type;
     j["size"] = sizeof rec;
     j["fields"] = fields_json(reinterpret_cast<const uint8_t*>(&rec), fields_of(rec.h.type));
-    write(name, what, bytes(rec), j);
-}
-
-fovea_record_header hdr(uint16_t type, uint16_t size, uint64_t seq) {
-    fovea_record_header h{};
-    h.type = type;
-    h.size = size;
-    h.device_id = 3;
-    h.flags = 0;
-    h.seq = seq;
-    h.t_host_ns = 1234567890123;
-    h.t_device_ns = 987654321;
-    return h;
-}
-
-fovea_gaze_sample gaze(uint16_t type) {
-    fovea_gaze_sample g{};
-    g.h = hdr(type, sizeof g, 42);
-    g.eye[0] = {0.25f, 0.75f, 480.0f, 810.0f, 3.5f, {-31.5f, 2.25f, 650.0f}, 650.5f, {0.125f, -0.0625f},
-                FOVEA_EYE_GAZE | FOVEA_EYE_PUPIL | FOVEA_EYE_POSITION | FOVEA_EYE_DISTANCE | FOVEA_EYE_RAW};
-    g.eye[1] = {NAN, NAN, NAN, NAN, NAN, {NAN, NAN, NAN}, NAN, {NAN, NAN}, FOVEA_EYE_BLINK};
-    g.source_seq = 100042;
-    return g;
-}
-
-fovea_head_pose pose(uint64_t seq, float x) {
-    fovea_head_pose p{};
-    p.h = hdr(FOVEA_REC_HEAD_POSE, sizeof p, seq);
-    p.h.flags = FOVEA_POSE_POSITION | FOVEA_POSE_ORIENTATION;
-    p.h.t_device_ns = FOVEA_TIME_NONE;
-    p.position_m[0] = x;
-    p.position_m[1] = 1.5f;
-    p.position_m[2] = -0.25f;
-    p.orientation[0] = 0.5f;
-    p.orientation[1] = 0.5f;
-    p.orientation[2] = -0.5f;
-    p.orientation[3] = 0.5f;
-    p.sensor = 1;
-    return p;
-}
-
-fovea_dgram_header dgram(uint16_t kind, uint32_t stream, uint16_t rsize, uint16_t count) {
-    fovea_dgram_header h{};
-    h.magic = FOVEA_DGRAM_MAGIC;
-    h.version = FOVEA_PROTOCOL_VERSION;
-    h.kind = kind;
-    h.stream_id = stream;
-    h.record_size = rsize;
-    h.count = count;
-    h.generation = 0x1122334455667788ull;
-    h.dgram_seq = kind == FOVEA_DGRAM_DATA ? 7 : 0;
-    h.first_seq = kind == FOVEA_DGRAM_DATA ? 500 : 0;
-    return h;
+    w.write(name, what, bytes(rec), j);
 }
 
 } // namespace
@@ -104,10 +36,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "usage: fovea-make-vectors DIR\n");
         return 2;
     }
-    g_dir = argv[1];
+    const VectorWriter w(argv[1]);
 
-    record("gaze_sample", "raw binocular gaze: left eye valid with every field, right eye in a blink", gaze(FOVEA_REC_GAZE));
-    record("gaze_filtered", "filtered gaze: same shape as raw", gaze(FOVEA_REC_GAZE_FILTERED));
+    record(w, "gaze_sample", "raw binocular gaze: left eye valid with every field, right eye in a blink", gaze(FOVEA_REC_GAZE));
+    record(w, "gaze_filtered", "filtered gaze: same shape as raw", gaze(FOVEA_REC_GAZE_FILTERED));
 
     fovea_gaze3d g3{};
     g3.h = hdr(FOVEA_REC_GAZE_3D, sizeof g3, 9);
@@ -124,15 +56,15 @@ int main(int argc, char** argv) {
     g3.quality = 0.875f;
     g3.method = FOVEA_VERGENCE_RAY_MIDPOINT;
     g3.source_seq = 41;
-    record("gaze3d", "3D gaze from the ray-midpoint method, with the world point", g3);
+    record(w, "gaze3d", "3D gaze from the ray-midpoint method, with the world point", g3);
 
-    record("head_pose", "head pose, position and orientation valid, no device time", pose(5, 0.125f));
+    record(w, "head_pose", "head pose, position and orientation valid, no device time", pose(5, 0.125f));
 
     fovea_head_pose world = pose(6, 0.375f); // head.world: a head pose in the room, the seat composed in
     world.h.type = FOVEA_REC_HEAD_WORLD;
     world.h.flags |= FOVEA_POSE_SEAT;
     world.sensor = 1;
-    record("head_world", "world head pose (head.world): the seat's attitude composed in", world);
+    record(w, "head_world", "world head pose (head.world): the seat's attitude composed in", world);
 
     fovea_event ev{};
     ev.h = hdr(FOVEA_REC_EVENT, sizeof ev, 11);
@@ -148,7 +80,7 @@ int main(int argc, char** argv) {
     ev.centroid_y_norm = 0.375f;
     ev.centroid_x_px = 960;
     ev.centroid_y_px = 405;
-    record("event", "saccade offset event with every field final", ev);
+    record(w, "event", "saccade offset event with every field final", ev);
 
     fovea_metrics m{};
     m.h = hdr(FOVEA_REC_METRICS, sizeof m, 3);
@@ -164,7 +96,7 @@ int main(int argc, char** argv) {
     m.pupil_mm = 3.75f;
     m.valid = FOVEA_MET_CONCENTRATION | FOVEA_MET_FIXATION_RATE | FOVEA_MET_FIXATION_MEAN |
               FOVEA_MET_SACCADE_AMPLITUDE | FOVEA_MET_DWELL | FOVEA_MET_COEFFICIENT_K | FOVEA_MET_PUPIL;
-    record("metrics", "metrics over a 5 s window; IPA and LHIPA not yet available", m);
+    record(w, "metrics", "metrics over a 5 s window; IPA and LHIPA not yet available", m);
 
     fovea_device_status st{};
     st.h = hdr(FOVEA_REC_DEVICE_STATUS, sizeof st, 1);
@@ -177,7 +109,7 @@ int main(int argc, char** argv) {
     st.error_code = 5;
     std::snprintf(st.name, sizeof st.name, "iscan0");
     std::snprintf(st.message, sizeof st.message, "no data for 1000 ms");
-    record("device_status", "device status: a lost ISCAN with an error code", st);
+    record(w, "device_status", "device status: a lost ISCAN with an error code", st);
 
     fovea_gaze_prediction gp{};
     gp.h = hdr(FOVEA_REC_GAZE_PREDICTION, sizeof gp, 1);
@@ -204,7 +136,7 @@ int main(int argc, char** argv) {
     gp.screen_h_px = 1080;
     gp.profile_exp = 1;
     gp.source_seq = 4711;
-    record("gaze_prediction", "gaze prediction mid-saccade: landing point and time set", gp);
+    record(w, "gaze_prediction", "gaze prediction mid-saccade: landing point and time set", gp);
 
     fovea_seat_state seat{};
     seat.h = hdr(FOVEA_REC_SEAT_STATE, sizeof seat, 2);
@@ -219,7 +151,7 @@ int main(int argc, char** argv) {
     seat.cmd_roll_deg = -3.5f;
     seat.cmd_pitch_rate_dps = 20.5f;
     seat.cmd_roll_rate_dps = -2;
-    record("seat_state", "seat state: moving under control, the envelope clamped the target", seat);
+    record(w, "seat_state", "seat state: moving under control, the envelope clamped the target", seat);
 
     // Shared-memory header with two streams (the rest of the table zeroed).
     fovea_shm_header sh{};
@@ -263,61 +195,9 @@ int main(int argc, char** argv) {
         j["layout"] = "shm_header";
         j["size"] = sizeof sh;
         j["fields"] = fields_json(reinterpret_cast<const uint8_t*>(&sh), shm_header_fields(2));
-        write("shm_header", "segment header with two streams in use (16 descriptors, rest zero)", bytes(sh), j);
+        w.write("shm_header", "segment header with two streams in use (16 descriptors, rest zero)", bytes(sh), j);
     }
 
-    auto datagram = [](const std::string& name, const std::string& what, const fovea_dgram_header& h,
-                       const std::vector<uint8_t>& body, ordered_json extra) {
-        std::vector<uint8_t> b = bytes(h);
-        b.insert(b.end(), body.begin(), body.end());
-        ordered_json j;
-        j["layout"] = "datagram";
-        j["size"] = b.size();
-        j["header"] = fields_json(reinterpret_cast<const uint8_t*>(&h), dgram_header_fields());
-        for (auto& [k, v] : extra.items()) j[k] = v;
-        write(name, what, b, j);
-    };
-
-    {
-        fovea_gaze_sample g = gaze(FOVEA_REC_GAZE);
-        ordered_json recs = ordered_json::array();
-        recs.push_back(fields_json(reinterpret_cast<const uint8_t*>(&g), fields_of(FOVEA_REC_GAZE)));
-        datagram("dgram_gaze", "data datagram with one raw gaze record",
-                 dgram(FOVEA_DGRAM_DATA, FOVEA_STREAM_GAZE, sizeof g, 1), bytes(g), {{"records", recs}});
-    }
-    {
-        std::vector<uint8_t> body;
-        ordered_json recs = ordered_json::array();
-        for (int i = 0; i < 3; ++i) {
-            fovea_head_pose p = pose(500 + uint64_t(i), 0.125f * float(i + 1));
-            auto b = bytes(p);
-            body.insert(body.end(), b.begin(), b.end());
-            recs.push_back(fields_json(b.data(), fields_of(FOVEA_REC_HEAD_POSE)));
-        }
-        datagram("dgram_head_multi", "data datagram with three head-pose records",
-                 dgram(FOVEA_DGRAM_DATA, FOVEA_STREAM_HEAD_POSE, sizeof(fovea_head_pose), 3), body,
-                 {{"records", recs}});
-    }
-    {
-        fovea_subscribe_body b{};
-        b.stream_mask = (1u << FOVEA_STREAM_GAZE) | (1u << FOVEA_STREAM_GAZE_FILTERED);
-        b.max_rate_hz = 120;
-        b.batch = 4;
-        b.lease_ms = 5000;
-        b.client_nonce = 0xfeedfacecafebeefull;
-        fovea_dgram_header h = dgram(FOVEA_DGRAM_SUBSCRIBE, 0, 0, 0);
-        h.generation = 0;
-        datagram("dgram_subscribe", "subscribe to raw and filtered gaze at 120 Hz, 4 per datagram", h, bytes(b),
-                 {{"body", fields_json(reinterpret_cast<const uint8_t*>(&b), subscribe_fields())}});
-    }
-    {
-        fovea_ack_body b{};
-        b.client_nonce = 0xfeedfacecafebeefull;
-        b.lease_ms = 5000;
-        b.status = FOVEA_DGRAM_OK;
-        datagram("dgram_ack", "the daemon's acknowledgement of that subscription",
-                 dgram(FOVEA_DGRAM_ACK, 0, 0, 0), bytes(b),
-                 {{"body", fields_json(reinterpret_cast<const uint8_t*>(&b), ack_fields())}});
-    }
+    write_datagram_vectors(w);
     return 0;
 }

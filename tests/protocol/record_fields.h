@@ -202,6 +202,50 @@ inline std::vector<Field> ack_fields() {
     return f;
 }
 
+// The bodies of 1.1's datagram kinds (reserved words left out: they are zero).
+inline std::vector<Field> challenge_fields() {
+    std::vector<Field> f;
+    FOVEA_F(fovea_challenge_body, client_nonce, U64);
+    FOVEA_F(fovea_challenge_body, cookie, U64);
+    FOVEA_F(fovea_challenge_body, valid_ms, U32);
+    return f;
+}
+
+inline std::vector<Field> cookie_fields() {
+    std::vector<Field> f;
+    FOVEA_F(fovea_cookie_body, cookie, U64);
+    return f;
+}
+
+inline std::vector<Field> time_fields() {
+    std::vector<Field> f;
+    FOVEA_F(fovea_time_body, client_nonce, U64);
+    FOVEA_F(fovea_time_body, t0_client_ns, I64);
+    FOVEA_F(fovea_time_body, t1_daemon_ns, I64);
+    FOVEA_F(fovea_time_body, t2_daemon_ns, I64);
+    return f;
+}
+
+inline std::vector<Field> streams_fields() {
+    std::vector<Field> f;
+    FOVEA_F(fovea_streams_body, client_nonce, U64);
+    FOVEA_F(fovea_streams_body, first, U32);
+    FOVEA_F(fovea_streams_body, total, U16);
+    FOVEA_F(fovea_streams_body, count, U16);
+    FOVEA_F(fovea_streams_body, entry_size, U16);
+    return f;
+}
+
+inline std::vector<Field> stream_entry_fields() {
+    std::vector<Field> f;
+    f.push_back({"name", offsetof(fovea_stream_entry, name), Kind::Chars, sizeof(fovea_stream_entry::name)});
+    FOVEA_F(fovea_stream_entry, stream_id, U32);
+    FOVEA_F(fovea_stream_entry, record_type, U32);
+    FOVEA_F(fovea_stream_entry, record_size, U32);
+    FOVEA_F(fovea_stream_entry, flags, U32);
+    return f;
+}
+
 inline std::vector<Field> shm_header_fields(uint32_t streams) {
     std::vector<Field> f;
     FOVEA_F(fovea_shm_header, magic, U64);

@@ -1,14 +1,19 @@
 // Every protocol vector decodes to its JSON through the C structs and the C
-// decoders of libfovea, and regenerating the vectors reproduces the bytes.
+// decoders of libfovea, its JSON alone gives its bytes back, and regenerating
+// the vectors reproduces the bytes.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <utility>
 
 #include "fovea/fovea.h"
 #include "vector_json.h"
+#include "vector_sections.h"
 
 namespace fs = std::filesystem;
 using namespace fovea::vectors;
@@ -71,6 +76,21 @@ TEST(ProtocolVectors, EveryLayoutIsCovered) {
     for (uint32_t t = FOVEA_REC_GAZE; t <= FOVEA_REC_GAZE_PREDICTION; ++t) EXPECT_TRUE(types.count(t)) << "type " << t;
 }
 
+// 1.0's data, subscribe and ack, and each kind 1.1 writes (docs/protocol.md §5).
+TEST(ProtocolVectors, EveryDatagramKindIsCovered) {
+    std::set<std::pair<uint32_t, uint32_t>> seen; // (minor, kind)
+    for (auto& p : vectors()) {
+        json j = read_json(fs::path(p).replace_extension(".json"));
+        if (j["layout"] == "datagram") seen.insert({j["header"].value("minor", 0u), j["header"]["kind"]});
+    }
+    const std::set<std::pair<uint32_t, uint32_t>> want = {
+        {0, FOVEA_DGRAM_DATA},          {0, FOVEA_DGRAM_SUBSCRIBE},        {0, FOVEA_DGRAM_ACK},
+        {1, FOVEA_DGRAM_DATA},          {1, FOVEA_DGRAM_SUBSCRIBE},        {1, FOVEA_DGRAM_CHALLENGE},
+        {1, FOVEA_DGRAM_SUBSCRIBE_COOKIE}, {1, FOVEA_DGRAM_TIME_REQUEST},  {1, FOVEA_DGRAM_TIME_REPLY},
+        {1, FOVEA_DGRAM_STREAMS_REQUEST},  {1, FOVEA_DGRAM_STREAMS_REPLY}};
+    for (auto [minor, kind] : want) EXPECT_TRUE(seen.count({minor, kind})) << "1." << minor << " kind " << kind;
+}
+
 TEST(ProtocolVectors, DecodeToTheirJson) {
     for (auto& p : vectors()) {
         SCOPED_TRACE(p.filename().string());
@@ -104,19 +124,30 @@ TEST(ProtocolVectors, DecodeToTheirJson) {
             size_t body_len;
             ASSERT_EQ(fovea_decode_datagram(bin.data(), bin.size(), &h, &body, &body_len), FOVEA_OK)
                 << fovea_last_error();
-            expect_fields(bin.data(), dgram_header_fields(), j["header"], "header");
-            auto* b = static_cast<const uint8_t*>(body);
-            if (h.kind == FOVEA_DGRAM_DATA) {
-                ASSERT_EQ(j["records"].size(), h.count);
-                uint32_t type = fovea_stream_record_type(h.stream_id);
-                for (size_t i = 0; i < h.count; ++i)
-                    expect_fields(b + i * h.record_size, fields_of(type), j["records"][i], "record");
-            } else if (h.kind == FOVEA_DGRAM_SUBSCRIBE) {
-                expect_fields(b, subscribe_fields(), j["body"], "subscribe");
-            } else {
-                expect_fields(b, ack_fields(), j["body"], "ack");
-            }
+            // libfovea finds the body where the header says, as long as the kind's layout makes it.
+            const Sections s = datagram_sections(j);
+            EXPECT_EQ(h.kind, j["header"]["kind"].get<uint32_t>());
+            EXPECT_EQ(static_cast<const uint8_t*>(body) - bin.data(), std::ptrdiff_t(s.header_size));
+            EXPECT_EQ(body_len, s.end - s.header_size);
+            ASSERT_LE(s.end, bin.size());
+            for (const Section& part : s.parts) expect_fields(bin.data() + part.offset, part.fields, part.want, part.what);
         }
+    }
+}
+
+// Every byte of a vector is what its JSON says: the fields written into zeros
+// where the JSON's layout puts them (reserved words and padding stay zero).
+TEST(ProtocolVectors, TheJsonAloneGivesTheBytes) {
+    for (auto& p : vectors()) {
+        SCOPED_TRACE(p.filename().string());
+        json j = read_json(fs::path(p).replace_extension(".json"));
+        const Sections s = vector_sections(j);
+        ASSERT_EQ(s.end, j["size"].get<size_t>());
+        std::vector<uint8_t> built(s.end, 0);
+        for (const Section& part : s.parts)
+            for (const Field& f : part.fields)
+                if (part.want.contains(f.name)) field_put(built.data() + part.offset, f, part.want[f.name]);
+        EXPECT_EQ(built, read_bin(p));
     }
 }
 
@@ -131,6 +162,27 @@ TEST(ProtocolVectors, RegeneratingReproducesTheBytes) {
             << p.filename();
     }
     fs::remove_all(tmp);
+}
+
+// A 1.1 body shorter than its layout by one byte is refused (a streams
+// request's padding is the one part a sender may shorten).
+TEST(ProtocolVectors, Truncated1_1DatagramsAreRefused) {
+    for (const char* name : {"dgram_gaze_1_1", "dgram_subscribe_1_1", "dgram_challenge", "dgram_subscribe_cookie",
+                             "dgram_time_request", "dgram_time_reply", "dgram_streams_reply"}) {
+        auto bin = read_bin(fs::path(kDir) / (std::string(name) + ".bin"));
+        ASSERT_FALSE(bin.empty()) << name;
+        fovea_dgram_header h;
+        const void* body;
+        size_t n;
+        EXPECT_EQ(fovea_decode_datagram(bin.data(), bin.size() - 1, &h, &body, &n), FOVEA_ERR_PROTOCOL) << name;
+    }
+    auto req = read_bin(fs::path(kDir) / "dgram_streams_request.bin");
+    fovea_dgram_header h;
+    const void* body;
+    size_t n;
+    const size_t bare = FOVEA_STREAMS_REQUEST_LEN(0);
+    EXPECT_EQ(fovea_decode_datagram(req.data(), bare, &h, &body, &n), FOVEA_OK) << fovea_last_error();
+    EXPECT_EQ(fovea_decode_datagram(req.data(), bare - 1, &h, &body, &n), FOVEA_ERR_PROTOCOL);
 }
 
 TEST(ProtocolVectors, DatagramDecoderRejectsMalformedInput) {

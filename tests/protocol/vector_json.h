@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -28,6 +31,27 @@ inline nlohmann::json field_json(const uint8_t* p, const Field& f) {
     case Kind::Chars: return std::string(reinterpret_cast<const char*>(q), strnlen(reinterpret_cast<const char*>(q), f.len));
     }
     return nullptr;
+}
+
+// The inverse of field_json: writes v as field f at p (a Chars field takes a
+// string shorter than the array, which keeps its NUL).
+inline void field_put(uint8_t* p, const Field& f, const nlohmann::json& v) {
+    uint8_t* q = p + f.offset;
+    auto put = [q](auto x) { std::memcpy(q, &x, sizeof x); };
+    switch (f.kind) {
+    case Kind::U8: *q = v.get<uint8_t>(); break;
+    case Kind::U16: put(v.get<uint16_t>()); break;
+    case Kind::U32: put(v.get<uint32_t>()); break;
+    case Kind::U64: put(v.get<uint64_t>()); break;
+    case Kind::I64: put(v.get<int64_t>()); break;
+    case Kind::F32: put(v == "nan" ? std::numeric_limits<float>::quiet_NaN() : float(v.get<double>())); break;
+    case Kind::Chars: {
+        const std::string s = v.get<std::string>();
+        if (s.size() >= f.len) throw std::invalid_argument(f.name + ": \"" + s + "\" does not fit " + std::to_string(f.len));
+        std::memcpy(q, s.data(), s.size());
+        break;
+    }
+    }
 }
 
 // The fields a writer of protocol 1.minor knows (a 1.0 vector lists only 1.0's).
