@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <string>
 
 #include "dgram_vectors.h"
@@ -29,15 +30,7 @@ void record(const VectorWriter& w, const std::string& name, const std::string& w
     w.write(name, what, bytes(rec), j);
 }
 
-} // namespace
-
-int main(int argc, char** argv) {
-    if (argc != 2) {
-        std::fprintf(stderr, "usage: fovea-make-vectors DIR\n");
-        return 2;
-    }
-    const VectorWriter w(argv[1]);
-
+void write_vectors(const VectorWriter& w) {
     record(w, "gaze_sample", "raw binocular gaze: left eye valid with every field, right eye in a blink", gaze(FOVEA_REC_GAZE));
     record(w, "gaze_filtered", "filtered gaze: same shape as raw", gaze(FOVEA_REC_GAZE_FILTERED));
 
@@ -199,5 +192,21 @@ int main(int argc, char** argv) {
     }
 
     write_datagram_vectors(w);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: fovea-make-vectors DIR\n");
+        return 2;
+    }
+    try {
+        write_vectors(VectorWriter(argv[1]));
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "fovea-make-vectors: %s\n", e.what());
+        return 1;
+    }
     return 0;
 }
+

@@ -2,6 +2,7 @@
 // decoders of libfovea, its JSON alone gives its bytes back, and regenerating
 // the vectors reproduces the bytes.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cmath>
 #include <cstddef>
@@ -162,6 +163,13 @@ TEST(ProtocolVectors, RegeneratingReproducesTheBytes) {
             << p.filename();
     }
     fs::remove_all(tmp);
+}
+
+TEST(ProtocolVectors, TheGeneratorFailsOnADirectoryItCannotWrite) {
+    const std::string cmd = std::string(FOVEA_BIN_DIR) + "/fovea-make-vectors /nonexistent/fovea-vectors 2>/dev/null";
+    const int rc = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(rc));
+    EXPECT_EQ(WEXITSTATUS(rc), 1);
 }
 
 // A 1.1 body shorter than its layout by one byte is refused (a streams

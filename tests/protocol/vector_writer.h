@@ -2,9 +2,11 @@
 // description and the values read back from those bytes.
 #pragma once
 
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -33,9 +35,12 @@ public:
         nlohmann::ordered_json out;
         out["description"] = what;
         for (auto& [k, v] : j.items()) out[k] = v;
-        std::ofstream(dir_ + "/" + name + ".bin", std::ios::binary)
-            .write(reinterpret_cast<const char*>(bin.data()), long(bin.size()));
-        std::ofstream(dir_ + "/" + name + ".json") << out.dump(2) << "\n";
+        const std::string stem = dir_ + "/" + name;
+        std::ofstream b(stem + ".bin", std::ios::binary);
+        b.write(reinterpret_cast<const char*>(bin.data()), long(bin.size()));
+        std::ofstream j_out(stem + ".json");
+        j_out << out.dump(2) << "\n";
+        if (!b.flush() || !j_out.flush()) throw std::runtime_error("cannot write " + stem + ".bin and .json: " + std::strerror(errno));
     }
 
 private:
