@@ -197,8 +197,8 @@ class TablePeer:
                 out = self.hdr(P.DGRAM_STREAMS_REPLY) + body(b["client_nonce"], b["first"], len(table), len(page),
                                                           ENTRY.size)
                 out += b"".join(ENTRY.pack(n.encode(), i, P.REC_GAZE, P.GAZE_SAMPLE.size, 1) for n, i in page)
+                self.pages += 1  # before the reply: a client that has it may count the pages at once
                 self.sock.sendto(out, addr)
-                self.pages += 1
                 if b["first"] == 0 and self.restarts_mid_listing:
                     self.restarts_mid_listing -= 1
                     self.generation += 1
