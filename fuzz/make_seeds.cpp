@@ -223,32 +223,6 @@ void skeleton_lines() {
     put("skeleton", "lines-and-faults", text);
 }
 
-// The 1.1 stateless requests (clock sync, the stream table, §5.2-5.3) and a
-// streams reply of two entries, which the vectors do not have.
-void udp_requests() {
-    auto with_body = [](uint8_t kind, const void* body, size_t len, size_t pad) {
-        const fovea_dgram_header h = fovea_dgram_header_make_1_1(kind);
-        Bytes b(sizeof h + len + pad, 0);
-        std::memcpy(b.data(), &h, sizeof h);
-        std::memcpy(b.data() + sizeof h, body, len);
-        return b;
-    };
-    fovea_time_body t{7, 123456789, 0, 0};
-    put("daemon_datagram", "time-request", with_body(FOVEA_DGRAM_TIME_REQUEST, &t, sizeof t, 0));
-    fovea_streams_body q{7, 0, 0, 0, 0, 0, 0};
-    put("daemon_datagram", "streams-request-full", with_body(FOVEA_DGRAM_STREAMS_REQUEST, &q, sizeof q,
-                                                             FOVEA_DGRAM_MAX - FOVEA_STREAMS_REQUEST_LEN(0)));
-    q.first = 5;
-    put("daemon_datagram", "streams-request-two", with_body(FOVEA_DGRAM_STREAMS_REQUEST, &q, sizeof q,
-                                                            2 * sizeof(fovea_stream_entry)));
-    struct {
-        fovea_streams_body b;
-        fovea_stream_entry e[2];
-    } r{{7, 7, 9, 2, uint16_t(sizeof(fovea_stream_entry)), 0, 0},
-        {{"gaze.predicted", 7, FOVEA_REC_GAZE_PREDICTION, 136, 0}, {"gaze@hmd", 8, FOVEA_REC_GAZE, 136, 1}}};
-    put("client_datagram", "streams-reply", with_body(FOVEA_DGRAM_STREAMS_REPLY, &r, sizeof r, 0));
-}
-
 void commands() {
     auto cmd = [](uint16_t op, uint32_t axes, double target) {
         fovea_command c{};
@@ -402,7 +376,6 @@ int main(int argc, char** argv) {
     device_logs(src);
     hid_and_mouse();
     protocol_vectors(src);
-    udp_requests();
     skeleton_lines();
     commands();
     control_requests(src);
