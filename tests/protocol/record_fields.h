@@ -181,13 +181,6 @@ inline std::vector<Field> subscribe_fields() {
     return f;
 }
 
-// 1.1 SUBSCRIBE: the body, then the extension (ids follow, listed apart).
-inline std::vector<Field> subscribe_ext_fields() {
-    std::vector<Field> f;
-    f.push_back({"id_count", sizeof(fovea_subscribe_body) + offsetof(fovea_subscribe_ext, id_count), Kind::U32, 0, 1});
-    return f;
-}
-
 inline std::vector<Field> dgram_ext_fields() {
     std::vector<Field> f;
     f.push_back({"record_type", offsetof(fovea_dgram_ext, record_type), Kind::U32, 0, 1});
