@@ -4,7 +4,8 @@
 // gaze.filtered@hmd (8) and head_pose@hand (9): it lists the streams past the
 // classic ones, subscribes to gaze, gaze@hmd and gaze.filtered@hmd, is
 // challenged, subscribes again with the cookie, receives gaze@hmd, and syncs
-// its clock. JSON keys: "header", then per kind "ext" and "records" (DATA),
+// its clock; it leaves (its unsubscribe carries the cookie), and a malformed
+// streams request is refused with its nonce echoed. JSON keys: "header", then per kind "ext" and "records" (DATA),
 // "cookie", "body", "stream_ids", "padding", "entries".
 #include "dgram_vectors.h"
 
@@ -154,6 +155,9 @@ void return_routability(const VectorWriter& w) {
     datagram(w, "dgram_subscribe_cookie", "the same subscription again, proven by the challenge's cookie",
              dgram_1_1(FOVEA_DGRAM_SUBSCRIBE_COOKIE, 0), body,
              {{"cookie", as_json(k, cookie_fields())}, {"body", sub.body}, {"stream_ids", sub.ids}});
+
+    datagram(w, "dgram_unsubscribe_cookie", "its unsubscribe from that host, which counts only with the cookie",
+             dgram_1_1(FOVEA_DGRAM_UNSUBSCRIBE, 0), bytes(k), {{"cookie", as_json(k, cookie_fields())}});
 }
 
 void data_1_1(const VectorWriter& w) {
@@ -225,6 +229,11 @@ void stream_table(const VectorWriter& w) {
     datagram(w, "dgram_streams_reply", "its reply: streams 7..9 of 10, head_pose@hand inactive",
              dgram_1_1(FOVEA_DGRAM_STREAMS_REPLY, kGeneration), body,
              {{"body", as_json(r, streams_fields())}, {"entries", listed}});
+
+    const fovea_ack_body refused{kStreamsNonce, 0, FOVEA_DGRAM_EBADREQUEST};
+    datagram(w, "dgram_streams_error", "the daemon's ERROR to a streams request with a short body: status 3 "
+             "(malformed), the request's nonce echoed",
+             dgram_1_1(FOVEA_DGRAM_ERROR, kGeneration), bytes(refused), {{"body", as_json(refused, ack_fields())}});
 }
 
 } // namespace

@@ -88,7 +88,8 @@ TEST(ProtocolVectors, EveryDatagramKindIsCovered) {
         {0, FOVEA_DGRAM_DATA},          {0, FOVEA_DGRAM_SUBSCRIBE},        {0, FOVEA_DGRAM_ACK},
         {1, FOVEA_DGRAM_DATA},          {1, FOVEA_DGRAM_SUBSCRIBE},        {1, FOVEA_DGRAM_CHALLENGE},
         {1, FOVEA_DGRAM_SUBSCRIBE_COOKIE}, {1, FOVEA_DGRAM_TIME_REQUEST},  {1, FOVEA_DGRAM_TIME_REPLY},
-        {1, FOVEA_DGRAM_STREAMS_REQUEST},  {1, FOVEA_DGRAM_STREAMS_REPLY}};
+        {1, FOVEA_DGRAM_STREAMS_REQUEST},  {1, FOVEA_DGRAM_STREAMS_REPLY}, {1, FOVEA_DGRAM_UNSUBSCRIBE},
+        {1, FOVEA_DGRAM_ERROR}};
     for (auto [minor, kind] : want) EXPECT_TRUE(seen.count({minor, kind})) << "1." << minor << " kind " << kind;
 }
 

@@ -88,6 +88,9 @@ inline Sections datagram_sections(const nlohmann::json& j) {
         break;
     case FOVEA_DGRAM_ACK:
     case FOVEA_DGRAM_ERROR: add(s, "body", at, sizeof(fovea_ack_body), ack_fields(), j.at("body")); break;
+    case FOVEA_DGRAM_UNSUBSCRIBE: // 1.1 from another host: the cookie as the whole body (§5.1)
+        if (j.contains("cookie")) add(s, "cookie", at, sizeof(fovea_cookie_body), cookie_fields(), j.at("cookie"));
+        break;
     case FOVEA_DGRAM_CHALLENGE:
         add(s, "body", at, sizeof(fovea_challenge_body), challenge_fields(), j.at("body"));
         break;

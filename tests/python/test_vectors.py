@@ -54,7 +54,8 @@ def test_vectors_present():
     seen = {(h.get("minor", 0), h["kind"]) for h in headers if h}
     want = {(0, P.DGRAM_DATA), (0, P.DGRAM_SUBSCRIBE), (0, P.DGRAM_ACK)} | {
         (1, k) for k in (P.DGRAM_DATA, P.DGRAM_SUBSCRIBE, P.DGRAM_CHALLENGE, P.DGRAM_SUBSCRIBE_COOKIE,
-                         P.DGRAM_TIME_REQUEST, P.DGRAM_TIME_REPLY, P.DGRAM_STREAMS_REQUEST, P.DGRAM_STREAMS_REPLY)}
+                         P.DGRAM_TIME_REQUEST, P.DGRAM_TIME_REPLY, P.DGRAM_STREAMS_REQUEST, P.DGRAM_STREAMS_REPLY,
+                         P.DGRAM_UNSUBSCRIBE, P.DGRAM_ERROR)}
     assert want <= seen, f"datagrams (minor, kind) without a vector: {sorted(want - seen)}"
 
 

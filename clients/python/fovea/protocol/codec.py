@@ -231,6 +231,8 @@ def decode_datagram(data) -> Dict[str, Any]:
     elif kind == C.DGRAM_UNSUBSCRIBE:
         if n != 0 and minor == 0:
             raise ProtocolError(f"UNSUBSCRIBE carries {n} body bytes, protocol 1.0 has none")
+        if n >= COOKIE_BODY.size:  # 1.1 from another host: the cookie that proves the address (section 5.1)
+            out["cookie"] = decode(COOKIE_BODY, data, hsize)
     else:
         raise ProtocolError(f"unknown datagram kind {kind}")
     return out
@@ -260,6 +262,8 @@ def encode_datagram(d: Dict[str, Any]) -> bytes:
         out.append(encode(ACK_BODY, d["ack"]))
     elif "challenge" in d:
         out.append(encode(CHALLENGE_BODY, d["challenge"]))
+    elif "cookie" in d:  # a 1.1 UNSUBSCRIBE from another host
+        out.append(encode(COOKIE_BODY, d["cookie"]))
     elif "time" in d:
         out.append(encode(TIME_BODY, d["time"]))
     elif "streams" in d:  # STREAMS_REQUEST: body and zero padding; STREAMS_REPLY: body and entries
