@@ -61,9 +61,13 @@ ReplayReader::ReplayReader(std::string path, const std::string &gaze_stream, con
     gaze_index_ = index_of(outline_, gaze_);
     head_index_ = index_of(outline_, head_);
     rewind();
-    ReplayRecord first;
-    if (next(first)) t0_ns_ = first.t_host_ns();
-    rewind();
+    // The first records are queued once the look-ahead is ready: the earliest
+    // queued is the first next() returns, so t0 is known without consuming it
+    // (and without reading the file's start twice).
+    while (!ready()) read_chunk();
+    if (!gaze_q_.empty()) t0_ns_ = gaze_q_.front().h.t_host_ns;
+    if (!head_q_.empty() && (gaze_q_.empty() || head_q_.front().h.t_host_ns < t0_ns_))
+        t0_ns_ = head_q_.front().h.t_host_ns;
 }
 
 ReplayReader::~ReplayReader() = default;
