@@ -60,15 +60,16 @@ nlohmann::json row(const fovea_stream_info& s, nlohmann::json slot_count, nlohma
 }
 
 // Over UDP the listing has no ring size, no count and no demand.
-nlohmann::json udp_rows(const std::string& where) {
+nlohmann::json udp_rows(const std::string& where, uint64_t& generation) {
     const auto [host, port] = udp_address(where);
     nlohmann::json out = nlohmann::json::array();
-    for (const auto& s : udp_streams(host, port)) out.push_back(row(s, nullptr, nullptr, nullptr));
+    for (const auto& s : udp_streams(host, port, &generation)) out.push_back(row(s, nullptr, nullptr, nullptr));
     return out;
 }
 
-nlohmann::json shm_rows(const std::string& runtime_dir) {
+nlohmann::json shm_rows(const std::string& runtime_dir, uint64_t& generation) {
     Client c(runtime_dir);
+    generation = c.generation();
     auto list = c.streams();
     auto demand = demands(c);
     nlohmann::json out = nlohmann::json::array();
@@ -88,9 +89,11 @@ int cmd_streams(const Args& a) {
     Options o(a);
     try {
         auto udp = o.value("--udp");
-        const nlohmann::json out = udp ? udp_rows(*udp) : shm_rows(o.runtime_dir());
+        uint64_t generation = 0;
+        const nlohmann::json out = udp ? udp_rows(*udp, generation) : shm_rows(o.runtime_dir(), generation);
         if (o.flag("--json")) {
-            std::printf("%s\n", nlohmann::json({{"ok", true}, {"streams", out}}).dump(2).c_str());
+            std::printf("%s\n",
+                        nlohmann::json({{"ok", true}, {"generation", generation}, {"streams", out}}).dump(2).c_str());
             return 0;
         }
         std::printf("  %2s %-20s %-14s %6s %-6s %12s %6s\n", "id", "name", "record", "bytes", "state", "published",

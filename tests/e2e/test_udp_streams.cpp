@@ -109,8 +109,10 @@ fovea_udp_config udp_config(int port) {
 // 29 streams: two pages of 23. Names, ids, types, sizes and states are the segment's.
 TEST(UdpStreams, TheListingEqualsTheSegmentsStreamTable) {
     DaemonProcess d(trackers({"e1", "e2", "e3", "e4", "e5", "e6", "e7", "hmd"}));
-    const auto listed = fovea::udp_streams("127.0.0.1", uint16_t(d.udp_port()));
+    uint64_t generation = 0;
+    const auto listed = fovea::udp_streams("127.0.0.1", uint16_t(d.udp_port()), &generation);
     fovea::Client c(d.runtime());
+    EXPECT_EQ(generation, c.generation()) << "the generation the ids belong to";
     const auto shm = c.streams();
     ASSERT_EQ(listed.size(), 29u);
     ASSERT_EQ(listed.size(), shm.size());
@@ -131,6 +133,7 @@ TEST(UdpStreams, TheListingEqualsTheSegmentsStreamTable) {
     const auto [status, text] = run_stdout(fmt::format("{} streams --json --udp 127.0.0.1:{}", bin("fovea"), d.udp_port()));
     ASSERT_EQ(status, 0) << text;
     const auto rows = nlohmann::json::parse(text)["streams"];
+    EXPECT_EQ(nlohmann::json::parse(text)["generation"].get<uint64_t>(), generation);
     ASSERT_EQ(rows.size(), 29u);
     EXPECT_EQ(rows[28]["name"], shm[28].name);
     EXPECT_TRUE(rows[28]["published"].is_null()) << "over UDP there is no count";
@@ -243,6 +246,7 @@ TEST(UdpStreams, TheSubscriberTakesNames) {
             }
     EXPECT_GE(from_hmd, 20u);
     EXPECT_GE(primary, 20u);
+    EXPECT_EQ(u.generation(), v.header().generation);
     EXPECT_EQ(d.status()["udp"]["streams_replies"].get<int>(), 1);
 
     auto classic = fovea::UdpSubscriber::by_name(udp_config(port), {"gaze", "status"});
@@ -285,6 +289,8 @@ TEST(UdpStreams, ANamedSubscriptionFollowsARestartThatRenumbers) {
         }
     }
     EXPECT_GE(renumbered, 20u) << "hmd's gaze under its new id";
+    EXPECT_EQ(u.generation(), after.header().generation);
+    EXPECT_NE(after.header().generation, before.header().generation);
 }
 
 // A caller built with the first, shorter fovea_udp_config (no names) is served as before.

@@ -275,6 +275,8 @@ void fovea_udp_close(fovea_udp* u) {
 
 int fovea_udp_fd(const fovea_udp* u) { return u ? u->fd : -1; }
 
+uint64_t fovea_udp_generation(const fovea_udp* u) { return u ? u->generation : 0; }
+
 int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id, size_t* n,
                    uint64_t* lost, int timeout_ms) {
     if (!u || !records || !stream_id || !n) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");

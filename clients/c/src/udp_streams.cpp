@@ -121,7 +121,7 @@ uint32_t classic_stream_id(const std::string& name) {
 
 using namespace fovea::client;
 
-extern "C" int fovea_udp_streams(const fovea_udp_query* q, fovea_stream_info* infos, size_t info_size, size_t cap,
+extern "C" int fovea_udp_streams(fovea_udp_query* q, fovea_stream_info* infos, size_t info_size, size_t cap,
                                  size_t* total) {
     if (!q || !total || (cap && !infos)) return fail(FOVEA_ERR_ARGUMENT, "NULL argument");
     // This is the struct's first version: every caller's is at least as long.
@@ -137,6 +137,7 @@ extern "C" int fovea_udp_streams(const fovea_udp_query* q, fovea_stream_info* in
     r = udp_list_streams(fd, where, q->timeout_ms ? int(q->timeout_ms) : 300, list);
     close(fd);
     if (r != FOVEA_OK) return r;
+    q->generation = list.generation;
     *total = list.entries.size();
     for (size_t i = 0; i < std::min(cap, list.entries.size()); ++i) {
         const fovea_stream_entry& e = list.entries[i];

@@ -220,6 +220,9 @@ FOVEA_API void fovea_udp_close(fovea_udp *u);
 FOVEA_API int fovea_udp_recv(fovea_udp *u, void *records, size_t cap, uint32_t *stream_id,
                              size_t *n, uint64_t *lost, int timeout_ms);
 FOVEA_API int fovea_udp_fd(const fovea_udp *u);
+/* The daemon generation of the subscription's latest ACK or data: it changes
+ * when the daemon restarted, whose stream ids may differ. */
+FOVEA_API uint64_t fovea_udp_generation(const fovea_udp *u);
 
 /* Options of fovea_udp_streams. Zero-initialise, set size. */
 typedef struct fovea_udp_query {
@@ -227,13 +230,14 @@ typedef struct fovea_udp_query {
     const char *host;     /* daemon address, NULL = 127.0.0.1 */
     uint16_t port;        /* 0 = FOVEA_UDP_DEFAULT_PORT */
     uint32_t timeout_ms;  /* per try (three per page), 0 = 300 */
+    uint64_t generation;  /* out: the daemon generation the listed ids belong to */
 } fovea_udp_query;
 
 /* The daemon's streams over UDP (docs/protocol.md §5.3), for a client that
  * has no segment to read (another host): *total = how many the daemon has;
  * infos[0 .. min(cap, total)) are filled, info_size bytes apart (pass
  * sizeof(fovea_stream_info)). Over UDP, slot_count and published are 0. */
-FOVEA_API int fovea_udp_streams(const fovea_udp_query *q, fovea_stream_info *infos, size_t info_size, size_t cap,
+FOVEA_API int fovea_udp_streams(fovea_udp_query *q, fovea_stream_info *infos, size_t info_size, size_t cap,
                                 size_t *total);
 
 /* ----------------------------------------------------------- clock sync */

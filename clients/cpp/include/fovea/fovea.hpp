@@ -175,8 +175,10 @@ private:
 };
 
 // The daemon's streams over UDP (fovea_udp_streams), for a client on another
-// host; in id order. host empty = 127.0.0.1, port 0 = the default.
-inline std::vector<fovea_stream_info> udp_streams(const std::string& host = "", uint16_t port = 0) {
+// host; in id order. host empty = 127.0.0.1, port 0 = the default;
+// *generation (if given): the daemon generation the ids belong to.
+inline std::vector<fovea_stream_info> udp_streams(const std::string& host = "", uint16_t port = 0,
+                                                  uint64_t* generation = nullptr) {
     fovea_udp_query q{};
     q.size = sizeof q;
     q.host = host.empty() ? nullptr : host.c_str();
@@ -189,6 +191,7 @@ inline std::vector<fovea_stream_info> udp_streams(const std::string& host = "", 
         detail::check(fovea_udp_streams(&q, out.data(), sizeof(fovea_stream_info), out.size(), &total));
     }
     out.resize(std::min(total, out.size()));
+    if (generation) *generation = q.generation;
     return out;
 }
 
@@ -237,6 +240,7 @@ public:
         return b;
     }
     uint64_t lost() const { return lost_; }
+    uint64_t generation() const { return fovea_udp_generation(u_.get()); }
     fovea_udp* get() { return u_.get(); }
 
 private:
