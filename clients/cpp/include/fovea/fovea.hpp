@@ -3,11 +3,11 @@
 // engines): under C++20 fovea::span is std::span, under C++17 a minimal one.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
-#include <algorithm>
-#include <array>
 #include <memory>
 #include <optional>
 #include <stdexcept>
