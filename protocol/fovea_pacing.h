@@ -64,6 +64,7 @@ static inline void fovea_pacing_start(fovea_pacing *p, uint64_t seq, int64_t t_n
     p->have = 1;
     p->seq = p->first_seq = seq;
     p->t = p->first_t = t_ns;
+    p->off_slot = 0; /* "in a row" counts on one phase only */
     if (p->period_ns <= 0) p->period_ns = p->margin_ns = 0;
 }
 
@@ -90,7 +91,6 @@ static inline void fovea_pacing_saw(fovea_pacing *p, uint64_t seq, int64_t t_ns)
     const int64_t err = t_ns - (p->t + n * p->period_ns);
     if (err > p->period_ns / 2 || err < -p->period_ns / 2) { /* not evidence about the clock */
         if (++p->off_slot >= FOVEA_PACING_RELEARN_AFTER) {
-            p->off_slot = 0;
             p->period_ns = 0;
             fovea_pacing_start(p, seq, t_ns);
             return;

@@ -53,7 +53,6 @@ class Pacing:
         if abs(err) > _div(self.period_ns, 2):  # not evidence about the clock
             self.off_slot += 1
             if self.off_slot >= RELEARN_AFTER:
-                self.off_slot = 0
                 self.period_ns = 0
                 self._start(seq, t_ns)
                 return
@@ -71,6 +70,7 @@ class Pacing:
     def _start(self, seq: int, t_ns: int) -> None:
         self.seq = self.first_seq = seq
         self.t = self.first_t = t_ns
+        self.off_slot = 0  # "in a row" counts on one phase only
         if self.period_ns <= 0:
             self.period_ns = self.margin_ns = 0
 
