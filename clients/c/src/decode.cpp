@@ -57,10 +57,9 @@ int check_subscribe(const fovea_dgram_header* hdr, const uint8_t* body, size_t b
     return FOVEA_OK;
 }
 
-// STREAMS_REQUEST / REPLY (1.1 kinds): a reply's entries, entry_size apart,
-// must lie inside the datagram and be at least as long as this minor's.
+// STREAMS_REQUEST / REPLY: a reply's entries, entry_size apart, must lie
+// inside the datagram and be at least as long as this minor's.
 int check_streams(const fovea_dgram_header* hdr, const uint8_t* body, size_t body_len) {
-    if (hdr->minor == 0) return fail(FOVEA_ERR_PROTOCOL, "1.0 datagram of kind {} (a 1.1 kind)", hdr->kind);
     if (body_len < sizeof(fovea_streams_body))
         return fail(FOVEA_ERR_PROTOCOL, "streams body of {} bytes (needs {})", body_len, sizeof(fovea_streams_body));
     if (hdr->kind == FOVEA_DGRAM_STREAMS_REQUEST) return FOVEA_OK;
@@ -112,12 +111,14 @@ int fovea_decode_datagram(const void* buf, size_t len, fovea_dgram_header* hdr, 
             return fail(FOVEA_ERR_PROTOCOL, "subscribe-cookie body of {} bytes (needs {})", *body_len,
                         sizeof(fovea_cookie_body));
         return check_subscribe(hdr, bytes + hsize + sizeof(fovea_cookie_body), *body_len - sizeof(fovea_cookie_body));
-    case FOVEA_DGRAM_TIME_REQUEST:
+    case FOVEA_DGRAM_TIME_REQUEST: // the kinds 1.0 has no number for
     case FOVEA_DGRAM_TIME_REPLY:
-        if (hdr->minor == 0) return fail(FOVEA_ERR_PROTOCOL, "1.0 datagram of kind {} (a 1.1 kind)", hdr->kind);
-        return check_body(hdr, *body_len, sizeof(fovea_time_body), "time");
     case FOVEA_DGRAM_STREAMS_REQUEST:
-    case FOVEA_DGRAM_STREAMS_REPLY: return check_streams(hdr, bytes + hsize, *body_len);
+    case FOVEA_DGRAM_STREAMS_REPLY:
+        if (hdr->minor == 0) return fail(FOVEA_ERR_PROTOCOL, "1.0 datagram of kind {} (a 1.1 kind)", hdr->kind);
+        if (hdr->kind == FOVEA_DGRAM_TIME_REQUEST || hdr->kind == FOVEA_DGRAM_TIME_REPLY)
+            return check_body(hdr, *body_len, sizeof(fovea_time_body), "time");
+        return check_streams(hdr, bytes + hsize, *body_len);
     default: return fail(FOVEA_ERR_PROTOCOL, "unknown datagram kind {}", hdr->kind);
     }
 }
