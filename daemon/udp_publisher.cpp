@@ -159,23 +159,25 @@ void UdpPublisher::on_datagram(const uint8_t* p, size_t n, const sockaddr_in& fr
         else bad_.fetch_add(1); // a forged unsubscribe kicks nobody
     } else if (h.kind == FOVEA_DGRAM_TIME_REQUEST) { // clock sync: answered at once (udp_time.h)
         const int64_t t1 = mono_ns();
-        if (answer_time_request(sock_, h, body, body_len, from, seg_.header().generation, t1)) {
-            time_replies_.fetch_add(1);
-        } else {
-            bad_.fetch_add(1);
-            reply(from, minor, FOVEA_DGRAM_ERROR, leading_nonce(body, body_len), 0, FOVEA_DGRAM_EBADREQUEST);
-        }
+        answered(answer_time_request(sock_, h, body, body_len, from, seg_.header().generation, t1), time_replies_,
+                 from, minor, body, body_len);
     } else if (h.kind == FOVEA_DGRAM_STREAMS_REQUEST) { // stream table: no larger than the request (udp_streams.h)
-        if (answer_streams_request(sock_, h, body, body_len, n, from, seg_)) {
-            streams_replies_.fetch_add(1);
-        } else {
-            bad_.fetch_add(1);
-            reply(from, minor, FOVEA_DGRAM_ERROR, leading_nonce(body, body_len), 0, FOVEA_DGRAM_EBADREQUEST);
-        }
+        answered(answer_streams_request(sock_, h, body, body_len, n, from, seg_), streams_replies_, from, minor, body,
+                 body_len);
     } else {
         bad_.fetch_add(1);
         reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
     }
+}
+
+void UdpPublisher::answered(bool ok, std::atomic<uint64_t>& count, const sockaddr_in& from, uint8_t minor,
+                            const uint8_t* body, size_t len) {
+    if (ok) {
+        count.fetch_add(1);
+        return;
+    }
+    bad_.fetch_add(1);
+    reply(from, minor, FOVEA_DGRAM_ERROR, leading_nonce(body, len), 0, FOVEA_DGRAM_EBADREQUEST);
 }
 
 bool UdpPublisher::cookie_ok(const uint8_t* body, size_t len, const sockaddr_in& from) const {

@@ -64,6 +64,10 @@ private:
     // entitled to it.
     void on_subscribe(const fovea_dgram_header& h, uint8_t minor, const uint8_t* body, size_t len,
                       const sockaddr_in& from);
+    // A stateless request (time, streams) answered (ok: counted in count) or
+    // refused as malformed: counted bad, an ERROR with the request's nonce.
+    void answered(bool ok, std::atomic<uint64_t>& count, const sockaddr_in& from, uint8_t minor, const uint8_t* body,
+                  size_t len);
     // Kind 7's cookie, or a remote UNSUBSCRIBE's: true if from's own.
     bool cookie_ok(const uint8_t* body, size_t len, const sockaddr_in& from) const;
     fovea_dgram_header header(uint8_t minor, uint8_t kind) const;
