@@ -383,3 +383,36 @@ TEST(UdpStreams, AZeroTimeoutReceiveTakesWhatIsQueued) {
     while (u.recv(std::chrono::milliseconds(0))) ++got;
     EXPECT_GE(got, 5) << "queued datagrams were not taken";
 }
+
+// A port where something is bound but nothing answers: the subscriber's
+// handshake and the listing each give up after their three tries and say
+// where nobody answered.
+TEST(UdpStreams, NobodyAnsweringIsNoDaemonNamingTheAddress) {
+    int mute = socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    ASSERT_EQ(bind(mute, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    socklen_t len = sizeof a;
+    getsockname(mute, reinterpret_cast<sockaddr*>(&a), &len);
+    const int port = ntohs(a.sin_port);
+    const std::string where = fmt::format("127.0.0.1:{}", port);
+
+    const uint32_t ids[] = {FOVEA_STREAM_GAZE};
+    fovea_udp_config cfg = udp_config(port);
+    cfg.stream_ids = ids;
+    cfg.stream_id_count = 1;
+    fovea_udp* u = nullptr;
+    EXPECT_EQ(fovea_udp_open_config(&u, &cfg), FOVEA_ERR_NO_DAEMON);
+    EXPECT_EQ(u, nullptr);
+    EXPECT_EQ(std::string(fovea_last_error()), "no answer from a Fovea daemon at " + where);
+
+    fovea_udp_query q{};
+    q.size = sizeof q;
+    q.port = uint16_t(port);
+    q.timeout_ms = 50;
+    size_t total = 0;
+    EXPECT_EQ(fovea_udp_streams(&q, nullptr, 0, 0, &total), FOVEA_ERR_NO_DAEMON);
+    EXPECT_EQ(std::string(fovea_last_error()), "no answer from a Fovea daemon at " + where + " to a streams request");
+    close(mute);
+}

@@ -130,15 +130,15 @@ bool stale_names(fovea_udp* u, const fovea_dgram_header& h, int& result) {
     return true;
 }
 
-// A CHALLENGE of ours: keep its cookie and subscribe again with it at once.
-// false if it is not for this subscription.
-bool take_challenge(fovea_udp* u, const void* body) {
+// A CHALLENGE of ours: keep its cookie, which the next SUBSCRIBE carries
+// (sent at once by the caller). false if it is not for this subscription.
+bool keep_cookie(fovea_udp* u, const void* body) {
     fovea_challenge_body c;
     std::memcpy(&c, body, sizeof c);
     if (c.client_nonce != u->nonce) return false;
     u->cookie = c.cookie;
     u->have_cookie = true;
-    return send_subscribe(u) == FOVEA_OK;
+    return true;
 }
 
 } // namespace
@@ -211,48 +211,28 @@ int fovea_udp_open_config(fovea_udp** out, const fovea_udp_config* given) {
         return r;
     }
     // Wait for the ACK (three tries, 300 ms each): a missing daemon is an error now.
-    for (int attempt = 0; attempt < 3; ++attempt) {
-        r = send_subscribe(u);
-        if (r != FOVEA_OK) {
-            fovea_udp_close(u);
-            return r;
-        }
-        int64_t until = mono_ns() + 300'000'000;
-        for (;;) {
-            int left = int((until - mono_ns()) / 1'000'000);
-            if (left <= 0) break;
-            pollfd p{u->fd, POLLIN, 0};
-            if (poll(&p, 1, left) <= 0) continue;
-            alignas(8) uint8_t buf[FOVEA_DGRAM_MAX];
-            ssize_t n = recv(u->fd, buf, sizeof buf, 0);
-            fovea_dgram_header h;
-            const void* body;
-            size_t body_len;
-            if (n < 0 || fovea_decode_datagram(buf, size_t(n), &h, &body, &body_len) != FOVEA_OK) continue;
-            if (h.kind == FOVEA_DGRAM_CHALLENGE) { // a daemon on another host: prove our address, then the ACK
-                if (take_challenge(u, body)) until = mono_ns() + 300'000'000;
-                continue;
-            }
-            if (h.kind != FOVEA_DGRAM_ACK && h.kind != FOVEA_DGRAM_ERROR) continue;
-            fovea_ack_body b;
-            std::memcpy(&b, body, sizeof b);
-            if (b.client_nonce != u->nonce) continue;
-            if (h.kind == FOVEA_DGRAM_ERROR) {
-                fovea_udp_close(u);
-                return fail(FOVEA_ERR_DAEMON, "daemon refused the subscription (status {})", b.status);
-            }
-            if (h.kind == FOVEA_DGRAM_ACK) {
-                u->lease_ms = b.lease_ms;
-                u->generation = h.generation;
-                u->next_renew_ns = mono_ns() + int64_t(b.lease_ms) * 500'000;
-                *out = u;
-                return FOVEA_OK;
-            }
-        }
+    r = udp_exchange(u->fd, 3, 300, [u] { return send_subscribe(u); },
+                     [u](const fovea_dgram_header& h, const void* body, size_t) -> int {
+                         // A daemon on another host: prove our address, then the ACK.
+                         if (h.kind == FOVEA_DGRAM_CHALLENGE) return keep_cookie(u, body) ? kAskAgain : kNotMine;
+                         if (h.kind != FOVEA_DGRAM_ACK && h.kind != FOVEA_DGRAM_ERROR) return kNotMine;
+                         fovea_ack_body b;
+                         std::memcpy(&b, body, sizeof b);
+                         if (b.client_nonce != u->nonce) return kNotMine;
+                         if (h.kind == FOVEA_DGRAM_ERROR)
+                             return fail(FOVEA_ERR_DAEMON, "daemon refused the subscription (status {})", b.status);
+                         u->lease_ms = b.lease_ms;
+                         u->generation = h.generation;
+                         u->next_renew_ns = mono_ns() + int64_t(b.lease_ms) * 500'000;
+                         return FOVEA_OK;
+                     });
+    if (r == FOVEA_OK) {
+        *out = u;
+        return FOVEA_OK;
     }
     const std::string where = u->where;
     fovea_udp_close(u);
-    return fail(FOVEA_ERR_NO_DAEMON, "no answer from a Fovea daemon at {}", where);
+    return r == FOVEA_ERR_TIMEOUT ? fail(FOVEA_ERR_NO_DAEMON, "no answer from a Fovea daemon at {}", where) : r;
 }
 
 void fovea_udp_close(fovea_udp* u) {
@@ -312,7 +292,7 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
         int r = fovea_decode_datagram(buf, size_t(len), &h, &payload, &body);
         if (r != FOVEA_OK) return r; // the message names what was wrong; the next call goes on
         if (h.kind == FOVEA_DGRAM_CHALLENGE) { // the cookie's epochs ran out: renew with the new one
-            take_challenge(u, payload);
+            if (keep_cookie(u, payload)) send_subscribe(u);
             continue;
         }
         if (stale_names(u, h, r)) {

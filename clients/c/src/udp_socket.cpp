@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <random>
 
+#include "client.h"
 #include "error.h"
 #include "fovea/fovea.h"
 
@@ -31,6 +33,30 @@ int udp_connect(const char* host, uint16_t port, const char* what, int& fd, std:
         return fail(FOVEA_ERR_SYSTEM, "{}: udp connect {}: {}", what, where, std::strerror(e));
     }
     return FOVEA_OK;
+}
+
+int udp_exchange(int fd, int tries, int try_ms, const std::function<int()>& send,
+                 const std::function<int(const fovea_dgram_header&, const void*, size_t)>& heard) {
+    for (int attempt = 0; attempt < tries; ++attempt) {
+        int r = send();
+        if (r != FOVEA_OK) return r;
+        for (int64_t until = mono_ns() + int64_t(try_ms) * 1'000'000, left; (left = until - mono_ns()) > 0;) {
+            pollfd p{fd, POLLIN, 0};
+            if (poll(&p, 1, int((left + 999'999) / 1'000'000)) <= 0) continue;
+            alignas(8) uint8_t buf[FOVEA_DGRAM_MAX];
+            const ssize_t n = recv(fd, buf, sizeof buf, 0);
+            fovea_dgram_header h;
+            const void* body;
+            size_t body_len;
+            if (n < 0 || fovea_decode_datagram(buf, size_t(n), &h, &body, &body_len) != FOVEA_OK) continue;
+            r = heard(h, body, body_len);
+            if (r == kNotMine) continue;
+            if (r != kAskAgain) return r;
+            if ((r = send()) != FOVEA_OK) return r;
+            until = mono_ns() + int64_t(try_ms) * 1'000'000;
+        }
+    }
+    return FOVEA_ERR_TIMEOUT;
 }
 
 uint64_t random_nonce() {

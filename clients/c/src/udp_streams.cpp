@@ -1,6 +1,5 @@
 #include "udp_streams.h"
 
-#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -31,49 +30,41 @@ int list_page(int fd, const std::string& where, int try_ms, uint32_t first, uint
     b.first = first;
     std::memcpy(m, &h, sizeof h);
     std::memcpy(m + sizeof h, &b, sizeof b);
-    for (int attempt = 0; attempt < kTries; ++attempt) {
-        if (send(fd, m, sizeof m, 0) != ssize_t(sizeof m))
-            return fail(FOVEA_ERR_SYSTEM, "udp streams request to {}: {}", where, std::strerror(errno));
-        const int64_t until = mono_ns() + int64_t(try_ms) * 1'000'000;
-        for (int64_t left; (left = until - mono_ns()) > 0;) {
-            pollfd p{fd, POLLIN, 0};
-            if (poll(&p, 1, int((left + 999'999) / 1'000'000)) <= 0) continue;
-            alignas(8) uint8_t buf[FOVEA_DGRAM_MAX];
-            const ssize_t n = recv(fd, buf, sizeof buf, 0);
-            fovea_dgram_header rh;
-            const void* body;
-            size_t body_len;
-            if (n < 0 || fovea_decode_datagram(buf, size_t(n), &rh, &body, &body_len) != FOVEA_OK) continue;
-            if (rh.kind != FOVEA_DGRAM_STREAMS_REPLY && rh.kind != FOVEA_DGRAM_ERROR) continue; // data, acks
-            uint64_t nonce;
-            std::memcpy(&nonce, body, sizeof nonce);
-            // An ERROR of nonce 0: a daemon that predates §5.3 refusing the kind.
-            if (nonce != b.client_nonce && !(rh.kind == FOVEA_DGRAM_ERROR && nonce == 0)) continue;
-            if (rh.kind == FOVEA_DGRAM_ERROR) {
-                fovea_ack_body a;
-                std::memcpy(&a, body, sizeof a);
-                return fail(FOVEA_ERR_DAEMON, "daemon at {} refused the streams request (status {})", where,
-                            a.status);
-            }
-            fovea_streams_body rb;
-            std::memcpy(&rb, body, sizeof rb);
-            if (generation && rh.generation != generation)
-                return fail(FOVEA_ERR_RESTARTED, "daemon at {} restarted while listing streams", where);
-            if (rb.first != first)
-                return fail(FOVEA_ERR_PROTOCOL, "streams reply from {} starts at {}, asked for {}", where, rb.first,
-                            first);
-            generation = rh.generation;
-            total = rb.total;
-            const auto* e = static_cast<const uint8_t*>(body) + sizeof rb;
-            for (uint32_t i = 0; i < rb.count; ++i) { // a later minor's longer entries: the known prefix
-                fovea_stream_entry entry;
-                std::memcpy(&entry, e + size_t(i) * rb.entry_size, sizeof entry);
-                entry.name[sizeof entry.name - 1] = 0;
-                out.push_back(entry);
-            }
-            return FOVEA_OK;
+    auto ask = [&] {
+        return send(fd, m, sizeof m, 0) == ssize_t(sizeof m)
+                   ? FOVEA_OK
+                   : fail(FOVEA_ERR_SYSTEM, "udp streams request to {}: {}", where, std::strerror(errno));
+    };
+    auto heard = [&](const fovea_dgram_header& rh, const void* body, size_t) -> int {
+        if (rh.kind != FOVEA_DGRAM_STREAMS_REPLY && rh.kind != FOVEA_DGRAM_ERROR) return kNotMine; // data, acks
+        uint64_t nonce;
+        std::memcpy(&nonce, body, sizeof nonce);
+        // An ERROR of nonce 0: a daemon that predates §5.3 refusing the kind.
+        if (nonce != b.client_nonce && !(rh.kind == FOVEA_DGRAM_ERROR && nonce == 0)) return kNotMine;
+        if (rh.kind == FOVEA_DGRAM_ERROR) {
+            fovea_ack_body a;
+            std::memcpy(&a, body, sizeof a);
+            return fail(FOVEA_ERR_DAEMON, "daemon at {} refused the streams request (status {})", where, a.status);
         }
-    }
+        fovea_streams_body rb;
+        std::memcpy(&rb, body, sizeof rb);
+        if (generation && rh.generation != generation)
+            return fail(FOVEA_ERR_RESTARTED, "daemon at {} restarted while listing streams", where);
+        if (rb.first != first)
+            return fail(FOVEA_ERR_PROTOCOL, "streams reply from {} starts at {}, asked for {}", where, rb.first, first);
+        generation = rh.generation;
+        total = rb.total;
+        const auto* e = static_cast<const uint8_t*>(body) + sizeof rb;
+        for (uint32_t i = 0; i < rb.count; ++i) { // a later minor's longer entries: the known prefix
+            fovea_stream_entry entry;
+            std::memcpy(&entry, e + size_t(i) * rb.entry_size, sizeof entry);
+            entry.name[sizeof entry.name - 1] = 0;
+            out.push_back(entry);
+        }
+        return FOVEA_OK;
+    };
+    const int r = udp_exchange(fd, kTries, try_ms, ask, heard);
+    if (r != FOVEA_ERR_TIMEOUT) return r;
     return fail(FOVEA_ERR_NO_DAEMON, "no answer from a Fovea daemon at {} to a streams request", where);
 }
 
