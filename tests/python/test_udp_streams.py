@@ -18,6 +18,7 @@ import pytest
 import fovea
 import fovea.protocol as P
 from fake_segment import FakeSegment
+from udp_peer import UdpPeer, peers
 
 HDR = struct.Struct(P.DGRAM_HEADER.fmt)
 BODY = struct.Struct(P.STREAMS_BODY.fmt)
@@ -156,7 +157,7 @@ def test_listing_with_nobody_there_names_host_and_port():
         fovea.udp_streams("127.0.0.1", port, timeout=0.05)
 
 
-class TablePeer:
+class TablePeer(UdpPeer):
     """A scripted daemon: lists `tables[generation]` (name -> id; the ids
     between are streams "otherN"), ACKs (or,
     for an id its table lacks, ERRORs) each subscribe in the current
@@ -167,75 +168,49 @@ class TablePeer:
         self.restarts_mid_listing = restarts_mid_listing  # times to "restart" right after a first page
         self.refuse_listing = refuse_listing  # answer listings as a daemon before them does: ERROR 3
         self.pages = 0
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.settimeout(0.05)
-        self.port = self.sock.getsockname()[1]
         self.subscribed = []  # (generation, ids) of each subscribe
-        self.client = None
-        self.stop = threading.Event()
-        self.thread = threading.Thread(target=self.run, daemon=True)
-        self.thread.start()
+        super().__init__()
 
     def hdr(self, kind, sid=0, count=0, size=0, seq=0):
         return HDR.pack(P.DGRAM_MAGIC, 1, 1, kind, 5 if kind != P.DGRAM_DATA else 6, sid, size, count,
                         self.generation, seq, seq)
 
-    def run(self):
-        while not self.stop.is_set():
-            try:
-                data, addr = self.sock.recvfrom(2048)
-            except socket.timeout:
-                continue
-            d = P.decode_datagram(data)
-            named = {i: n for n, i in self.tables[self.generation].items()}
-            table = [(named.get(i, f"other{i}"), i) for i in range(max(named) + 1)]  # ids are dense
-            kind = d["header"]["kind"]
-            if kind == P.DGRAM_STREAMS_REQUEST and self.refuse_listing:
-                self.sock.sendto(self.hdr(P.DGRAM_ERROR) + ACK.pack(0, 0, P.DGRAM_EBADREQUEST), addr)
-            elif kind == P.DGRAM_STREAMS_REQUEST:
-                b = d["streams"]
-                page = [(n, i) for n, i in table if i >= b["first"]][:P.streams_fit(len(data))]
-                out = self.hdr(P.DGRAM_STREAMS_REPLY) + body(b["client_nonce"], b["first"], len(table), len(page),
-                                                          ENTRY.size)
-                out += b"".join(ENTRY.pack(n.encode(), i, P.REC_GAZE, P.GAZE_SAMPLE.size, 1) for n, i in page)
-                # Counted and "restarted" before the reply leaves: the client may
-                # return (and the test read pages) the moment it arrives.
-                self.pages += 1
-                if b["first"] == 0 and self.restarts_mid_listing:
-                    self.restarts_mid_listing -= 1
-                    self.generation += 1
-                self.sock.sendto(out, addr)
-            elif kind == P.DGRAM_SUBSCRIBE:
-                self.client = addr
-                ids = d["stream_ids"]
-                self.subscribed.append((self.generation, ids))
-                ok = set(ids) <= {i for _, i in table}
-                ack = ACK.pack(d["subscribe"]["client_nonce"], 1000, 0 if ok else P.DGRAM_EBADSTREAM)
-                self.sock.sendto(self.hdr(P.DGRAM_ACK if ok else P.DGRAM_ERROR) + ack, addr)
+    def answer(self, d, data, addr):
+        named = {i: n for n, i in self.tables[self.generation].items()}
+        table = [(named.get(i, f"other{i}"), i) for i in range(max(named) + 1)]  # ids are dense
+        kind = d["header"]["kind"]
+        if kind == P.DGRAM_STREAMS_REQUEST and self.refuse_listing:
+            self.sock.sendto(self.hdr(P.DGRAM_ERROR) + ACK.pack(0, 0, P.DGRAM_EBADREQUEST), addr)
+        elif kind == P.DGRAM_STREAMS_REQUEST:
+            b = d["streams"]
+            page = [(n, i) for n, i in table if i >= b["first"]][:P.streams_fit(len(data))]
+            out = self.hdr(P.DGRAM_STREAMS_REPLY) + body(b["client_nonce"], b["first"], len(table), len(page),
+                                                      ENTRY.size)
+            out += b"".join(ENTRY.pack(n.encode(), i, P.REC_GAZE, P.GAZE_SAMPLE.size, 1) for n, i in page)
+            # Counted and "restarted" before the reply leaves: the client may
+            # return (and the test read pages) the moment it arrives.
+            self.pages += 1
+            if b["first"] == 0 and self.restarts_mid_listing:
+                self.restarts_mid_listing -= 1
+                self.generation += 1
+            self.sock.sendto(out, addr)
+        elif kind == P.DGRAM_SUBSCRIBE:
+            self.client = addr
+            ids = d["stream_ids"]
+            self.subscribed.append((self.generation, ids))
+            ok = set(ids) <= {i for _, i in table}
+            ack = ACK.pack(d["subscribe"]["client_nonce"], 1000, 0 if ok else P.DGRAM_EBADSTREAM)
+            self.sock.sendto(self.hdr(P.DGRAM_ACK if ok else P.DGRAM_ERROR) + ack, addr)
 
     def data(self, sid, x, seq):
         rec = FakeSegment.record(seq, x)  # eye x_norm: who sent it
         ext = struct.pack("<II", P.REC_GAZE, 0)
         self.sock.sendto(self.hdr(P.DGRAM_DATA, sid, 1, len(rec), seq) + ext + rec, self.client)
 
-    def close(self):
-        self.stop.set()
-        self.thread.join()
-        self.sock.close()
-
 
 @pytest.fixture
 def table_peer():
-    made = []
-
-    def make(*a, **kw):
-        made.append(TablePeer(*a, **kw))
-        return made[-1]
-
-    yield make
-    for p in made:
-        p.close()
+    yield from peers(TablePeer)
 
 
 OLD = {"gaze": 0, "gaze@hmd": 8}

@@ -3,7 +3,6 @@ lease renewal, loss from dgram_seq gaps, generation changes, malformed data."""
 
 import socket
 import struct
-import threading
 import time
 
 import pytest
@@ -11,39 +10,27 @@ import pytest
 import fovea
 import fovea.protocol as P
 from fake_segment import FakeSegment
+from udp_peer import UdpPeer, peers
 
 HDR = struct.Struct(P.DGRAM_HEADER.fmt)
 ACK = struct.Struct(P.ACK_BODY.fmt)
 
 
-class Peer:
+class Peer(UdpPeer):
     """Answers SUBSCRIBE with ACK (or ERROR) and records every request."""
 
     def __init__(self, lease_ms=1000, refuse=None, generation=77):
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.settimeout(0.05)
-        self.port = self.sock.getsockname()[1]
         self.lease_ms, self.refuse, self.generation = lease_ms, refuse, generation
         self.requests = []  # (monotonic time, decoded datagram)
-        self.client = None
-        self.stop = threading.Event()
-        self.thread = threading.Thread(target=self.run, daemon=True)
-        self.thread.start()
+        super().__init__()
 
-    def run(self):
-        while not self.stop.is_set():
-            try:
-                data, addr = self.sock.recvfrom(2048)
-            except socket.timeout:
-                continue
-            d = P.decode_datagram(data)
-            self.requests.append((time.monotonic(), d))
-            self.client = addr
-            if d["header"]["kind"] == P.DGRAM_SUBSCRIBE:
-                kind = P.DGRAM_ERROR if self.refuse else P.DGRAM_ACK
-                body = ACK.pack(d["subscribe"]["client_nonce"], self.lease_ms, self.refuse or 0)
-                self.sock.sendto(HDR.pack(P.DGRAM_MAGIC, 1, 0, kind, 0, 0, 0, 0, self.generation, 0, 0) + body, addr)
+    def answer(self, d, data, addr):
+        self.requests.append((time.monotonic(), d))
+        self.client = addr
+        if d["header"]["kind"] == P.DGRAM_SUBSCRIBE:
+            kind = P.DGRAM_ERROR if self.refuse else P.DGRAM_ACK
+            body = ACK.pack(d["subscribe"]["client_nonce"], self.lease_ms, self.refuse or 0)
+            self.sock.sendto(HDR.pack(P.DGRAM_MAGIC, 1, 0, kind, 0, 0, 0, 0, self.generation, 0, 0) + body, addr)
 
     def data(self, dgram_seq, first_seq, count=1, generation=None, stream=0, record_size=None, extra=b""):
         recs = b"".join(FakeSegment.record(first_seq + i) for i in range(count))
@@ -51,24 +38,10 @@ class Peer:
                        self.generation if generation is None else generation, dgram_seq, first_seq)
         self.sock.sendto(hdr + recs + extra, self.client)
 
-    def close(self):
-        self.stop.set()
-        self.thread.join()
-        self.sock.close()
-
 
 @pytest.fixture
 def peer():
-    made = []
-
-    def make(**kw):
-        p = Peer(**kw)
-        made.append(p)
-        return p
-
-    yield make
-    for p in made:
-        p.close()
+    yield from peers(Peer)
 
 
 def test_subscribe_carries_the_options(peer):
