@@ -59,6 +59,16 @@ protected:
         rd = std::make_unique<Reader>(d.path);
         ASSERT_NE(rd->r, nullptr) << fovea_last_error();
     }
+    // Two records 1 s apart, the second stamped `base`, waited for and taken:
+    // the reader knows the period, and the next record is due at base + 1 s.
+    void learn_a_one_second_period(int64_t base) {
+        publish_at(seg, base - 1000 * kMs);
+        publish_at(seg, base);
+        fovea_gaze_sample s[4];
+        size_t n = 0;
+        ASSERT_EQ(fovea_wait_paced(rd->r, 1000), FOVEA_OK) << fovea_last_error();
+        ASSERT_EQ(fovea_read_new(rd->r, s, sizeof s, &n, nullptr), FOVEA_OK);
+    }
 };
 
 } // namespace
@@ -107,12 +117,7 @@ TEST_F(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
     // Two records 1 s apart, the second stamped 50 ms ahead: the next is due
     // 1 s after it, so the reader's timer sleeps ~0.9 s, well past the publish.
     const int64_t base = mono_ns() + 50 * kMs;
-    publish_at(seg, base - 1000 * kMs);
-    publish_at(seg, base);
-    fovea_gaze_sample s[4];
-    size_t n = 0;
-    ASSERT_EQ(fovea_wait_paced(rd->r, 1000), FOVEA_OK) << fovea_last_error();
-    ASSERT_EQ(fovea_read_new(rd->r, s, sizeof s, &n, nullptr), FOVEA_OK);
+    ASSERT_NO_FATAL_FAILURE(learn_a_one_second_period(base));
     const uint64_t wakes = seg.wake_calls(FOVEA_STREAM_GAZE);
     std::atomic<bool> done{false};
     std::atomic<int> res{1};
@@ -145,12 +150,7 @@ TEST_F(PacedWait, ARecordFoundWhilePollingOwesNoWake) {
     WaitView sleepers(d.path);
     ASSERT_NE(sleepers.w, nullptr);
     const int64_t base = mono_ns() + 20 * kMs;
-    publish_at(seg, base - 1000 * kMs);
-    publish_at(seg, base); // the next is due at base + 1 s; the reader polls until 250 ms past that
-    fovea_gaze_sample s[4];
-    size_t n = 0;
-    ASSERT_EQ(fovea_wait_paced(rd->r, 1000), FOVEA_OK) << fovea_last_error();
-    ASSERT_EQ(fovea_read_new(rd->r, s, sizeof s, &n, nullptr), FOVEA_OK);
+    ASSERT_NO_FATAL_FAILURE(learn_a_one_second_period(base)); // the reader polls from just before base + 1 s until 250 ms past it
     const uint64_t wakes = seg.wake_calls(FOVEA_STREAM_GAZE);
     std::atomic<int> res{1};
     std::thread reader([&] { res = fovea_wait_paced(rd->r, 5000); });
