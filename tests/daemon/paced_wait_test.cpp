@@ -150,7 +150,8 @@ TEST_F(PacedWait, ARecordFoundWhilePollingOwesNoWake) {
     WaitView sleepers(d.path);
     ASSERT_NE(sleepers.w, nullptr);
     const int64_t base = mono_ns() + 20 * kMs;
-    ASSERT_NO_FATAL_FAILURE(learn_a_one_second_period(base)); // the reader polls from just before base + 1 s until 250 ms past it
+    // The reader polls from just before base + 1 s until 250 ms past it.
+    ASSERT_NO_FATAL_FAILURE(learn_a_one_second_period(base));
     const uint64_t wakes = seg.wake_calls(FOVEA_STREAM_GAZE);
     std::atomic<int> res{1};
     std::thread reader([&] { res = fovea_wait_paced(rd->r, 5000); });
