@@ -2,7 +2,7 @@
 // finding with its fix. Checks in the order a connection needs them: the
 // runtime folder, the control socket, the daemon's answer, the segment, the
 // user's groups, the configured device nodes, the CPU wake-latency request,
-// realtime limits.
+// the UDP port's stream listing, realtime limits.
 #include <fcntl.h>
 #include <grp.h>
 #include <pwd.h>
