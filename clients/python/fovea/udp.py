@@ -20,6 +20,7 @@ import numpy as np
 
 from . import protocol as P
 from .errors import ArgumentError, DaemonError, FoveaTimeout, NoDaemonError, ProtocolError
+from .udp_exchange import AGAIN, WAIT_S, exchange, send
 from .udp_streams import stream_listing
 
 _HDR = struct.Struct(P.DGRAM_HEADER.fmt)
@@ -32,8 +33,6 @@ _COOKIE = struct.Struct(P.COOKIE_BODY.fmt)
 _HSZ = _HDR.size
 # Per record type: (record size, opaque-bytes dtype, record dtype).
 _TYPES = {rt: (lay.size, np.dtype((np.void, lay.size)), lay.dtype) for rt, lay in P.RECORD_LAYOUTS.items()}
-ACK_TRIES = 3
-ACK_WAIT_S = 0.3
 
 
 def _stream_list(streams: Iterable[Union[int, str]]) -> List[Union[int, str]]:
@@ -153,7 +152,7 @@ class UdpSubscriber:
         if self._list_sock is None:
             self._list_sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             self._list_sock.connect((self.host, self.port))
-        table = stream_listing(self._list_sock, where, ACK_WAIT_S)
+        table = stream_listing(self._list_sock, where, WAIT_S)
         by_name = {e["name"]: e["id"] for e in table}
         ids = stream_ids(self.streams, by_name, where)  # ArgumentError for a name the daemon lacks
         self.stream_names = {by_name[s]: s for s in self.streams if isinstance(s, str)}
@@ -195,54 +194,47 @@ class UdpSubscriber:
             body = _COOKIE.pack(self.cookie, 0) + body
         if self.minor:
             body += _SUB_EXT.pack(len(self.stream_ids), 0) + struct.pack(f"<{len(self.stream_ids)}I", *self.stream_ids)
-        self.sock.send(hdr + body)
+        send(self.sock, hdr + body)
         # Renew at half the lease we asked for until an ACK tells the granted one.
         self._next_renew = time.monotonic() + self.lease_ms / 2000
 
     def _handshake(self) -> None:
         """Waits for the ACK (three tries of 300 ms): a missing daemon is an error now."""
-        for _ in range(ACK_TRIES):
-            self._send_subscribe()
-            until = time.monotonic() + ACK_WAIT_S
-            while (left := until - time.monotonic()) > 0:
-                if not select.select([self.sock], [], [], left)[0]:
-                    continue
-                try:
-                    n = self.sock.recv_into(self._buf)
-                except ConnectionRefusedError:
-                    continue  # ICMP port unreachable: nobody there (yet)
-                if n < _HSZ + _ACK.size:
-                    continue
-                magic, _ver, _minor, kind, words, _sid, _rs, _cnt, gen, _ds, _fs = _HDR.unpack_from(self._buf)
-                hsize = words * 8 if words else _HSZ
-                if magic != P.DGRAM_MAGIC or n < hsize + _ACK.size:
-                    continue
-                if kind == P.DGRAM_CHALLENGE:  # a daemon on another host: prove our address, then the ACK
-                    if self._take_challenge(hsize, n):
-                        until = time.monotonic() + ACK_WAIT_S
-                    continue
-                nonce, lease, status = _ACK.unpack_from(self._buf, hsize)
-                if nonce != self.nonce:
-                    continue
-                if kind == P.DGRAM_ERROR:
-                    if self.named and gen != self.generation and self._new_generation(gen):
-                        until = time.monotonic() + ACK_WAIT_S  # renumbered since the listing: asked again
-                        continue
-                    raise DaemonError(f"daemon at {self.host}:{self.port} refused the subscription "
-                                      f"(status {status})")
-                if kind == P.DGRAM_ACK:
-                    self.lease_ms = lease
-                    self._next_renew = time.monotonic() + lease / 2000
-                    if gen != self.generation:  # named: restarted since the listing
-                        self._new_generation(gen)
-                    return
-        raise NoDaemonError(f"no answer from a Fovea daemon at {self.host}:{self.port}")
+        if exchange(self.sock, self._send_subscribe, self._take_ack) is None:
+            raise NoDaemonError(f"no answer from a Fovea daemon at {self.host}:{self.port}")
 
-    def _take_challenge(self, hsize: int, n: int) -> bool:
+    def _take_ack(self, data: bytes):
+        """The handshake's answer in data: True for the ACK to our nonce, AGAIN
+        when a challenge or a renumbering made us subscribe anew, None for
+        anything else; DaemonError for a refusal."""
+        if len(data) < _HSZ + _ACK.size:
+            return None
+        magic, _ver, _minor, kind, words, _sid, _rs, _cnt, gen, _ds, _fs = _HDR.unpack_from(data)
+        hsize = words * 8 if words else _HSZ
+        if magic != P.DGRAM_MAGIC or len(data) < hsize + _ACK.size:
+            return None
+        if kind == P.DGRAM_CHALLENGE:  # a daemon on another host: prove our address, then the ACK
+            return AGAIN if self._take_challenge(data, hsize) else None
+        nonce, lease, status = _ACK.unpack_from(data, hsize)
+        if nonce != self.nonce:
+            return None
+        if kind == P.DGRAM_ERROR:
+            if self.named and gen != self.generation and self._new_generation(gen):
+                return AGAIN  # renumbered since the listing: asked again
+            raise DaemonError(f"daemon at {self.host}:{self.port} refused the subscription (status {status})")
+        if kind != P.DGRAM_ACK:
+            return None
+        self.lease_ms = lease
+        self._next_renew = time.monotonic() + lease / 2000
+        if gen != self.generation:  # named: restarted since the listing
+            self._new_generation(gen)
+        return True
+
+    def _take_challenge(self, data, hsize: int) -> bool:
         """Keeps a CHALLENGE's cookie and subscribes again with it at once."""
-        if n < hsize + _CHALLENGE.size:
-            raise ProtocolError(f"challenge body of {n - hsize} bytes (expected {_CHALLENGE.size})")
-        nonce, cookie, _valid, _ = _CHALLENGE.unpack_from(self._buf, hsize)
+        if len(data) < hsize + _CHALLENGE.size:
+            raise ProtocolError(f"challenge body of {len(data) - hsize} bytes (expected {_CHALLENGE.size})")
+        nonce, cookie, _valid, _ = _CHALLENGE.unpack_from(data, hsize)
         if nonce != self.nonce:
             return False
         self.cookie = cookie
@@ -341,7 +333,7 @@ class UdpSubscriber:
                 self._new_generation(gen)
             return sid, None
         if kind == P.DGRAM_CHALLENGE:  # the cookie's epochs ran out: renew with the new one
-            self._take_challenge(hsize, n)
+            self._take_challenge(memoryview(buf)[:n], hsize)
             return sid, None
         if kind != P.DGRAM_DATA:
             if minor > P.PROTOCOL_MINOR and kind > P.DGRAM_SUBSCRIBE_COOKIE:

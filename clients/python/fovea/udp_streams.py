@@ -14,20 +14,19 @@ starts over."""
 from __future__ import annotations
 
 import secrets
-import select
 import socket
 import struct
-import time
 from typing import Any, Dict, List, Optional, Tuple
 
 from . import protocol as P
 from .errors import ArgumentError, DaemonError, NoDaemonError, ProtocolError
 from .segment import known_size
+from .udp_exchange import TRIES, WAIT_S, exchange, send
 
 _HDR = struct.Struct(P.DGRAM_HEADER.fmt)
 _BODY = struct.Struct(P.STREAMS_BODY.fmt)
-PAGE_TRIES = 3  # like the subscriber's handshake: three tries of 300 ms per page
-PAGE_WAIT_S = 0.3
+PAGE_TRIES = TRIES  # like the subscriber's handshake: three tries of 300 ms per page
+PAGE_WAIT_S = WAIT_S
 RESTARTS = 3  # listings started over when the generation changes between pages
 
 
@@ -90,28 +89,11 @@ def _page(sock: socket.socket, where: str, nonce: int, first: int,
     req = _HDR.pack(P.DGRAM_MAGIC, P.PROTOCOL_VERSION, 1, P.DGRAM_STREAMS_REQUEST, 5, 0, 0, 0, 0, 0, 0)
     req += _BODY.pack(nonce, first, 0, 0, 0, 0, 0)
     req += bytes(P.DGRAM_MAX - len(req))  # room for the largest reply
-    for _ in range(PAGE_TRIES):
-        _send(sock, req)
-        until = time.monotonic() + wait
-        while (left := until - time.monotonic()) > 0:
-            if not select.select([sock], [], [], left)[0]:
-                continue
-            try:
-                data = sock.recv(P.DGRAM_MAX + 64)
-            except ConnectionRefusedError:
-                continue  # ICMP port unreachable: nobody there (yet)
-            got = _reply(data, where, nonce, first)
-            if got is not None:
-                return got
-    raise NoDaemonError(f"no answer from a Fovea daemon at {where} to a stream listing "
-                        f"({PAGE_TRIES} tries of {wait * 1000:g} ms)")
-
-
-def _send(sock: socket.socket, req: bytes) -> None:
-    try:
-        sock.send(req)
-    except ConnectionRefusedError:
-        sock.send(req)  # that was an earlier try's ICMP error, reported now; this one goes out
+    got = exchange(sock, lambda: send(sock, req), lambda data: _reply(data, where, nonce, first), wait, PAGE_TRIES)
+    if got is None:
+        raise NoDaemonError(f"no answer from a Fovea daemon at {where} to a stream listing "
+                            f"({PAGE_TRIES} tries of {wait * 1000:g} ms)")
+    return got
 
 
 def _reply(data: bytes, where: str, nonce: int, first: int) -> Optional[Tuple[int, Dict[str, Any], List]]:
