@@ -137,3 +137,23 @@ def test_bad_streams(streams):
     """Refused before anything is sent (a name the daemon lacks is its to say: test_udp_streams.py)."""
     with pytest.raises(fovea.ArgumentError):
         fovea.UdpSubscriber("127.0.0.1", 1, streams)
+
+
+def test_a_send_after_an_icmp_error_still_goes_out():
+    """A request sent to a closed port leaves the socket's ICMP error pending,
+    and Linux reports it at the next send: the shared exchange's send (used by
+    the handshake, every renewal and the listing) retries it once, so the
+    request goes out instead of raising, and arrives once the port is open."""
+    from fovea.udp_exchange import send
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as port_owner:
+        port_owner.bind(("127.0.0.1", 0))
+        port = port_owner.getsockname()[1]
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.connect(("127.0.0.1", port))
+        sock.send(b"nobody")  # the port is closed: loopback queues the ICMP error at once
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as listener:
+            listener.bind(("127.0.0.1", port))
+            listener.settimeout(2)
+            send(sock, b"again")
+            assert listener.recv(64) == b"again"

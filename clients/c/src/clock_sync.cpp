@@ -47,7 +47,7 @@ Probe probe(fovea_clock_sync* s, Exchange* ex) {
     m.h = fovea_dgram_header_make_1_1(FOVEA_DGRAM_TIME_REQUEST);
     m.b.client_nonce = s->nonce;
     m.b.t0_client_ns = s->now();
-    if (send(s->fd, &m, sizeof m, 0) != ssize_t(sizeof m)) return Probe::timeout; // e.g. ICMP refused earlier
+    if (!udp_send(s->fd, &m, sizeof m)) return Probe::timeout;
     const int64_t until = mono_ns() + int64_t(s->timeout_ms) * 1'000'000;
     alignas(8) uint8_t buf[FOVEA_DGRAM_MAX];
     for (;;) {

@@ -76,7 +76,7 @@ int send_subscribe(fovea_udp* u) {
         std::memcpy(m + len, u->ids.data(), u->ids.size() * 4);
         len += u->ids.size() * 4;
     }
-    if (send(u->fd, m, len, 0) != ssize_t(len))
+    if (!udp_send(u->fd, m, len))
         return fail(FOVEA_ERR_SYSTEM, "udp subscribe send: {}", std::strerror(errno));
     // Renew at half the lease we asked for until an ACK tells us the granted one.
     u->next_renew_ns = mono_ns() + int64_t(u->lease_ms) * 500'000;
@@ -243,10 +243,10 @@ void fovea_udp_close(fovea_udp* u) {
                 fovea_dgram_header h;
                 fovea_cookie_body c;
             } m{fovea_dgram_header_make_1_1(FOVEA_DGRAM_UNSUBSCRIBE), {u->cookie, 0}};
-            send(u->fd, &m, sizeof m, MSG_DONTWAIT);
+            udp_send(u->fd, &m, sizeof m, MSG_DONTWAIT);
         } else {
             fovea_dgram_header h = fovea_dgram_header_make(FOVEA_DGRAM_UNSUBSCRIBE);
-            send(u->fd, &h, sizeof h, MSG_DONTWAIT);
+            udp_send(u->fd, &h, sizeof h, MSG_DONTWAIT);
         }
         close(u->fd);
     }

@@ -59,6 +59,12 @@ int udp_exchange(int fd, int tries, int try_ms, const std::function<int()>& send
     return FOVEA_ERR_TIMEOUT;
 }
 
+bool udp_send(int fd, const void* data, size_t len, int flags) {
+    ssize_t n = send(fd, data, len, flags);
+    if (n < 0 && errno == ECONNREFUSED) n = send(fd, data, len, flags);
+    return n == ssize_t(len);
+}
+
 uint64_t random_nonce() {
     std::random_device rd;
     return rd() | (uint64_t(rd()) << 32);

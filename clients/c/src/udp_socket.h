@@ -17,6 +17,11 @@ namespace fovea::client {
 // ("host:port", for messages); what names the caller in errors.
 int udp_connect(const char* host, uint16_t port, const char* what, int& fd, std::string& where);
 
+// send() on the connected socket, once more when it reports an earlier
+// datagram's ICMP error (ECONNREFUSED: the daemon's port was closed then)
+// instead of sending this one. True if the whole datagram went out.
+bool udp_send(int fd, const void* data, size_t len, int flags = 0);
+
 // A nonce for matching replies to requests.
 uint64_t random_nonce();
 

@@ -31,7 +31,7 @@ int list_page(int fd, const std::string& where, int try_ms, uint32_t first, uint
     std::memcpy(m, &h, sizeof h);
     std::memcpy(m + sizeof h, &b, sizeof b);
     auto ask = [&] {
-        return send(fd, m, sizeof m, 0) == ssize_t(sizeof m)
+        return udp_send(fd, m, sizeof m)
                    ? FOVEA_OK
                    : fail(FOVEA_ERR_SYSTEM, "udp streams request to {}: {}", where, std::strerror(errno));
     };
