@@ -46,17 +46,19 @@ std::string config(const std::string& access) {
            "\n[[device]]\nname = \"arm\"\ndriver = \"synthetic_actuator\"\n";
 }
 
-// Lets nobody reach the sockets (as a deployment's socket group would).
+// Lets nobody reach the sockets (as a deployment's socket group would):
+// opens the folders from the runtime folder up to the test's own temporary
+// folder, and nothing above it (/tmp must keep its sticky bit).
 void open_to_nogroup(const std::string& runtime) {
     gid_t g = getgrnam("nogroup")->gr_gid;
-    for (std::string p = runtime; p.size() > 1; p = p.substr(0, p.rfind('/'))) {
-        chmod(p.c_str(), 0755);
-        if (p == "/tmp") break;
-    }
+    for (std::string p = runtime; p.rfind(kTempPrefix, 0) == 0; p = p.substr(0, p.rfind('/'))) chmod(p.c_str(), 0755);
     for (const char* s : {"/control", "/command"}) {
         std::string p = runtime + s;
         (void)!chown(p.c_str(), 0, g);
     }
+    struct stat tmp{};
+    ASSERT_EQ(stat("/tmp", &tmp), 0);
+    EXPECT_EQ(tmp.st_mode & 07777, 01777u) << "/tmp is left as the system made it";
 }
 
 std::vector<nlohmann::json> as_nobody(const std::string& runtime, const std::vector<std::string>& lines) {

@@ -11,6 +11,7 @@ import grp
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 
 import pytest
@@ -235,8 +236,9 @@ def test_an_unauthorized_peer_is_refused(fovead, runtime_dir, tmp_path):
         assert seat_up(c)
         r = c.reader("seat.state")
         before = r.latest(as_dict=True)
+    tmp_root = pathlib.Path(tempfile.gettempdir())
     p = runtime_dir
-    while str(p) not in ("/", "/tmp"):
+    while p.is_relative_to(tmp_root) and p != tmp_root:  # up to pytest's own folders, never the system's
         os.chmod(p, 0o755)
         p = p.parent
     for s in ("control", "command"):

@@ -25,11 +25,14 @@ namespace fovea::test {
 
 inline std::string bin(const std::string& name) { return std::string(FOVEA_BIN_DIR) + "/" + name; }
 
+// Every TempDir's path starts with this.
+inline constexpr const char* kTempPrefix = "/tmp/fovea-test-";
+
 // A fresh temporary folder, removed on destruction.
 struct TempDir {
     std::string path;
     TempDir() {
-        char t[] = "/tmp/fovea-test-XXXXXX";
+        char t[] = "/tmp/fovea-test-XXXXXX"; // kTempPrefix
         if (!mkdtemp(t)) throw std::runtime_error("mkdtemp");
         path = t;
     }
