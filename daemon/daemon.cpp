@@ -55,7 +55,7 @@ Daemon::Daemon(DaemonOptions opt)
     DevicePlan plan = build_devices(cfg_); // validates every device before anything starts
     make_streams(plan);
     devices_ = make_runners(plan);
-    if (cfg_.udp.enabled) udp_ = std::make_unique<UdpPublisher>(cfg_.udp, *seg_, *graph_);
+    if (cfg_.udp.enabled) udp_ = std::make_unique<UdpPublisher>(cfg_.udp, *seg_, *graph_, bind_udp_socket(cfg_.udp));
 
     const sigset_t set = daemon_signals();
     signal_fd_ = signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
@@ -187,7 +187,12 @@ void Daemon::on_signal() {
     while (read(signal_fd_, &si, sizeof si) == ssize_t(sizeof si)) {
         if (si.ssi_signo == SIGHUP) {
             notify_.reloading(true);
-            std::string err = reload();
+            std::string err;
+            try {
+                err = reload();
+            } catch (const std::exception& e) { // the environment (fds, /run) failed a step past the checks
+                err = fmt::format("{} (the reload stopped part-way: `fovea status` shows what runs)", e.what());
+            }
             notify_.reloading(false);
             if (err.empty()) log_info("configuration reloaded from {}", cfg_.source);
             else log_error("reload failed, keeping the running configuration: {}", err);
@@ -218,13 +223,28 @@ std::string Daemon::reload() {
     std::vector<StreamSpec> current;
     for (StreamId i = 0; i < seg_->stream_count(); ++i) current.push_back(seg_->spec(i));
     const bool same_set = same_streams(current, plan.streams) && same_rates(plan, devices_);
+    // Compared with what runs, not with the previous file: a publisher that
+    // could not bind last time is tried again by reloading the same file.
+    const bool keep_port = udp_ && next.udp.enabled && next.udp.bind == udp_->config().bind &&
+                           next.udp.port == udp_->config().port;
+    const bool udp_changed = !keep_port || next.udp.max_subscribers != udp_->config().max_subscribers ||
+                             !same_set; // the publisher refers to the old segment's streams
+    // A new address is bound before anything stops: a port that cannot be had
+    // refuses the reload, and the running publisher keeps its subscribers.
+    int udp_sock = -1;
+    if (udp_changed && next.udp.enabled && !keep_port) {
+        try {
+            udp_sock = bind_udp_socket(next.udp);
+        } catch (const std::exception& e) {
+            return e.what();
+        }
+    }
     DaemonConfig prev = std::move(cfg_);
     cfg_ = std::move(next);
-    bool udp_changed = cfg_.udp.enabled != prev.udp.enabled || cfg_.udp.bind != prev.udp.bind ||
-                       cfg_.udp.port != prev.udp.port || cfg_.udp.max_subscribers != prev.udp.max_subscribers;
-    if (!same_set) udp_changed = true; // the publisher refers to the old segment's streams
-    std::unique_ptr<UdpPublisher> fresh_udp;
-    if (udp_changed && udp_) udp_->stop(); // frees the port; its subscribers must resubscribe
+    if (udp_changed && udp_) { // a kept address keeps its socket; the subscribers must resubscribe
+        if (keep_port) udp_sock = udp_->release_socket();
+        udp_.reset();
+    }
     seats_->all_to_neutral(devices_, "reload");
     seats_->devices_replaced();
     stop_devices();
@@ -243,26 +263,17 @@ std::string Daemon::reload() {
         // A new stream set is a new segment generation: shm readers reattach;
         // declared needs and UDP subscriptions start from zero.
         control_->for_each_session([](ControlSession& s) { s.subscribed.clear(); });
-        udp_.reset();
         devices_.clear();
         make_streams(plan);
         log_info("the stream set changed: new segment generation");
     }
     devices_ = make_runners(plan);
-    if (udp_changed) {
-        udp_.reset();
-        if (cfg_.udp.enabled) {
-            try {
-                udp_ = std::make_unique<UdpPublisher>(cfg_.udp, *seg_, *graph_);
-            } catch (const std::exception& e) {
-                log_error("udp: {} (UDP stays off until the next reload)", e.what());
-            }
-        }
-        if (udp_) udp_->start();
+    if (udp_sock >= 0) {
+        udp_ = std::make_unique<UdpPublisher>(cfg_.udp, *seg_, *graph_, udp_sock);
+        udp_->start();
     }
     start_devices();
     if (!same_set) seg_->mark_running();
-    (void)prev;
     return "";
 }
 

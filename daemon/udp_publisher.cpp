@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -38,32 +39,35 @@ uint64_t leading_nonce(const uint8_t* body, size_t len) {
 }
 } // namespace
 
-UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph)
-    : cfg_(cfg), seg_(seg), graph_(graph), subs_(cfg.max_subscribers), cursor_(seg.stream_count()),
+int bind_udp_socket(const UdpConfig& cfg) {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(cfg.port);
+    if (inet_pton(AF_INET, cfg.bind.c_str(), &a.sin_addr) != 1)
+        throw std::runtime_error(fmt::format("udp bind address '{}' is not an IPv4 address", cfg.bind));
+    const int sock = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    if (sock < 0) throw std::runtime_error(fmt::format("udp socket: {}", std::strerror(errno)));
+    if (bind(sock, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+        const int e = errno;
+        close(sock);
+        throw std::runtime_error(fmt::format("udp bind {}:{}: {}", cfg.bind, cfg.port, std::strerror(e)));
+    }
+    const int sndbuf = 1 << 20;
+    setsockopt(sock, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
+    return sock;
+}
+
+UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph, int sock)
+    : cfg_(cfg), seg_(seg), graph_(graph), sock_(sock), subs_(cfg.max_subscribers), cursor_(seg.stream_count()),
       watchers_(seg.stream_count()) {
     for (auto& sub : subs_) { // every per-stream buffer now: subscribing allocates nothing
         sub.wants.assign(seg.stream_count(), false);
         sub.s.resize(seg.stream_count());
     }
-    sock_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-    if (sock_ < 0) throw std::runtime_error(fmt::format("udp socket: {}", std::strerror(errno)));
     sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(cfg.port);
-    if (inet_pton(AF_INET, cfg.bind.c_str(), &a.sin_addr) != 1) {
-        close(sock_);
-        throw std::runtime_error(fmt::format("udp bind address '{}' is not an IPv4 address", cfg.bind));
-    }
-    if (bind(sock_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-        int e = errno;
-        close(sock_);
-        throw std::runtime_error(fmt::format("udp bind {}:{}: {}", cfg.bind, cfg.port, std::strerror(e)));
-    }
     socklen_t len = sizeof a;
     getsockname(sock_, reinterpret_cast<sockaddr*>(&a), &len);
     port_ = ntohs(a.sin_port);
-    int sndbuf = 1 << 20;
-    setsockopt(sock_, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
     event_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
     stop_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
     seg_.watch(event_fd_); // publishing on a stream set_subscriber marks watched wakes the loop
@@ -72,7 +76,7 @@ UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph
 UdpPublisher::~UdpPublisher() {
     stop();
     seg_.watch(-1);
-    close(sock_);
+    if (sock_ >= 0) close(sock_);
     close(event_fd_);
     close(stop_fd_);
 }
@@ -93,6 +97,11 @@ void UdpPublisher::stop() {
     const std::vector<bool> none(seg_.stream_count(), false);
     for (auto& s : subs_)
         if (s.used) set_subscriber(&s, none);
+}
+
+int UdpPublisher::release_socket() {
+    stop();
+    return std::exchange(sock_, -1);
 }
 
 void UdpPublisher::loop() {

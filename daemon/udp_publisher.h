@@ -23,13 +23,22 @@ namespace fovea {
 
 class StageGraph;
 
+// The publisher's socket, bound to cfg's address and port (non-blocking, a
+// 1 MiB send buffer). Throws, naming the address, when it cannot be had.
+int bind_udp_socket(const UdpConfig& cfg);
+
 class UdpPublisher {
 public:
-    UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph);
+    // Serves on sock (from bind_udp_socket), which it owns from now on.
+    UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph, int sock);
     ~UdpPublisher();
     void start();
     void stop();
+    // Stops and hands its socket over: a reload that keeps the address keeps
+    // the port (and the requests queued on it). The publisher then serves nothing.
+    int release_socket();
     uint16_t port() const { return port_; }
+    const UdpConfig& config() const { return cfg_; }
     nlohmann::json describe() const;
 
 private:

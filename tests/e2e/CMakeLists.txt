@@ -1,7 +1,7 @@
 # End-to-end tests: a real fovead process, real shm, UDP and Unix sockets.
 fovea_gtest(test_e2e SOURCES test_access.cpp test_calibration.cpp test_commands.cpp test_cpu_latency.cpp test_data_path.cpp
   test_demand.cpp test_clock_sync.cpp test_derived_streams.cpp test_predicted_stream.cpp test_robustness.cpp test_stream_table.cpp
-  test_udp_streams.cpp
+  test_udp_reload.cpp test_udp_streams.cpp
   LIBS fovea::cpp fovea::foundation fovea_test_support fmt::fmt)
 add_dependencies(test_e2e fovead fovea-test-c-reader fovea_cli)
 

@@ -1,0 +1,114 @@
+// A reload and the UDP publisher (docs/service.md, "Reload"): a new address
+// that cannot be bound refuses the reload before anything stops, so the
+// running publisher keeps its subscribers; reloading the same file once the
+// port is free applies it; a reload that keeps the address keeps the port.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <string>
+
+#include <fmt/format.h>
+
+#include "daemon_process.h"
+#include "fovea/fovea.h"
+
+using namespace fovea::test;
+
+namespace {
+
+std::string config(int port, int max_subscribers = 64) {
+    return fmt::format("[udp]\nport = {}\nmax_subscribers = {}\n\n[[device]]\ndriver = \"synthetic\"\n"
+                       "mode = \"constant\"\nrate_hz = 250\n",
+                       port, max_subscribers);
+}
+
+// A UDP port held by this test on 127.0.0.1 (the daemon cannot bind it).
+struct HeldPort {
+    int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    int port = 0;
+    HeldPort() {
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+        if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("bind");
+        socklen_t len = sizeof a;
+        getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+        port = ntohs(a.sin_port);
+    }
+    void release() {
+        if (fd >= 0) close(fd);
+        fd = -1;
+    }
+    ~HeldPort() { release(); }
+};
+
+// A libfovea subscriber to raw gaze on port; it has data within 2 s.
+fovea_udp* subscribe(int port) {
+    const uint32_t ids[] = {FOVEA_STREAM_GAZE};
+    fovea_udp_config cfg{};
+    cfg.size = sizeof cfg;
+    cfg.port = uint16_t(port);
+    cfg.stream_ids = ids;
+    cfg.stream_id_count = 1;
+    fovea_udp* u = nullptr;
+    if (fovea_udp_open_config(&u, &cfg) != FOVEA_OK) return nullptr;
+    return u;
+}
+
+bool receives(fovea_udp* u) {
+    fovea_gaze_sample buf[8];
+    uint32_t sid = 0;
+    size_t n = 0;
+    return fovea_udp_recv(u, buf, sizeof buf, &sid, &n, nullptr, 2000) == FOVEA_OK && n > 0;
+}
+
+} // namespace
+
+TEST(UdpReload, APortThatCannotBeBoundRefusesTheReloadAndTheSubscribersKeepTheirData) {
+    DaemonProcess d(config(0));
+    const int port = d.udp_port();
+    fovea_udp* u = subscribe(port);
+    ASSERT_NE(u, nullptr) << fovea_last_error();
+    ASSERT_TRUE(receives(u)) << fovea_last_error();
+
+    HeldPort held;
+    d.rewrite_config(config(held.port));
+    auto r = d.request({{"cmd", "reload"}});
+    EXPECT_EQ(r["ok"], false);
+    const std::string err = r.value("error", "");
+    EXPECT_NE(err.find(fmt::format("udp bind 127.0.0.1:{}", held.port)), std::string::npos) << err;
+    EXPECT_NE(err.find("in use"), std::string::npos) << err;
+    auto st = d.status();
+    EXPECT_EQ(st["udp"]["port"], port) << "the running publisher stays";
+    EXPECT_EQ(st["udp"]["subscribers"], 1) << "and keeps its subscriber";
+    ASSERT_TRUE(receives(u)) << "data still flows: " << fovea_last_error();
+    fovea_udp_close(u);
+
+    // The same file once the port is free: compared with what runs, not with
+    // the file read last, so it is applied now.
+    held.release();
+    r = d.request({{"cmd", "reload"}});
+    EXPECT_EQ(r["ok"], true) << r.dump();
+    EXPECT_EQ(d.udp_port(), held.port);
+    u = subscribe(held.port);
+    ASSERT_NE(u, nullptr) << fovea_last_error();
+    EXPECT_TRUE(receives(u)) << fovea_last_error();
+    fovea_udp_close(u);
+}
+
+TEST(UdpReload, AReloadThatKeepsTheAddressKeepsThePort) {
+    DaemonProcess d(config(0));
+    const int port = d.udp_port(); // ephemeral: a rebind would almost surely get another
+    d.rewrite_config(config(0, 8)); // a new publisher (another table size) on the same socket
+    auto r = d.request({{"cmd", "reload"}});
+    ASSERT_EQ(r["ok"], true) << r.dump();
+    EXPECT_EQ(d.udp_port(), port);
+    fovea_udp* u = subscribe(port);
+    ASSERT_NE(u, nullptr) << fovea_last_error();
+    EXPECT_TRUE(receives(u)) << fovea_last_error();
+    fovea_udp_close(u);
+}
