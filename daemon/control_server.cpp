@@ -86,14 +86,18 @@ void ControlServer::accept_one() {
     sessions_[fd] = std::move(s);
     loop_.add(fd, kReadEvents, [this, fd](uint32_t ev) {
         if (ev & EPOLLOUT) flush(fd);
-        if ((ev & ~uint32_t(EPOLLOUT)) && sessions_.count(fd)) on_data(fd);
+        auto it = sessions_.find(fd);
+        if (it == sessions_.end() || !(ev & ~uint32_t(EPOLLOUT))) return;
+        if (it->second->paused || it->second->eof) flush(fd); // a hang-up while not reading: send fails, drops
+        else on_data(fd);
     });
 }
 
 void ControlServer::expire(int64_t now) {
     std::vector<int> stalled;
     for (const auto& [fd, s] : sessions_) {
-        const bool half_request = (!s->in.empty() || s->discarding) && slots_.stalled(s->in_since_ns, now);
+        const bool half_request = // not while paused: then the daemon is the one not reading
+            !s->paused && (!s->in.empty() || s->discarding) && slots_.stalled(s->in_since_ns, now);
         const bool unread = !s->out.empty() && slots_.stalled(s->out_since_ns, now);
         if (half_request || unread) stalled.push_back(fd);
     }
@@ -118,11 +122,12 @@ void ControlServer::queue(ControlSession& s, const std::string& line) {
         off += size_t(n);
     }
     if (off == line.size()) return;
-    if (s.out.empty()) {
-        s.out_since_ns = mono_ns();
-        loop_.modify(s.fd, kReadEvents | EPOLLOUT);
-    }
+    const bool was_empty = s.out.empty();
     s.out.append(line, off, std::string::npos);
+    if (was_empty) {
+        s.out_since_ns = mono_ns();
+        watch(s);
+    }
     if (s.out.size() > kMaxPending) {
         log_warn("control connection of {} closed: {} bytes of answers not read", s.peer.describe(), s.out.size());
         drop(s.fd);
@@ -146,7 +151,18 @@ void ControlServer::flush(int fd) {
     }
     s.out.erase(0, off);
     if (off) s.out_since_ns = mono_ns(); // progress: the stall clock restarts
-    if (s.out.empty()) loop_.modify(fd, kReadEvents);
+    if (s.out.empty() && s.eof) {
+        drop(fd);
+        return;
+    }
+    if (s.paused && s.out.size() <= kPauseReading / 2) { // taken: the held requests are answered now
+        s.paused = false;
+        s.in_since_ns = mono_ns(); // the unfinished request's clock runs from now
+        std::string held;
+        held.swap(s.held);
+        if (!consume(s, held.data(), held.size())) return;
+    }
+    watch(s);
 }
 
 void ControlServer::drop(int fd) {
@@ -164,38 +180,61 @@ void ControlServer::on_data(int fd) {
     if (it == sessions_.end()) return;
     ControlSession& s = *it->second;
     char buf[8192];
-    for (;;) {
+    for (size_t budget = kReadBudget; budget >= sizeof buf && !s.paused;) {
         ssize_t n = recv(fd, buf, sizeof buf, 0);
         if (n < 0 && errno == EINTR) continue;
         if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
-        if (n <= 0) {
+        if (n < 0 || (n == 0 && s.out.empty())) {
             drop(fd);
             return;
         }
-        for (ssize_t i = 0; i < n; ++i) {
-            char c = buf[i];
-            if (c == '\n') {
-                if (s.discarding) {
-                    s.discarding = false;
-                    queue(s, reply_line(error_reply(fmt::format("request longer than {} bytes", kMaxLine))));
-                    if (sessions_.find(fd) == sessions_.end()) return;
-                } else {
-                    std::string line;
-                    line.swap(s.in);
-                    answer(s, line);
-                    if (sessions_.find(fd) == sessions_.end()) return;
-                }
-            } else if (!s.discarding) {
-                if (s.in.empty()) s.in_since_ns = mono_ns();
-                s.in.push_back(c);
-                if (s.in.size() > kMaxLine) {
-                    s.in.clear();
-                    s.in.shrink_to_fit();
-                    s.discarding = true;
-                }
+        if (n == 0) { // shut for writing, still reading: the answers owed go out first
+            s.eof = true;
+            watch(s);
+            return;
+        }
+        budget -= size_t(n);
+        if (!consume(s, buf, size_t(n))) return;
+    }
+}
+
+bool ControlServer::consume(ControlSession& s, const char* data, size_t n) {
+    const int fd = s.fd;
+    for (size_t i = 0; i < n; ++i) {
+        const char c = data[i];
+        if (c == '\n') {
+            if (s.discarding) {
+                s.discarding = false;
+                queue(s, reply_line(error_reply(fmt::format("request longer than {} bytes", kMaxLine))));
+            } else {
+                std::string line;
+                line.swap(s.in);
+                answer(s, line);
+            }
+            if (sessions_.find(fd) == sessions_.end()) return false;
+            if (s.out.size() > kPauseReading) {
+                s.held.assign(data + i + 1, n - i - 1);
+                s.paused = true;
+                watch(s);
+                return true;
+            }
+        } else if (!s.discarding) {
+            if (s.in.empty()) s.in_since_ns = mono_ns();
+            s.in.push_back(c);
+            if (s.in.size() > kMaxLine) {
+                s.in.clear();
+                s.in.shrink_to_fit();
+                s.discarding = true;
             }
         }
     }
+    return true;
+}
+
+void ControlServer::watch(ControlSession& s) {
+    uint32_t ev = s.paused || s.eof ? 0 : kReadEvents;
+    if (!s.out.empty()) ev |= EPOLLOUT;
+    loop_.modify(s.fd, ev);
 }
 
 void ControlServer::answer(ControlSession& s, std::string line) {

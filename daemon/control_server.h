@@ -26,6 +26,9 @@ struct ControlSession {
     std::string in;         // bytes received, not yet a full line
     bool discarding = false; // inside an oversized line: drop until newline
     std::string out;        // answer bytes the socket did not take yet (sent on EPOLLOUT, in order)
+    std::string held;       // bytes received but not parsed: reading pauses while `out` is backed up
+    bool paused = false;    // not reading (kPauseReading): requests wait in the kernel's buffer
+    bool eof = false;       // the peer shut its side: dropped once `out` is sent
     int64_t in_since_ns = 0;  // when the unfinished request in `in` began
     int64_t out_since_ns = 0; // when `out` last became non-empty
     std::set<uint32_t> subscribed; // streams this connection declared
@@ -39,8 +42,15 @@ public:
     // not finished, or an answer not taken, for 10 s: the connection is
     // closed (a half-written request holds a slot).
     static constexpr ConnectionLimits kLimits{128, 32, 10'000'000'000};
-    // Unsent answers beyond this: a client that never reads is dropped.
+    // Unsent answers beyond this stop the reading of that connection's
+    // requests until the client takes them (each connection then holds at
+    // most this plus one answer and one read), so pipelining without reading
+    // cannot make the daemon hold answers for it without bound.
+    static constexpr size_t kPauseReading = 256u << 10;
+    // Unsent answers beyond this (one giant answer): the client is dropped.
     static constexpr size_t kMaxPending = 16u << 20;
+    // Bytes read from one connection per wake: a flood cannot hold the loop.
+    static constexpr size_t kReadBudget = 64u << 10;
     using Handler = std::function<nlohmann::json(const nlohmann::json& req, ControlSession& s)>;
     using CloseHandler = std::function<void(ControlSession& s)>;
 
@@ -61,6 +71,10 @@ public:
 private:
     void accept_one();
     void on_data(int fd);
+    // Parses and answers data; pauses (keeping the rest in s.held) when the
+    // answers back up. False if the session was dropped.
+    bool consume(ControlSession& s, const char* data, size_t n);
+    void watch(ControlSession& s); // epoll interest from paused / eof / out
     void drop(int fd);
     void answer(ControlSession& s, std::string line);
     void queue(ControlSession& s, const std::string& line); // may drop the session
