@@ -151,27 +151,28 @@ TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
     drain(hr, head);
     ASSERT_GT(gaze.size(), 400u);
     ASSERT_GT(head.size(), 50u);
-    // Gaze never paused while the Flock was gone (240 Hz: 4.2 ms period). A
-    // gap counts against fovead only where the emulator did write records in
-    // it (truth t_ns: its write of the record's last byte, the same
-    // CLOCK_MONOTONIC) and fovead held them back over 100 ms: a host stall
-    // that froze the emulator too pauses both, not fovead. fovead stamps a
-    // record at its first byte, so the record it stamped at `from` may be
-    // written up to its wire time (1.2 ms at 115200 baud) later: 2 ms slack.
+    // The Flock's outage: the longest gap between head poses (fovead's own
+    // stamps, on both sides of it).
+    int64_t gap_from = 0, gap_to = 0;
+    for (size_t i = 1; i < head.size(); ++i)
+        if (head[i].h.t_host_ns - head[i - 1].h.t_host_ns > gap_to - gap_from)
+            gap_from = head[i - 1].h.t_host_ns, gap_to = head[i].h.t_host_ns;
+    EXPECT_GT(gap_to - gap_from, 500'000'000) << "head poses on both sides of the outage";
+    // Gaze went on inside it: what the ISCAN emulator wrote during the outage
+    // (truth t_ns, the same CLOCK_MONOTONIC) fovead published during it, not
+    // after the Flock came back. Compared count to count, not as a latency: a
+    // host stall freezes emulator and both device threads alike, while a gaze
+    // thread held by the Flock's reconnect publishes none of them in time.
+    // Records written in the outage's last 100 ms may be read after it.
     auto truth = read_jsonl(io.serial.truth_path);
-    std::vector<int64_t> sent;
-    for (auto& t : truth) sent.push_back(t["t_ns"].get<int64_t>());
-    int64_t worst = 0;
-    for (size_t i = 1; i < gaze.size(); ++i) {
-        const int64_t from = gaze[i - 1].h.t_host_ns, to = gaze[i].h.t_host_ns;
-        auto first_in_gap = std::upper_bound(sent.begin(), sent.end(), from + 2'000'000);
-        if (first_in_gap != sent.end() && *first_in_gap < to) worst = std::max(worst, to - *first_in_gap);
+    size_t written = 0, published = 0;
+    for (auto& t : truth) {
+        const int64_t at = t["t_ns"].get<int64_t>();
+        written += at > gap_from && at < gap_to - 100'000'000;
     }
-    EXPECT_LT(worst, 100'000'000) << "the ISCAN stream was disturbed: a record written by the emulator waited this long";
-    // Head poses on both sides of the outage.
-    int64_t hgap = 0;
-    for (size_t i = 1; i < head.size(); ++i) hgap = std::max(hgap, head[i].h.t_host_ns - head[i - 1].h.t_host_ns);
-    EXPECT_GT(hgap, 500'000'000);
+    for (auto& g : gaze) published += g.h.t_host_ns > gap_from && g.h.t_host_ns < gap_to;
+    EXPECT_GT(written, 60u) << "the outage spans a few hundred ISCAN records";
+    EXPECT_GE(published, written * 9 / 10) << "the ISCAN stream paused while the Flock was gone";
     // Published gaze equals the emulator's truth (quantised to whole px).
     size_t ti = 0, matched = 0, valid = 0;
     for (auto& g : gaze) {
