@@ -22,6 +22,7 @@ namespace fovea {
 namespace {
 
 constexpr int kMaxErrors = 100;
+constexpr double kSeatExitWarnS = 15; // fovead.service: TimeoutStopSec=20s
 
 bool same(const toml::source_position& a, const toml::source_position& b) {
     return a.line == b.line && a.column == b.column;
@@ -124,6 +125,17 @@ void check_binds(const DaemonConfig& cfg, ConfigCheck& out) {
     }
 }
 
+// fovead.service gives a stop 20 s (TimeoutStopSec): a seat's drive home
+// must fit in it with time to close.
+void check_seat_exit(const DevicePlan& plan, ConfigCheck& out) {
+    for (const BuiltDevice& d : plan.devices)
+        if (d.seat && d.seat->exit_timeout_s > kSeatExitWarnS)
+            out.warnings.push_back(fmt::format(
+                "device \"{}\": exit_timeout_s = {:g} s: fovead.service kills a stop after 20 s "
+                "(TimeoutStopSec), possibly before the seat is home; raise it with `systemctl edit fovead`",
+                d.entry->name, d.seat->exit_timeout_s));
+}
+
 void check_runtime_dir(const std::string& dir, ConfigCheck& out) {
     if (dir.empty()) return;
     std::string sock = dir + "/" FOVEA_CONTROL_SOCKET;
@@ -165,9 +177,10 @@ ConfigCheck check_config(const std::string& path, const std::string& runtime_dir
         for (const auto& pos : reported) (void)erase_at(*root, pos);
         try {
             DaemonConfig cfg = parse_config_table(root, source);
-            build_devices(cfg);
+            const DevicePlan plan = build_devices(cfg);
             out.devices = cfg.devices.size();
             check_binds(cfg, out);
+            check_seat_exit(plan, out);
             return out;
         } catch (const ConfigError& e) {
             out.errors.push_back(e.what());

@@ -166,14 +166,19 @@ int Daemon::run() {
     }
     notify_.stopping();
     log_info("stopping");
-    seats_->all_to_neutral(devices_, "stopping"); // SIGTERM: every seat rests at neutral before exit
+    seats_->all_to_neutral(devices_, "stopping", [this] { keep_alive(); }); // SIGTERM: every seat rests at neutral before exit
     return 0;
 }
 
-void Daemon::tick() {
-    int64_t now = mono_ns();
+void Daemon::keep_alive() {
+    const int64_t now = mono_ns();
     seg_->heartbeat(now);
     notify_.watchdog_tick(now);
+}
+
+void Daemon::tick() {
+    keep_alive();
+    const int64_t now = mono_ns();
     control_->expire(now); // half-written requests and unread answers do not hold slots forever
     command_->expire(now); // nor do unread command replies
     if (now - last_tick_ >= 1'000'000'000) {
@@ -245,7 +250,7 @@ std::string Daemon::reload() {
         if (keep_port) udp_sock = udp_->release_socket();
         udp_.reset();
     }
-    seats_->all_to_neutral(devices_, "reload");
+    seats_->all_to_neutral(devices_, "reload", [this] { keep_alive(); });
     seats_->devices_replaced();
     stop_devices();
     router_.devices_replaced();

@@ -62,6 +62,7 @@ private:
     std::string reload(); // "" on success, else the error
     void on_signal();
     void tick();
+    void keep_alive(); // the heartbeat and the systemd watchdog ping, also while a reload waits for seats
     nlohmann::json handle(const nlohmann::json& req, ControlSession& s);
     nlohmann::json change_subscription(const nlohmann::json& req, ControlSession& s, bool on);
     void drop_subscriptions(ControlSession& s);

@@ -229,7 +229,8 @@ void SeatService::devices_replaced() {
     slots_.clear();
 }
 
-void SeatService::all_to_neutral(const std::vector<std::unique_ptr<DeviceRunner>>& devices, const char* why) {
+void SeatService::all_to_neutral(const std::vector<std::unique_ptr<DeviceRunner>>& devices, const char* why,
+                                 const std::function<void()>& keep_alive) {
     double wait_s = 0;
     for (const auto& d : devices) {
         SeatLink* link = d->seat();
@@ -251,6 +252,7 @@ void SeatService::all_to_neutral(const std::vector<std::unique_ptr<DeviceRunner>
             log_warn("{}: a seat did not reach neutral within its exit_timeout_s; stopping anyway", why);
             return;
         }
+        if (keep_alive) keep_alive();
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
 }

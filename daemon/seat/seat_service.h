@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,8 +36,11 @@ public:
     void session_closed(uint64_t session);
     void devices_replaced(); // a reload replaced the runners: leases end
     // Every seat to neutral (no lease survives); then waits, at most each
-    // seat's exit_timeout_s, until they rest there. Main thread; blocks.
-    void all_to_neutral(const std::vector<std::unique_ptr<DeviceRunner>>& devices, const char* why);
+    // seat's exit_timeout_s, until they rest there. Main thread; blocks,
+    // calling keep_alive every few ms (the heartbeat and the systemd watchdog
+    // must not stop while a seat takes seconds to get back).
+    void all_to_neutral(const std::vector<std::unique_ptr<DeviceRunner>>& devices, const char* why,
+                        const std::function<void()>& keep_alive = {});
     // Lease and envelope of a seat for status.
     nlohmann::json describe(const DeviceRunner& dev) const;
 

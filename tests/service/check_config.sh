@@ -41,6 +41,11 @@ printf '[udp]\nbind = "0.0.0.0"\nport = 0\n' > "$tmp/wide.toml"
 "$fovead" --check-config "$tmp/wide.toml" 2> "$tmp/err4" > /dev/null || fail "0.0.0.0 is valid: $(cat "$tmp/err4")"
 grep -q "^warning: .*wide.toml:2:8: key 'bind': udp bind \"0.0.0.0\" serves other machines.*IPAddressAllow=" "$tmp/err4" \
   || fail "no IPAddressAllow warning: $(cat "$tmp/err4")"
+# A seat whose drive home may outlast fovead.service's stop timeout.
+printf '[udp]\nport = 0\n[[device]]\nname = "seat"\ndriver = "synthetic_actuator"\nkind = "seat"\n[device.seat]\nexit_timeout_s = 60\n' > "$tmp/seat.toml"
+"$fovead" --check-config "$tmp/seat.toml" 2> "$tmp/err5" > /dev/null || fail "a long exit_timeout_s is valid: $(cat "$tmp/err5")"
+grep -q '^warning: device "seat": exit_timeout_s = 60 s: fovead.service kills a stop after 20 s' "$tmp/err5" \
+  || fail "no exit_timeout_s warning: $(cat "$tmp/err5")"
 printf '[udp]\nport = 0\n' > "$tmp/good.toml"
 "$fovead" --check-config "$tmp/good.toml" | grep -q "good.toml: ok (1 device)" || fail "good file"
 echo "bind, socket path, syntax, valid file: ok"
