@@ -218,10 +218,21 @@ uint64_t Segment::commit(StreamId id, void* record) {
 void Segment::notify(StreamId id, int64_t t_host_ns) {
     wake(&descs_[id]->notify, waits_->waited(id), wake_[id], t_host_ns);
     wake(&hdr_->notify_any, waits_->waited_any(), wake_any_, t_host_ns);
-    if (watched_[id].load(std::memory_order_relaxed)) {
+    // Seq_cst after commit's seq_cst increment: the watcher's announcement
+    // and this record's write_seq pair as the readers' counts do (§4.5). The
+    // plain load keeps an awake watcher's line shared, the exchange makes one
+    // device thread the one that writes.
+    if (watched_[id].load(std::memory_order_relaxed) && watcher_asleep_.load(std::memory_order_seq_cst) &&
+        watcher_asleep_.exchange(false, std::memory_order_seq_cst)) {
         uint64_t one = 1;
         (void)!write(watch_fd_.load(std::memory_order_relaxed), &one, sizeof one);
+        watch_signals_.fetch_add(1, std::memory_order_relaxed);
     }
+}
+
+void Segment::watcher_sleeps() {
+    watcher_asleep_.store(true, std::memory_order_seq_cst);
+    std::atomic_thread_fence(std::memory_order_seq_cst); // before the watcher looks at write_seq again
 }
 
 // The syscall is most of a publish's cost (a FUTEX_WAKE nobody sleeps on

@@ -71,9 +71,16 @@ public:
     void notify(StreamId id, int64_t t_host_ns);
 
     // In-process watcher (the UDP publisher): publishing on a watched stream
-    // also signals event_fd. One write, whatever the reader count.
+    // signals event_fd, once per sleep of the watcher: it announces the sleep
+    // (watcher_sleeps), then checks the watched streams' write_seq once more
+    // before it blocks, as §4.5's readers do; the first publish after the
+    // announcement takes it and writes. So a sample and its derived records
+    // cost the device threads one write, and none while the watcher is awake.
     void watch(int event_fd);
     void set_watched(StreamId id, bool on);
+    void watcher_sleeps();
+    void watcher_woke() { watcher_asleep_.store(false, std::memory_order_relaxed); }
+    uint64_t watch_signals() const { return watch_signals_.load(std::memory_order_relaxed); } // writes so far
 
     // Counted waits (§4.5): a notify word is woken on a publish when a reader
     // announced a sleep on it, and otherwise at most once per interval_ns of
@@ -111,6 +118,8 @@ private:
     size_t size_ = 0;
     fovea_shm_header* hdr_ = nullptr;
     std::atomic<int> watch_fd_{-1};
+    std::atomic<bool> watcher_asleep_{true}; // a watcher that never announced is signalled once
+    std::atomic<uint64_t> watch_signals_{0};
     std::unique_ptr<WaitFile> waits_;
     std::unique_ptr<WakeState[]> wake_; // by id
     WakeState wake_any_;

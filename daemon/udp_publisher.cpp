@@ -108,7 +108,9 @@ void UdpPublisher::loop() {
     pollfd fds[3] = {{sock_, POLLIN, 0}, {event_fd_, POLLIN, 0}, {stop_fd_, POLLIN, 0}};
     alignas(8) uint8_t buf[2048];
     for (;;) {
-        int n = poll(fds, 3, 50); // 50 ms: lease expiry and partial-batch flush
+        seg_.watcher_sleeps(); // then a record published from here on signals event_fd_
+        const int n = poll(fds, 3, unsent() ? 0 : 50); // 50 ms: lease expiry and partial-batch flush
+        seg_.watcher_woke();
         int64_t now = mono_ns();
         if (n > 0 && (fds[2].revents & POLLIN)) return;
         if (n > 0 && (fds[0].revents & POLLIN)) {
@@ -365,6 +367,12 @@ void UdpPublisher::reply(const sockaddr_in& to, uint8_t minor, uint8_t kind, uin
     sendto(sock_, &m, sizeof m, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
 }
 
+bool UdpPublisher::unsent() const {
+    for (StreamId i = 0; i < seg_.stream_count(); ++i)
+        if (watchers_[i] && fovea_ring_write_seq(&seg_.stream(i)) != cursor_[i]) return true;
+    return false;
+}
+
 void UdpPublisher::drain_streams(int64_t now) {
     alignas(8) uint8_t rec[FOVEA_DGRAM_MAX]; // parse_streams admits only records that fit a datagram
     for (StreamId i = 0; i < seg_.stream_count(); ++i) {
@@ -459,7 +467,8 @@ nlohmann::json UdpPublisher::describe() const {
             {"streams_replies", streams_replies_.load()},
             {"records_lost", lost_.load()},
             {"wake_lag_hist", wake_lag_ns_.json()},
-            {"send_lag_hist", send_lag_ns_.json()}};
+            {"send_lag_hist", send_lag_ns_.json()},
+            {"wake_signals", seg_.watch_signals()}};
 }
 
 } // namespace fovea

@@ -86,6 +86,7 @@ private:
     void subscribe(const Request& req, const fovea_subscribe_body& b, const sockaddr_in& from);
     void unsubscribe(const sockaddr_in& from);
     void reply(const sockaddr_in& to, uint8_t minor, uint8_t kind, uint64_t nonce, uint32_t lease, uint32_t status);
+    bool unsent() const; // a watched stream has a record past its cursor
     void drain_streams(int64_t now);
     void offer(Subscriber& sub, uint32_t stream, const uint8_t* rec, uint32_t size, uint64_t seq, int64_t now);
     void flush(Subscriber& sub, uint32_t stream);

@@ -129,6 +129,34 @@ TEST(Segment, OnlyWatchedStreamsSignalTheWatcher) {
     close(fd);
 }
 
+// The UDP publisher's wake: one write per announced sleep, however many
+// records (a sample and its derived records) come before it is awake.
+TEST(Segment, AWatcherIsSignalledOncePerSleep) {
+    Dir d;
+    Segment seg(d.path, with_extra());
+    int fd = eventfd(0, EFD_NONBLOCK);
+    seg.watch(fd);
+    seg.set_watched(7, true);
+    seg.set_watched(8, true);
+    uint8_t rec[96] = {};
+    uint64_t v = 0;
+    seg.watcher_sleeps();
+    for (int k = 0; k < 4; ++k) seg.publish(7 + k % 2, rec);
+    ASSERT_EQ(read(fd, &v, sizeof v), ssize_t(sizeof v));
+    EXPECT_EQ(v, 1u) << "four records, one signal";
+    EXPECT_EQ(seg.watch_signals(), 1u);
+    seg.watcher_woke();
+    seg.publish(7, rec);
+    EXPECT_LT(read(fd, &v, sizeof v), 0) << "an awake watcher finds the record when it looks";
+    seg.watcher_sleeps();
+    seg.publish(8, rec);
+    ASSERT_EQ(read(fd, &v, sizeof v), ssize_t(sizeof v));
+    EXPECT_EQ(v, 1u);
+    EXPECT_EQ(seg.watch_signals(), 2u);
+    seg.watch(-1);
+    close(fd);
+}
+
 TEST(Segment, RefusesTablesThat10ClientsOrReadersWouldTripOver) {
     auto s = classic_streams();
     s.erase(s.begin() + 3);
