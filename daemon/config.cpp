@@ -38,7 +38,7 @@ void parse_screen(const toml::table& t, const std::string& f, Screen& s) {
 }
 
 void parse_udp(const toml::table& t, const std::string& f, UdpConfig& u) {
-    reject_unknown_keys(t, f, {"enabled", "bind", "port", "max_subscribers"}, "[udp]");
+    reject_unknown_keys(t, f, {"enabled", "bind", "port", "max_subscribers", "max_per_host"}, "[udp]");
     u.enabled = get_or<bool>(t, f, "enabled", u.enabled);
     u.bind = get_or<std::string>(t, f, "bind", u.bind);
     // Checked here, where fovead and --check-config both pass, so no file
@@ -49,6 +49,7 @@ void parse_udp(const toml::table& t, const std::string& f, UdpConfig& u) {
                     fmt::format("udp bind address \"{}\" is not an IPv4 address", escape_control(u.bind)));
     u.port = uint16_t(get_or<int64_t>(t, f, "port", u.port, 0, 65535));
     u.max_subscribers = uint32_t(get_or<int64_t>(t, f, "max_subscribers", u.max_subscribers, 1, 1024));
+    u.max_per_host = uint32_t(get_or<int64_t>(t, f, "max_per_host", u.max_per_host, 1, 1024));
 }
 
 void parse_shm(const toml::table& t, const std::string& f, ShmConfig& c) {

@@ -22,6 +22,9 @@ struct UdpConfig {
     std::string bind = "127.0.0.1"; // loopback unless configured otherwise
     uint16_t port = FOVEA_UDP_DEFAULT_PORT; // 0 = any free port (see status)
     uint32_t max_subscribers = 64;
+    // Entries one source address may hold: one program (or one host, or every
+    // local user, who all share 127.0.0.1) cannot take the whole table.
+    uint32_t max_per_host = 16;
 };
 
 // Shared memory (docs/protocol.md §4.5): how often a notify word is woken

@@ -233,6 +233,7 @@ std::string Daemon::reload() {
     const bool keep_port = udp_ && next.udp.enabled && next.udp.bind == udp_->config().bind &&
                            next.udp.port == udp_->config().port;
     const bool udp_changed = !keep_port || next.udp.max_subscribers != udp_->config().max_subscribers ||
+                             next.udp.max_per_host != udp_->config().max_per_host ||
                              !same_set; // the publisher refers to the old segment's streams
     // A new address is bound before anything stops: a port that cannot be had
     // refuses the reload, and the running publisher keeps its subscribers.

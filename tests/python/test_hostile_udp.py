@@ -108,3 +108,29 @@ def test_loopback_1_0_subscriber_needs_no_cookie(fovead, runtime_dir):
         kinds.add(P.decode_datagram(s.recvfrom(2048)[0])["header"]["kind"])
     assert P.DGRAM_ACK in kinds and P.DGRAM_DATA in kinds and P.DGRAM_CHALLENGE not in kinds
     s.close()
+
+
+@needs_lan
+def test_one_address_cannot_take_the_whole_subscriber_table(fovead, runtime_dir):
+    """Every socket of one program (every local user: they share 127.0.0.1)
+    takes at most [udp] max_per_host entries; another host still gets in."""
+    d = fovead(scripted_config().replace("port = 0", 'port = 0\nbind = "0.0.0.0"\nmax_subscribers = 8\n'
+                                                     'max_per_host = 3'))
+    port = d.status["udp"]["port"]
+    held = []
+    try:
+        for _ in range(3):
+            held.append(fovea.UdpSubscriber("127.0.0.1", port, streams=["gaze"]))
+        with pytest.raises(fovea.DaemonError, match="status 2"):
+            fovea.UdpSubscriber("127.0.0.1", port, streams=["gaze"])
+        assert udp_status(runtime_dir)["subscribers"] == 3, "the refused one holds no entry"
+        # From this machine's LAN address: another source, with a table entry of its own.
+        with fovea.UdpSubscriber(LAN, port, streams=["gaze"]) as other:
+            sid, recs = other.recv(timeout=2.0)
+            assert sid == 0 and len(recs) > 0
+            assert udp_status(runtime_dir)["subscribers"] == 4
+        for h in held:  # the first three keep their data
+            assert len(h.recv(timeout=2.0)[1]) > 0
+    finally:
+        for h in held:
+            h.close()
