@@ -38,11 +38,11 @@ const BuiltDevice* pick_primary(const DaemonConfig& cfg, const std::vector<Built
 std::string stream_name(const std::string& kind, const std::string& device, const DaemonConfig& cfg,
                         const DeviceEntry& e) {
     std::string n = kind + "@" + device;
-    if (!valid_stream_name(n))
+    if (std::string why = stream_name_error(n); !why.empty())
         config_fail(cfg.source, e.table->get("name") ? e.table->get("name") : e.table, "name",
-                    fmt::format("stream name \"{}\" is not valid: stream names are at most 31 bytes (shorten the "
-                                "device name)",
-                                n));
+                    fmt::format("device \"{}\" gets KIND@{} streams, but {}; {}", device, device, why,
+                                n.size() >= FOVEA_STREAM_NAME_MAX ? "shorten the device name"
+                                                                  : "give the device a lowercase name"));
     return n;
 }
 

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "foundation/clock.h"
+#include "foundation/escape.h"
 #include "foundation/futex.h"
 #include "fovea_names.h"
 #include "fovea_ring.h"
@@ -42,13 +43,20 @@ std::string stream_name_error(std::string_view name) {
     std::string_view kind = name.substr(0, at);
     auto kind_char = [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '.'; };
     if (kind.empty()) return fmt::format("stream name \"{}\" has no kind before '@'", name);
+    // Name the byte that broke the rule: "Gaze@hmd" and "gaze@HMD" look valid at a glance.
+    auto bad = [](char c) { return escape_control(std::string_view(&c, 1)); };
     for (char c : kind)
-        if (!kind_char(c)) return fmt::format("stream name \"{}\": kind may hold only a-z 0-9 _ .", name);
+        if (!kind_char(c))
+            return fmt::format("stream name \"{}\": the kind before '@' may hold only a-z 0-9 _ . (not '{}')",
+                               escape_control(name), bad(c));
     if (at != std::string_view::npos) {
         std::string_view dev = name.substr(at + 1);
         if (dev.empty()) return fmt::format("stream name \"{}\" has no device after '@'", name);
         for (char c : dev)
-            if (!kind_char(c) && c != '-') return fmt::format("stream name \"{}\": device may hold only a-z 0-9 _ . -", name);
+            if (!kind_char(c) && c != '-')
+                return fmt::format("stream name \"{}\": the device part after '@' may hold only a-z 0-9 _ . - "
+                                   "(not '{}')",
+                                   escape_control(name), bad(c));
     }
     return {};
 }

@@ -94,6 +94,46 @@ TEST(Config, DeviceNamesAreLettersDigitsAndPunctuationOnly) {
         EXPECT_EQ(named(good), "") << good;
 }
 
+// A device that gets KIND@NAME streams (a non-primary source, an actuator) is
+// refused when the stream table cannot carry its name: stream names are
+// lowercase and at most 31 bytes. The refusal names the device and the rule
+// (it once said "at most 31 bytes" for "gaze@HMD").
+TEST(Config, ADeviceWithKindAtNameStreamsNeedsANameTheStreamTableCarries) {
+    const std::string eye = "[[device]]\ndriver = \"synthetic\"\nname = \"eye\"\n";
+    auto second = [&](const std::string& name) {
+        return eye + "[[device]]\ndriver = \"synthetic\"\nname = \"" + name + "\"\n";
+    };
+    EXPECT_EQ(refusal("[[device]]\ndriver = \"synthetic\"\nname = \"HMD\"\n"), "") << "a primary's streams are classic";
+    EXPECT_EQ(refusal(second("hmd")), "");
+
+    const std::string caps = refusal(second("HMD"));
+    EXPECT_NE(caps.find("t.toml:6:8: key 'name': device \"HMD\" gets KIND@HMD streams, but stream name \"gaze@HMD\": "
+                        "the device part after '@' may hold only a-z 0-9 _ . - (not 'H'); give the device a lowercase "
+                        "name"),
+              std::string::npos)
+        << caps;
+    EXPECT_EQ(caps.find("31"), std::string::npos) << caps;
+    EXPECT_NE(refusal("[[device]]\ndriver = \"synthetic_actuator\"\nname = \"Arm\"\n")
+                  .find("\"actuator.state@Arm\": the device part"),
+              std::string::npos);
+
+    const std::string name27(27, 'a'); // "gaze@" + 27 = 32 bytes
+    const std::string len = refusal(second(name27));
+    EXPECT_NE(len.find("is 32 bytes, at most 31; shorten the device name"), std::string::npos) << len;
+    EXPECT_EQ(refusal(second(name27.substr(1))), "");
+
+    // fovead --check-config reads a file through the same rules.
+    char path[] = "/tmp/fovea-config-test-XXXXXX";
+    int fd = mkstemp(path);
+    ASSERT_GE(fd, 0);
+    close(fd);
+    std::ofstream(path) << second("HMD");
+    ConfigCheck c = check_config(path, "");
+    unlink(path);
+    ASSERT_EQ(c.errors.size(), 1u);
+    EXPECT_NE(c.errors[0].find("device \"HMD\" gets KIND@HMD streams"), std::string::npos) << c.errors[0];
+}
+
 TEST(Log, ControlCharactersAreEscapedSoALineStaysOneLine) {
     EXPECT_EQ(escape_control("a\0b\x1b[2J\nfake\r\t\x7f" "\xc3\xa9"sv), "a\\x00b\\x1b[2J\\nfake\\r\\t\\x7f\xc3\xa9");
     testing::internal::CaptureStderr();

@@ -151,4 +151,9 @@ TEST(Segment, RefusesTablesThat10ClientsOrReadersWouldTripOver) {
     s.push_back({"gaze@hmd", FOVEA_REC_GAZE, sizeof(fovea_gaze_sample), 100});
     EXPECT_NE(refusal(s).find("power of two"), std::string::npos);
     EXPECT_EQ(stream_name_error("head_pose@hand-2"), "");
+    // The refusal names the rule and the byte that broke it.
+    EXPECT_EQ(stream_name_error("gaze@HMD"),
+              "stream name \"gaze@HMD\": the device part after '@' may hold only a-z 0-9 _ . - (not 'H')");
+    EXPECT_EQ(stream_name_error("Gaze@hmd"),
+              "stream name \"Gaze@hmd\": the kind before '@' may hold only a-z 0-9 _ . (not 'G')");
 }

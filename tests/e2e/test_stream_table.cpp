@@ -114,3 +114,26 @@ TEST(StreamTable, AReloadThatAddsASourceStartsANewGeneration) {
     EXPECT_NE(r["error"].get<std::string>().find("derived"), std::string::npos) << r.dump();
     EXPECT_EQ(generation(d), g1);
 }
+
+// A device name its KIND@NAME streams cannot carry (capitals) is refused at
+// start and at reload with the device and the rule named; a refused reload
+// leaves the running daemon and its segment as they were.
+TEST(StreamTable, ADeviceNameItsStreamsCannotCarryIsRefusedAtStartAndReload) {
+    const std::string hmd = one(250) + "\n[[device]]\nname = \"HMD\"\ndriver = \"synthetic\"\n";
+    const std::string why = "device \"HMD\" gets KIND@HMD streams, but stream name \"gaze@HMD\"";
+    TempDir t;
+    auto [code, out] = run_fovead({"--config", t.file("hmd.toml", hmd), "--runtime-dir", t.path + "/run"});
+    EXPECT_EQ(code, 2) << out;
+    EXPECT_NE(out.find(why), std::string::npos) << out;
+
+    DaemonProcess d(one(250));
+    const uint64_t g0 = generation(d);
+    d.rewrite_config(hmd);
+    auto r = d.request({{"cmd", "reload"}});
+    EXPECT_EQ(r["ok"], false);
+    EXPECT_NE(r["error"].get<std::string>().find(why), std::string::npos) << r.dump();
+    EXPECT_EQ(generation(d), g0);
+    SegmentView v(d.runtime());
+    const uint64_t seq = v.write_seq(FOVEA_STREAM_GAZE);
+    EXPECT_TRUE(eventually([&] { return v.write_seq(FOVEA_STREAM_GAZE) > seq + 10; })) << "the old device keeps streaming";
+}
