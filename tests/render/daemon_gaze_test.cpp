@@ -56,6 +56,33 @@ TEST(DaemonGaze, RendererFollowsTheDaemonsGaze) {
     EXPECT_GT(near_b, 5) << samples.size() << " samples";
 }
 
+// --runtime-dir, as fovead and fovea take it: it names the daemon ahead of
+// $FOVEA_RUNTIME_DIR, here an empty folder, so only the flag can find it.
+TEST(DaemonGaze, RuntimeDirFlagNamesTheDaemon) {
+    test::DaemonProcess d(config());
+    test::TempDir tmp;
+    const std::string rec = tmp.path + "/gaze.txt";
+    const std::string view = "FOVEA_RUNTIME_DIR=" + tmp.path + " " + test::bin("fovea-view") +
+                             " --headless --scene room --no-radiosity --no-glints --no-dof --size 96x54";
+    const std::string daemon_run = view + " --frames 200 --gaze daemon --record " + rec;
+    EXPECT_NE(std::system((daemon_run + " > " + tmp.path + "/env.log 2>&1").c_str()), 0) << "no daemon there";
+    EXPECT_NE(test::read_file(tmp.path + "/env.log").find("fovea_open"), std::string::npos)
+        << test::read_file(tmp.path + "/env.log");
+    ASSERT_EQ(std::system((daemon_run + " --runtime-dir " + d.runtime() + " > " + tmp.path + "/out.log 2>&1").c_str()), 0)
+        << test::read_file(tmp.path + "/out.log");
+    int on_target = 0;
+    for (const auto& s : render::parse_gaze_script(test::read_file(rec), rec))
+        on_target += std::hypot(s.filtered.x - kAx, s.filtered.y - kAy) < 0.03 ||
+                     std::hypot(s.filtered.x - kBx, s.filtered.y - kBy) < 0.03;
+    EXPECT_GT(on_target, 5) << "the gaze used must be the daemon's";
+    // Without a daemon source the flag would do nothing: refused, naming why.
+    const int rc = std::system((view + " --gaze fixed:0.5,0.5 --runtime-dir " + d.runtime() + " > " + tmp.path +
+                                "/fixed.log 2>&1")
+                                   .c_str());
+    EXPECT_EQ(WEXITSTATUS(rc), 2);
+    EXPECT_NE(test::read_file(tmp.path + "/fixed.log").find("--runtime-dir names the daemon"), std::string::npos);
+}
+
 // --head daemon end to end: the Flock of Birds emulator on a pty (its head
 // model turns +-20 deg in azimuth at 0.2 Hz), a real fovead owning it, and
 // fovea-view reading the head-pose stream through libfovea. The head angles
@@ -73,10 +100,12 @@ TEST(DaemonHead, CameraFollowsTheFlockThroughTheDaemon) {
         test::DaemonProcess d("[udp]\nport = 0\n\n[[device]]\nname = \"head\"\ndriver = \"fob\"\npath = \"" + link +
                               "\"\nbaud = 115200\nboot_ms = 0\nrts_ms = 0\ntimeout_ms = 300\n");
         const std::string rec = tmp.path + "/head.txt";
-        // 2.5 s of real time (daemon input runs on the wall clock).
-        const std::string cmd = "FOVEA_RUNTIME_DIR=" + d.runtime() + " " + test::bin("fovea-view") +
+        // 2.5 s of real time (daemon input runs on the wall clock). --runtime-dir, not the
+        // environment (an empty folder here), names the daemon of --head daemon.
+        const std::string cmd = "FOVEA_RUNTIME_DIR=" + tmp.path + " " + test::bin("fovea-view") +
                                 " --headless --scene room --no-radiosity --no-glints --no-dof --size 96x54 --frames 100000 "
-                                "--gaze fixed:0.5,0.5 --head daemon --record-head " + rec + " > " + tmp.path +
+                                "--gaze fixed:0.5,0.5 --head daemon --runtime-dir " + d.runtime() +
+                                " --record-head " + rec + " > " + tmp.path +
                                 "/out.log 2>&1 & VP=$!; sleep 2.5; kill -INT $VP; wait $VP";
         std::system(cmd.c_str());
         const std::string text = test::read_file(rec);

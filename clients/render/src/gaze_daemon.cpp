@@ -61,7 +61,7 @@ public:
     DaemonGaze& operator=(const DaemonGaze&) = delete;
 
     void open() {
-        check(fovea_open(&client_, nullptr), "fovea_open");
+        check(fovea_open(&client_, opt_.runtime_dir.empty() ? nullptr : opt_.runtime_dir.c_str()), "fovea_open");
         check(fovea_subscribe(client_, FOVEA_STREAM_GAZE_FILTERED), "fovea_subscribe(gaze.filtered)");
         fovea_subscribe(client_, FOVEA_STREAM_EVENTS);  // optional: older daemons may lack them
         fovea_subscribe(client_, FOVEA_STREAM_METRICS);

@@ -17,6 +17,7 @@ struct DaemonGazeOptions {
     double predict_ms = 0;         // > 0: GazeState::display = gaze.predicted at poll + this
     DisplayErrorLog* log = nullptr; // records every poll and the truth twin's samples
     std::string truth_stream = "gaze@truth"; // the noise-free twin device (log only)
+    std::string runtime_dir;                 // empty: fovea_open's default ($FOVEA_RUNTIME_DIR, ...)
 };
 
 // Throws std::runtime_error when built without libfovea or when no daemon runs.

@@ -21,8 +21,8 @@ const glm::mat3 kFlockToGl(glm::vec3(0, 0, -1), glm::vec3(1, 0, 0), glm::vec3(0,
 
 class DaemonHead final : public HeadSource {
 public:
-    DaemonHead() {
-        if (fovea_open(&client_, nullptr) != FOVEA_OK) fail("fovea_open");
+    explicit DaemonHead(const std::string& runtime_dir) {
+        if (fovea_open(&client_, runtime_dir.empty() ? nullptr : runtime_dir.c_str()) != FOVEA_OK) fail("fovea_open");
         if (fovea_reader_open(client_, FOVEA_STREAM_HEAD_POSE, &reader_) != FOVEA_OK) {
             fovea_close(client_);
             fail("fovea_reader_open(head_pose)");
@@ -74,14 +74,16 @@ private:
 
 } // namespace
 
-std::unique_ptr<HeadSource> make_daemon_head_source() { return std::make_unique<DaemonHead>(); }
+std::unique_ptr<HeadSource> make_daemon_head_source(const std::string& runtime_dir) {
+    return std::make_unique<DaemonHead>(runtime_dir);
+}
 
 } // namespace fovea::render
 
 #else
 
 namespace fovea::render {
-std::unique_ptr<HeadSource> make_daemon_head_source() {
+std::unique_ptr<HeadSource> make_daemon_head_source(const std::string&) {
     throw std::runtime_error("--head daemon: fovea-view was built without libfovea (fovea::client)");
 }
 } // namespace fovea::render

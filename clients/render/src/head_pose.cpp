@@ -136,7 +136,7 @@ HeadPose sample_head_script(const std::vector<HeadScriptSample>& s, double t) {
     return p;
 }
 
-std::unique_ptr<HeadSource> make_head_source(const std::string& spec) {
+std::unique_ptr<HeadSource> make_head_source(const std::string& spec, const std::string& runtime_dir) {
     if (spec.empty() || spec == "none") return nullptr;
     if (spec.rfind("fixed:", 0) == 0) {
         std::istringstream in(spec.substr(6));
@@ -156,7 +156,7 @@ std::unique_ptr<HeadSource> make_head_source(const std::string& spec) {
         if (ss.str().size() > 64u * 1024 * 1024) throw std::runtime_error("head script " + file + " is larger than 64 MiB");
         return std::make_unique<ScriptHead>(parse_head_script(ss.str(), file), file);
     }
-    if (spec == "daemon") return make_daemon_head_source();
+    if (spec == "daemon") return make_daemon_head_source(runtime_dir);
     throw std::runtime_error("--head must be none, daemon, script:FILE or fixed:YAW,PITCH,ROLL (got '" + spec + "')");
 }
 

@@ -74,7 +74,8 @@ std::vector<HeadScriptSample> parse_head_script(const std::string& text, const s
 HeadPose sample_head_script(const std::vector<HeadScriptSample>& s, double t_s);
 
 // spec: none | fixed:Y,P,R | script:FILE | daemon. Returns nullptr for none.
-std::unique_ptr<HeadSource> make_head_source(const std::string& spec);
-std::unique_ptr<HeadSource> make_daemon_head_source(); // head_daemon.cpp
+// runtime_dir: daemon's folder (empty: fovea_open's default).
+std::unique_ptr<HeadSource> make_head_source(const std::string& spec, const std::string& runtime_dir = {});
+std::unique_ptr<HeadSource> make_daemon_head_source(const std::string& runtime_dir = {}); // head_daemon.cpp
 
 } // namespace fovea::render

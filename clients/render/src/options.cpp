@@ -20,6 +20,9 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     app.add_flag("--observer", o.observer, "open a second window with the observer view");
     app.add_option("--gaze", o.gaze, "daemon | script:FILE | fixed:X,Y (normalized, origin top-left)");
     app.add_option("--record", o.record, "write the gaze used to FILE (script format)");
+    app.add_option("--runtime-dir", o.runtime_dir,
+                   "daemon gaze/head: fovead's runtime folder (default $FOVEA_RUNTIME_DIR, else "
+                   "$XDG_RUNTIME_DIR/fovea, else /run/fovea), as fovead and fovea take it");
     app.add_flag("!--no-markers", o.markers, "hide the gaze markers on the subject view");
     app.add_flag("!--no-dof", o.dof, "pinhole image, no depth of field");
     app.add_option("--dof-method", dof_method, "seed | gather")->check(CLI::IsMember({"seed", "gather"}));
@@ -101,6 +104,11 @@ bool parse_options(int argc, char** argv, Options& o, int& exit_code) {
     }
     if ((o.predict_ms > 0 || !o.display_error.empty()) && o.gaze != "daemon") {
         std::fprintf(stderr, "--predict and --display-error need --gaze daemon (the gaze.predicted stream)\n");
+        exit_code = 2;
+        return false;
+    }
+    if (!o.runtime_dir.empty() && o.gaze != "daemon" && o.head != "daemon") {
+        std::fprintf(stderr, "--runtime-dir names the daemon of --gaze daemon or --head daemon (neither is given)\n");
         exit_code = 2;
         return false;
     }

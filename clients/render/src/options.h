@@ -21,6 +21,7 @@ struct Options {
     std::string observer_out;        // PNG of the observer view of the last frame
     bool observer = false;           // second window with the observer view
     std::string gaze = "fixed:0.5,0.45";
+    std::string runtime_dir;         // --gaze/--head daemon: fovead's runtime folder; empty: libfovea's default
     std::string record;              // write the gaze used, in script format
     bool markers = true;             // green/red gaze markers on the subject view
     bool dof = true;

@@ -55,9 +55,9 @@ int run_viewer(const Options& o) {
     const Lens lens = scene_lens(o);
     DisplayErrorLog display_log;
     auto gaze = o.gaze == "daemon" ? make_daemon_gaze_source({o.predict_ms, o.display_error.empty() ? nullptr : &display_log,
-                                                              o.truth_stream})
+                                                              o.truth_stream, o.runtime_dir})
                                    : make_gaze_source(o.gaze);
-    auto head = make_head_source(o.head);
+    auto head = make_head_source(o.head, o.runtime_dir);
     std::unique_ptr<SelfView> self_view;
     if (!o.video.empty()) {
         if (o.scene != "room") throw std::runtime_error("--video: the self view stands in the room (use --scene room)");
