@@ -82,6 +82,8 @@ int cmd_record(const Args& a) {
     try {
         Client c(o.runtime_dir());
         sessions::Recorder rec(c, opt);
+        for (const std::string& s : rec.not_recorded())
+            std::fprintf(stderr, "fovea record: not recording %s: no XDF channel layout for it yet\n", s.c_str());
         std::fprintf(stderr, "fovea record: recording to %s (Ctrl-C stops)\n", opt.path.c_str());
         auto last_print = std::chrono::steady_clock::now();
         bool alive = true;

@@ -40,7 +40,10 @@ Outlets::Outlets(Client &client, const LibLsl &lib, OutletOptions opt) : client_
         auto o = std::make_unique<Outlet>();
         o->stream = {found->id, found->name, found->record_type, found->record_size};
         o->layout = sessions::layout_for(found->record_type);
-        if (!o->layout) throw std::runtime_error("stream \"" + name + "\" has a record type this version cannot send");
+        if (!o->layout)
+            throw std::runtime_error("stream \"" + name + "\" cannot be sent: this version has no channel layout for its "
+                                     "record type " + std::to_string(found->record_type) +
+                                     " (actuator state streams have none yet)");
         const xdf::StreamInfo meta = sessions::stream_info(o->stream, session, status, lib_.local_clock());
         o->source_id = meta.source_id;
         lsl_streaminfo info =

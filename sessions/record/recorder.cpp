@@ -53,8 +53,12 @@ Recorder::Recorder(Client &client, RecordOptions opt) : client_(client), opt_(st
     const auto all = client_.streams();
     std::vector<StreamSource> wanted;
     if (opt_.streams.empty()) {
-        for (const auto &s : all)
-            if (layout_for(s.record_type)) wanted.push_back({s.id, s.name, s.record_type, s.record_size});
+        for (const auto &s : all) {
+            if (layout_for(s.record_type))
+                wanted.push_back({s.id, s.name, s.record_type, s.record_size});
+            else
+                not_recorded_.push_back(std::string(s.name) + " (record type " + std::to_string(s.record_type) + ")");
+        }
     } else {
         for (const std::string &name : opt_.streams) {
             const fovea_stream_info *found = nullptr;
@@ -64,8 +68,9 @@ Recorder::Recorder(Client &client, RecordOptions opt) : client_(client), opt_(st
                 throw std::runtime_error("unknown stream \"" + name + "\" (this daemon has: " + known_streams(client_) +
                                          ")");
             if (!layout_for(found->record_type))
-                throw std::runtime_error("stream \"" + name + "\" has record type " +
-                                         std::to_string(found->record_type) + ", which this version cannot record");
+                throw std::runtime_error("stream \"" + name + "\" cannot be recorded: this version has no XDF channel "
+                                         "layout for its record type " + std::to_string(found->record_type) +
+                                         " (actuator state streams have none yet); leave it out");
             wanted.push_back({found->id, found->name, found->record_type, found->record_size});
         }
     }

@@ -62,6 +62,9 @@ class Recorder {
     // The last flush, footers, fdatasync, close. Throws on a disk error.
     void finish();
     RecordProgress progress() const;
+    // Streams an every-stream recording leaves out, as "NAME (record type N)":
+    // their record type has no XDF channel layout (actuator state, so far).
+    const std::vector<std::string> &not_recorded() const { return not_recorded_; }
     // Wall time of each write + fdatasync, ms (for `fovea bench sessions`).
     const std::vector<float> &flush_ms() const { return flush_ms_; }
 
@@ -78,6 +81,7 @@ class Recorder {
     std::vector<std::unique_ptr<Source>> sources_;
     std::chrono::steady_clock::time_point start_, last_flush_, last_offset_, last_boundary_;
     std::string disk_error_;
+    std::vector<std::string> not_recorded_;
     std::vector<float> flush_ms_; // one entry per flush (20 per second), never per sample
     bool finished_ = false;
 };

@@ -131,6 +131,34 @@ def test_unknown_stream_is_refused_and_nothing_is_written(fovead, runtime_dir, t
     assert not out.exists()
 
 
+ARM = """
+[[device]]
+name = "arm"
+driver = "synthetic_actuator"
+rate_hz = 100
+axes = [{name = "pitch", min = -20, max = 20, max_rate = 80}]
+"""
+
+
+def test_actuator_state_is_not_recorded_and_says_why(fovead, runtime_dir, tmp_path):
+    """actuator.state@NAME has no XDF channel layout yet: asked for by name it is refused before anything is
+    written, saying why; a recording of every stream leaves it out and says so."""
+    fovead(scripted_config(extra=ARM))
+    out = tmp_path / "a.xdf"
+    p = subprocess.run(record_cmd(runtime_dir, out, "gaze,actuator.state@arm"), capture_output=True, text=True,
+                       timeout=30)
+    assert p.returncode == 1
+    assert 'stream "actuator.state@arm" cannot be recorded: this version has no XDF channel layout' in p.stderr, \
+        p.stderr
+    assert not out.exists()
+    p = subprocess.run([str(FOVEA), "record", str(out), "--seconds", "0.5", "--runtime-dir", str(runtime_dir)],
+                       capture_output=True, text=True, timeout=30)
+    assert p.returncode == 0, p.stderr
+    assert "not recording actuator.state@arm (record type 16): no XDF channel layout" in p.stderr, p.stderr
+    names = set(load(out))
+    assert {"gaze", "gaze.filtered", "status"} <= names and "actuator.state@arm" not in names, names
+
+
 def test_a_full_disk_is_a_clear_error(fovead, runtime_dir):
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
