@@ -58,8 +58,8 @@ fuzz: bootstrap
 
 # The whole suite under ASan + UBSan, and the threaded tests under TSan, each
 # in its own build folder (docs/fuzzing.md). Undefined behaviour and data
-# races fail the run; tests/sanitizers/*.supp hold the only suppressions
-# (third-party code, each with its reason). ASAN_TESTS=REGEX / TSAN_TESTS=REGEX
+# races fail the run; tests/sanitizers/*.supp are where suppressions would go
+# (third-party code only, each with its reason); they hold none. ASAN_TESTS=REGEX / TSAN_TESTS=REGEX
 # pick a subset of ctest's tests (ASAN_TARGETS= the targets to build for it);
 # PYTEST=0 skips the Python half of test-asan.
 ASAN_DIR ?= build-asan
@@ -110,7 +110,9 @@ UBSAN_OPTIONS_RUN = print_stacktrace=1:halt_on_error=1:suppressions=$(abspath te
 LSAN_OPTIONS_RUN = suppressions=$(abspath tests/sanitizers/lsan.supp)
 TSAN_OPTIONS_RUN = halt_on_error=1:second_deadlock_stack=1:suppressions=$(abspath tests/sanitizers/tsan.supp)
 
-# Every benchmark, JSON on stdout (minutes; numbers go to docs/).
+# Every benchmark, JSON on stdout (minutes; numbers go to docs/): each
+# fovea-bench-NAME (tests/bench/make_bench.sh checks none is missing) and the
+# renderer's three.
 bench: build
 	$(BUILD_DIR)/bin/fovea bench latency --json
 	$(BUILD_DIR)/bin/fovea bench throughput --json
@@ -122,6 +124,8 @@ bench: build
 	$(BUILD_DIR)/bin/fovea bench events --json --data ../shared/data/andersson2017
 	$(BUILD_DIR)/bin/fovea bench predict --json --data ../shared/data/andersson2017
 	$(BUILD_DIR)/bin/fovea bench stability --json
+	$(BUILD_DIR)/bin/fovea bench sessions --json
+	$(BUILD_DIR)/bin/fovea bench seat --json
 	$(BUILD_DIR)/bin/fovea-view --headless --bench dof --json
 	$(BUILD_DIR)/bin/fovea-view --headless --bench lod --json
 	$(BUILD_DIR)/bin/fovea-view --headless --bench effects --json
