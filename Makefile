@@ -58,10 +58,11 @@ fuzz: bootstrap
 
 # The whole suite under ASan + UBSan, and the threaded tests under TSan, each
 # in its own build folder (docs/fuzzing.md). Undefined behaviour and data
-# races fail the run; tests/sanitizers/*.supp are where suppressions would go
-# (third-party code only, each with its reason); they hold none. ASAN_TESTS=REGEX / TSAN_TESTS=REGEX
-# pick a subset of ctest's tests (ASAN_TARGETS= the targets to build for it);
-# PYTEST=0 skips the Python half of test-asan.
+# races fail the run; tests/sanitizers/*.supp are where suppressions would
+# go (third-party code only, each with its reason): they hold none.
+# ASAN_TESTS=REGEX / TSAN_TESTS=REGEX pick a subset of ctest's tests
+# (ASAN_TARGETS= the targets to build for it); PYTEST=0 skips the Python
+# half of test-asan.
 ASAN_DIR ?= build-asan
 TSAN_DIR ?= build-tsan
 ASAN_TESTS ?=

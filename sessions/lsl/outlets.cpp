@@ -42,8 +42,7 @@ Outlets::Outlets(Client &client, const LibLsl &lib, OutletOptions opt) : client_
         o->layout = sessions::layout_for(found->record_type);
         if (!o->layout)
             throw std::runtime_error("stream \"" + name + "\" cannot be sent: this version has no channel layout for its "
-                                     "record type " + std::to_string(found->record_type) +
-                                     " (actuator state streams have none yet)");
+                                     "record type " + std::to_string(found->record_type));
         const xdf::StreamInfo meta = sessions::stream_info(o->stream, session, status, lib_.local_clock());
         o->source_id = meta.source_id;
         lsl_streaminfo info =

@@ -70,7 +70,7 @@ Recorder::Recorder(Client &client, RecordOptions opt) : client_(client), opt_(st
             if (!layout_for(found->record_type))
                 throw std::runtime_error("stream \"" + name + "\" cannot be recorded: this version has no XDF channel "
                                          "layout for its record type " + std::to_string(found->record_type) +
-                                         " (actuator state streams have none yet); leave it out");
+                                         "; leave it out");
             wanted.push_back({found->id, found->name, found->record_type, found->record_size});
         }
     }
