@@ -36,6 +36,12 @@ uint64_t leading_nonce(const uint8_t* body, size_t len) {
     if (len >= sizeof nonce) std::memcpy(&nonce, body, sizeof nonce);
     return nonce;
 }
+
+// The shortest SUBSCRIBE body of a minor: 1.0 the body alone, 1.1 and later
+// with the id list's count.
+size_t min_subscribe_body(uint8_t minor) {
+    return sizeof(fovea_subscribe_body) + (minor ? sizeof(fovea_subscribe_ext) : 0);
+}
 } // namespace
 
 UdpPublisher::UdpPublisher(const UdpConfig& cfg, Segment& seg, StageGraph& graph)
@@ -133,51 +139,61 @@ void UdpPublisher::on_datagram(const uint8_t* p, size_t n, const sockaddr_in& fr
         bad_.fetch_add(1);
         return;
     }
-    const uint8_t minor = std::min<uint8_t>(h.minor, FOVEA_PROTOCOL_MINOR); // answer in what both speak
+    // Answer in what both speak, never longer than the request.
+    const ReplyTo to{from, std::min<uint8_t>(h.minor, FOVEA_PROTOCOL_MINOR), n};
     const uint8_t* body = p + hsize;
     const size_t body_len = n - hsize;
     const bool local = UdpCookies::exempt(from);
     if (h.kind == FOVEA_DGRAM_SUBSCRIBE && local) {
-        on_subscribe(h, minor, body, body_len, from);
+        on_subscribe(h, to, body, body_len);
     } else if (h.kind == FOVEA_DGRAM_SUBSCRIBE) {
-        // From another host: prove the address first (§5.1). The challenge is
-        // no bigger than the request: nothing to amplify.
-        fovea_subscribe_body b{};
-        if (body_len >= sizeof b) std::memcpy(&b, body, sizeof b);
-        challenge(from, minor, b.client_nonce);
-    } else if (h.kind == FOVEA_DGRAM_SUBSCRIBE_COOKIE) {
-        if (!cookie_ok(body, body_len, from)) { // stale (older than its epochs) or forged: a fresh one
-            fovea_subscribe_body b{};
-            if (body_len >= sizeof(fovea_cookie_body) + sizeof b)
-                std::memcpy(&b, body + sizeof(fovea_cookie_body), sizeof b);
-            challenge(from, minor, b.client_nonce);
+        // From another host: prove the address first (§5.1). A body too short
+        // to be a subscribe is malformed, not challenged: the challenge is
+        // then no bigger than the request, nothing to amplify.
+        if (body_len < min_subscribe_body(h.minor)) {
+            bad_.fetch_add(1);
             return;
         }
-        on_subscribe(h, minor, body + sizeof(fovea_cookie_body), body_len - sizeof(fovea_cookie_body), from);
+        fovea_subscribe_body b;
+        std::memcpy(&b, body, sizeof b);
+        challenge(to, b.client_nonce);
+    } else if (h.kind == FOVEA_DGRAM_SUBSCRIBE_COOKIE) {
+        if (body_len < sizeof(fovea_cookie_body) + min_subscribe_body(h.minor)) {
+            bad_.fetch_add(1);
+            return;
+        }
+        const uint8_t* sub = body + sizeof(fovea_cookie_body);
+        const size_t sub_len = body_len - sizeof(fovea_cookie_body);
+        if (!cookie_ok(body, body_len, from)) { // stale (older than its epochs) or forged: a fresh one
+            fovea_subscribe_body b;
+            std::memcpy(&b, sub, sizeof b);
+            challenge(to, b.client_nonce);
+            return;
+        }
+        on_subscribe(h, to, sub, sub_len);
     } else if (h.kind == FOVEA_DGRAM_UNSUBSCRIBE) {
         if (local || cookie_ok(body, body_len, from)) unsubscribe(from);
         else bad_.fetch_add(1); // a forged unsubscribe kicks nobody
     } else if (h.kind == FOVEA_DGRAM_TIME_REQUEST) { // clock sync: answered at once (udp_time.h)
         const int64_t t1 = mono_ns();
-        answered(answer_time_request(sock_, h, body, body_len, from, seg_.header().generation, t1), time_replies_,
-                 from, minor, body, body_len);
+        answered(answer_time_request(sock_, h, body, body_len, from, seg_.header().generation, t1), time_replies_, to,
+                 body, body_len);
     } else if (h.kind == FOVEA_DGRAM_STREAMS_REQUEST) { // stream table: no larger than the request (udp_streams.h)
-        answered(answer_streams_request(sock_, h, body, body_len, n, from, seg_), streams_replies_, from, minor, body,
-                 body_len);
+        answered(answer_streams_request(sock_, h, body, body_len, n, from, seg_), streams_replies_, to, body, body_len);
     } else {
         bad_.fetch_add(1);
-        reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+        reply(to, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
     }
 }
 
-void UdpPublisher::answered(bool ok, std::atomic<uint64_t>& count, const sockaddr_in& from, uint8_t minor,
-                            const uint8_t* body, size_t len) {
+void UdpPublisher::answered(bool ok, std::atomic<uint64_t>& count, const ReplyTo& to, const uint8_t* body,
+                            size_t len) {
     if (ok) {
         count.fetch_add(1);
         return;
     }
     bad_.fetch_add(1);
-    reply(from, minor, FOVEA_DGRAM_ERROR, leading_nonce(body, len), 0, FOVEA_DGRAM_EBADREQUEST);
+    reply(to, FOVEA_DGRAM_ERROR, leading_nonce(body, len), 0, FOVEA_DGRAM_EBADREQUEST);
 }
 
 bool UdpPublisher::cookie_ok(const uint8_t* body, size_t len, const sockaddr_in& from) const {
@@ -195,37 +211,37 @@ fovea_dgram_header UdpPublisher::header(uint8_t minor, uint8_t kind) const {
     return h;
 }
 
-void UdpPublisher::challenge(const sockaddr_in& to, uint8_t minor, uint64_t nonce) {
+// Callers checked that the request is at least as long (min_subscribe_body).
+void UdpPublisher::challenge(const ReplyTo& to, uint64_t nonce) {
     struct {
         fovea_dgram_header h;
         fovea_challenge_body b;
     } m{};
-    m.h = header(minor, FOVEA_DGRAM_CHALLENGE);
+    m.h = header(to.minor, FOVEA_DGRAM_CHALLENGE);
     m.b.client_nonce = nonce;
-    m.b.cookie = cookies_.make(to, mono_ns());
+    m.b.cookie = cookies_.make(to.addr, mono_ns());
     m.b.valid_ms = uint32_t(UdpCookies::kEpochNs / 1'000'000);
-    sendto(sock_, &m, sizeof m, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    send_reply(to, &m, sizeof m);
     challenges_.fetch_add(1);
 }
 
-void UdpPublisher::on_subscribe(const fovea_dgram_header& h, uint8_t minor, const uint8_t* body, size_t len,
-                                const sockaddr_in& from) {
+void UdpPublisher::on_subscribe(const fovea_dgram_header& h, const ReplyTo& to, const uint8_t* body, size_t len) {
     fovea_subscribe_body b;
     // 1.0: exactly the body; 1.1 and later: the body, then the id list.
-    if (minor == 0 ? len != sizeof b : len < sizeof b) {
+    if (to.minor == 0 ? len != sizeof b : len < sizeof b) {
         bad_.fetch_add(1);
-        reply(from, minor, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
+        reply(to, FOVEA_DGRAM_ERROR, 0, 0, FOVEA_DGRAM_EBADREQUEST);
         return;
     }
     std::memcpy(&b, body, sizeof b);
     Request req = parse_streams(h, b, body + sizeof b, len - sizeof b);
-    req.minor = minor;
+    req.minor = to.minor;
     if (req.status != FOVEA_DGRAM_OK) {
         if (req.status == FOVEA_DGRAM_EBADREQUEST) bad_.fetch_add(1);
-        reply(from, minor, FOVEA_DGRAM_ERROR, b.client_nonce, 0, req.status);
+        reply(to, FOVEA_DGRAM_ERROR, b.client_nonce, 0, req.status);
         return;
     }
-    subscribe(req, b, from);
+    subscribe(req, b, to);
 }
 
 // A 1.0 subscriber names classic streams by mask only (a 1.0 client could not
@@ -276,7 +292,8 @@ UdpPublisher::Request UdpPublisher::parse_streams(const fovea_dgram_header& h, c
     return req;
 }
 
-void UdpPublisher::subscribe(const Request& req, const fovea_subscribe_body& b, const sockaddr_in& from) {
+void UdpPublisher::subscribe(const Request& req, const fovea_subscribe_body& b, const ReplyTo& to) {
+    const sockaddr_in& from = to.addr;
     Subscriber* sub = nullptr;
     for (auto& s : subs_)
         if (s.used && same_addr(s.addr, from)) sub = &s;
@@ -287,7 +304,7 @@ void UdpPublisher::subscribe(const Request& req, const fovea_subscribe_body& b, 
                 break;
             }
         if (!sub) {
-            reply(from, req.minor, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_ETOOMANY);
+            reply(to, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_ETOOMANY);
             return;
         }
         sub->used = true;
@@ -305,7 +322,7 @@ void UdpPublisher::subscribe(const Request& req, const fovea_subscribe_body& b, 
     sub->max_rate_hz = b.max_rate_hz;
     sub->batch = std::max<uint32_t>(1, b.batch);
     set_subscriber(sub, req.wants);
-    reply(from, req.minor, FOVEA_DGRAM_ACK, b.client_nonce, lease, FOVEA_DGRAM_OK);
+    reply(to, FOVEA_DGRAM_ACK, b.client_nonce, lease, FOVEA_DGRAM_OK);
 }
 
 void UdpPublisher::unsubscribe(const sockaddr_in& from) {
@@ -343,17 +360,21 @@ void UdpPublisher::set_subscriber(Subscriber* sub, const std::vector<bool>& want
     }
 }
 
-void UdpPublisher::reply(const sockaddr_in& to, uint8_t minor, uint8_t kind, uint64_t nonce, uint32_t lease,
-                         uint32_t status) {
+void UdpPublisher::reply(const ReplyTo& to, uint8_t kind, uint64_t nonce, uint32_t lease, uint32_t status) {
     struct {
         fovea_dgram_header h;
         fovea_ack_body b;
     } m{};
-    m.h = header(minor, kind);
+    m.h = header(to.minor, kind);
     m.b.client_nonce = nonce;
     m.b.lease_ms = lease;
     m.b.status = status;
-    sendto(sock_, &m, sizeof m, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    send_reply(to, &m, sizeof m);
+}
+
+void UdpPublisher::send_reply(const ReplyTo& to, const void* m, size_t len) {
+    if (len > to.request_len) return; // a short malformed request: counted bad, never answered
+    sendto(sock_, m, len, 0, reinterpret_cast<const sockaddr*>(&to.addr), sizeof to.addr);
 }
 
 void UdpPublisher::drain_streams(int64_t now) {

@@ -51,6 +51,14 @@ private:
         std::vector<bool> wants;    // by stream id (sized once, at construction)
         std::vector<PerStream> s;   // by stream id (sized once, at construction)
     };
+    // Where a reply goes, in which minor, and how long the datagram that
+    // prompted it was: no reply is ever longer (protocol.md §5), so a forged
+    // source cannot make this daemon amplify toward a victim.
+    struct ReplyTo {
+        sockaddr_in addr;
+        uint8_t minor;
+        size_t request_len;
+    };
     // A SUBSCRIBE, decoded: which streams, in which minor.
     struct Request {
         std::vector<bool> wants;
@@ -62,21 +70,22 @@ private:
     void on_datagram(const uint8_t* p, size_t n, const sockaddr_in& from);
     // A SUBSCRIBE body (kind 2, or kind 7 after its cookie) from a source
     // entitled to it.
-    void on_subscribe(const fovea_dgram_header& h, uint8_t minor, const uint8_t* body, size_t len,
-                      const sockaddr_in& from);
+    void on_subscribe(const fovea_dgram_header& h, const ReplyTo& to, const uint8_t* body, size_t len);
     // A stateless request (time, streams) answered (ok: counted in count) or
     // refused as malformed: counted bad, an ERROR with the request's nonce.
-    void answered(bool ok, std::atomic<uint64_t>& count, const sockaddr_in& from, uint8_t minor, const uint8_t* body,
-                  size_t len);
+    void answered(bool ok, std::atomic<uint64_t>& count, const ReplyTo& to, const uint8_t* body, size_t len);
     // Kind 7's cookie, or a remote UNSUBSCRIBE's: true if from's own.
     bool cookie_ok(const uint8_t* body, size_t len, const sockaddr_in& from) const;
     fovea_dgram_header header(uint8_t minor, uint8_t kind) const;
-    void challenge(const sockaddr_in& to, uint8_t minor, uint64_t nonce);
+    void challenge(const ReplyTo& to, uint64_t nonce);
     Request parse_streams(const fovea_dgram_header& h, const fovea_subscribe_body& b, const uint8_t* rest,
                           size_t rest_len) const;
-    void subscribe(const Request& req, const fovea_subscribe_body& b, const sockaddr_in& from);
+    void subscribe(const Request& req, const fovea_subscribe_body& b, const ReplyTo& to);
     void unsubscribe(const sockaddr_in& from);
-    void reply(const sockaddr_in& to, uint8_t minor, uint8_t kind, uint64_t nonce, uint32_t lease, uint32_t status);
+    void reply(const ReplyTo& to, uint8_t kind, uint64_t nonce, uint32_t lease, uint32_t status);
+    // Sends m unless it is longer than the request; every caller whose reply
+    // can be too long has counted that request bad already.
+    void send_reply(const ReplyTo& to, const void* m, size_t len);
     void drain_streams(int64_t now);
     void offer(Subscriber& sub, uint32_t stream, const uint8_t* rec, uint32_t size, uint64_t seq, int64_t now);
     void flush(Subscriber& sub, uint32_t stream);

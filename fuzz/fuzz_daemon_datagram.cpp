@@ -3,8 +3,8 @@
 // socket of a running fovead's lab network. The input is one datagram; then
 // an UNSUBSCRIBE clears what it may have set up, and a probe SUBSCRIBE (no
 // streams, a random nonce) must be answered: the daemon kept serving and
-// handled the datagrams in order. A reply to a stateless request (time,
-// streams) is never longer than the input: nothing amplifies.
+// handled the datagrams in order. No reply to the input, of any kind, is
+// longer than the input: nothing amplifies (protocol §5).
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/random.h>
@@ -59,17 +59,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         ssize_t n = fuzz::recv_retry(fd, buf, sizeof buf, 0);
         FUZZ_CHECK(n >= 0); // timeout: the daemon stopped answering
         fovea_dgram_header r;
-        if (size_t(n) < sizeof r + sizeof(fovea_ack_body)) continue;
+        if (size_t(n) < sizeof r) continue;
         std::memcpy(&r, buf, sizeof r);
-        if (r.kind == FOVEA_DGRAM_TIME_REPLY || r.kind == FOVEA_DGRAM_STREAMS_REPLY) FUZZ_CHECK(size_t(n) <= size);
-        if (r.kind != FOVEA_DGRAM_ERROR) continue;
-        fovea_ack_body a;
+        fovea_ack_body a{};
         const size_t hs = fovea_dgram_header_size(&r);
-        if (hs + sizeof a > size_t(n)) continue;
-        std::memcpy(&a, buf + hs, sizeof a);
-        if (a.client_nonce == nonce) {
+        if (hs + sizeof a <= size_t(n)) std::memcpy(&a, buf + hs, sizeof a);
+        if (r.kind == FOVEA_DGRAM_ERROR && a.client_nonce == nonce) { // the probe's answer
             FUZZ_CHECK(a.status == FOVEA_DGRAM_EBADSTREAM);
             return 0;
         }
+        // Anything else but data answers the input: never longer than it.
+        if (r.kind != FOVEA_DGRAM_DATA) FUZZ_CHECK(size_t(n) <= size);
     }
 }

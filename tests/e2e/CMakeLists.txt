@@ -5,8 +5,9 @@ fovea_gtest(test_e2e SOURCES test_access.cpp test_calibration.cpp test_commands.
   LIBS fovea::cpp fovea::foundation fovea_test_support fmt::fmt)
 add_dependencies(test_e2e fovead fovea-test-c-reader fovea_cli)
 
-# UDP return-routability from off the host (issue 11).
-fovea_gtest(test_e2e_udp_cookie SOURCES test_udp_cookie.cpp LIBS fovea::cpp fovea_test_support fmt::fmt)
+# UDP from off the host: return-routability (issue 11) and no reply longer
+# than its request.
+fovea_gtest(test_e2e_udp_cookie SOURCES test_udp_cookie.cpp test_udp_reply_size.cpp LIBS fovea::cpp fovea_test_support fmt::fmt)
 add_dependencies(test_e2e_udp_cookie fovead)
 
 # The motion seat's envelope, lease and watchdog through a real fovead.

@@ -4,47 +4,16 @@
 // entry for an address that never answered.
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <string>
 
 #include "daemon_process.h"
 #include "fovea/fovea.h"
+#include "lan.h"
 #include "scripted.h"
 
 using namespace fovea::test;
 
 namespace {
-
-// This host's address on a non-loopback interface ("" if none): the source a
-// lab PC's datagrams would have.
-std::string lan_address() {
-    int s = socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in probe{};
-    probe.sin_family = AF_INET;
-    probe.sin_port = htons(9);
-    inet_pton(AF_INET, "192.0.2.1", &probe.sin_addr);
-    std::string out;
-    if (connect(s, reinterpret_cast<sockaddr*>(&probe), sizeof probe) == 0) {
-        sockaddr_in me{};
-        socklen_t len = sizeof me;
-        getsockname(s, reinterpret_cast<sockaddr*>(&me), &len);
-        char buf[INET_ADDRSTRLEN];
-        inet_ntop(AF_INET, &me.sin_addr, buf, sizeof buf);
-        if ((ntohl(me.sin_addr.s_addr) >> 24) != 127) out = buf;
-    }
-    close(s);
-    return out;
-}
-
-// A daemon bound to every address, as a lab's is for its other hosts.
-std::string bound_to_all(std::string cfg) {
-    cfg.replace(cfg.find("port = 0"), 8, "port = 0\nbind = \"0.0.0.0\"");
-    return cfg;
-}
 
 fovea_udp_config from_lan(const std::string& lan, int port) {
     fovea_udp_config c{};
