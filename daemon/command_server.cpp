@@ -1,5 +1,6 @@
 #include "command_server.h"
 
+#include <poll.h>
 #include <sys/epoll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -32,6 +33,16 @@ fovea_command_reply malformed(uint64_t client_seq, const std::string& why) {
     return r;
 }
 constexpr size_t kHeaderBytes = offsetof(fovea_command, device); // magic .. client_seq
+
+// A read of 0 bytes on a seqpacket socket is an empty packet or the end of
+// the connection: it ended only if the peer shut its side down and nothing
+// more is queued (a peek then reads 0 too).
+bool at_end(int fd) {
+    pollfd p{fd, POLLRDHUP, 0};
+    if (poll(&p, 1, 0) <= 0 || !(p.revents & (POLLRDHUP | POLLHUP | POLLERR))) return false;
+    char c;
+    return recv(fd, &c, 1, MSG_PEEK | MSG_DONTWAIT) <= 0;
+}
 constexpr uint32_t kReadEvents = EPOLLIN | EPOLLRDHUP;
 // While a reply waits: only writability (EPOLLHUP and EPOLLERR come anyway).
 // Not EPOLLRDHUP: a peer that shut down its side and reads nothing would
@@ -167,7 +178,7 @@ void CommandServer::on_packet(int fd) {
         ssize_t n = recv(fd, buf, sizeof buf, MSG_TRUNC);
         if (n < 0 && errno == EINTR) continue;
         if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return;
-        if (n <= 0) {
+        if (n < 0 || (n == 0 && at_end(fd))) {
             drop(fd);
             return;
         }

@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     auto& d = fuzz::DaemonHarness::get();
     static int fd = d.connect_unix(FOVEA_COMMAND_SOCKET, SOCK_SEQPACKET);
     FUZZ_CHECK(fd >= 0);
-    if (size == 0 || size > 4096) return 0; // an empty packet reads as EOF on SEQPACKET
+    if (size > 4096) return 0; // an empty packet is refused like any short one
     FUZZ_CHECK(fuzz::send_retry(fd, data, size, 0) == ssize_t(size));
     fovea_command_reply r;
     ssize_t n = fuzz::recv_retry(fd, &r, sizeof r, 0);

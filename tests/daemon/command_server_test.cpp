@@ -175,6 +175,11 @@ protected:
         if (send(fd, &c, sizeof c, MSG_NOSIGNAL) != ssize_t(sizeof c)) return std::nullopt;
         return read_reply(fd);
     }
+    bool eventually_no_sessions() {
+        const int64_t end = fovea::mono_ns() + 5'000'000'000;
+        while (server_->sessions() != 0 && fovea::mono_ns() < end) loop_.run_once(5);
+        return server_->sessions() == 0;
+    }
     bool at_eof(int fd) {
         spin();
         pollfd p{fd, POLLIN, 0};
@@ -313,3 +318,36 @@ TEST_F(CommandServerTest, A250HzStreamIsServedNextToIdleAndStalledConnectionsOfI
 }
 
 } // namespace
+
+// Before: a packet of 0 bytes read as end of file; the connection closed with
+// no reply, and with it the client's control of its actuators.
+TEST_F(CommandServerTest, AnEmptyPacketIsRefusedNamingWhatWasWrongAndTheConnectionStays) {
+    int fd = connect_one();
+    ASSERT_EQ(send(fd, "", 0, MSG_NOSIGNAL), 0) << std::strerror(errno);
+    auto r = read_reply(fd);
+    ASSERT_TRUE(r) << "no reply to an empty packet";
+    EXPECT_EQ(r->status, uint32_t(FOVEA_CMD_REFUSED));
+    EXPECT_EQ(r->error, uint32_t(FOVEA_CMD_EMALFORMED));
+    EXPECT_STREQ(r->reason, "command of 0 bytes is shorter than its 24-byte header");
+    auto next = round_trip(fd, 7);
+    ASSERT_TRUE(next) << "the connection was closed";
+    EXPECT_EQ(next->client_seq, 7u);
+    EXPECT_EQ(server_->sessions(), 1u);
+}
+
+// The end of a connection is still one: closed after an empty packet, or
+// shut down for writing after its last command, which is answered first.
+TEST_F(CommandServerTest, AClosedConnectionEndsItsSessionAfterItsLastCommand) {
+    int fd = connect_one();
+    ASSERT_EQ(send(fd, "", 0, MSG_NOSIGNAL), 0);
+    close_fd(fd);
+    EXPECT_TRUE(eventually_no_sessions());
+    fd = connect_one();
+    fovea_command c = set_target(3);
+    ASSERT_EQ(send(fd, &c, sizeof c, MSG_NOSIGNAL), ssize_t(sizeof c));
+    ASSERT_EQ(shutdown(fd, SHUT_WR), 0);
+    auto r = read_reply(fd);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->client_seq, 3u);
+    EXPECT_TRUE(eventually_no_sessions());
+}
