@@ -40,6 +40,7 @@ add_library(fovead_core STATIC
   graph/predict_node.cpp
   graph/seat_attitude.cpp
   graph/stage_graph.cpp
+  request_fields.cpp
   runtime_dir.cpp
   seat/seat_service.cpp
   segment.cpp

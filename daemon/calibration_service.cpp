@@ -6,6 +6,7 @@
 
 #include "fovea_ring.h"
 #include "graph/stage_params.h"
+#include "request_fields.h"
 #include "segment.h"
 
 namespace fovea {
@@ -68,11 +69,11 @@ using nlohmann::json;
 
 json error(std::string m) { return {{"ok", false}, {"error", std::move(m)}}; }
 
-double number(const json& req, const char* key) {
-    if (!req.contains(key) || !req[key].is_number()) throw std::invalid_argument(fmt::format("\"{}\" must be a number", key));
-    double v = req[key].get<double>();
-    if (!std::isfinite(v)) throw std::invalid_argument(fmt::format("\"{}\" must be finite", key));
-    return v;
+// "host" (CLOCK_MONOTONIC) or "device": the clock a window's times are on.
+bool on_device_clock(const json& req) {
+    const std::string clock = fields::text(req, "clock", "host");
+    if (clock != "host" && clock != "device") throw fields::BadField("\"clock\" must be \"host\" or \"device\"");
+    return clock == "device";
 }
 
 constexpr size_t kMinSamples = 10;
@@ -97,9 +98,9 @@ std::vector<fovea_gaze_sample> CalibrationService::window(int64_t from, int64_t 
 }
 
 json CalibrationService::add(Session& s, const json& req, bool calibration) {
-    const double x = number(req, "x"), y = number(req, "y");
-    const int64_t from = int64_t(number(req, "from_ns")), to = int64_t(number(req, "to_ns"));
-    const bool device_clock = req.value("clock", "host") == "device";
+    const double x = fields::number(req, "x"), y = fields::number(req, "y");
+    const int64_t from = fields::nanoseconds(req, "from_ns"), to = fields::nanoseconds(req, "to_ns");
+    const bool device_clock = on_device_clock(req);
     if (to <= from) return error("\"to_ns\" must be after \"from_ns\"");
     auto samples = window(from, to, device_clock);
     if (samples.empty())
@@ -181,12 +182,13 @@ json CalibrationService::compute_validation(Session& s) {
 
 json CalibrationService::handle(int fd, const json& req) {
     const bool calibration = req["cmd"] == "calibrate";
-    const std::string action = req.value("action", "");
     Session& s = sessions_[fd];
+    std::string action; // not a string: answered with the list of actions below
+    if (req.contains("action") && req["action"].is_string()) action = req["action"].get<std::string>();
     try {
         if (action == "add") return add(s, req, calibration);
         if (action == "compute")
-            return calibration ? compute_calibration(s, req.value("apply", false)) : compute_validation(s);
+            return calibration ? compute_calibration(s, fields::flag(req, "apply", false)) : compute_validation(s);
         if (action == "reset") {
             s = Session{};
             return {{"ok", true}};

@@ -7,6 +7,7 @@
 
 #include "foundation/clock.h"
 #include "log.h"
+#include "request_fields.h"
 #include "seat/seat_link.h"
 #include "seat/seat_service.h"
 
@@ -171,6 +172,14 @@ fovea_command_reply CommandRouter::execute(const fovea_command& c, const Peer& p
 }
 
 nlohmann::json CommandRouter::actuator_json(const nlohmann::json& req, const Peer& peer, uint64_t session) {
+    try {
+        return actuator_fields(req, peer, session);
+    } catch (const fields::BadField& e) {
+        return error(e.what());
+    }
+}
+
+nlohmann::json CommandRouter::actuator_fields(const nlohmann::json& req, const Peer& peer, uint64_t session) {
     fovea_command c{};
     c.magic = FOVEA_CMD_MAGIC;
     c.version = FOVEA_CMD_VERSION;
@@ -205,17 +214,10 @@ nlohmann::json CommandRouter::actuator_json(const nlohmann::json& req, const Pee
         }
         return "";
     };
-    auto number = [&](const char* key, double& out) -> std::string {
-        if (!req.contains(key)) return "";
-        if (!req[key].is_number()) return fmt::format("\"{}\" must be a number", key);
-        out = req[key].get<double>();
-        return "";
-    };
     if (c.op == FOVEA_CMD_BURST) {
-        std::string bad = numbers("target", 2, c.target, true);
-        if (bad.empty()) bad = number("peak_accel", c.target[2]);
-        if (bad.empty()) bad = number("duration", c.target[3]);
-        if (!bad.empty()) return error(bad);
+        if (std::string bad = numbers("target", 2, c.target, true); !bad.empty()) return error(bad);
+        c.target[2] = fields::optional_number(req, "peak_accel").value_or(0);
+        c.target[3] = fields::optional_number(req, "duration").value_or(0);
         c.axis_count = 4;
     } else if (c.op == FOVEA_CMD_CUE) {
         std::string bad = numbers("specific_force", 3, c.target, true);
@@ -233,7 +235,7 @@ nlohmann::json CommandRouter::actuator_json(const nlohmann::json& req, const Pee
         }
         c.axis_count = uint32_t(t.size());
     }
-    if (req.contains("client_seq") && req["client_seq"].is_number_unsigned()) c.client_seq = req["client_seq"];
+    c.client_seq = fields::count(req, "client_seq", 0);
     fovea_command_reply r = execute(c, peer, session);
     nlohmann::json out{{"ok", r.status != FOVEA_CMD_REFUSED}, {"status", command_status_name(r.status)}};
     if (r.status == FOVEA_CMD_REFUSED) {
@@ -250,13 +252,20 @@ nlohmann::json CommandRouter::actuator_json(const nlohmann::json& req, const Pee
 }
 
 nlohmann::json CommandRouter::text_json(const nlohmann::json& req) {
-    const std::string name = req.contains("name") && req["name"].is_string() ? req["name"].get<std::string>() : "";
+    try {
+        return text_fields(req);
+    } catch (const fields::BadField& e) {
+        return error(e.what());
+    }
+}
+
+nlohmann::json CommandRouter::text_fields(const nlohmann::json& req) {
+    const std::string name = fields::text(req, "name", "");
     DeviceRunner* dev = find(name);
     if (!dev) return error(fmt::format("no device named \"{}\"", name));
     if (!dev->declared().text_commands) return error(fmt::format("device \"{}\" has no command channel", name));
     if (req.contains("send")) {
-        if (!req["send"].is_string()) return error("\"send\" must be a string");
-        std::string line = req["send"];
+        std::string line = fields::text(req, "send", "");
         DeviceCommand c;
         if (line.empty() || line.size() >= sizeof c.text - 1 || line.size() > 1024 ||
             line.find_first_of("\r\n") != std::string::npos || line.find('\0') != std::string::npos)

@@ -56,6 +56,9 @@ private:
         int64_t last_ns; // its last command
     };
     DeviceRunner* find(std::string_view name) const;
+    // actuator_json and text_json, throwing fields::BadField for a bad field.
+    nlohmann::json actuator_fields(const nlohmann::json& req, const Peer& peer, uint64_t session);
+    nlohmann::json text_fields(const nlohmann::json& req);
     static fovea_command_reply refuse(const fovea_command& c, uint32_t error, std::string reason);
 
     std::vector<std::unique_ptr<DeviceRunner>>& devices_;

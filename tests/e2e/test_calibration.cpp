@@ -120,6 +120,23 @@ TEST(Calibration, BadRequestsAreRefusedWithReasons) {
     err({{"cmd", "calibrate"}, {"action", "add"}, {"x", 0.5}, {"y", 0.5}, {"from_ns", 10}, {"to_ns", 5}}, "after");
     err({{"cmd", "calibrate"}, {"action", "add"}, {"x", 0.5}, {"y", 0.5}, {"from_ns", 1}, {"to_ns", 2}}, "no samples");
     err({{"cmd", "calibrate"}, {"action", "compute"}}, "no eye could be calibrated");
+    // Every field of the wrong type or range names its key and what it must
+    // be (before: a JSON library message naming no key; 1e300 cast to
+    // INT64_MIN and a false "must be after").
+    const nlohmann::json add = {{"cmd", "calibrate"}, {"action", "add"}, {"x", 0.5}, {"y", 0.5}, {"from_ns", 1}, {"to_ns", 2}};
+    auto with = [&](const char* key, nlohmann::json v) {
+        nlohmann::json r = add;
+        r[key] = std::move(v);
+        return r;
+    };
+    err(with("from_ns", 1e300), "\"from_ns\" must be a time in nanoseconds within +-9.2e18");
+    err(with("to_ns", -1e19), "\"to_ns\" must be a time in nanoseconds within +-9.2e18");
+    err(with("x", "middle"), "\"x\" must be a number");
+    err(with("clock", 3), "\"clock\" must be a string");
+    err(with("clock", "wall"), "\"clock\" must be \"host\" or \"device\"");
+    err({{"cmd", "calibrate"}, {"action", "compute"}, {"apply", "yes"}}, "\"apply\" must be true or false");
+    err({{"cmd", "calibrate"}, {"action", 7}}, "\"action\" must be add, compute, reset, clear or status");
+    err({{"cmd", "validate"}, {"action", true}}, "\"action\" must be add, compute, reset");
     err({{"cmd", "validate"}, {"action", "compute"}}, "no validation targets");
     EXPECT_EQ(ctl.request({{"cmd", "ping"}})["ok"], true);
 }

@@ -240,6 +240,14 @@ TEST(Commands, BadCommandsGetAClearAnswerAndChangeNothing) {
         {{{"cmd", "actuator"}, {"device", "arm"}}, "", "\"op\" must be one of"},
         {{{"cmd", "device"}, {"name", "arm"}, {"send", "HELLO"}}, "", "has no command channel"},
         {{{"cmd", "device"}, {"name", "ghost"}, {"send", "HELLO"}}, "", "no device named \"ghost\""},
+        // A field of the wrong type names its key and what it must be.
+        {{{"cmd", "actuator"}, {"device", "arm"}, {"op", "stop"}, {"client_seq", "x"}}, "",
+         "\"client_seq\" must be a whole number >= 0"},
+        {{{"cmd", "actuator"}, {"device", "arm"}, {"op", "stop"}, {"client_seq", -1}}, "",
+         "\"client_seq\" must be a whole number >= 0"},
+        {{{"cmd", "actuator"}, {"device", "arm"}, {"op", "burst"}, {"target", {1, 1}}, {"peak_accel", "fast"}}, "",
+         "\"peak_accel\" must be a number"},
+        {{{"cmd", "device"}, {"name", 5}, {"send", "HELLO"}}, "", "\"name\" must be a string"},
         {{{"cmd", "subscribe"}, {"streams", {"gaze@ghost"}}}, "", "unknown stream \"gaze@ghost\""},
         {{{"cmd", "subscribe"}, {"streams", {99}}}, "", "bad stream 99"},
     };
