@@ -135,6 +135,7 @@ fovea_command_reply CommandRouter::execute(const fovea_command& c, const Peer& p
     // that hangs open must not hold the actuator for ever.
     const int64_t now = mono_ns();
     auto owner = owners_.find(name);
+    bool lapsed = false;
     if (c.op != FOVEA_CMD_STOP && owner != owners_.end() && owner->second.session != session) {
         if (idle_ns_ <= 0 || now - owner->second.last_ns < idle_ns_)
             return refuse(c, FOVEA_CMD_EBUSY,
@@ -142,10 +143,7 @@ fovea_command_reply CommandRouter::execute(const fovea_command& c, const Peer& p
                                                      "frees it", name, owner->second.who, double(idle_ns_) / 1e9)
                                        : fmt::format("\"{}\" is controlled by another connection ({}) until it "
                                                      "releases or disconnects", name, owner->second.who));
-        log_info("actuator {}: control by {} lapsed after {:.1f} s without a command", name, owner->second.who,
-                 double(now - owner->second.last_ns) / 1e9);
-        owners_.erase(owner);
-        owner = owners_.end();
+        lapsed = true; // taken over only once this command is queued: a refused one changes nothing
     }
     if (!dev->streaming())
         return refuse(c, FOVEA_CMD_EDEVICE, fmt::format("device \"{}\" is not streaming: {} not sent", name, op));
@@ -155,6 +153,12 @@ fovea_command_reply CommandRouter::execute(const fovea_command& c, const Peer& p
     if (!dev->submit(cmd)) {
         dev->unuse_command_seq();
         return refuse(c, FOVEA_CMD_EQUEUE, fmt::format("device \"{}\" is not taking commands (queue full)", name));
+    }
+    if (lapsed) {
+        log_info("actuator {}: control by {} lapsed after {:.1f} s without a command", name, owner->second.who,
+                 double(now - owner->second.last_ns) / 1e9);
+        owners_.erase(owner);
+        owner = owners_.end();
     }
     if (c.op == FOVEA_CMD_SET_TARGET || c.op == FOVEA_CMD_NEUTRAL) {
         if (owner == owners_.end()) owners_.emplace(name, Owner{session, peer.describe(), now});

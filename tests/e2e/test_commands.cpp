@@ -192,6 +192,55 @@ TEST(Commands, ASilentControllerLapses) {
     EXPECT_NE(r.d.log().find("control by uid"), std::string::npos) << "the lapse is logged: " << r.d.log();
 }
 
+// A refused command changes nothing, not even who controls the actuator
+// (before: a command refused after its controller lapsed still dropped that
+// controller, and logged the lapse). At 1 Hz the actuator takes its queued
+// commands once a second, so stops from anyone fill its 16-entry queue and
+// the next command is refused queue_full; only a command that is queued
+// takes a lapsed controller's place.
+TEST(Commands, ARefusedCommandLeavesALapsedControllerInPlace) {
+    std::string cfg = std::string("[daemon]\ncontroller_idle_s = 0.3\n\n") + kConfig;
+    cfg.replace(cfg.find("rate_hz = 500"), 13, "rate_hz = 1");
+    Rig r(cfg);
+    ASSERT_TRUE(r.up && r.has_state);
+    Control a(r.d.runtime()), b(r.d.runtime());
+    auto lapses = [&] {
+        const std::string log = r.d.log();
+        size_t n = 0;
+        for (size_t at = log.find("lapsed after"); at != std::string::npos; at = log.find("lapsed after", at + 1)) ++n;
+        return n;
+    };
+    auto stop = [](Control& c) { return c.request({{"cmd", "actuator"}, {"device", "arm"}, {"op", "stop"}}); };
+    Control* owner = &a;
+    Control* other = &b;
+    ASSERT_EQ(set_target(*owner, {5, 0})["status"], "accepted");
+    nlohmann::json refused;
+    // A drain can fall between the queue filling and the command (rarely):
+    // then that command took control as it may, and the two swap roles.
+    for (int round = 0; round < 5 && refused.is_null(); ++round) {
+        std::this_thread::sleep_for(400ms); // the owner says nothing past controller_idle_s
+        const size_t before = lapses();
+        bool full = false;
+        for (int i = 0; i < 100 && !full; ++i) full = stop(*other)["code"] == "queue_full";
+        ASSERT_TRUE(full) << "the 1 Hz actuator's queue never filled";
+        auto rep = set_target(*other, {-5, 0});
+        if (rep["status"] == "accepted") {
+            std::swap(owner, other);
+            continue;
+        }
+        ASSERT_EQ(rep["code"], "queue_full") << rep.dump();
+        EXPECT_EQ(lapses(), before) << "the refused command took the lapsed controller's place: " << r.d.log();
+        refused = rep;
+    }
+    ASSERT_FALSE(refused.is_null()) << "every round's queue drained before its command";
+    // Once the queue drains, the next command is queued and takes over.
+    const size_t before = lapses();
+    nlohmann::json taken;
+    EXPECT_TRUE(eventually([&] { return (taken = set_target(*other, {-5, 0}))["status"] == "accepted"; }))
+        << taken.dump();
+    EXPECT_EQ(lapses(), before + 1) << "the lapsed controller was still in place until now";
+}
+
 TEST(Commands, BinaryPathAcceptsClampsAndRefuses) {
     Rig r;
     ASSERT_TRUE(r.up && r.has_state);
