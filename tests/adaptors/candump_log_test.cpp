@@ -4,10 +4,14 @@
 // T/R suffix) parse; malformed lines are refused naming the line and why.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "canopen/candump_log.h"
 #include "foundation/clock.h"
@@ -27,6 +31,47 @@ CanFrame frame(uint32_t id, std::initializer_list<uint8_t> d) {
     for (uint8_t b : d) f.data[f.len++] = b;
     return f;
 }
+
+// A "log" that is one endless line, served through a FIFO: a writer thread
+// sends `start`, then filler until the reader closes its end (or `cap`
+// bytes went out). Returns how many bytes the reader took, at most.
+class EndlessLine {
+public:
+    EndlessLine(const std::string& start, size_t cap) : path_(temp("fifo")) {
+        std::filesystem::remove(path_);
+        if (mkfifo(path_.c_str(), 0600) != 0) throw std::runtime_error("mkfifo " + path_);
+        writer_ = std::thread([this, start, cap] {
+            sigset_t pipe; // EPIPE, not the signal, when the reader is gone
+            sigemptyset(&pipe);
+            sigaddset(&pipe, SIGPIPE);
+            pthread_sigmask(SIG_BLOCK, &pipe, nullptr);
+            const int fd = open(path_.c_str(), O_WRONLY); // blocks until the reader opens
+            if (fd < 0) return;
+            const std::string filler(64 << 10, 'a');
+            written_ = size_t(std::max<ssize_t>(0, write(fd, start.data(), start.size())));
+            while (written_ < cap) {
+                const ssize_t n = write(fd, filler.data(), filler.size());
+                if (n <= 0) break;
+                written_ += size_t(n);
+            }
+            close(fd);
+        });
+    }
+    ~EndlessLine() {
+        if (writer_.joinable()) writer_.join();
+        std::filesystem::remove(path_);
+    }
+    const std::string& path() const { return path_; }
+    size_t written() {
+        writer_.join();
+        return written_;
+    }
+
+private:
+    std::string path_;
+    std::thread writer_;
+    size_t written_ = 0;
+};
 
 } // namespace
 
@@ -129,5 +174,34 @@ TEST(CandumpLog, RefusesMalformedLinesSayingWhy) {
     } catch (const std::runtime_error& x) {
         EXPECT_NE(std::string(x.what()).find(p + ":2: bad hex in the data"), std::string::npos) << x.what();
     }
+    std::filesystem::remove(p);
+}
+
+// Before: std::getline took a whole line before its length was checked (a
+// 300 MiB line: 529 MB peak in fovea-sim). Now the reader stops at the 1 MiB
+// bound, naming file and line; 64 MiB are on offer, little is taken.
+TEST(CandumpLog, AnEndlessLineIsRefusedAtTheBoundWhileReading) {
+    constexpr size_t kOffered = size_t(64) << 20, kTaken = size_t(8) << 20;
+    {
+        EndlessLine f("# Transport: can\n(", kOffered);
+        try {
+            read_candump_log(f.path());
+            ADD_FAILURE() << "a line over 1 MiB must be refused";
+        } catch (const std::runtime_error& x) {
+            EXPECT_NE(std::string(x.what()).find(f.path() + ":2: line longer than 1048576 bytes"), std::string::npos)
+                << x.what();
+        }
+        EXPECT_LT(f.written(), kTaken) << "the reader took the line whole before refusing it";
+    }
+    {
+        EndlessLine f("(", kOffered);
+        EXPECT_TRUE(looks_like_candump(f.path())); // its start says so; reading it then refuses the line
+        EXPECT_LT(f.written(), kTaken);
+    }
+    const std::string p = temp("exact");
+    std::ofstream(p) << "# Transport: can\n# " << std::string((1 << 20) - 2, 'x') << "\n(1.000000) can0 123#00 T\n";
+    EXPECT_EQ(read_candump_log(p).entries.size(), 1u) << "a line of exactly 1 MiB is within the bound";
+    std::ofstream(p) << "# Transport: can\n# " << std::string((1 << 20) - 1, 'x') << "\n";
+    EXPECT_THROW(read_candump_log(p), std::runtime_error) << "one byte more is not";
     std::filesystem::remove(p);
 }

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "foundation/clock.h"
+#include "foundation/line_reader.h"
 
 namespace fovea::seat_canopen {
 
@@ -131,10 +132,13 @@ bool parse_candump_line(const std::string& line, CandumpEntry& e, std::string* e
 
 bool looks_like_candump(const std::string& path) {
     std::ifstream in(path);
-    for (std::string l; std::getline(in, l);) {
-        if (l.rfind("# Transport: can", 0) == 0) return true;
+    LineReader lines(in, DeviceLogReader::kMaxLine);
+    for (LineReader::Result r; (r = lines.next()) != LineReader::Result::End;) {
+        const std::string_view l = lines.line(); // a line too long: its start decides alike
+        if (l.starts_with("# Transport: can")) return true;
         if (!l.empty() && l[0] == '(') return true;
         if (!l.empty() && l[0] != '#') return false;
+        if (r == LineReader::Result::TooLong) return false; // a comment past the bound: nothing of ours
     }
     return false;
 }
@@ -145,10 +149,13 @@ CandumpLog read_candump_log(const std::string& path) {
     CandumpLog log;
     log.header.transport = "can";
     int64_t t0 = -1;
-    size_t no = 0;
-    for (std::string l; std::getline(in, l);) {
-        ++no;
-        if (l.size() > DeviceLogReader::kMaxLine) throw std::runtime_error(fmt::format("{}:{}: line too long", path, no));
+    LineReader lines(in, DeviceLogReader::kMaxLine); // bounded while reading: one endless line costs 1 MiB
+    std::string l;
+    for (LineReader::Result r; (r = lines.next()) != LineReader::Result::End;) {
+        const size_t no = lines.number();
+        if (r == LineReader::Result::TooLong)
+            throw std::runtime_error(fmt::format("{}:{}: line longer than {} bytes", path, no, DeviceLogReader::kMaxLine));
+        l.assign(lines.line());
         if (!l.empty() && l.back() == '\r') l.pop_back();
         if (l.empty()) continue;
         if (l[0] == '#') {
