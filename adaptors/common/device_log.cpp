@@ -266,7 +266,10 @@ DeviceLogReader::DeviceLogReader(const std::string& path) : path_(path) {
         else if (key == "Transport") h_.transport = val;
         else if (key == "Settings") h_.settings = parse_settings(val);
         else if (key == "Monotonic-Start-ns") h_.mono_start_ns = std::strtoll(val.c_str(), nullptr, 10);
-        else h_.fields[key] = val;
+        else {
+            h_.fields[key] = val;
+            h_.field_lines[key] = line_no_;
+        }
     }
     if (first) throw std::runtime_error(fmt::format("{}: empty file, not a Fovea device log", path));
     if (h_.device.empty()) throw std::runtime_error(fmt::format("{}: header has no '# Device:' line", path));

@@ -48,6 +48,7 @@ struct LogHeader {
     std::string transport; // "serial" or "udp"
     std::map<std::string, std::string> settings; // from "Settings: k=v k=v"
     std::map<std::string, std::string> fields;   // every other "# Key: value"
+    std::map<std::string, size_t> field_lines;   // the line each field was read from (DeviceLogReader)
     int64_t mono_start_ns = 0;
 };
 

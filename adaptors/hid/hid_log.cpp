@@ -18,18 +18,32 @@ std::string hex(std::span<const uint8_t> b) {
     return s;
 }
 
-std::vector<uint8_t> unhex(const std::string& s) {
-    std::vector<uint8_t> out;
-    auto v = [](char c) { return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1; };
-    for (size_t i = 0; i + 1 < s.size(); i += 2) {
-        int h = v(s[i]), l = v(s[i + 1]);
-        if (h < 0 || l < 0) throw std::runtime_error("bad hex in HID log header");
-        out.push_back(uint8_t(h * 16 + l));
-    }
-    return out;
+int hexval(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
 }
 
 } // namespace
+
+std::vector<uint8_t> header_bytes(const std::string& path, const LogHeader& h, const std::string& key) {
+    const std::string& s = h.fields.at(key);
+    auto line = h.field_lines.find(key);
+    const std::string where =
+        fmt::format("{}:{}: header field {}", path, line == h.field_lines.end() ? 0 : line->second, key);
+    if (s.size() % 2) throw std::runtime_error(fmt::format("{}: odd number of hex digits ({})", where, s.size()));
+    std::vector<uint8_t> out;
+    out.reserve(s.size() / 2);
+    for (size_t i = 0; i < s.size(); i += 2) {
+        const int hi = hexval(s[i]), lo = hexval(s[i + 1]);
+        if (hi < 0 || lo < 0)
+            throw std::runtime_error(fmt::format("{}: '{}' at byte {} is not a hex digit", where, s[hi < 0 ? i : i + 1],
+                                                 (hi < 0 ? i : i + 1) + 1));
+        out.push_back(uint8_t(hi * 16 + lo));
+    }
+    return out;
+}
 
 RecordingHid::RecordingHid(std::unique_ptr<HidDevice> inner, std::unique_ptr<DeviceLogWriter>* slot,
                            const std::string& path, const std::string& config)
@@ -92,10 +106,11 @@ LogHidDevice::LogHidDevice(const std::string& path) : path_(path), features_(256
     DeviceLogReader r(path);
     header_ = r.header();
     if (header_.transport != "hid") throw std::runtime_error(path + ": not a HID log (transport " + header_.transport + ")");
-    for (auto& [k, v] : header_.fields) {
-        if (k == "HID-Descriptor") descriptor_ = unhex(v);
+    for (const auto& field : header_.fields) {
+        const std::string& k = field.first;
+        if (k == "HID-Descriptor") descriptor_ = header_bytes(path, header_, k);
         unsigned id = 0;
-        if (std::sscanf(k.c_str(), "HID-Feature-%2x", &id) == 1 && id < 256) features_[id] = unhex(v);
+        if (std::sscanf(k.c_str(), "HID-Feature-%2x", &id) == 1 && id < 256) features_[id] = header_bytes(path, header_, k);
     }
     if (descriptor_.empty()) throw std::runtime_error(path + ": no HID-Descriptor header");
     size_t bytes = 0;

@@ -14,6 +14,11 @@
 
 namespace fovea::hid {
 
+// The bytes of a hex header field (`# HID-Descriptor: 05010902…`, either
+// case); throws std::runtime_error naming path:line and the field for an odd
+// length or a character that is not a hex digit.
+std::vector<uint8_t> header_bytes(const std::string& path, const LogHeader& h, const std::string& key);
+
 class RecordingHid final : public HidDevice {
 public:
     // The log lives in *slot (owned by the adaptor, so one file spans
