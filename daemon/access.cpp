@@ -6,28 +6,53 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 
 #include <fmt/format.h>
+
+#include "log.h"
 
 namespace fovea {
 
 namespace {
-std::vector<gid_t> resolve(const std::vector<std::string>& names) {
-    std::vector<gid_t> out;
-    for (const std::string& n : names) {
-        group g{}, *res = nullptr;
-        char buf[16384];
-        if (getgrnam_r(n.c_str(), &g, buf, sizeof buf, &res) == 0 && res) out.push_back(res->gr_gid);
+
+// Calls lookup(buf, size) with a buffer grown while it answers ERANGE (a
+// group with many members, as LDAP's are, outgrows any fixed size); returns
+// its last answer.
+template <typename F>
+int with_growing_buffer(size_t first, F lookup) {
+    std::vector<char> buf(first);
+    for (;;) {
+        const int e = lookup(buf.data(), buf.size());
+        if (e != ERANGE || buf.size() >= kMaxNssBuffer) return e;
+        buf.resize(buf.size() * 2);
     }
-    return out;
 }
+
 } // namespace
 
+GroupLookup lookup_group(const std::string& name, size_t first_buffer) {
+    GroupLookup out;
+    const int e = with_growing_buffer(first_buffer, [&](char* buf, size_t n) {
+        group g{}, *res = nullptr;
+        const int r = getgrnam_r(name.c_str(), &g, buf, n, &res);
+        if (r == 0 && res) out.gid = res->gr_gid;
+        return r;
+    });
+    if (!out.gid) out.error = e ? std::strerror(e) : "no such group on this machine";
+    return out;
+}
+
 std::string Peer::user() const {
-    passwd pw{}, *res = nullptr;
-    char buf[16384];
-    if (getpwuid_r(uid, &pw, buf, sizeof buf, &res) == 0 && res) return res->pw_name;
-    return std::to_string(uid);
+    std::string name = std::to_string(uid);
+    with_growing_buffer(16384, [&](char* buf, size_t n) {
+        passwd pw{}, *res = nullptr;
+        const int r = getpwuid_r(uid, &pw, buf, n, &res);
+        if (r == 0 && res) name = res->pw_name;
+        return r;
+    });
+    return name;
 }
 
 std::string Peer::describe() const {
@@ -44,9 +69,20 @@ Peer read_peer(int fd) {
     p.uid = c.uid;
     p.gid = c.gid;
     p.known = true;
-    gid_t g[256];
-    len = sizeof g;
-    if (getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, g, &len) == 0) p.groups.assign(g, g + len / sizeof(gid_t));
+    // Up to NGROUPS_MAX (65536) groups: on ERANGE the kernel says how many
+    // bytes it needs (a fixed 256 gave a member of more an empty list, then a
+    // false "not in group").
+    p.groups.resize(256);
+    for (int tries = 0; tries < 4; ++tries) {
+        len = socklen_t(p.groups.size() * sizeof(gid_t));
+        if (getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, p.groups.data(), &len) == 0) {
+            p.groups.resize(len / sizeof(gid_t));
+            return p;
+        }
+        if (errno != ERANGE) break;
+        p.groups.resize(len / sizeof(gid_t) + 1); // it may have joined more since
+    }
+    p.groups.clear();
     return p;
 }
 
@@ -58,9 +94,36 @@ const char* role_name(Role r) {
     }
 }
 
-Access::Access(const AccessConfig& cfg)
-    : cfg_(cfg), reader_gids_(resolve(cfg.reader_groups)), operator_gids_(resolve(cfg.operator_groups)),
-      self_(geteuid()) {}
+namespace {
+void resolve(const std::vector<std::string>& names, const char* key, std::vector<gid_t>& gids,
+             std::vector<std::string>& warnings) {
+    for (const std::string& n : names) {
+        GroupLookup g = lookup_group(n);
+        if (g.gid) gids.push_back(*g.gid);
+        else
+            warnings.push_back(fmt::format("[access] {}: group \"{}\" does not resolve ({}); it grants nobody a role "
+                                           "until it exists and the configuration is reloaded",
+                                           key, n, g.error));
+    }
+}
+} // namespace
+
+AccessGroups resolve_groups(const AccessConfig& cfg) {
+    AccessGroups out;
+    resolve(cfg.reader_groups, "reader_groups", out.reader, out.warnings);
+    resolve(cfg.operator_groups, "operator_groups", out.operators, out.warnings);
+    // Without an [access] table the defaults name groups a deployment may
+    // not have made (configuration.md): nothing to warn about.
+    if (!cfg.configured) out.warnings.clear();
+    return out;
+}
+
+Access::Access(const AccessConfig& cfg) : cfg_(cfg), self_(geteuid()) {
+    AccessGroups g = resolve_groups(cfg);
+    reader_gids_ = std::move(g.reader);
+    operator_gids_ = std::move(g.operators);
+    for (const std::string& w : g.warnings) log_warn("{}", w); // at start and at every reload
+}
 
 bool Access::in_any(const Peer& p, const std::vector<gid_t>& gids) const {
     for (gid_t g : gids)

@@ -8,6 +8,7 @@
 
 #include <sys/types.h>
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -30,13 +31,32 @@ struct Peer {
 // would not say (then the peer gets no role).
 Peer read_peer(int fd);
 
+// A group name looked up (getgrnam_r, its buffer grown on ERANGE up to
+// kMaxNssBuffer): the gid, or why not.
+constexpr size_t kMaxNssBuffer = size_t(16) << 20;
+struct GroupLookup {
+    std::optional<gid_t> gid;
+    std::string error;
+};
+GroupLookup lookup_group(const std::string& name, size_t first_buffer = 16384);
+
+// The [access] group names as gids, and (when an [access] table was given)
+// a warning naming each one that does not resolve (a typo, a group not
+// created yet): it grants nobody a role.
+struct AccessGroups {
+    std::vector<gid_t> reader, operators;
+    std::vector<std::string> warnings;
+};
+AccessGroups resolve_groups(const AccessConfig& cfg);
+
 enum class Role { None = 0, Reader = 1, Operator = 2 };
 const char* role_name(Role r);
 
 class Access {
 public:
     // Group names are resolved now (and again on reload): a group created
-    // later counts after the next reload.
+    // later counts after the next reload. One that does not resolve is
+    // logged as a warning (resolve_groups).
     explicit Access(const AccessConfig& cfg = {});
     Role role(const Peer& p) const;
     // "" if p may run cmd needing `need`; else the refusal, naming the

@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "access.h"
 #include "config.h"
 #include "device_set.h"
 #include "fovea_names.h"
@@ -124,6 +125,13 @@ void check_binds(const DaemonConfig& cfg, ConfigCheck& out) {
     }
 }
 
+// Groups that do not resolve grant nobody a role: a typo locks operators out.
+void check_access_groups(const DaemonConfig& cfg, ConfigCheck& out) {
+    const toml::table* access = cfg.root->get_as<toml::table>("access");
+    for (const std::string& w : resolve_groups(cfg.access).warnings)
+        out.warnings.push_back(fmt::format("{}: {}", access ? where(cfg.source, access->source()) : cfg.source, w));
+}
+
 void check_runtime_dir(const std::string& dir, ConfigCheck& out) {
     if (dir.empty()) return;
     std::string sock = dir + "/" FOVEA_CONTROL_SOCKET;
@@ -168,6 +176,7 @@ ConfigCheck check_config(const std::string& path, const std::string& runtime_dir
             build_devices(cfg);
             out.devices = cfg.devices.size();
             check_binds(cfg, out);
+            check_access_groups(cfg, out);
             return out;
         } catch (const ConfigError& e) {
             out.errors.push_back(e.what());

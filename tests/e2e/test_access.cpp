@@ -133,3 +133,20 @@ TEST(Access, APeerInNoReaderGroupIsRefusedEverything) {
     EXPECT_EQ(d.status()["streams"][0]["demand"], 0) << "the refused subscription declared nothing";
     EXPECT_EQ(got[2]["error"], FOVEA_CMD_EPERMISSION);
 }
+
+// A configured group that does not exist (a typo, a group not created yet)
+// grants nobody a role: the daemon says so, naming it, at start and at every
+// reload (before: nothing was said).
+TEST(Access, AGroupThatDoesNotResolveIsLoggedAtStartAndReload) {
+    DaemonProcess d(config("[access]\noperator_groups = [\"fovea-no-such-group\"]\n"));
+    const std::string warning = "[access] operator_groups: group \"fovea-no-such-group\" does not resolve";
+    auto count = [&] {
+        const std::string log = d.log();
+        size_t n = 0;
+        for (size_t at = log.find(warning); at != std::string::npos; at = log.find(warning, at + 1)) ++n;
+        return n;
+    };
+    EXPECT_EQ(count(), 1u) << d.log();
+    ASSERT_EQ(d.request({{"cmd", "reload"}})["ok"], true);
+    EXPECT_TRUE(eventually([&] { return count() == 2; })) << d.log();
+}

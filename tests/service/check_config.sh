@@ -41,9 +41,14 @@ printf '[udp]\nbind = "0.0.0.0"\nport = 0\n' > "$tmp/wide.toml"
 "$fovead" --check-config "$tmp/wide.toml" 2> "$tmp/err4" > /dev/null || fail "0.0.0.0 is valid: $(cat "$tmp/err4")"
 grep -q "^warning: .*wide.toml:2:8: key 'bind': udp bind \"0.0.0.0\" serves other machines.*IPAddressAllow=" "$tmp/err4" \
   || fail "no IPAddressAllow warning: $(cat "$tmp/err4")"
+# A group that does not resolve grants nobody a role: a warning naming it.
+printf '[udp]\nport = 0\n\n[access]\noperator_groups = ["fovea-no-such-group"]\n' > "$tmp/groups.toml"
+"$fovead" --check-config "$tmp/groups.toml" 2> "$tmp/err5" > /dev/null || fail "a missing group is no error: $(cat "$tmp/err5")"
+grep -q '^warning: .*groups.toml:4:.*\[access\] operator_groups: group "fovea-no-such-group" does not resolve' "$tmp/err5" \
+  || fail "no warning for the missing group: $(cat "$tmp/err5")"
 printf '[udp]\nport = 0\n' > "$tmp/good.toml"
 "$fovead" --check-config "$tmp/good.toml" | grep -q "good.toml: ok (1 device)" || fail "good file"
-echo "bind, socket path, syntax, valid file: ok"
+echo "bind, socket path, syntax, missing group, valid file: ok"
 
 # journald priorities: stderr is the journal when JOURNAL_STREAM names it.
 run_journal() { # run_journal LOG ARGS...: fovead with stderr = LOG, JOURNAL_STREAM = LOG's dev:inode
