@@ -27,6 +27,17 @@ BurstPlan plan_burst(const SeatConfig& cfg, const double from[2], const double t
                                             peak_accel, t_min);
         want = t_min;
     }
+    if (t_min > kMaxBurstS) {
+        b.refused = fmt::format("burst needs {:.3g} s inside the envelope's limits, over the {:g} s a burst may take",
+                                t_min, kMaxBurstS); // fits a command reply's 96 bytes
+        return b;
+    }
+    if (want > kMaxBurstS) { // only a tiny peak_accel gets here: a longer duration is refused before
+        b.bounded = true;
+        b.note = fmt::format("peak acceleration {:.3g} deg/s^2 would take {:.3g} s: burst shortened to {:g} s",
+                             peak_accel, want, kMaxBurstS);
+        want = kMaxBurstS;
+    }
     b.duration_s = std::max(want, 0.02); // at least a few device periods
     return b;
 }

@@ -15,13 +15,20 @@ namespace fovea {
 constexpr double kMinJerkPeakRate = 1.875;
 constexpr double kMinJerkPeakAccel = 5.773502691896258;
 
+// The longest a burst may take (docs/seat.md): a longer request is refused,
+// a tiny peak acceleration shortened to it.
+constexpr double kMaxBurstS = 60.0;
+
 // The duration of a rest-to-rest burst over |d| deg on each axis, the
 // client's request (peak_accel deg/s^2 and duration s, 0 = unset) bounded by
-// the envelope. note says what was bounded ("" when the request fit).
+// the envelope and by kMaxBurstS. note says what was bounded ("" when the
+// request fit); refused says why no burst fits (an envelope too slow to get
+// there within kMaxBurstS), and then the plan is not to be used.
 struct BurstPlan {
     double duration_s = 0;
     bool bounded = false;
     std::string note;
+    std::string refused;
 };
 BurstPlan plan_burst(const SeatConfig& cfg, const double from[2], const double to[2], double peak_accel,
                      double duration);

@@ -22,7 +22,6 @@ namespace fovea {
 namespace {
 constexpr double kMaxCueForce = 100.0; // m/s^2: beyond this a cue is garbage, not a vehicle
 constexpr double kMaxCueRate = 20.0;   // rad/s
-constexpr double kMaxBurstS = 60.0;
 
 void set_reason(fovea_command_reply& r, const std::string& s) {
     std::snprintf(r.reason, sizeof r.reason, "%s", s.c_str());
@@ -160,6 +159,7 @@ fovea_command_reply SeatService::execute(const fovea_command& c, DeviceRunner& d
                                fmt::format("burst peak_accel must be >= 0 deg/s^2 and duration 0..{} s", kMaxBurstS));
             const double from[2] = {link.setpoint[0].load(), link.setpoint[1].load()};
             BurstPlan b = plan_burst(link.cfg, from, v, peak, dur);
+            if (!b.refused.empty()) return refused(r, FOVEA_CMD_EMALFORMED, b.refused);
             if (b.bounded) note += (note.empty() ? "" : "; ") + b.note;
             duration = b.duration_s;
             v[2] = duration; // echoed in applied[]

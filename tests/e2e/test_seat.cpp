@@ -321,6 +321,13 @@ TEST(Seat, BurstAndCueThroughJson) {
     }
     EXPECT_GT(r.latest().cmd_pitch_rate_dps, 0.5) << "tilting nose up at the tilt-rate limit";
     EXPECT_LE(r.latest().cmd_pitch_rate_dps, 3.0 + 1e-3);
+    // A tiny peak acceleration is shortened to the 60 s a burst may take, and
+    // the answer says so (before: accepted as a burst of about 10^6 s).
+    auto gentle = ctl.request({{"cmd", "actuator"}, {"device", "chair"}, {"op", "burst"}, {"target", {5, 0}},
+                               {"peak_accel", 1e-12}});
+    EXPECT_EQ(gentle["status"], "clamped") << gentle.dump();
+    EXPECT_DOUBLE_EQ(gentle["applied"][2].get<double>(), 60.0) << gentle.dump();
+    EXPECT_NE(gentle.value("reason", "").find("burst shortened to 60 s"), std::string::npos) << gentle.dump();
 }
 
 TEST(Seat, SigtermReturnsToNeutralBeforeExit) {

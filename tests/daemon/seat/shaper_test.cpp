@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "fovea_command.h"
+#include "seat/burst_profile.h"
 #include "seat/seat_shaper.h"
 #include "seat_test_util.h"
 
@@ -136,6 +138,27 @@ TEST(SeatShaper, BurstArrivesOnTimeAlongAMinimumJerkProfile) {
     EXPECT_NEAR(s.pos(0), 15, 1e-6);
     EXPECT_NEAR(w.max_a[0], 5.7735 * 15, 1.0);    // peak acceleration 5.77 d/T^2
     EXPECT_EQ(s.mode(), SeatShaper::Mode::Track); // and then holds there
+}
+
+// Before: peak_accel 1e-12 planned a burst of about 10^6 s, past the 60 s
+// that a burst's duration may be. Now it is shortened to 60 s and says so;
+// an envelope too slow to get there within 60 s refuses the burst.
+TEST(SeatShaper, BurstNeverTakesLongerThanTheLimit) {
+    SeatConfig c = seat_config("pitch_max_deg = 30\npitch_rate_dps = 20\npitch_accel_dps2 = 40\n");
+    const double from[2] = {0, 0}, to[2] = {5, 0};
+    BurstPlan gentle = plan_burst(c, from, to, 1e-12, 0);
+    EXPECT_TRUE(gentle.refused.empty()) << gentle.refused;
+    EXPECT_TRUE(gentle.bounded);
+    EXPECT_DOUBLE_EQ(gentle.duration_s, kMaxBurstS);
+    EXPECT_NE(gentle.note.find("burst shortened to 60 s"), std::string::npos) << gentle.note;
+    EXPECT_LT(gentle.note.size(), sizeof(fovea_command_reply{}.reason)) << "fits a command reply";
+    // 0.1 deg/s over 60 deg: 1.875 * 60 / 0.1 = 1125 s at the least.
+    SeatConfig slow = seat_config("pitch_max_deg = 30\npitch_rate_dps = 0.1\n");
+    const double far_from[2] = {-30, 0}, far_to[2] = {30, 0};
+    BurstPlan none = plan_burst(slow, far_from, far_to, 0, 0);
+    EXPECT_NE(none.refused.find("burst needs 1.12e+03 s inside the envelope's limits, over the 60 s"),
+              std::string::npos) << none.refused;
+    EXPECT_LT(none.refused.size(), sizeof(fovea_command_reply{}.reason));
 }
 
 TEST(SeatShaper, BurstFasterThanTheEnvelopeIsLengthened) {
