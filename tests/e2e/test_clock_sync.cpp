@@ -94,7 +94,8 @@ TEST(ClockSync, NoDaemonIsAnErrorNamingTheAddress) {
     fovea_clock_sync_close(s);
 }
 
-// Malformed requests get an error reply and a count; the daemon keeps answering.
+// Malformed requests get an error reply (when at least as long as it) and a
+// count; the daemon keeps answering.
 TEST(ClockSync, MalformedRequestsAreRefusedAndCounted) {
     DaemonProcess d(scripted_config(100));
     const int port = d.udp_port();
@@ -108,11 +109,14 @@ TEST(ClockSync, MalformedRequestsAreRefusedAndCounted) {
         fovea_dgram_header h;
         fovea_time_body b;
     } m{};
+    m.h = fovea_dgram_header_make_1_1(FOVEA_DGRAM_TIME_REQUEST);
+    // Shorter than the 56-byte error: counted, never answered (no reply outgrows its request).
+    ASSERT_EQ(send(fd, &m, sizeof m.h + 8, 0), ssize_t(sizeof m.h + 8));
     m.h = fovea_dgram_header_make(FOVEA_DGRAM_TIME_REQUEST); // 1.0 header: the kind is 1.1's
     ASSERT_EQ(send(fd, &m, sizeof m, 0), ssize_t(sizeof m));
     m.h = fovea_dgram_header_make_1_1(FOVEA_DGRAM_TIME_REQUEST);
-    ASSERT_EQ(send(fd, &m, sizeof m.h + 8, 0), ssize_t(sizeof m.h + 8)); // body too short
-    for (int k = 0; k < 2; ++k) {
+    ASSERT_EQ(send(fd, &m, sizeof m.h + 16, 0), ssize_t(sizeof m.h + 16)); // body too short
+    for (int k = 0; k < 2; ++k) { // the daemon answers in order: these are the last two's
         pollfd p{fd, POLLIN, 0};
         ASSERT_EQ(poll(&p, 1, 2000), 1);
         alignas(8) uint8_t buf[FOVEA_DGRAM_MAX];
@@ -124,7 +128,7 @@ TEST(ClockSync, MalformedRequestsAreRefusedAndCounted) {
         EXPECT_EQ(h.kind, FOVEA_DGRAM_ERROR);
     }
     close(fd);
-    EXPECT_EQ(d.status()["udp"]["bad_datagrams"].get<int>(), 2);
+    EXPECT_EQ(d.status()["udp"]["bad_datagrams"].get<int>(), 3);
     SkewedClock clk{0, 0};
     auto sync = make_sync(port, &clk);
     auto e = sync.run();

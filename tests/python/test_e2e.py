@@ -230,9 +230,11 @@ def test_malformed_datagrams_and_control_lines_leave_good_clients_alone(fovead, 
             (b"\x01\x02\x03", None, True),                                     # runt
             (h(P.DGRAM_SUBSCRIBE, magic=0x12345678) + good_sub, None, True),   # not ours
             (h(P.DGRAM_SUBSCRIBE, version=99) + good_sub, None, True),         # other protocol
-            (h(P.DGRAM_SUBSCRIBE) + good_sub[:10], P.DGRAM_EBADREQUEST, True),  # short body
+            (h(P.DGRAM_SUBSCRIBE) + good_sub[:10], None, True),  # short body: an error (56 B) would outgrow it
+            (h(P.DGRAM_SUBSCRIBE) + good_sub[:16], P.DGRAM_EBADREQUEST, True),  # short body, 56 bytes
             (h(P.DGRAM_SUBSCRIBE) + good_sub + b"x" * 3000, P.DGRAM_EBADREQUEST, True),  # oversized
-            (h(99), P.DGRAM_EBADREQUEST, True),                                 # unknown kind
+            (h(99), None, True),                                                # unknown kind, bare header
+            (h(99) + bytes(16), P.DGRAM_EBADREQUEST, True),                     # unknown kind, 56 bytes
             (h(P.DGRAM_DATA) + bytes(136), P.DGRAM_EBADREQUEST, True),          # data to the daemon
             (h(P.DGRAM_SUBSCRIBE) + struct.pack("<IIIIQ", 0, 0, 1, 5000, 8), P.DGRAM_EBADSTREAM, False),
             (h(P.DGRAM_SUBSCRIBE) + struct.pack("<IIIIQ", 1 << 12, 0, 1, 5000, 9), P.DGRAM_EBADSTREAM, False),

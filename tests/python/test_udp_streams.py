@@ -341,11 +341,19 @@ def test_malformed_requests_get_error_3_and_the_daemon_serves_on(fovead, runtime
     d = fovead(config())
     before = udp_status(runtime_dir)["bad_datagrams"]
     for bad in (header(P.DGRAM_STREAMS_REQUEST, minor=0) + body(1) + bytes(100),
-                header(P.DGRAM_STREAMS_REQUEST) + bytes(15),
+                header(P.DGRAM_STREAMS_REQUEST) + bytes(16),
                 header(P.DGRAM_STREAMS_REQUEST) + bytes(P.STREAMS_BODY.size - 1)):
         rep = P.decode_datagram(ask(d.udp_port, bad))
         assert rep["header"]["kind"] == P.DGRAM_ERROR and rep["ack"]["status"] == P.DGRAM_EBADREQUEST
-    assert eventually(lambda: udp_status(runtime_dir)["bad_datagrams"] - before == 3)
+    # Shorter than the 56-byte error: counted, not answered (no reply outgrows its request). The
+    # daemon answers in order, so the first reply is the good request's sent after it.
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.settimeout(5.0)
+        s.sendto(header(P.DGRAM_STREAMS_REQUEST) + bytes(15), ("127.0.0.1", d.udp_port))
+        s.sendto(request(nonce=42, length=64), ("127.0.0.1", d.udp_port))
+        rep = P.decode_datagram(s.recv(65536))
+        assert rep["header"]["kind"] == P.DGRAM_STREAMS_REPLY and rep["streams"]["client_nonce"] == 42, rep
+    assert eventually(lambda: udp_status(runtime_dir)["bad_datagrams"] - before == 4)
     assert len(fovea.udp_streams("127.0.0.1", d.udp_port)) > P.STREAMS_PER_DGRAM
 
 
