@@ -15,7 +15,7 @@ public:
     enum class Result { Line, End, TooLong };
 
     LineReader(std::istream& in, size_t max_line)
-        : in_(in), max_(max_line), buf_(std::make_unique<char[]>(max_line + 2)) {}
+        : in_(in), max_(max_line), buf_(std::make_unique_for_overwrite<char[]>(max_line + 2)) {}
 
     // The next line (without its '\n') in line(), or End, or TooLong: more
     // than max_line bytes before the '\n' (line() then holds the start).
