@@ -43,12 +43,17 @@ grep -q "^warning: .*wide.toml:2:8: key 'bind': udp bind \"0.0.0.0\" serves othe
   || fail "no IPAddressAllow warning: $(cat "$tmp/err4")"
 # A seat whose drive home may outlast fovead.service's stop timeout.
 printf '[udp]\nport = 0\n[[device]]\nname = "seat"\ndriver = "synthetic_actuator"\nkind = "seat"\n[device.seat]\nexit_timeout_s = 60\n' > "$tmp/seat.toml"
-"$fovead" --check-config "$tmp/seat.toml" 2> "$tmp/err5" > /dev/null || fail "a long exit_timeout_s is valid: $(cat "$tmp/err5")"
-grep -q '^warning: device "seat": exit_timeout_s = 60 s: fovead.service kills a stop after 20 s' "$tmp/err5" \
-  || fail "no exit_timeout_s warning: $(cat "$tmp/err5")"
+"$fovead" --check-config "$tmp/seat.toml" 2> "$tmp/err6" > /dev/null || fail "a long exit_timeout_s is valid: $(cat "$tmp/err6")"
+grep -q '^warning: device "seat": exit_timeout_s = 60 s: fovead.service kills a stop after 20 s' "$tmp/err6" \
+  || fail "no exit_timeout_s warning: $(cat "$tmp/err6")"
+# A group that does not resolve grants nobody a role: a warning naming it.
+printf '[udp]\nport = 0\n\n[access]\noperator_groups = ["fovea-no-such-group"]\n' > "$tmp/groups.toml"
+"$fovead" --check-config "$tmp/groups.toml" 2> "$tmp/err5" > /dev/null || fail "a missing group is no error: $(cat "$tmp/err5")"
+grep -q '^warning: .*groups.toml:4:.*\[access\] operator_groups: group "fovea-no-such-group" does not resolve' "$tmp/err5" \
+  || fail "no warning for the missing group: $(cat "$tmp/err5")"
 printf '[udp]\nport = 0\n' > "$tmp/good.toml"
 "$fovead" --check-config "$tmp/good.toml" | grep -q "good.toml: ok (1 device)" || fail "good file"
-echo "bind, socket path, syntax, valid file: ok"
+echo "bind, socket path, syntax, seat exit time, missing group, valid file: ok"
 
 # journald priorities: stderr is the journal when JOURNAL_STREAM names it.
 run_journal() { # run_journal LOG ARGS...: fovead with stderr = LOG, JOURNAL_STREAM = LOG's dev:inode
