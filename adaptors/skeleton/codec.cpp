@@ -54,35 +54,19 @@ std::string encode(const Sample& s) {
     return std::string(b, size_t(n));
 }
 
-void Decoder::feed(std::span<const uint8_t> bytes, const std::function<void(const Sample&)>& on_sample) {
-    for (uint8_t c : bytes) {
-        if (c == '\n') {
-            if (overflow_) ++bad_;
-            else line(on_sample);
-            len_ = 0;
-            overflow_ = false;
-        } else if (len_ < kMaxLine) {
-            buf_[len_++] = char(c);
-        } else {
-            overflow_ = true;
-        }
-    }
-}
-
-void Decoder::line(const std::function<void(const Sample&)>& on_sample) {
+const Sample* Decoder::line() {
     std::string_view l(buf_, len_);
     if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
     if (l == "OK") {
         saw_ok_ = true;
-        return;
+        return nullptr;
     }
-    Sample s;
-    if (parse_line(l, s)) {
-        ++good_;
-        on_sample(s);
-    } else {
+    if (!parse_line(l, last_)) {
         ++bad_;
+        return nullptr;
     }
+    ++good_;
+    return &last_;
 }
 
 } // namespace fovea::skeleton

@@ -6,7 +6,6 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -23,22 +22,41 @@ bool parse_line(std::string_view line, Sample& out, std::string* why = nullptr);
 std::string encode(const Sample& s); // with the '\n'
 
 // Splits a byte stream into lines (a line longer than kMaxLine is garbage
-// and dropped whole) and parses each. Allocation-free after construction.
+// and dropped whole) and parses each. Allocation-free after construction:
+// the callback is a template parameter, not a std::function, whose captures
+// past 16 bytes would go to the heap on every feed().
 class Decoder {
 public:
     static constexpr size_t kMaxLine = 96;
-    // on_sample per good line; bad lines are counted, never thrown.
-    void feed(std::span<const uint8_t> bytes, const std::function<void(const Sample&)>& on_sample);
+    // on_sample(const Sample&) per good line; bad lines are counted, never thrown.
+    template <typename F>
+    void feed(std::span<const uint8_t> bytes, F&& on_sample) {
+        for (uint8_t c : bytes) {
+            if (c == '\n') {
+                if (overflow_) ++bad_;
+                else if (const Sample* s = line()) on_sample(*s);
+                len_ = 0;
+                overflow_ = false;
+            } else if (len_ < kMaxLine) {
+                buf_[len_++] = char(c);
+            } else {
+                overflow_ = true;
+            }
+        }
+    }
     uint64_t good() const { return good_; }
     uint64_t bad() const { return bad_; }
     bool saw_ok() const { return saw_ok_; }
 
 private:
-    void line(const std::function<void(const Sample&)>& on_sample);
+    // The buffered line: its sample if it is a good gaze line, else nullptr
+    // (counted bad, or the OK answer).
+    const Sample* line();
     char buf_[kMaxLine + 1] = {};
     size_t len_ = 0;
     bool overflow_ = false, saw_ok_ = false;
     uint64_t good_ = 0, bad_ = 0;
+    Sample last_;
 };
 
 } // namespace fovea::skeleton

@@ -39,3 +39,5 @@ fovea_gtest(seat_canopen_e2e_test SOURCES seat_canopen_e2e_test.cpp LIBS ${_e2e_
 fovea_gtest(seat_model_test SOURCES seat_model_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(seat_head_world_e2e_test SOURCES seat_head_world_e2e_test.cpp LIBS ${_e2e_libs} fovea::cpp fovea_test_support PkgConfig::MODBUS)
 add_dependencies(seat_head_world_e2e_test fovead)
+# "No allocation per sample": drivers under the device loop, with a per-thread allocation counter.
+fovea_gtest(hot_path_alloc_test SOURCES hot_path_alloc_test.cpp LIBS ${_e2e_libs} fovea::device_loop fovea_alloc_count fovea_test_support)
