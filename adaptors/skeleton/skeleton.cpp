@@ -92,6 +92,9 @@ public:
         uint8_t buf[1024];
         int64_t last = mono_ns();
         uint64_t k = 0;
+        // open() saw the OK: the device streams. STREAMING is what marks the
+        // device's streams active (DeviceRunner); every driver reports it.
+        sink.status(FOVEA_DEV_STREAMING, 0, "streaming");
         for (size_t i = 0; i < pending_n_; ++i) publish(sink, pending_[i], pending_t_, k++);
         pending_n_ = 0;
         while (!stop.load(std::memory_order_relaxed)) {

@@ -3,7 +3,8 @@ fovea_gtest(iscan_e2e_test SOURCES iscan_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(fob_e2e_test SOURCES fob_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(smi_e2e_test SOURCES smi_e2e_test.cpp LIBS ${_e2e_libs})
 fovea_gtest(serial_pacing_test SOURCES serial_pacing_test.cpp LIBS ${_e2e_libs})
-fovea_gtest(skeleton_e2e_test SOURCES skeleton_e2e_test.cpp LIBS ${_e2e_libs})
+fovea_gtest(skeleton_e2e_test SOURCES skeleton_e2e_test.cpp LIBS ${_e2e_libs} fovea::cpp fovea_test_support)
+add_dependencies(skeleton_e2e_test fovead)
 
 # Regression suite (gpsd's .log/.chk design): every device log replays
 # through a pty or UDP into its adaptor; the output must match the .chk.

@@ -1,12 +1,15 @@
 // The skeleton driver end to end over a real pty: the test plays the device
 // (answers "S" with "OK", streams encoded lines), the adaptor runs under the
 // shared device loop; what it publishes must be what the device sent, and a
-// device that never answers is lost and retried, not hung on.
+// device that never answers is lost and retried, not hung on. Under fovead
+// the device reaches "streaming" and its gaze stream is marked active.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "daemon_process.h"
 #include "e2e_util.h"
+#include "fovea/fovea.hpp"
 #include "pty.h"
 #include "skeleton/codec.h"
 
@@ -62,6 +65,7 @@ TEST(SkeletonE2E, EverySampleTheDeviceSendsArrivesInOrder) {
         EXPECT_FLOAT_EQ(s.eye[FOVEA_EYE_RIGHT].pupil_mm, 3.0f);
     }
     EXPECT_EQ(r.lost_events(), 0u);
+    EXPECT_TRUE(r.has_status("\"state\":\"streaming\"")) << "run() must report STREAMING";
 }
 
 TEST(SkeletonE2E, ADeviceThatNeverAnswersIsLostAndRetried) {
@@ -76,6 +80,34 @@ TEST(SkeletonE2E, ADeviceThatNeverAnswersIsLostAndRetried) {
     EXPECT_TRUE(r.has_status("\"code\":110")); // ETIMEDOUT: no OK to the start command
     std::lock_guard<std::mutex> l(r.m);
     EXPECT_TRUE(r.gaze.empty());
+}
+
+std::string device_state(DaemonProcess& d, const std::string& name) {
+    const nlohmann::json st = d.status(); // kept: a range-for over a temporary's member dangles
+    for (auto& dev : st["devices"])
+        if (dev["name"] == name) return dev["state"];
+    return "?";
+}
+
+// fovead marks a device's streams active only on its STREAMING report: the
+// gaze stream of a delivering skeleton must say so, and the device too.
+TEST(SkeletonE2E, UnderFoveadTheDeviceStreamsAndItsGazeStreamIsActive) {
+    sim::Pty pty(unique_path("skel-d"));
+    pty.open();
+    Background dev([&](std::atomic<bool>& stop) { play_device(pty, 5000, true, stop); });
+    DaemonProcess d(fmt::format("[udp]\nport = 0\n\n[[device]]\nname = \"skel\"\ndriver = \"skeleton\"\n"
+                                "path = \"{}\"\nrate_hz = 250\ntimeout_ms = 2000\n",
+                                pty.path()));
+    fovea::Client c(d.runtime());
+    auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
+    std::vector<fovea_gaze_sample> buf(256);
+    size_t got = 0;
+    EXPECT_TRUE(eventually([&] { return (got += r.read_new(buf).size()) >= 10; }, std::chrono::seconds(10)))
+        << "no gaze from the skeleton through fovead";
+    EXPECT_TRUE(eventually([&] { return device_state(d, "skel") == "streaming"; }, std::chrono::seconds(10)))
+        << "device state " << device_state(d, "skel");
+    EXPECT_TRUE(eventually([&] { return c.streams().at(FOVEA_STREAM_GAZE).active == 1; }, std::chrono::seconds(5)))
+        << "the gaze stream's ACTIVE flag stays unset";
 }
 
 } // namespace
