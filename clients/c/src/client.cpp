@@ -51,28 +51,33 @@ int check_owner(const fovea_client* c, const struct stat& st, const std::string&
     return FOVEA_OK;
 }
 
-// The segment's name: the canonical one, unless the daemon found it squatted
-// and named another in RUNTIME/segment (owned by the folder's owner).
-std::string segment_name(const fovea_client* c) {
-    char canonical[FOVEA_SHM_NAME_MAX];
-    fovea_shm_name(c->runtime_dir.c_str(), canonical);
-    std::string path = c->runtime_dir + "/" FOVEA_SEGMENT_FILE;
-    int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
-    if (fd < 0) return canonical;
-    char buf[64] = {}; // canonical + "." + 16 hex digits, a newline
+// The segment's name, into out: the canonical one, unless the daemon found it
+// squatted and named another in RUNTIME/segment (owned by the folder's
+// owner). Allocation-free: check_restart asks every 200 ms inside reads.
+void segment_name(const fovea_client* c, char (&out)[fovea_client::kShmNameCap]) {
+    std::memcpy(out, c->canonical_shm, sizeof c->canonical_shm);
+    int fd = open(c->segment_file.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) return;
+    char buf[fovea_client::kShmNameCap] = {}; // canonical + "." + 16 hex digits, a newline
     struct stat st;
-    ssize_t n = fstat(fd, &st) == 0 && check_owner(c, st, path) == FOVEA_OK ? read(fd, buf, sizeof buf - 1) : -1;
+    const bool trusted = fstat(fd, &st) == 0 && check_owner(c, st, c->segment_file) == FOVEA_OK;
+    ssize_t n = trusted ? read(fd, buf, sizeof buf - 1) : -1;
     close(fd);
-    std::string name(buf, n > 0 ? size_t(n) : 0);
-    while (!name.empty() && name.back() == '\n') name.pop_back();
-    return fovea_shm_name_valid(name.c_str(), canonical) ? name : std::string(canonical);
+    size_t len = n > 0 ? size_t(n) : 0;
+    while (len > 0 && buf[len - 1] == '\n') --len;
+    buf[len] = 0;
+    if (fovea_shm_name_valid(buf, c->canonical_shm)) std::memcpy(out, buf, sizeof buf);
 }
 
 } // namespace
 
 int attach(fovea_client* c) {
     if (int r = folder_owner(c, &c->owner); r != FOVEA_OK) return r;
-    c->shm_name = segment_name(c);
+    c->segment_file = c->runtime_dir + "/" FOVEA_SEGMENT_FILE; // fixed from here: check_restart reuses them
+    fovea_shm_name(c->runtime_dir.c_str(), c->canonical_shm);
+    char name[fovea_client::kShmNameCap];
+    segment_name(c, name);
+    c->shm_name = name;
     int fd = shm_open(c->shm_name.c_str(), O_RDONLY | O_CLOEXEC, 0);
     if (fd < 0)
         return fail(FOVEA_ERR_NO_DAEMON, "no daemon in {} (shm {}: {})", c->runtime_dir, c->shm_name,
@@ -162,7 +167,9 @@ bool check_restart(fovea_client* c, bool force) {
     c->last_check_ns = now;
     if (c->redeclare_pending) redeclare(c); // an earlier attempt found no control socket yet
     if (guard_tripped(c->guard)) c->ino = 0; // truncated under us (reads zeros now): map it afresh
-    int fd = shm_open(segment_name(c).c_str(), O_RDONLY | O_CLOEXEC, 0);
+    char name[fovea_client::kShmNameCap];
+    segment_name(c, name);
+    int fd = shm_open(name, O_RDONLY | O_CLOEXEC, 0);
     if (fd < 0) return false; // gone and not back yet: keep the old mapping for now
     struct stat st;
     bool same = fstat(fd, &st) == 0 && st.st_ino == c->ino && size_t(st.st_size) >= c->size;

@@ -15,6 +15,10 @@
 struct fovea_client {
     std::string runtime_dir;
     std::string shm_name;       // canonical, or the one RUNTIME/segment names (the canonical one squatted)
+    // Set at attach, so that check_restart's look allocates nothing.
+    static constexpr size_t kShmNameCap = 64; // canonical + "." + 16 hex digits, with room
+    std::string segment_file;   // RUNTIME/segment
+    char canonical_shm[kShmNameCap] = {};
     uid_t owner = 0;            // the runtime folder's owner: the one uid trusted for segment and socket
     const uint8_t* base = nullptr;
     size_t size = 0;

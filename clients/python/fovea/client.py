@@ -12,7 +12,7 @@ from typing import Any, Dict, List, Optional, Union
 from . import protocol as P
 from .control import ControlConnection, parse_answer
 from .errors import ArgumentError, DaemonStaleError, FoveaError, FoveaTimeout, NoDaemonError
-from .names import SHM_DIR, control_path, folder_owner, resolve_runtime_dir, segment_name
+from .names import SHM_DIR, control_path, folder_owner, resolve_runtime_dir, segment_name, shm_name
 from .segment import Segment
 from .waitfile import WaitFile
 
@@ -37,7 +37,8 @@ class Client:
     def __init__(self, runtime_dir: Optional[str] = None):
         self.runtime_dir = resolve_runtime_dir(runtime_dir)
         self.owner = folder_owner(self.runtime_dir)  # the one uid trusted for segment and socket
-        self.shm_name = segment_name(self.runtime_dir, self.owner)
+        self._canonical = shm_name(self.runtime_dir)  # once: check_restart reuses it
+        self.shm_name = segment_name(self.runtime_dir, self.owner, self._canonical)
         self._seg = Segment(self.shm_name, self.owner, self.runtime_dir)
         self.waits = WaitFile.open(self.runtime_dir, self._seg, self.owner)
         self._last_check_ns = time.monotonic_ns()
@@ -123,7 +124,7 @@ class Client:
             self._redeclare()
         try:
             self.owner = folder_owner(self.runtime_dir)
-            self.shm_name = segment_name(self.runtime_dir, self.owner)
+            self.shm_name = segment_name(self.runtime_dir, self.owner, self._canonical)
             st = os.stat(SHM_DIR + self.shm_name)
         except (OSError, FoveaError):
             return False  # gone and not back yet: keep the old mapping for now

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import re
 import stat
+from typing import Optional
 
 from .errors import NoDaemonError, ProtocolError
 from .protocol import constants as C
@@ -83,10 +84,12 @@ def check_owner(st: os.stat_result, owner: int, what: str, runtime_dir: str) -> 
         raise ProtocolError(f"{what} is writable by others (mode {st.st_mode & 0o7777:o}): not trusted")
 
 
-def segment_name(runtime_dir: str, owner: int) -> str:
+def segment_name(runtime_dir: str, owner: int, canonical: Optional[str] = None) -> str:
     """The canonical name, unless the daemon found it squatted and wrote
-    another to RUNTIME/segment (trusted only from the folder's owner)."""
-    canonical = shm_name(runtime_dir)
+    another to RUNTIME/segment (trusted only from the folder's owner).
+    canonical: shm_name(runtime_dir), when the caller keeps it (a client's
+    restart check asks every 200 ms)."""
+    canonical = canonical or shm_name(runtime_dir)
     path = runtime_dir + "/" + SEGMENT_FILE
     try:
         fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC | os.O_NOFOLLOW)
