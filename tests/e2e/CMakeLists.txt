@@ -12,3 +12,8 @@ add_dependencies(test_e2e_udp_cookie fovead)
 # The motion seat's envelope, lease and watchdog through a real fovead.
 fovea_gtest(test_seat_e2e SOURCES test_seat.cpp LIBS fovea::cpp fovea_test_support fmt::fmt)
 add_dependencies(test_seat_e2e fovead fovea-sim)
+
+# libfovea's hot path: empty reads, waits and receives allocate nothing (a
+# per-thread allocation counter), and a queued datagram costs no poll.
+fovea_gtest(test_e2e_client_hot_path SOURCES test_client_hot_path.cpp LIBS fovea::client fovea::foundation fovea_test_support fovea_alloc_count)
+add_dependencies(test_e2e_client_hot_path fovead)
