@@ -3,8 +3,11 @@
 // a TIMEOUT or NO_DATA return (and the restart check every 200 ms inside the
 // calls) must not allocate, and fovea_last_error() must still say why. The
 // counter is per thread (tests/support/alloc_count.h): the daemon is another
-// process, and only this thread's allocations count.
+// process, and only this thread's allocations count. And a UDP receive takes
+// a queued datagram without a poll first (this binary counts libfovea's polls).
 #include <gtest/gtest.h>
+
+#include <poll.h>
 
 #include <string>
 
@@ -14,6 +17,17 @@
 #include "foundation/clock.h"
 
 using namespace fovea::test;
+
+// libfovea's poll() calls resolve to this one (the executable's symbol comes
+// first), counted per thread.
+namespace {
+thread_local int t_polls = 0;
+}
+extern "C" int __poll(struct pollfd* fds, nfds_t n, int timeout);
+extern "C" int poll(struct pollfd* fds, nfds_t n, int timeout) {
+    ++t_polls;
+    return __poll(fds, n, timeout);
+}
 
 namespace {
 
@@ -88,3 +102,36 @@ TEST(ClientHotPath, UdpTimeoutsAllocateNothingAfterTheFirst) {
     fovea_udp_close(u);
 }
 
+// Zero timeout: what is queued is taken, and neither a datagram nor its
+// absence costs a poll (one system call per datagram, not two).
+TEST(ClientHotPath, AZeroTimeoutReceiveTakesQueuedDatagramsWithoutPolling) {
+    DaemonProcess d(kConfig);
+    const uint32_t ids[] = {FOVEA_STREAM_GAZE};
+    fovea_udp_config cfg{};
+    cfg.size = sizeof cfg;
+    cfg.port = uint16_t(d.udp_port());
+    cfg.stream_ids = ids;
+    cfg.stream_id_count = 1;
+    fovea_udp* u = nullptr;
+    ASSERT_EQ(fovea_udp_open_config(&u, &cfg), FOVEA_OK) << fovea_last_error();
+    fovea_gaze_sample g[4];
+    uint32_t sid = 0;
+    size_t n = 0;
+    uint64_t lost = 0;
+    int got = 0, calls = 0;
+    const int polls = t_polls;
+    for (const int64_t end = fovea::mono_ns() + 10'000'000'000; got < 50 && fovea::mono_ns() < end; ++calls) {
+        int r = fovea_udp_recv(u, g, sizeof g, &sid, &n, &lost, 0);
+        if (r == FOVEA_OK) {
+            EXPECT_EQ(sid, uint32_t(FOVEA_STREAM_GAZE));
+            EXPECT_EQ(n, 1u);
+            ++got;
+        } else {
+            ASSERT_EQ(r, FOVEA_ERR_TIMEOUT) << fovea_last_error();
+            fovea::sleep_for_ns(2'000'000); // the next gaze datagram is due within 4 ms
+        }
+    }
+    EXPECT_EQ(got, 50) << "gaze datagrams from the synthetic tracker at 250 Hz";
+    EXPECT_EQ(t_polls - polls, 0) << "polls in " << calls << " zero-timeout receives";
+    fovea_udp_close(u);
+}

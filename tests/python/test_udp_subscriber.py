@@ -96,6 +96,36 @@ def test_a_zero_timeout_takes_what_is_queued_without_blocking(peer):
             u.recv(0)
 
 
+def test_a_queued_datagram_is_taken_without_a_poll(peer):
+    """recv tries the socket first and polls only when nothing is queued: a
+    zero timeout never polls (one system call per datagram, not two)."""
+    p = peer()
+    with fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze"]) as u:
+        polls = []
+
+        class CountingPoll:
+            def __init__(self, real):
+                self.real = real
+
+            def poll(self, ms):
+                polls.append(ms)
+                return self.real.poll(ms)
+
+        u._poll = CountingPoll(u._poll)
+        for k in range(5):
+            p.data(k, 100 + k)
+        got, deadline = [], time.monotonic() + 10
+        while len(got) < 5 and time.monotonic() < deadline:
+            try:
+                got.append(int(u.recv(0)[1]["h"]["seq"][0]))
+            except fovea.FoveaTimeout:
+                time.sleep(0.005)  # not arrived yet
+        assert got == [100, 101, 102, 103, 104]
+        assert polls == []
+        p.data(5, 105)
+        assert int(u.recv(10.0)[1]["h"]["seq"][0]) == 105  # a wait with a timeout still works
+
+
 @pytest.mark.parametrize("kw,message", [
     ({"record_size": 100}, "record size 100"),
     ({"count": 2, "extra": b""}, "do not hold"),

@@ -273,13 +273,16 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
         }
         const bool late = now >= deadline;
         if (late && ++after_deadline > 64) return fail(FOVEA_ERR_TIMEOUT, "no datagram within {} ms", timeout_ms);
-        const int64_t wait_ns = late ? 0 : std::min(deadline, u->next_renew_ns) - now;
-        pollfd p{u->fd, POLLIN, 0};
-        int pr = poll(&p, 1, int((wait_ns + 999'999) / 1'000'000));
-        if (pr <= 0 && late) return fail(FOVEA_ERR_TIMEOUT, "no datagram within {} ms", timeout_ms);
-        if (pr <= 0) continue;
-        ssize_t len = recv(u->fd, buf, sizeof buf, 0);
-        if (len < 0) continue; // ICMP port unreachable while the daemon restarts
+        // What is queued is read at once; poll only when nothing is (one
+        // system call per datagram at high rates, not two).
+        ssize_t len = recv(u->fd, buf, sizeof buf, MSG_DONTWAIT);
+        if (len < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+            if (late) return fail(FOVEA_ERR_TIMEOUT, "no datagram within {} ms", timeout_ms);
+            pollfd p{u->fd, POLLIN, 0};
+            poll(&p, 1, int((std::min(deadline, u->next_renew_ns) - now + 999'999) / 1'000'000));
+            continue; // the renewal and the deadline are judged again
+        }
+        if (len < 0) continue; // ICMP port unreachable while the daemon restarts, or a signal
         fovea_dgram_header h;
         const void* payload;
         size_t body;

@@ -288,13 +288,16 @@ class UdpSubscriber:
                 after_deadline += 1
                 if after_deadline > 64:
                     raise FoveaTimeout(f"no datagram within {timeout:g} s")
-            wait = 0 if late else (self._next_renew if deadline is None else min(deadline, self._next_renew)) - now
-            if not self._poll.poll(max(0, int(wait * 1000 + 0.999))):
-                if late:
-                    raise FoveaTimeout(f"no datagram within {timeout:g} s")
-                continue
+            # What is queued is read at once; poll only when nothing is (one
+            # system call per datagram at high rates, not two).
             try:
-                n = self.sock.recv_into(buf)
+                n = self.sock.recv_into(buf, 0, socket.MSG_DONTWAIT)
+            except BlockingIOError:
+                if late:
+                    raise FoveaTimeout(f"no datagram within {timeout:g} s") from None
+                wait = (self._next_renew if deadline is None else min(deadline, self._next_renew)) - now
+                self._poll.poll(max(0, int(wait * 1000 + 0.999)))
+                continue  # the renewal and the deadline are judged again
             except ConnectionRefusedError:
                 continue  # ICMP port unreachable while the daemon restarts
             sid, records = self._parse(n)
