@@ -31,6 +31,19 @@ size_t index_of(const xdf::Outline &o, const xdf::StreamOutline *s)
 
 } // namespace
 
+int64_t Timeline::offset(int64_t t)
+{
+    constexpr int64_t kMaxOffsetNs = int64_t(1) << 62;
+    int64_t step = 0;
+    if (!started_)
+        started_ = true;
+    else if (__builtin_sub_overflow(t, prev_, &step) || step > kMaxStepNs || step < -kMaxStepNs)
+        step = 0, ++jumps_;
+    prev_ = t;
+    off_ = std::clamp(off_ + step, -kMaxOffsetNs, kMaxOffsetNs); // |off_| <= 2^62, |step| <= a day: no overflow
+    return off_;
+}
+
 template <class Record> void TimeQueue<Record>::insert(const Record &r)
 {
     if (begin_ > 0 && begin_ * 2 >= v_.size()) { // drop the played half (a move, no allocation)
@@ -60,7 +73,8 @@ ReplayReader::ReplayReader(std::string path, const std::string &gaze_stream, con
     if (gaze_count() == 0 && head_count() == 0) throw std::runtime_error(path_ + ": the recorded streams hold no samples");
     gaze_index_ = index_of(outline_, gaze_);
     head_index_ = index_of(outline_, head_);
-    rewind();
+    src_ = std::make_unique<xdf::Source>(path_);
+    chunks_ = std::make_unique<xdf::ChunkReader>(*src_);
     // The first records are queued once the look-ahead is ready: the earliest
     // queued is the first next() returns, so t0 is known without consuming it
     // (and without reading the file's start twice).
@@ -74,15 +88,12 @@ ReplayReader::~ReplayReader() = default;
 
 void ReplayReader::rewind()
 {
-    chunks_.reset();
-    src_.reset();
-    src_ = std::make_unique<xdf::Source>(path_);
-    chunks_ = std::make_unique<xdf::ChunkReader>(*src_);
+    chunks_->rewind_to_first_samples(); // false: no samples read yet, nothing to go back over
     eof_ = false;
     gaze_q_.clear();
     head_q_.clear();
     newest_ = played_ = INT64_MIN;
-    late_ = 0;
+    late_ = early_ = 0;
 }
 
 void ReplayReader::read_chunk()
@@ -115,10 +126,12 @@ void ReplayReader::read_chunk()
     }
 }
 
-// The earliest queued record can go: nothing later in the file can come before it.
-bool ReplayReader::ready() const
+// The earliest queued record can go: nothing later in the file can come
+// before it, or the queue is at its bound.
+bool ReplayReader::ready() const { return eof_ || queued() >= kMaxQueued || looked_ahead(); }
+
+bool ReplayReader::looked_ahead() const
 {
-    if (eof_) return true;
     if (gaze_q_.empty() && head_q_.empty()) return false;
     int64_t earliest = INT64_MAX;
     if (!gaze_q_.empty()) earliest = gaze_q_.front().h.t_host_ns;
@@ -130,6 +143,7 @@ bool ReplayReader::next(ReplayRecord &r)
 {
     while (!ready()) read_chunk();
     if (gaze_q_.empty() && head_q_.empty()) return false;
+    if (!eof_ && !looked_ahead()) ++early_;
     r.is_gaze = head_q_.empty() || (!gaze_q_.empty() && gaze_q_.front().h.t_host_ns <= head_q_.front().h.t_host_ns);
     if (r.is_gaze) {
         r.gaze = gaze_q_.front();

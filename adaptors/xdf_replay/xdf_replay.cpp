@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "adaptor_util.h"
 #include "config_error.h"
 #include "foundation/clock.h"
@@ -77,13 +79,14 @@ private:
     void play(SampleSink& sink, const std::atomic<bool>& stop) {
         do {
             r_->rewind();
-            const int64_t start = mono_ns(), t0 = r_->t0_ns();
+            const int64_t start = mono_ns();
+            replay::Timeline tl; // t - t0, checked: a wild stamp in the file cannot overflow it
             replay::ReplayRecord r;
             bool have = r_->next(r);
             while (have && !stop.load(std::memory_order_relaxed)) {
-                const int64_t t = r.t_host_ns();
-                if (o_.speed > 0) {
-                    const int64_t due = start + int64_t(double(t - t0) / o_.speed);
+                const int64_t off = tl.offset(r.t_host_ns());
+                if (o_.speed > 0) { // |off| <= 2^62 and start is an uptime: the sums stay in range
+                    const int64_t due = start + int64_t(std::clamp(double(off) / o_.speed, -4e18, 4e18));
                     if (due - mono_ns() > 50'000'000) { // a long pause in the recording: keep noticing stop
                         sleep_until_ns(mono_ns() + 50'000'000);
                         continue;
@@ -92,19 +95,34 @@ private:
                 }
                 if (r.is_gaze) {
                     r.gaze.h.device_id = cfg_.device_id;
-                    r.gaze.h.t_host_ns = start + (t - t0);
+                    r.gaze.h.t_host_ns = start + off;
                     sink.gaze(r.gaze);
                 } else {
                     r.head.h.device_id = cfg_.device_id;
-                    r.head.h.t_host_ns = start + (t - t0);
+                    r.head.h.t_host_ns = start + off;
                     sink.head_pose(r.head);
                 }
                 have = r_->next(r);
             }
-            if (r_->late() > 0)
-                sink.device_message(std::to_string(r_->late()) + " records came more than 2 s of recorded time late "
-                                    "in the file and were played when read");
+            report(sink, tl);
         } while (o_.loop && !stop.load());
+    }
+
+    // What a pass found odd in the file, once per pass, naming the file.
+    void report(SampleSink& sink, const replay::Timeline& tl) {
+        std::string m;
+        if (r_->late() > 0)
+            m += fmt::format("; {} records came more than 2 s of recorded time late in the file and were played "
+                             "when read", r_->late());
+        if (r_->early() > 0)
+            m += fmt::format("; {} records played before 2 s of recorded time lay ahead ({} records queued: the "
+                             "times do not advance)", r_->early(), replay::kMaxQueued);
+        if (tl.jumps() > 0)
+            m += fmt::format("; {} time stamps jumped by more than a day and were closed up (damaged?)", tl.jumps());
+        if (m.empty()) return;
+        m = r_->path() + m;
+        sink.device_message(m);
+        sink.status(FOVEA_DEV_STREAMING, 0, m);
     }
 
     bool wait_for_play(SampleSink& sink, const std::atomic<bool>& stop) {

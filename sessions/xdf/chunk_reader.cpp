@@ -50,6 +50,7 @@ bool ChunkReader::next(Chunk &c)
         try {
             if (!read_one(c, start)) break;
             bytes_read_ = pos_;
+            high_ = std::max(high_, pos_);
             first_ = false;
             return true;
         } catch (const IoError &) {
@@ -57,7 +58,7 @@ bool ChunkReader::next(Chunk &c)
         } catch (const Error &e) {
             if (first_) throw Error(std::string("not a readable XDF file: ") + e.what());
             const std::string what = e.what();
-            problems_.push_back(what.rfind("chunk at", 0) == 0 ? what : at(start) + what);
+            if (start >= high_) problems_.push_back(what.rfind("chunk at", 0) == 0 ? what : at(start) + what);
             if (!resync(start + 1)) break;
         }
     }
@@ -69,12 +70,23 @@ bool ChunkReader::next(Chunk &c)
     return false;
 }
 
+bool ChunkReader::rewind_to_first_samples()
+{
+    if (samples_at_ == 0) return false;
+    pos_ = samples_at_;
+    std::copy(samples_time_.begin(), samples_time_.end(), last_time_.begin());
+    std::fill(last_time_.begin() + static_cast<ptrdiff_t>(samples_time_.size()), last_time_.end(), 0.0);
+    done_ = false;
+    return true;
+}
+
 // false: the file ends inside this chunk (listed in problems_).
 bool ChunkReader::read_one(Chunk &c, uint64_t start)
 {
     const uint64_t size = src_.size();
     const uint8_t nb = src_.view(start, 1)[0];
     if ((nb == 1 || nb == 4 || nb == 8) && start + 1 + nb > size) {
+        if (start < high_) return false; // listed on an earlier pass
         problems_.push_back(at(start) + "length beyond end of file (its length field is cut): the file is truncated");
         return false;
     }
@@ -83,6 +95,7 @@ bool ChunkReader::read_one(Chunk &c, uint64_t start)
     if (len < 2) throw Error(at(start) + "length " + std::to_string(len) + " is shorter than its tag");
     const uint64_t body = head.offset(), left = size - body;
     if (len > left) {
+        if (start < high_) return false; // listed on an earlier pass
         problems_.push_back(at(start) + "length " + std::to_string(len) + " beyond end of file (" +
                             std::to_string(left) + " bytes left): the file is truncated");
         return false;
@@ -108,10 +121,17 @@ void ChunkReader::decode(Chunk &out, uint64_t start, std::span<const uint8_t> bo
         parse_xml(out.xml);
         break;
     case Tag::stream_header:
+        if (start < high_) { // parsed on an earlier pass, before a rewind
+            out.stream = stream(c.u32("stream id"), start);
+            break;
+        }
         header(c, start);
         out.stream = streams_.size() - 1;
         break;
-    case Tag::samples: samples(out, c, start); break;
+    case Tag::samples:
+        if (samples_at_ == 0) samples_at_ = start, samples_time_ = last_time_;
+        samples(out, c, start);
+        break;
     case Tag::clock_offset:
         out.stream = stream(c.u32("stream id"), start);
         out.collection_time = c.f64("collection time");
@@ -132,6 +152,7 @@ bool ChunkReader::resync(uint64_t from)
     const uint64_t found = src_.find(from, kBoundaryUuid);
     if (found >= src_.size()) return false;
     pos_ = found + kBoundaryUuid.size();
+    if (pos_ <= high_) return true; // listed on an earlier pass
     problems_.push_back("skipped to the boundary chunk ending at byte " + std::to_string(pos_));
     return true;
 }

@@ -48,6 +48,13 @@ class ChunkReader {
     // the file cannot be read.
     bool next(Chunk &c);
 
+    // Back to the first Samples chunk read so far (false, and nothing moves,
+    // before one was read), keeping the stream headers parsed: a reader that
+    // loops (the replay source) parses their XML once. Stream headers met
+    // again on later passes are skipped, and damage found before is not
+    // listed again, so a pass over a good file allocates nothing.
+    bool rewind_to_first_samples();
+
     // Headers only: a Stream's sample vectors stay empty here.
     const std::vector<Stream> &streams() const { return streams_; }
     const std::vector<std::string> &problems() const { return problems_; }
@@ -69,6 +76,9 @@ class ChunkReader {
     std::map<uint32_t, size_t> index_; // stream id -> streams_ position
     std::vector<std::string> problems_;
     uint64_t pos_ = 0, bytes_read_ = 0;
+    uint64_t high_ = 0;                // the furthest position read: chunks before it were decoded once
+    uint64_t samples_at_ = 0;          // where the first Samples chunk begins (0: none yet)
+    std::vector<double> samples_time_; // last_time_ just before it
     bool first_ = true, done_ = false;
 };
 

@@ -10,4 +10,4 @@ fovea_gtest(codec_skeleton_test SOURCES codec_skeleton_test.cpp LIBS fovea::code
 fovea_gtest(udp_link_test SOURCES udp_link_test.cpp LIBS fovea::transport)
 fovea_gtest(codec_seat_test SOURCES codec_seat_test.cpp LIBS fovea::codec_seat_serial fovea::codec_seat_modbus fovea::codec_seat_canopen)
 fovea_gtest(candump_log_test SOURCES candump_log_test.cpp LIBS fovea::seat_can_bus)
-fovea_gtest(codec_xdf_replay_test SOURCES codec_xdf_replay_test.cpp LIBS fovea::codec_xdf_replay)
+fovea_gtest(codec_xdf_replay_test SOURCES codec_xdf_replay_test.cpp LIBS fovea::codec_xdf_replay fovea_alloc_count)

@@ -3,6 +3,7 @@
 // (xdf::read_file) and sorted, as the replay did before it streamed.
 #include "xdf_replay/codec.h"
 
+#include "alloc_count.h"
 #include "sessions/channels/record_channels.h"
 #include "sessions/xdf/reader.h"
 #include "sessions/xdf/writer.h"
@@ -19,6 +20,9 @@ namespace ss = fovea::sessions;
 namespace xdf = fovea::xdf;
 using fovea::replay::ReplayReader;
 using fovea::replay::ReplayRecord;
+using fovea::replay::Timeline;
+using fovea::test::allocate_once;
+using fovea::test::thread_allocations;
 
 namespace {
 
@@ -205,6 +209,100 @@ TEST(XdfReplayCodec, RefusesWhatItCannotReplayNamingTheFile)
     EXPECT_NE(message().find("the recorded streams hold no samples"), std::string::npos) << message();
     fs::remove(path);
     EXPECT_NE(message().find("cannot open"), std::string::npos) << message();
+}
+
+// A loop's rewind seeks back in the open file: a pass after the first
+// parses no header XML and allocates nothing, and plays the same records.
+// The head stream's header comes after gaze samples, as a stream added
+// while recording does: it is not taken for a second header on later passes.
+TEST(XdfReplayCodec, ARewindPlaysTheSameAgainWithoutParsingOrAllocating)
+{
+    const std::string path = temp_path("replay-rewind");
+    {
+        xdf::Writer w(path);
+        const uint32_t g = w.add_stream(layout_info("gaze", FOVEA_REC_GAZE));
+        Chunk first;
+        add(first, FOVEA_REC_GAZE, gaze_at(1'000'000'000, 0));
+        w.samples(g, first.ts, first.values);
+        const uint32_t h = w.add_stream(layout_info("head", FOVEA_REC_HEAD_POSE));
+        for (int64_t k = 0; k < 100; ++k) {
+            Chunk gc, hc;
+            for (int64_t i = 0; i < 20; ++i)
+                add(gc, FOVEA_REC_GAZE, gaze_at(1'002'000'000 + (k * 20 + i) * 2'000'000, uint64_t(1 + k * 20 + i)));
+            add(hc, FOVEA_REC_HEAD_POSE, head_at(1'002'000'000 + k * 40'000'000, uint64_t(k)));
+            w.samples(g, gc.ts, gc.values);
+            w.samples(h, hc.ts, hc.values);
+        }
+        w.close();
+    }
+    const std::vector<Key> want = whole_file_order(path);
+    ReplayReader r(path);
+    std::vector<Key> got;
+    got.reserve(want.size());
+    auto pass = [&] {
+        got.clear();
+        r.rewind();
+        for (ReplayRecord rec; r.next(rec);)
+            got.push_back({rec.t_host_ns(), rec.is_gaze ? 0 : 1, rec.is_gaze ? rec.gaze.h.seq : rec.head.h.seq});
+    };
+    pass(); // the first pass grows the queues to their size
+    EXPECT_EQ(got, want);
+    const uint64_t before = thread_allocations();
+    allocate_once();
+    ASSERT_EQ(thread_allocations(), before + 1) << "the allocation counter does not count";
+    for (int i = 0; i < 3; ++i) {
+        const uint64_t at = thread_allocations();
+        pass();
+        EXPECT_EQ(thread_allocations() - at, 0u) << "pass " << i + 2;
+        EXPECT_EQ(got, want) << "pass " << i + 2;
+    }
+    EXPECT_EQ(r.late(), 0u);
+    fs::remove(path);
+}
+
+// All one time stamp (a damaged file): the look-ahead never fills in recorded
+// time, so the queue stops at kMaxQueued records (plus the chunk being read)
+// and every record still plays, counted as early.
+TEST(XdfReplayCodec, TimesThatDoNotAdvanceQueueABoundedNumberOfRecords)
+{
+    const std::string path = temp_path("replay-stuck");
+    constexpr int kChunk = 4000, kChunks = 8;
+    {
+        xdf::Writer w(path);
+        const uint32_t g = w.add_stream(layout_info("gaze", FOVEA_REC_GAZE));
+        for (int k = 0; k < kChunks; ++k) {
+            Chunk c;
+            for (int i = 0; i < kChunk; ++i) add(c, FOVEA_REC_GAZE, gaze_at(7'000'000'000, uint64_t(k * kChunk + i)));
+            w.samples(g, c.ts, c.values);
+        }
+        w.close();
+    }
+    ReplayReader r(path);
+    size_t most = r.queued(), played = 0;
+    for (ReplayRecord rec; r.next(rec); ++played) {
+        most = std::max(most, r.queued());
+        EXPECT_EQ(rec.gaze.h.seq, played) << "a stable order for equal times";
+    }
+    EXPECT_EQ(played, size_t(kChunk * kChunks));
+    EXPECT_LE(most, fovea::replay::kMaxQueued + kChunk);
+    EXPECT_GT(r.early(), 0u);
+    fs::remove(path);
+}
+
+TEST(XdfReplayCodec, TheTimelineIsExactForSaneTimesAndClosesUpWildOnes)
+{
+    Timeline tl;
+    EXPECT_EQ(tl.offset(5'000), 0);
+    EXPECT_EQ(tl.offset(7'000), 2'000);
+    EXPECT_EQ(tl.offset(6'000), 1'000); // a late record: before the one it follows
+    EXPECT_EQ(tl.jumps(), 0u);
+    EXPECT_EQ(tl.offset(INT64_MIN), 1'000);     // the step overflows: closed up
+    EXPECT_EQ(tl.offset(INT64_MAX), 1'000);     // so does this one
+    EXPECT_EQ(tl.offset(INT64_MAX - 5), 995);   // a sane step from a wild stamp
+    EXPECT_EQ(tl.offset(9'000), 995);           // more than a day back: closed up
+    EXPECT_EQ(tl.offset(10'000), 1'995);
+    EXPECT_EQ(tl.offset(10'000 + fovea::replay::kMaxStepNs), 1'995 + fovea::replay::kMaxStepNs); // a day is still a step
+    EXPECT_EQ(tl.jumps(), 3u);
 }
 
 } // namespace
