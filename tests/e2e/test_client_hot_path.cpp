@@ -46,7 +46,10 @@ TEST(ClientHotPath, EmptyWaitsAndReadsAllocateNothingAfterTheFirst) {
     fovea_reader* r = nullptr;
     ASSERT_EQ(fovea_reader_open(c, FOVEA_STREAM_HEAD_POSE, &r), FOVEA_OK) << fovea_last_error();
     fovea_head_pose p;
-    // Warm-up: the thread's message grows to its size once.
+    // Warm-up: the thread's message is created and grown once (past any
+    // message the loop may give: a daemon stalled by the host reads as stale).
+    uint32_t id = 0;
+    ASSERT_EQ(fovea_stream_by_name(c, std::string(300, 'x').c_str(), &id), FOVEA_ERR_ARGUMENT);
     ASSERT_EQ(fovea_wait(r, 0), FOVEA_ERR_TIMEOUT);
     ASSERT_EQ(fovea_latest(r, &p, sizeof p), FOVEA_ERR_NO_DATA);
 
@@ -57,7 +60,8 @@ TEST(ClientHotPath, EmptyWaitsAndReadsAllocateNothingAfterTheFirst) {
     for (const int64_t end = fovea::mono_ns() + kWindowNs; fovea::mono_ns() < end; ++calls) {
         ASSERT_EQ(fovea_wait(r, 0), FOVEA_ERR_TIMEOUT);
         ASSERT_EQ(fovea_latest(r, &p, sizeof p), FOVEA_ERR_NO_DATA);
-        ASSERT_EQ(fovea_wait(r, 5), FOVEA_ERR_TIMEOUT); // sleeps: the window passes without burning a core
+        const int w = fovea_wait(r, 5); // sleeps: the window passes without burning a core
+        ASSERT_TRUE(w == FOVEA_ERR_TIMEOUT || w == FOVEA_ERR_STALE) << fovea_result_name(w);
     }
     const uint64_t made = thread_allocations() - before;
     EXPECT_EQ(made, 0u) << "allocations in " << calls << " rounds of empty wait/latest";
@@ -65,7 +69,6 @@ TEST(ClientHotPath, EmptyWaitsAndReadsAllocateNothingAfterTheFirst) {
     // The message is the last failure's, whole, after a longer one.
     EXPECT_EQ(fovea_wait(r, 0), FOVEA_ERR_TIMEOUT);
     EXPECT_STREQ(fovea_last_error(), "no record on head within 0 ms");
-    uint32_t id = 0;
     EXPECT_EQ(fovea_stream_by_name(c, "no-such-stream-with-a-long-name", &id), FOVEA_ERR_ARGUMENT);
     EXPECT_NE(std::string(fovea_last_error()).find("no-such-stream-with-a-long-name"), std::string::npos)
         << fovea_last_error();

@@ -22,6 +22,8 @@ using namespace fovea::test;
 
 namespace {
 
+// The devices' timeouts are 10 s: a host stall must not become a loss (whose
+// message allocates) inside the window.
 constexpr uint64_t kWarm = 200, kEnd = 2200;
 
 // Allocates nothing itself: counts samples and takes the two readings.
@@ -103,7 +105,7 @@ TEST(HotPathAllocations, SkeletonDeliversWithoutAllocating) {
         if (!stop) pty.write_all("OK\n", 3);
         stream(pty, stop, [](int i) { return skeleton::encode({4000 * i, 100.0 + i % 500, 50.0, 3.0}); });
     });
-    auto a = sim::make_adaptor(fmt::format("{{driver=\"skeleton\", path=\"{}\", timeout_ms=2000}}", pty.path()));
+    auto a = sim::make_adaptor(fmt::format("{{driver=\"skeleton\", path=\"{}\", timeout_ms=10000}}", pty.path()));
     EXPECT_EQ(steady_state_allocations(*a), 0u);
 }
 
@@ -117,7 +119,7 @@ TEST(HotPathAllocations, IscanDeliversWithoutAllocating) {
             return std::string(reinterpret_cast<char*>(b), iscan::encode(w, b));
         });
     });
-    auto a = sim::make_adaptor(fmt::format("{{driver=\"iscan\", path=\"{}\", timeout_ms=2000, timing_sync=false, "
+    auto a = sim::make_adaptor(fmt::format("{{driver=\"iscan\", path=\"{}\", timeout_ms=10000, timing_sync=false, "
                                            "words=[\"por_h\", \"por_v\", \"pupil_d\"]}}",
                                            pty.path()));
     EXPECT_EQ(steady_state_allocations(*a), 0u);
