@@ -232,3 +232,15 @@ def test_a_write_between_the_lock_loads_is_caught(seg, runtime_dir, monkeypatch)
     state["armed"] = True
     batch, lost = r.read_new()
     assert len(batch) == 0 and lost == 1
+
+
+def test_a_segment_still_starting_is_not_attached(seg, runtime_dir):
+    """As libfovea: a daemon whose segment says STARTING may not listen on
+    its control socket yet, so a client refuses it and is told why; once
+    RUNNING it attaches."""
+    s = seg()
+    s.set_state(P.SHM_STATE_STARTING)
+    with pytest.raises(fovea.NoDaemonError, match="still starting"):
+        fovea.Client(str(runtime_dir))
+    s.set_state(P.SHM_STATE_RUNNING)
+    fovea.Client(str(runtime_dir)).close()

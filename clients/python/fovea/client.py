@@ -39,7 +39,7 @@ class Client:
         self.owner = folder_owner(self.runtime_dir)  # the one uid trusted for segment and socket
         self._canonical = shm_name(self.runtime_dir)  # once: check_restart reuses it
         self.shm_name = segment_name(self.runtime_dir, self.owner, self._canonical)
-        self._seg = Segment(self.shm_name, self.owner, self.runtime_dir)
+        self._seg = self._attach()
         self.waits = WaitFile.open(self.runtime_dir, self._seg, self.owner)
         self._last_check_ns = time.monotonic_ns()
         self._ctl: Optional[ControlConnection] = None
@@ -112,6 +112,15 @@ class Client:
         from .reader import Reader
         return Reader(self, self.stream(stream))
 
+    def _attach(self) -> Segment:
+        """The segment named now, refused while its daemon is still starting
+        (as libfovea does): its control socket may not listen yet, so needs
+        declared now would be lost."""
+        seg = Segment(self.shm_name, self.owner, self.runtime_dir)
+        if seg.state() == P.SHM_STATE_STARTING:
+            raise NoDaemonError(f"daemon in {self.runtime_dir} is still starting")
+        return seg
+
     def check_restart(self, force: bool = False) -> bool:
         """Reattaches if the daemon was replaced; cheap (one stat per 200 ms at
         most, unless the segment is marked closed). True if the generation changed."""
@@ -132,7 +141,7 @@ class Client:
             return False
         old = self._seg.generation
         try:
-            seg = Segment(self.shm_name, self.owner, self.runtime_dir)
+            seg = self._attach()
         except FoveaError:
             return False  # new daemon still initialising: try later
         self._seg = seg
