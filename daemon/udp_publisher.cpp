@@ -315,7 +315,7 @@ void UdpPublisher::subscribe(const Request& req, const fovea_subscribe_body& b, 
                 break;
             }
         uint32_t from_host = 0;
-        for (const auto& s : subs_) from_host += s.used && s.addr.sin_addr.s_addr == to.addr.sin_addr.s_addr;
+        for (const auto& s : subs_) from_host += s.used && s.addr.sin_addr.s_addr == from.sin_addr.s_addr;
         if (!sub || from_host >= cfg_.max_per_host) {
             reply(to, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_ETOOMANY);
             return;
