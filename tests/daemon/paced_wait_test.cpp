@@ -20,6 +20,7 @@
 #include "wait_fixture.h"
 
 using namespace fovea;
+using fovea::test::JoinOnExit;
 using fovea::test::Dir;
 using fovea::test::publish_at;
 using fovea::test::WaitView;
@@ -84,6 +85,7 @@ TEST_F(PacedWait, DeliversEveryRecordInOrderAndLearnsTheRate) {
             publish_at(seg, t0 + k * kMs);
         }
     });
+    JoinOnExit join{producer};
     std::vector<int64_t> stamps;
     fovea_gaze_sample s[16];
     int oks = 0;
@@ -130,7 +132,7 @@ TEST_F(PacedWait, ATimerSleepNeedsNoWakeFromThePublisher) {
         done = true;
     });
     while (!tid) usleep(100);
-    ASSERT_TRUE(wait_until_sleeping(tid)) << "the reader does not sleep";
+    EXPECT_TRUE(wait_until_sleeping(tid)) << "the reader does not sleep"; // no ASSERT: reader is joinable
     EXPECT_FALSE(done);
     EXPECT_EQ(sleepers.gaze(), 0u) << "a timer sleep must not be announced";
     publish_at(seg, base + 1000 * kMs);

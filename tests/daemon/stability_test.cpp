@@ -63,7 +63,7 @@ TEST(Stability, ReplayIsBitIdenticalForEveryStage) {
                 e.y_px = float(540 + adv.value(200));
                 e.valid = adv.pick(10) ? FOVEA_EYE_GAZE : 0;
             }
-            fovea_gaze_sample o;
+            fovea_gaze_sample o{}; // compared with memcmp below: no uninitialised bytes
             gf.push(g, o);
             filt.push_back(o);
             fovea_gaze3d o3{};
@@ -76,7 +76,7 @@ TEST(Stability, ReplayIsBitIdenticalForEveryStage) {
             e.amplitude_deg = float(1 + i % 7);
             m.on_event(e);
             m.on_gaze(t, adv.value(10), adv.value(10), true, 3.5 + 0.01 * (i % 17), true);
-            fovea_metrics mo;
+            fovea_metrics mo{};
             if (m.poll(t, mo)) met.push_back(mo);
         }
     };

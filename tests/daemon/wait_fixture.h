@@ -1,6 +1,7 @@
 // What the wait tests share (wait_counting_test, paced_wait_test): a private
 // runtime folder, a gaze publish at a given record time, the wait file's gaze
-// count read as a monitor would, and "until that thread sleeps".
+// count read as a monitor would, "until that thread sleeps", and a join at
+// scope exit.
 #pragma once
 
 #include <fcntl.h>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "fovea_ring.h"
 #include "segment.h"
@@ -23,6 +25,16 @@ struct Dir {
         std::filesystem::create_directories(path);
     }
     ~Dir() { std::filesystem::remove_all(path); }
+};
+
+// Joins a thread that ends by itself when the scope ends, also when an
+// ASSERT returns early: a joinable std::thread's destructor would terminate
+// the binary instead of the test reporting its failure.
+struct JoinOnExit {
+    std::thread& t;
+    ~JoinOnExit() {
+        if (t.joinable()) t.join();
+    }
 };
 
 inline void publish_at(Segment& seg, int64_t t_ns) {
