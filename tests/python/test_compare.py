@@ -12,13 +12,15 @@ import pytest
 from fovea.scanpath.multimatch import MEASURES, Scanpath, multimatch
 from fovea.scanpath.string_edit import aoi_string, levenshtein, string_edit
 
-mmg = pytest.importorskip("multimatch_gaze.multimatch_gaze", reason="multimatch-gaze (the oracle) not installed")
 
 ANDERSSON = pathlib.Path(__file__).resolve().parents[3] / "shared" / "data" / "andersson2017" / "img"
 TOL = 1e-9  # the same method in floating point: they agree to rounding
 
 
 def oracle(a, b, screen, **grouping):
+    """multimatch-gaze's answer; skips only the test that needs it when it is
+    not installed (the oracle-free tests below still run)."""
+    mmg = pytest.importorskip("multimatch_gaze.multimatch_gaze", reason="multimatch-gaze (the oracle) not installed")
     rec = lambda f: np.rec.fromarrays([f[:, 0], f[:, 1], f[:, 2]], names="start_x,start_y,duration")
     if grouping:
         r = mmg.docomparison(rec(a), rec(b), screensize=list(screen), grouping=True, TDir=grouping["t_dir_deg"],
