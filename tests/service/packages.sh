@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # make package's .deb files: each one lintian passes without errors (the
 # warnings left are explained in packaging/lintian.md), with the files and
-# dependencies each package should carry. With FOVEA_TEST_DPKG=1 (it changes
-# the machine) also dpkg -i them all: user and groups created, runtime folder,
-# conffile, then purge.
+# dependencies each package should carry. The dpkg -i round trip is its own
+# test, packages_dpkg.sh (service.packages_dpkg).
 set -euo pipefail
 build=$1 src=$2
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -56,27 +55,3 @@ lint=$(lintian --tag-display-limit 0 "$out"/*.deb 2>&1 || true)
 printf '%s\n' "$lint"
 ! printf '%s\n' "$lint" | grep -q '^E: ' || fail "lintian errors"
 echo "packages built, lintian: no errors"
-
-if [ "${FOVEA_TEST_DPKG:-0}" != 1 ]; then
-  echo "dpkg -i round trip not run (set FOVEA_TEST_DPKG=1: it installs the packages on this machine)"
-  exit 0
-fi
-[ "$(id -u)" -eq 0 ] || fail "FOVEA_TEST_DPKG=1 needs root"
-pkgs=(fovea libfovea1 libfovea-dev python3-fovea)
-[ -f "$out/fovea-view_${v}_$arch.deb" ] && pkgs+=(fovea-view)
-debs=(); for p in "${pkgs[@]}"; do debs+=("$out/${p}_${v}_"*.deb); done
-trap 'dpkg --purge "${pkgs[@]}" > /dev/null 2>&1 || true; rm -rf "$tmp"' EXIT
-apt-get install -y -q "${debs[@]}" > "$out/dpkg.log" 2>&1 || { cat "$out/dpkg.log"; fail "install"; }
-getent passwd fovea > /dev/null || fail "no user fovea after install"
-getent group fovea-operator > /dev/null || fail "no group fovea-operator after install"
-[ "$(stat -c '%U:%G %a' /run/fovea)" = "fovea:fovea 750" ] || fail "/run/fovea: $(stat -c '%U:%G %a' /run/fovea)"
-/usr/bin/fovead --check-config /etc/fovea/fovead.toml > /dev/null || fail "installed config"
-/usr/bin/python3 -c 'import fovea' || fail "python3-fovea: Debian's python3 does not find it"
-/usr/bin/fovea-plot --help > /dev/null || fail "python3-fovea: the installed fovea-plot does not run"
-# postinst enabled the socket and the service (deb-systemd-helper, as dh_installsystemd does).
-[ -L /etc/systemd/system/sockets.target.wants/fovead.socket ] || fail "fovead.socket not enabled"
-[ -L /etc/systemd/system/multi-user.target.wants/fovead.service ] || fail "fovead.service not enabled"
-dpkg --purge "${pkgs[@]}" > /dev/null
-[ ! -e /etc/fovea/fovead.toml ] || fail "purge left the conffile"
-[ ! -e /etc/systemd/system/sockets.target.wants/fovead.socket ] || fail "purge left fovead.socket enabled"
-echo "dpkg -i round trip: ok"
