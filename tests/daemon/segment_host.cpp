@@ -4,8 +4,10 @@
 // "gaze" (x_norm = seq / 16) and on "gaze@hmd" (x_norm = 0.5 + seq / 16),
 // marks the segment running, prints "ready" and holds it until stdin closes.
 // A line "gaze T" on stdin publishes one more gaze record stamped T (ns,
-// CLOCK_MONOTONIC) and answers "published". For the test that runs protocol
-// 1.0's own Python client against it, and the Python paced-wait tests.
+// CLOCK_MONOTONIC) and answers "published W", W the FUTEX_WAKE calls that
+// publish made on the gaze stream's word (0 or 1: the daemon's own view of
+// whether a reader announced a sleep in the wait file). For the test that runs
+// protocol 1.0's own Python client against it, and the Python wait tests.
 #include <cstdio>
 #include <cstring>
 
@@ -43,8 +45,9 @@ int main(int argc, char** argv) {
             fovea_gaze_sample g{};
             g.h.t_host_ns = t;
             g.eye[0].valid = FOVEA_EYE_GAZE;
+            const uint64_t before = seg.wake_calls(FOVEA_STREAM_GAZE);
             seg.publish(FOVEA_STREAM_GAZE, &g);
-            std::printf("published\n");
+            std::printf("published %llu\n", (unsigned long long)(seg.wake_calls(FOVEA_STREAM_GAZE) - before));
             std::fflush(stdout);
         }
         return 0;

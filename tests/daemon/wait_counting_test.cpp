@@ -71,7 +71,7 @@ TEST(WaitCounting, AnAnnouncedReaderIsWokenOnEveryPublish) {
     ASSERT_NE(v.w, nullptr);
     constexpr int kRecords = 50;
     std::atomic<int> got{0};
-    std::atomic<bool> failed{false};
+    std::atomic<bool> failed{false}, stop{false};
     std::thread reader([&] {
         fovea_client* c = nullptr;
         fovea_reader* r = nullptr;
@@ -80,7 +80,7 @@ TEST(WaitCounting, AnAnnouncedReaderIsWokenOnEveryPublish) {
             return;
         }
         fovea_gaze_sample s[8];
-        while (got < kRecords) {
+        while (got < kRecords && !stop) {
             if (fovea_wait(r, 20'000) != FOVEA_OK) { // a lost wake would leave it here for 200 ms slices
                 std::fprintf(stderr, "fovea_wait: %s\n", fovea_last_error());
                 failed = true;
@@ -94,15 +94,25 @@ TEST(WaitCounting, AnAnnouncedReaderIsWokenOnEveryPublish) {
         fovea_reader_close(r);
         fovea_close(c);
     });
-    for (int k = 0; k < kRecords && !failed; ++k) {
+    // No ASSERT while the reader runs: returning with it joinable would
+    // terminate the binary instead of reporting.
+    int k = 0;
+    for (; k < kRecords && !failed; ++k) {
         // Publish only into an announced sleep, so each wake is owed.
         for (int i = 0; i < 20'000 && v.gaze() == 0 && !failed; ++i) usleep(100);
-        ASSERT_FALSE(failed) << fovea_last_error();
-        ASSERT_EQ(v.gaze(), 1u) << "the reader never announced its sleep on record " << k;
+        if (failed) break;
+        if (v.gaze() != 1u) {
+            ADD_FAILURE() << "the reader never announced its sleep on record " << k << " (count " << v.gaze() << ")";
+            break;
+        }
         const uint64_t before = seg.wake_calls(FOVEA_STREAM_GAZE);
         publish_at(seg, k * kStepNs);
         EXPECT_EQ(seg.wake_calls(FOVEA_STREAM_GAZE), before + 1) << "record " << k << " did not wake the sleeper";
         for (int i = 0; i < 20'000 && got <= k && !failed; ++i) usleep(100);
+    }
+    if (k < kRecords) { // a failure above: end the reader's wait
+        stop = true;
+        publish_at(seg, k * kStepNs);
     }
     reader.join();
     EXPECT_FALSE(failed) << fovea_last_error();
@@ -136,7 +146,10 @@ TEST(WaitCounting, ASilentSleeperGetsAWakeOnEveryPublishOnceFound) {
     while (!tid) usleep(100);
     constexpr int kRecords = 20;
     for (int k = 0; k < kRecords; ++k) {
-        ASSERT_TRUE(wait_until_sleeping(tid)) << "the 1.0 reader does not sleep";
+        if (!wait_until_sleeping(tid)) { // no ASSERT: the thread must be joined first
+            ADD_FAILURE() << "the 1.0 reader does not sleep";
+            break;
+        }
         const uint64_t before = seg.wake_calls(FOVEA_STREAM_GAZE);
         publish_at(seg, k * kStepNs); // 0.1 ms apart: all inside one unannounced interval
         EXPECT_EQ(seg.wake_calls(FOVEA_STREAM_GAZE), before + 1) << "record " << k << " left the 1.0 reader asleep";

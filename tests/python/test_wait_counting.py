@@ -36,9 +36,12 @@ def host(host_proc):
 
 
 def publish_gaze(proc, t_ns):
+    """Publishes a gaze record stamped t_ns; returns the FUTEX_WAKE calls it made (0 or 1)."""
     proc.stdin.write(f"gaze {t_ns}\n".encode())
     proc.stdin.flush()
-    assert proc.stdout.readline() == b"published\n"
+    line = proc.stdout.readline()
+    assert line.startswith(b"published "), line
+    return int(line.split()[1])
 
 
 def gaze_waiters(runtime_dir):
@@ -68,6 +71,55 @@ def test_a_python_reader_announces_its_sleep_and_takes_it_back(host):
     assert seen == 1, "the reader slept without announcing it"
     assert result == [False], "nothing was published, the wait must time out"
     assert count() == 0, "the announcement was not taken back"
+
+
+def until(pred, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while not pred():
+        if time.monotonic() > deadline:
+            return False
+        threading.Event().wait(0.001)
+    return True
+
+
+def test_the_daemon_sees_a_python_readers_announcement(host_proc):
+    """The daemon's side of the wait file: a publish into an announced Python
+    sleep makes the wake syscall, one nobody announced makes none. A Python
+    offset of waiters[] that only agrees with itself fails here."""
+    runtime_dir, proc = host_proc
+    c = fovea.Client(str(runtime_dir))
+    r = c.reader("gaze")
+    r.read_new()
+    count = gaze_waiters(runtime_dir)
+    # Record times 10 ns.. after the host's first wake (t = 0): no unannounced wake is due.
+    assert publish_gaze(proc, 10) == 0, "a publish nobody sleeps on made a wake call"
+    r.read_new()
+
+    def sleeper(out):
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:
+            try:
+                if r.wait(timeout=0.5):
+                    out.append(True)
+                    return
+            except fovea.DaemonStaleError:  # the host has no heartbeat
+                pass
+        out.append(False)
+
+    woken = []
+    for attempt in range(5):  # a sleeper between two 200 ms slices has taken its count back
+        got = []
+        t = threading.Thread(target=sleeper, args=(got,))
+        t.start()
+        assert until(lambda: count() == 1), "the reader never announced its sleep"
+        woken.append(publish_gaze(proc, 11 + attempt))
+        t.join()
+        assert got == [True], "the reader did not see the record"
+        r.read_new()
+        if woken[-1] == 1:
+            break
+    assert woken[-1] == 1, f"the daemon made no wake call for an announced Python sleep: {woken}"
+    assert count() == 0
 
 
 def test_futex_add_is_an_atomic_add_from_python():
