@@ -38,24 +38,34 @@ int udp_socket_to(int port, sockaddr_in& a) {
 } // namespace
 
 TEST(Robustness, SlowReaderIsToldItsLossAndNeverDelaysTheWriter) {
-    // 8192-slot ring at 4 kHz holds ~2 s; the reader sleeps 3 s.
+    // The reader stops reading until the writer has lapped it by more than a
+    // ring (8192 slots, ~2 s at 4 kHz): the writer never waited for it.
     DaemonProcess d(scripted_config(4000));
     fovea::Client c(d.runtime());
     auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
-    std::vector<fovea_gaze_sample> buf(16384);
+    ASSERT_TRUE(r.wait(5s));
+    const auto newest = r.latest();
+    ASSERT_TRUE(newest.has_value());
+    const uint64_t cursor0 = newest->h.seq + 1; // latest() moved the cursor past it
+    const uint64_t slots = c.header().streams[FOVEA_STREAM_GAZE].slot_count;
+    auto write_seq = [&] { return c.header().streams[FOVEA_STREAM_GAZE].write_seq; };
+    ASSERT_TRUE(eventually([&] { return write_seq() >= cursor0 + slots + 2000; }, 30s))
+        << "the writer did not lap a reader that stopped reading: " << write_seq() - cursor0 << " records";
+    const uint64_t end = write_seq();
+    std::vector<fovea_gaze_sample> buf(2 * slots);
     uint64_t lost = 0;
-    r.read_new(buf, &lost);
-    uint64_t start = c.header().streams[FOVEA_STREAM_GAZE].write_seq;
-    std::this_thread::sleep_for(3s);
-    uint64_t end = c.header().streams[FOVEA_STREAM_GAZE].write_seq;
     auto got = r.read_new(buf, &lost);
-    EXPECT_GT(lost, 3000u) << "lost count not reported";
-    EXPECT_GE(got.size(), 8000u) << "the newest ring-full should still be readable";
-    // The writer kept its rate while the reader slept (wide margins: the host
-    // stalls at random, and the synthetic tracker skips ahead after a stall).
-    EXPECT_NEAR(double(end - start), 3.0 * 4000, 0.25 * 3.0 * 4000);
-    EXPECT_GE(lost + got.size(), end - start) << "every record is either read or counted lost";
+    ASSERT_FALSE(got.empty()) << "the newest ring-full should still be readable";
     for (size_t i = 1; i < got.size(); ++i) ASSERT_EQ(got[i].h.seq, got[i - 1].h.seq + 1);
+    // Exact accounting: each record since the cursor is read or counted lost, once.
+    EXPECT_EQ(got.front().h.seq, cursor0 + lost) << "the loss count is not the gap before the first record read";
+    EXPECT_EQ(lost + got.size(), got.back().h.seq + 1 - cursor0);
+    EXPECT_GE(got.back().h.seq + 1, end) << "the read stopped short of the newest record";
+    // Everything a ring older than `end` was overwritten before the read began;
+    // the writer may overwrite a few more during it (host stalls: allow a quarter ring).
+    EXPECT_GE(lost, end - cursor0 - slots);
+    EXPECT_LE(got.size(), slots);
+    EXPECT_GE(got.size(), slots * 3 / 4) << "the newest ring-full should still be readable";
 }
 
 TEST(Robustness, DaemonRestartUnderAClientIsFollowed) {
@@ -192,13 +202,21 @@ TEST(Robustness, ReloadOnSighupAppliesGoodConfigsAndKeepsServingOnBadOnes) {
     d.rewrite_config(scripted_config(1000));
     d.signal(SIGHUP);
     EXPECT_TRUE(eventually([&] { return std::abs(measured_rate(d) - 1000) < 250; }, 4s)) << measured_rate(d);
+    ASSERT_TRUE(eventually([&] { return d.log().find("configuration reloaded") != std::string::npos; }, 10s));
     d.rewrite_config("[udp]\nport = \"broken\"\n");
     d.signal(SIGHUP);
-    std::this_thread::sleep_for(300ms);
+    // Wait for the daemon to have handled the signal, then check it kept the
+    // running configuration and its devices: records keep coming after it.
+    ASSERT_TRUE(eventually([&] { return d.log().find("reload failed") != std::string::npos; }, 10s)) << d.log();
+    EXPECT_NE(d.log().find("key 'port'"), std::string::npos) << d.log();
+    fovea::Client c(d.runtime());
+    auto gaze_seq = [&] { return c.header().streams[FOVEA_STREAM_GAZE].write_seq; };
+    const uint64_t after_failure = gaze_seq();
+    EXPECT_TRUE(eventually([&] { return gaze_seq() >= after_failure + 500; }, 10s))
+        << "the devices stopped publishing after a failed reload";
     auto st = d.status();
     EXPECT_EQ(st["devices"][0]["state"], "streaming");
     EXPECT_EQ(st["devices"][0]["nominal_rate_hz"], 1000.0);
-    EXPECT_NE(d.log().find("reload failed"), std::string::npos);
     // The same through the control socket, with the error in the answer.
     auto r = d.request({{"cmd", "reload"}});
     EXPECT_EQ(r["ok"], false);
