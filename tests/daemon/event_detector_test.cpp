@@ -107,16 +107,24 @@ TEST(EventDetector, SeparatesPursuitFromFixationOnTheModel) {
 
 TEST(EventDetector, EventsPairAndCarryFields) {
     const ObsRun r = run_observer(10, 0.05, 5);
-    int open = 0;
+    // 10 s of the model: dozens of fixations and saccades, each an onset then an offset.
+    ASSERT_GT(r.rec.events.size(), 20u);
+    int open = 0, fixations = 0, saccades = 0;
+    fovea_event onset{};
     for (const auto& e : r.rec.events) {
         ASSERT_EQ(e.h.type, FOVEA_REC_EVENT);
         if (e.phase == FOVEA_PHASE_ONSET) {
             EXPECT_EQ(open, 0);
             ++open;
             EXPECT_EQ(e.offset_ns, FOVEA_TIME_NONE);
+            onset = e;
         } else {
             EXPECT_EQ(open, 1);
             --open;
+            EXPECT_EQ(e.event_type, onset.event_type) << "an offset closes the event its onset opened";
+            EXPECT_EQ(e.onset_ns, onset.onset_ns);
+            fixations += e.event_type == FOVEA_EVENT_FIXATION;
+            saccades += e.event_type == FOVEA_EVENT_SACCADE;
             EXPECT_GE(e.offset_ns, e.onset_ns);
             EXPECT_TRUE(std::isfinite(e.duration_ms));
             if (e.event_type == FOVEA_EVENT_FIXATION) {
@@ -125,6 +133,9 @@ TEST(EventDetector, EventsPairAndCarryFields) {
             }
         }
     }
+    EXPECT_EQ(open, 0) << "flush closes the last event";
+    EXPECT_GT(fixations, 5);
+    EXPECT_GT(saccades, 5);
 }
 
 TEST(EventDetector, AdversarialInputNeverPublishesNonFinite) {
