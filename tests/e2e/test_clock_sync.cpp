@@ -8,8 +8,11 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "daemon_process.h"
 #include "fovea/fovea.hpp"
@@ -36,6 +39,35 @@ fovea::ClockSync make_sync(int port, SkewedClock* clk) {
     return fovea::ClockSync(cfg);
 }
 
+// What one run reported about itself: its offset, bound and reference time.
+struct RunSeen {
+    int64_t offset_ns, uncertainty_ns, ref_daemon_ns;
+};
+
+// The drift and its bound as docs/sessions.md defines them, from the runs'
+// own reports: the line through the offsets weighted by 1/u², and
+// Σ w·|t − t̄|·u / Σ w·(t − t̄)². Offsets relative to the last run: a
+// CLOCK_REALTIME-sized offset would lose its nanoseconds in a double.
+std::pair<double, double> drift_from(const std::vector<RunSeen>& runs) {
+    const RunSeen& last = runs.back();
+    double sw = 0, st = 0, so = 0;
+    for (const auto& r : runs) {
+        const double w = 1.0 / (double(r.uncertainty_ns) * double(r.uncertainty_ns));
+        sw += w;
+        st += w * double(r.ref_daemon_ns - last.ref_daemon_ns);
+        so += w * double(r.offset_ns - last.offset_ns);
+    }
+    double stt = 0, sto = 0, worst = 0;
+    for (const auto& r : runs) {
+        const double w = 1.0 / (double(r.uncertainty_ns) * double(r.uncertainty_ns));
+        const double dt = double(r.ref_daemon_ns - last.ref_daemon_ns) - st / sw;
+        stt += w * dt * dt;
+        sto += w * dt * (double(r.offset_ns - last.offset_ns) - so / sw);
+        worst += w * std::fabs(dt) * double(r.uncertainty_ns);
+    }
+    return {sto / stt * 1e6, worst / stt * 1e6};
+}
+
 // Runs spread over ~0.7 s; after each, daemon times map to local times within the
 // reported bound, and once drift is estimated it lies within its own bound.
 void check_sync(SkewedClock clk) {
@@ -43,12 +75,19 @@ void check_sync(SkewedClock clk) {
     auto sync = make_sync(d.udp_port(), &clk);
     fovea_clock_estimate e{};
     int answered = 0;
+    std::vector<RunSeen> runs;
     for (int run = 0; run < 6; ++run) {
         if (run) std::this_thread::sleep_for(std::chrono::milliseconds(120));
         e = sync.run();
         ASSERT_GE(e.answered, 1u);
         answered += int(e.answered);
+        runs.push_back({e.offset_ns, e.uncertainty_ns, e.ref_daemon_ns});
+        // The bound is half the round trip, widened for a client clock up to
+        // 0.1 % slow over it and the daemon's time inside (under the 200 ms
+        // timeout: 100 us), and no wider.
         EXPECT_GE(e.uncertainty_ns, e.rtt_ns / 2);
+        EXPECT_LE(e.uncertainty_ns, int64_t(double(e.rtt_ns) * (1 + 1e-3) / 2) + 100'002)
+            << "the bound is wider than the round trip it came from";
         EXPECT_LT(e.uncertainty_ns, 50'000'000) << "loopback round trip above 100 ms";
         for (int64_t t_daemon : {e.ref_daemon_ns, fovea_mono_ns(), e.ref_daemon_ns - 200'000'000}) {
             const int64_t err = sync.to_local(t_daemon) - clk.at(t_daemon);
@@ -63,6 +102,10 @@ void check_sync(SkewedClock clk) {
     // offset = daemon - local falls by ppm per unit time.
     EXPECT_LE(std::fabs(e.drift_ppm + double(clk.ppm)), e.drift_bound_ppm)
         << "drift " << e.drift_ppm << " +- " << e.drift_bound_ppm << " ppm, truth " << -clk.ppm;
+    // Both follow from the runs' own reports, so neither can be inflated.
+    const auto [drift, bound] = drift_from(runs);
+    EXPECT_NEAR(e.drift_ppm, drift, 1e-6 * (1 + std::fabs(drift)));
+    EXPECT_NEAR(e.drift_bound_ppm, bound, 1e-6 * bound);
     // Every answer the client took was counted (a reply later than its timeout is counted but not taken).
     const int replies = d.status()["udp"]["time_replies"].get<int>();
     EXPECT_GE(replies, answered);

@@ -32,13 +32,34 @@ class SkewedClock:
         return self.at(time.monotonic_ns())
 
 
+def drift_from(seen):
+    """Drift and its bound as docs/sessions.md defines them, from each run's
+    own (offset, bound, reference time): the line through the offsets weighted
+    by 1/u², and sum(w·|t − t̄|·u) / sum(w·(t − t̄)²). Exact integers first."""
+    off0, ref0 = seen[-1][0], seen[-1][2]
+    w = [1.0 / (u * u) for _, u, _ in seen]
+    t = [float(ref - ref0) for _, _, ref in seen]
+    o = [float(off - off0) for off, _, _ in seen]
+    tm = sum(wi * ti for wi, ti in zip(w, t)) / sum(w)
+    om = sum(wi * oi for wi, oi in zip(w, o)) / sum(w)
+    stt = sum(wi * (ti - tm) ** 2 for wi, ti in zip(w, t))
+    sto = sum(wi * (ti - tm) * (oi - om) for wi, ti, oi in zip(w, t, o))
+    worst = sum(wi * abs(ti - tm) * u for wi, ti, (_, u, _) in zip(w, t, seen))
+    return sto / stt * 1e6, worst / stt * 1e6
+
+
 def check_runs(sync, clk, runs=5, gap_s=0.12):
     est = None
+    seen = []
     for k in range(runs):
         if k:
             time.sleep(gap_s)
         est = sync.run()
+        seen.append((est.offset_ns, est.uncertainty_ns, est.ref_daemon_ns))
         assert est.uncertainty_ns >= est.rtt_ns // 2
+        # Half the round trip, widened for a client clock up to 0.1 % slow and
+        # the daemon's time inside (under the 200 ms timeout: 100 us), no more.
+        assert est.uncertainty_ns <= est.rtt_ns * (1 + 1e-3) / 2 + 100_002, f"bound wider than its round trip: {est}"
         assert est.uncertainty_ns < 50_000_000, f"round trip above 100 ms: {est}"
         for t in (est.ref_daemon_ns, time.monotonic_ns(), est.ref_daemon_ns - 200_000_000):
             err = sync.to_local(t) - clk.at(t)
@@ -46,6 +67,10 @@ def check_runs(sync, clk, runs=5, gap_s=0.12):
             assert abs(sync.to_daemon(sync.to_local(t)) - t) <= 2
     assert est.drift_valid and est.runs == runs
     assert abs(est.drift_ppm + clk.ppm) <= est.drift_bound_ppm, est
+    # Both follow from the runs' own reports, so neither can be inflated.
+    drift, bound = drift_from(seen)
+    assert est.drift_ppm == pytest.approx(drift, rel=1e-6, abs=1e-6), (est, drift)
+    assert est.drift_bound_ppm == pytest.approx(bound, rel=1e-6), (est, bound)
     return est
 
 
