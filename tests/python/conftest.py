@@ -25,6 +25,18 @@ def sanitized_build() -> bool:
     return any(line.startswith("CMAKE_CXX_FLAGS:") and "-fsanitize" in line for line in cache.splitlines())
 FOVEAD = BUILD / "bin" / "fovead"
 
+
+def wait_until(pred, timeout=5.0, step=0.005):
+    """Polls pred() until it is true or timeout seconds pass; returns its last
+    value. What a test waits on, instead of sleeping and then asserting."""
+    deadline = time.monotonic() + timeout
+    while True:
+        v = pred()
+        if v or time.monotonic() >= deadline:
+            return v
+        time.sleep(step)
+
+
 TARGETS = ((0.25, 0.5), (0.75, 0.5))  # the scripted gaze path, normalized screen units
 
 

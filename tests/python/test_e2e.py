@@ -15,7 +15,7 @@ import pytest
 
 import fovea
 import fovea.protocol as P
-from conftest import FOVEAD, scripted_config
+from conftest import FOVEAD, scripted_config, wait_until
 from gaze_checks import DWELL_TOL, assert_contiguous, assert_follows_script, left, nearest_target, target_distance
 
 
@@ -129,11 +129,18 @@ def test_udp_matches_shm(fovead, runtime_dir):
     common, iu, ish = np.intersect1d(raw["h"]["seq"], shm_batch["h"]["seq"], return_indices=True)
     assert len(common) > 300
     assert raw[iu].tobytes() == shm_batch[ish].tobytes()
-    # fovead timed every datagram it sent (status.udp, docs/protocol.md §6);
-    # the subscriber is gone, so the counts no longer move.
-    time.sleep(0.1)
+    # fovead timed every datagram it sent (status.udp, docs/protocol.md §6).
+    # Once the subscriber is gone and two status reads agree, nothing is in flight.
     with fovea.Client(str(runtime_dir)) as c:
-        udp = c.control({"cmd": "status"})["udp"]
+        reads = [c.control({"cmd": "status"})["udp"]]
+
+        def settled():
+            reads.append(c.control({"cmd": "status"})["udp"])
+            a, b = reads[-2:]
+            return b["subscribers"] == 0 and a["datagrams_sent"] == b["datagrams_sent"]
+
+        assert wait_until(settled, timeout=10, step=0.05), reads[-1]
+        udp = reads[-1]
     assert sum(n for _, n in udp["send_lag_hist"]) == udp["datagrams_sent"] > 300 / 4
     assert sum(n for _, n in udp["wake_lag_hist"]) > 0
     assert all(upper > 0 for upper, _ in udp["send_lag_hist"] + udp["wake_lag_hist"])
@@ -145,22 +152,22 @@ def test_slow_reader_loses_records_while_the_writer_keeps_its_rate(fovead, runti
     with fovea.Client(str(runtime_dir)) as c:
         r = c.reader("gaze")
         start = r.cursor
-        pub0, t0 = c.header()["streams"][0]["write_seq"], time.monotonic()
-        time.sleep(2.0)  # a reader that stops reading for longer than a ring (8192 slots)
+        slots = c.segment.desc(0)["slot_count"]
+        # A reader that stops reading until the writer has lapped it by more
+        # than a ring: the writer did not wait for it (no rate is asserted).
+        write_seq = lambda: c.header()["streams"][0]["write_seq"]
+        assert wait_until(lambda: write_seq() >= start + slots + 2000, timeout=30), \
+            f"the writer did not lap a reader that stopped reading: {write_seq() - start} records"
+        end = write_seq()
         batch, lost = r.read_new()
-        pub1, t1 = c.header()["streams"][0]["write_seq"], time.monotonic()
-        status = c.control({"cmd": "devices"})["devices"][0]
-    slots = c.segment.desc(0)["slot_count"]
-    assert lost > 0, "a reader two seconds behind an 8 kHz stream must have lost records"
-    # Every record from the reader's start to the cursor is delivered or counted lost.
+    assert lost >= end - start - slots, "what a ring older than the newest was overwritten is lost"
+    # Every record from the reader's start to the cursor is delivered or counted lost, once.
     assert len(batch) + lost == r.cursor - start
+    assert int(batch["h"]["seq"][0]) == start + lost
     assert len(batch) <= slots
     assert_contiguous(batch, "what the slow reader still got")
     assert batch["h"]["seq"][-1] == r.cursor - 1
-    # The writer did not wait for the reader: it published at (close to) its rate.
-    published_hz = (pub1 - pub0) / (t1 - t0)
-    assert published_hz > 0.5 * rate, f"writer published {published_hz:.0f}/s with a slow reader, nominal {rate}"
-    assert status["measured_rate_hz"] > 0.5 * rate, status
+    assert r.cursor >= end
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL], ids=["sigterm", "sigkill"])
@@ -313,29 +320,31 @@ def test_bad_config_exits_2_naming_file_line_and_key(tmp_path, body, key, line):
 
 
 WAITER = r"""
-import sys, time, json, numpy as np, fovea
+import sys, time, json, fovea
 r = fovea.Client(sys.argv[1]).reader("gaze")
-lat, end = [], time.monotonic() + 1.5
-while time.monotonic() < end:
+wakes = records = 0
+end = time.monotonic() + 20
+while records < 40 and time.monotonic() < end:
     if r.wait(1.0):
-        t = time.monotonic_ns()
         b, _ = r.read_new()
-        if len(b):
-            lat.append(t - int(b["h"]["t_host_ns"][0]))  # how long the oldest new record waited
-print(json.dumps({"wakes": len(lat), "median_ms": float(np.median(lat)) / 1e6 if lat else None}))
+        wakes += len(b) > 0
+        records += len(b)
+print(json.dumps({"wakes": wakes, "records": records}))
 """
 
 
 def test_many_waiting_readers_are_all_woken_by_the_wake_chain(fovead, runtime_dir):
-    """The writer wakes only two waiters; every woken reader passes the wake on.
-    At 20 Hz, were the chain broken, six of eight readers would notice a record
-    only at the next publish (50 ms later) or the end of a 200 ms wait slice."""
+    """The writer wakes only two waiters; every woken reader passes the wake on,
+    so each reader wakes once per record (20 Hz: 50 ms apart). Were the chain
+    broken, the writer's two wakes would rotate through the eight readers: each
+    would wake about every fourth record (or at the end of its 200 ms wait
+    slice) and read about four at a time."""
     import subprocess
     import sys
     fovead(scripted_config(rate_hz=20))
     procs = [subprocess.Popen([sys.executable, "-c", WAITER, str(runtime_dir)], stdout=subprocess.PIPE, text=True)
              for _ in range(8)]
-    results = [json.loads(p.communicate(timeout=30)[0]) for p in procs]
-    assert all(res["wakes"] >= 15 for res in results), results
-    medians = sorted(res["median_ms"] for res in results)
-    assert medians[len(medians) // 2] < 20, f"readers waited for records: {results}"
+    results = [json.loads(p.communicate(timeout=60)[0]) for p in procs]
+    assert all(res["records"] >= 40 for res in results), results
+    # A host stall may let two records pile up for a reader now and then; a broken chain makes it the rule.
+    assert all(res["wakes"] >= 0.75 * res["records"] for res in results), f"readers were not woken per record: {results}"

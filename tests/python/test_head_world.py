@@ -102,4 +102,9 @@ def test_head_world_reads_like_any_stream(fovead, flock, runtime_dir):
             assert len(recs) >= 10
             assert all(int(r["h"]["type"]) == P.REC_HEAD_WORLD for r in recs)
             heads = poses_by_time(list(head.read_new()[0]) + got_h)
-            assert any(any(same_pose(r, h) for h in heads.get(int(r["h"]["t_host_ns"]), [])) for r in recs)
+            # Every record whose instant the head reader saw is that instant's measured pose.
+            timed = [r for r in recs if int(r["h"]["t_host_ns"]) in heads]
+            assert len(timed) >= len(recs) // 2, f"only {len(timed)} of {len(recs)} UDP records have a head pose"
+            for r in timed:
+                assert any(same_pose(r, h) for h in heads[int(r["h"]["t_host_ns"])]), \
+                    f"UDP head.world record seq {int(r['h']['seq'])} is not the measured pose"

@@ -12,7 +12,7 @@ import pytest
 
 import fovea
 import fovea.protocol as P
-from conftest import scripted_config
+from conftest import scripted_config, wait_until
 
 HDR = struct.Struct(P.DGRAM_HEADER.fmt)
 SUB = struct.Struct(P.SUBSCRIBE_BODY.fmt)
@@ -86,15 +86,16 @@ def test_a_forged_unsubscribe_kicks_nobody(fovead, runtime_dir):
     with fovea.UdpSubscriber(host=LAN, port=d.udp_port, streams=["gaze"]) as sub:
         sub.recv(timeout=2.0)
         # The forger knows the victim's address and port but not its cookie.
+        bad = udp_status(runtime_dir)["bad_datagrams"]
         sub.sock.send(HDR.pack(P.DGRAM_MAGIC, 1, 0, P.DGRAM_UNSUBSCRIBE, 0, 0, 0, 0, 0, 0, 0))
-        time.sleep(0.1)
+        assert wait_until(lambda: udp_status(runtime_dir)["bad_datagrams"] == bad + 1), "the forgery was not seen"
         t_end = time.monotonic() + 0.5
         got = 0
         while time.monotonic() < t_end:
             got += len(sub.recv(timeout=2.0)[1])
         assert got > 0 and udp_status(runtime_dir)["subscribers"] == 1
-    time.sleep(0.2)  # the real unsubscribe (with the cookie) is honoured
-    assert udp_status(runtime_dir)["subscribers"] == 0
+    # The real unsubscribe (with the cookie) is honoured.
+    assert wait_until(lambda: udp_status(runtime_dir)["subscribers"] == 0), udp_status(runtime_dir)
 
 
 def test_loopback_1_0_subscriber_needs_no_cookie(fovead, runtime_dir):

@@ -1,6 +1,7 @@
 """UdpSubscriber against a scripted peer on a real UDP socket: handshake,
 lease renewal, loss from dgram_seq gaps, generation changes, malformed data."""
 
+import select
 import socket
 import struct
 import time
@@ -9,6 +10,7 @@ import pytest
 
 import fovea
 import fovea.protocol as P
+from conftest import wait_until
 from fake_segment import FakeSegment
 from udp_peer import UdpPeer, peers
 
@@ -52,19 +54,26 @@ def test_subscribe_carries_the_options(peer):
         sub = p.requests[0][1]["subscribe"]
         assert sub == {"stream_mask": 3, "max_rate_hz": 120, "batch": 4, "lease_ms": 3000,
                        "client_nonce": u.nonce}
-    time.sleep(0.1)
-    assert p.requests[-1][1]["header"]["kind"] == P.DGRAM_UNSUBSCRIBE
+    assert wait_until(lambda: p.requests[-1][1]["header"]["kind"] == P.DGRAM_UNSUBSCRIBE), \
+        "closing did not unsubscribe"
 
 
 def test_lease_is_renewed_at_half_the_granted_lease(peer):
     p = peer(lease_ms=1000)
     with fovea.UdpSubscriber("127.0.0.1", p.port, ["gaze"]) as u:
         t_ack = time.monotonic()
-        with pytest.raises(fovea.FoveaTimeout):
-            u.recv(1.2)
-        renewals = [t - t_ack for t, d in p.requests[1:] if d["header"]["kind"] == P.DGRAM_SUBSCRIBE]
-        assert len(renewals) >= 2, renewals  # at ~0.5 s and ~1.0 s
-        assert renewals[0] < 0.9
+
+        def renewals():
+            return [t - t_ack for t, d in list(p.requests[1:]) if d["header"]["kind"] == P.DGRAM_SUBSCRIBE]
+
+        deadline = time.monotonic() + 5
+        while len(renewals()) < 2 and time.monotonic() < deadline:
+            with pytest.raises(fovea.FoveaTimeout):  # recv renews while it waits
+                u.recv(0.1)
+        r = renewals()
+        assert len(r) >= 2, r  # due at ~0.5 s and ~1.0 s
+        assert r[0] < 0.9, f"the first renewal came {r[0]:.3f} s after the ACK of a 1 s lease"
+        assert r[1] - r[0] > 0.25, f"renewed again {r[1] - r[0]:.3f} s later, not half a lease"
 
 
 def test_gaps_count_as_lost_and_generations_restart_the_count(peer):
@@ -151,7 +160,12 @@ def test_a_send_after_an_icmp_error_still_goes_out():
         port = port_owner.getsockname()[1]
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         sock.connect(("127.0.0.1", port))
-        sock.send(b"nobody")  # the port is closed: loopback queues the ICMP error at once
+        sock.send(b"nobody")  # the port is closed: loopback queues the ICMP error
+        # The precondition of the test: the error is pending (poll reports it without taking it).
+        poller = select.poll()
+        poller.register(sock, select.POLLERR)
+        assert wait_until(lambda: any(ev & select.POLLERR for _, ev in poller.poll(0)), timeout=5), \
+            "the ICMP error never became pending: the retry is not exercised"
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as listener:
             listener.bind(("127.0.0.1", port))
             listener.settimeout(2)
