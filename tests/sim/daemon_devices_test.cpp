@@ -172,15 +172,12 @@ TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
     int64_t hgap = 0;
     for (size_t i = 1; i < head.size(); ++i) hgap = std::max(hgap, head[i].h.t_host_ns - head[i - 1].h.t_host_ns);
     EXPECT_GT(hgap, 500'000'000);
-    // Published gaze equals the emulator's truth (quantised to whole px).
-    size_t ti = 0, matched = 0, valid = 0;
-    for (auto& g : gaze) {
-        if (!(g.eye[1].valid & FOVEA_EYE_GAZE)) continue;
-        ++valid;
-        while (ti < truth.size() && std::abs(truth[ti]["right"]["x_px"].get<double>() - g.eye[1].x_px) > 0.501) ++ti;
-        if (ti < truth.size()) ++matched;
-    }
-    EXPECT_GT(matched, valid * 9 / 10);
+    // Published gaze equals the emulator's truth (both eyes, quantised to
+    // whole px), each record once, and none skipped while the client read.
+    auto m = match_iscan_truth(gaze, truth);
+    EXPECT_EQ(m.unmatched, "") << "a published sample matches no truth record";
+    EXPECT_EQ(m.matched, gaze.size());
+    EXPECT_EQ(m.last + 1 - m.first, m.matched) << "clean stream: truth records between the first and last read were lost";
     unlink(io.serial.truth_path.c_str());
 }
 
@@ -211,6 +208,10 @@ TEST(DaemonDevices, DeviceLogReplaysThroughFoveadToTheChk) {
                                 link));
     fovea::Client c(d.runtime());
     auto r = c.reader<fovea_gaze_sample>(FOVEA_STREAM_GAZE);
+    std::vector<std::string> want;
+    std::ifstream chk(dir + "iscan-clean.chk");
+    for (std::string l; std::getline(chk, l);)
+        if (l.find("\"gaze\"") != std::string::npos) want.push_back(l);
     std::vector<fovea_gaze_sample> g;
     int st = 0;
     int64_t end = mono_ns() + 15'000'000'000;
@@ -218,14 +219,14 @@ TEST(DaemonDevices, DeviceLogReplaysThroughFoveadToTheChk) {
         drain(r, g);
         sleep_ms(20);
     }
-    sleep_ms(100);
+    // The replayer has written the whole log; fovead may still be reading
+    // the pty: wait until it has published every record the .chk holds.
+    auto published = [&] { return c.header().streams[FOVEA_STREAM_GAZE].write_seq; };
+    EXPECT_TRUE(eventually([&] { return published() >= want.size(); }, std::chrono::seconds(10)))
+        << "fovead published " << published() << " of the log's " << want.size() << " samples";
     drain(r, g);
     kill(rp, SIGTERM);
     waitpid(rp, &st, 0);
-    std::vector<std::string> want;
-    std::ifstream chk(dir + "iscan-clean.chk");
-    for (std::string l; std::getline(chk, l);)
-        if (l.find("\"gaze\"") != std::string::npos) want.push_back(l);
     // The client attaches once fovead answers; records published before that
     // are not read. What it read must be exactly the .chk's last records.
     ASSERT_LE(g.size(), want.size());

@@ -5,8 +5,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <functional>
 #include <mutex>
@@ -35,6 +38,42 @@ inline std::vector<nlohmann::json> read_jsonl(const std::string& path) {
     for (std::string l; std::getline(f, l);)
         if (!l.empty()) v.push_back(nlohmann::json::parse(l));
     return v;
+}
+
+// How published ISCAN samples match the emulator's ground truth.
+struct TruthMatch {
+    size_t matched = 0, blinks = 0;
+    size_t first = SIZE_MAX, last = 0; // truth indices of the first and last match
+    std::string unmatched;             // the first sample that matched no truth record ("" if none)
+};
+
+// Every published sample must equal a truth record, in order, each record at
+// most once: both eyes' x, y and pupil, BLINK where the eye was closed (drops
+// and resyncs may skip records, never invent, repeat, swap or corrupt one).
+// Stops at the first sample that matches none.
+inline TruthMatch match_iscan_truth(const std::vector<fovea_gaze_sample>& got, const std::vector<nlohmann::json>& truth) {
+    TruthMatch m;
+    auto eye_ok = [](const nlohmann::json& te, const fovea_eye& ge) {
+        if (!te["open"].get<bool>()) return ge.valid == FOVEA_EYE_BLINK;
+        return (ge.valid & FOVEA_EYE_GAZE) &&
+               // quantised to whole units (truth is printed to 1e-3)
+               std::abs(ge.x_px - te["x_px"].get<double>()) <= 0.501 &&
+               std::abs(ge.y_px - te["y_px"].get<double>()) <= 0.501 &&
+               std::abs(ge.pupil_mm - te["pupil_mm"].get<double>()) <= 0.0501;
+    };
+    size_t ti = 0;
+    for (const auto& s : got) {
+        while (ti < truth.size() && !(eye_ok(truth[ti]["left"], s.eye[0]) && eye_ok(truth[ti]["right"], s.eye[1]))) ++ti;
+        if (ti == truth.size()) {
+            m.unmatched = sim::gaze_json(s);
+            return m;
+        }
+        ++m.matched;
+        if (!truth[ti]["left"]["open"].get<bool>()) ++m.blinks;
+        m.first = std::min(m.first, ti);
+        m.last = ti++;
+    }
+    return m;
 }
 
 // An adaptor on a thread, collecting what it publishes.

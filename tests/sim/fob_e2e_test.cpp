@@ -250,6 +250,27 @@ std::vector<uint8_t> talk(SerialPort& p, std::vector<uint8_t> cmd, size_t want, 
     }
     return out;
 }
+
+// Sends cmd and returns its reply_len-byte answer, past the stream records
+// (rec_len bytes, the first with the phase bit set) sent before the unit
+// read cmd, and past the rest of a record already partly read (skip bytes).
+// An answer's first byte never has the phase bit.
+std::vector<uint8_t> reply_after_records(SerialPort& p, std::vector<uint8_t> cmd, size_t reply_len, size_t rec_len,
+                                         size_t skip) {
+    p.write(cmd);
+    std::vector<uint8_t> in;
+    size_t at = skip; // start of the next record or of the answer
+    int64_t end = mono_ns() + 3'000'000'000;
+    uint8_t buf[256];
+    while (mono_ns() < end) {
+        while (at < in.size() && (in[at] & 0x80) && in.size() >= at + rec_len) at += rec_len;
+        if (at < in.size() && !(in[at] & 0x80) && in.size() >= at + reply_len)
+            return {in.begin() + long(at), in.begin() + long(at + reply_len)};
+        size_t n = p.read(buf, 20, nullptr);
+        in.insert(in.end(), buf, buf + n);
+    }
+    return {};
+}
 } // namespace
 
 TEST(FobE2E, VrpnVrjAndOpenTrackerInitSequencesWork) {
@@ -261,9 +282,12 @@ TEST(FobE2E, VrpnVrjAndOpenTrackerInitSequencesWork) {
     SerialPort p(link, ss);
     EXPECT_FALSE(p.set_rts(true)) << "a pty has no RTS: the adaptor must tolerate the refusal";
     // VRPN: B, P 32 N, P 23 01, per bird ] and L, O 24 (14 bytes), O 02 O 06 (4 bytes), @.
-    talk(p, {'B', 'P', 0x32, 2, 'P', 0x23, 1, 0xF1, ']', 0xF1, 'L', 0x0C, 0, 0xF2, ']', 0xF2, 'L', 0x0C, 0}, 0, 50);
-    sleep_ms(100); // the answer to 'B' (a point record) is on the wire
-    p.flush_input();
+    // 'B' answers one point record of the master bird (power-up format, no
+    // group byte yet); the rest answer nothing.
+    auto point = talk(p, {'B', 'P', 0x32, 2, 'P', 0x23, 1, 0xF1, ']', 0xF1, 'L', 0x0C, 0, 0xF2, ']', 0xF2, 'L', 0x0C, 0},
+                      fob::Layout{fob::Format::PosAngles, false, false}.bytes(), 3000);
+    ASSERT_EQ(point.size(), 12u);
+    EXPECT_EQ(point[0] & 0x80, 0x80) << "a record starts with the phase bit";
     auto st = talk(p, {'O', 0x24}, 14);
     ASSERT_EQ(st.size(), 14u);
     EXPECT_EQ(st[0] & 0xC0, 0xC0);
@@ -275,10 +299,9 @@ TEST(FobE2E, VrpnVrjAndOpenTrackerInitSequencesWork) {
     d.feed(rec, 0, [&](const fob::Record& r) { n += r.addr == 1 || r.addr == 2; });
     EXPECT_GE(n, 2);
     // VR Juggler: '?' stops streaming [S]; reads O 01, O 0F, O 13, O 15, O 24.
-    talk(p, {'?'}, 0, 50);
-    sleep_ms(50);
-    p.flush_input();
-    EXPECT_EQ(talk(p, {'O', 0x01}, 2), (std::vector<uint8_t>{3, 67}));
+    const size_t rec_len = fob::Layout{fob::Format::PosQuat, true, false}.bytes(); // the stream began at a record
+    EXPECT_EQ(reply_after_records(p, {'?', 'O', 0x01}, 2, rec_len, (rec_len - rec.size() % rec_len) % rec_len),
+              (std::vector<uint8_t>{3, 67}));
     auto model = talk(p, {'O', 0x0F}, 10);
     EXPECT_EQ(std::string(model.begin(), model.end()), "6DFOB     ");
     EXPECT_EQ(talk(p, {'O', 0x13}, 1).size(), 1u);

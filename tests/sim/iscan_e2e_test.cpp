@@ -28,43 +28,6 @@ std::unique_ptr<Adaptor> adaptor(const std::string& link, int timeout_ms = 300) 
                                          link, timeout_ms));
 }
 
-// Every published sample must equal a truth record, in order (drops and
-// resyncs may skip records, never invent or corrupt one).
-size_t check_against_truth(const std::vector<fovea_gaze_sample>& got, const std::vector<nlohmann::json>& truth,
-                           size_t* blinks) {
-    size_t ti = 0, matched = 0;
-    for (const auto& s : got) {
-        bool found = false;
-        for (; ti < truth.size() && !found; ++ti) {
-            const auto& t = truth[ti];
-            bool ok = true;
-            for (int e = 0; e < 2; ++e) {
-                const auto& te = t[e == 0 ? "left" : "right"];
-                const fovea_eye& ge = s.eye[e];
-                if (!te["open"].get<bool>()) {
-                    ok = ok && ge.valid == FOVEA_EYE_BLINK;
-                } else {
-                    ok = ok && (ge.valid & FOVEA_EYE_GAZE) &&
-                         // quantised to whole units (truth is printed to 1e-3)
-                         std::abs(ge.x_px - te["x_px"].get<double>()) <= 0.501 &&
-                         std::abs(ge.y_px - te["y_px"].get<double>()) <= 0.501 &&
-                         std::abs(ge.pupil_mm - te["pupil_mm"].get<double>()) <= 0.0501;
-                }
-            }
-            if (ok) {
-                found = true;
-                ++matched;
-                if (!t["left"]["open"].get<bool>()) ++*blinks;
-            }
-        }
-        if (!found) {
-            ADD_FAILURE() << "a published sample matches no truth record: " << sim::gaze_json(s);
-            return matched;
-        }
-    }
-    return matched;
-}
-
 } // namespace
 
 TEST(IscanE2E, CleanStreamMatchesGroundTruthIncludingTrackLoss) {
@@ -77,14 +40,15 @@ TEST(IscanE2E, CleanStreamMatchesGroundTruthIncludingTrackLoss) {
     Background b([&](std::atomic<bool>& s) { e.run(s); });
     sleep_ms(1200);
     b.finish();
-    sleep_ms(50);
-    r.finish();
     auto truth = read_jsonl(o.serial.truth_path);
     ASSERT_GT(truth.size(), 200u);
-    size_t blinks = 0;
-    size_t m = check_against_truth(r.gaze, truth, &blinks);
-    EXPECT_GE(m, truth.size() - 2) << "clean stream: at most the last records may be cut";
-    EXPECT_GT(blinks, 0u) << "the model blinked; all-zero words must publish BLINK, not (0,0)";
+    // What the emulator wrote may still be in the pty: wait for it before stopping the adaptor.
+    r.wait_for_gaze(truth.size() - 2, 5000);
+    r.finish();
+    auto m = match_iscan_truth(r.gaze, truth);
+    EXPECT_EQ(m.unmatched, "") << "a published sample matches no truth record";
+    EXPECT_GE(m.matched, truth.size() - 2) << "clean stream: at most the last records may be cut";
+    EXPECT_GT(m.blinks, 0u) << "the model blinked; all-zero words must publish BLINK, not (0,0)";
     EXPECT_EQ(r.lost_events(), 0u);
     EXPECT_TRUE(r.has_status("streaming"));
     // Arrival stamps are CLOCK_MONOTONIC, stamped per read: records that
@@ -108,10 +72,10 @@ TEST(IscanE2E, GarbageAndDroppedBytesNeverCorruptASample) {
     b.finish();
     r.finish();
     auto truth = read_jsonl(o.serial.truth_path);
-    size_t blinks = 0;
-    size_t m = check_against_truth(r.gaze, truth, &blinks);
-    EXPECT_GT(m, truth.size() * 8 / 10);
-    EXPECT_LT(m, truth.size()) << "dropped-byte records must be discarded";
+    auto m = match_iscan_truth(r.gaze, truth);
+    EXPECT_EQ(m.unmatched, "") << "a published sample matches no truth record";
+    EXPECT_GT(m.matched, truth.size() * 8 / 10);
+    EXPECT_LT(m.matched, truth.size()) << "dropped-byte records must be discarded";
     unlink(o.serial.truth_path.c_str());
 }
 
@@ -124,13 +88,13 @@ TEST(IscanE2E, StallIsLostThenResumes) {
     e.start();
     Running r(adaptor(link, 300));
     Background b([&](std::atomic<bool>& s) { e.run(s); });
-    sleep_ms(1600);
-    size_t before = r.sink.gazes();
-    sleep_ms(300);
+    sleep_ms(1100); // the stall is over at 1.0 s
+    // Samples written before the stall (0.3 s at 240 Hz: ~72) and after it.
+    const bool resumed = r.wait_for_gaze(100, 5000);
     b.finish();
     r.finish();
     EXPECT_GE(r.lost_events(), 1u);
-    EXPECT_GT(r.sink.gazes(), before) << "samples resumed after the stall without a restart";
+    EXPECT_TRUE(resumed) << "samples did not resume after the stall without a restart: " << r.sink.gazes();
 }
 
 TEST(IscanE2E, DisconnectAndReconnectResumes) {
