@@ -2,11 +2,12 @@
 fovea_gtest(test_e2e SOURCES test_access.cpp test_calibration.cpp test_commands.cpp test_cpu_latency.cpp test_data_path.cpp
   test_demand.cpp test_clock_sync.cpp test_derived_streams.cpp test_predicted_stream.cpp test_robustness.cpp test_stream_table.cpp
   test_udp_streams.cpp
-  LIBS fovea::cpp fovea::foundation fovea_test_support fmt::fmt)
+  LIBS fovea::cpp fovea::foundation fovea_test_support fmt::fmt tomlplusplus::tomlplusplus)
 add_dependencies(test_e2e fovead fovea-test-c-reader fovea_cli)
 
 # UDP return-routability from off the host (issue 11).
-fovea_gtest(test_e2e_udp_cookie SOURCES test_udp_cookie.cpp LIBS fovea::cpp fovea_test_support fmt::fmt)
+fovea_gtest(test_e2e_udp_cookie SOURCES test_udp_cookie.cpp LIBS fovea::cpp fovea_test_support fmt::fmt
+  tomlplusplus::tomlplusplus)
 add_dependencies(test_e2e_udp_cookie fovead)
 
 # The motion seat's envelope, lease and watchdog through a real fovead.

@@ -7,6 +7,7 @@ import shutil
 import signal
 import subprocess
 import time
+import tomllib
 
 import pytest
 
@@ -36,11 +37,12 @@ def wait_until(pred, timeout=5.0, step=0.005):
             return v
         time.sleep(step)
 
+# The scripted tracker's script, shared with the C++ tests (tests/e2e/scripted.h).
+SCRIPT = tomllib.loads((ROOT / "tests" / "data" / "scripted_tracker.toml").read_text())
+TARGETS = tuple((t["x"], t["y"]) for t in SCRIPT["targets"])  # the scripted gaze path, normalized screen units
 
-TARGETS = ((0.25, 0.5), (0.75, 0.5))  # the scripted gaze path, normalized screen units
 
-
-def scripted_config(rate_hz=500, dwell_ms=300, extra=""):
+def scripted_config(rate_hz=500, dwell_ms=SCRIPT["dwell_ms"], extra=""):
     (ax, ay), (bx, by) = TARGETS
     return f"""[udp]
 port = 0
@@ -50,8 +52,8 @@ name = "scripted"
 driver = "synthetic"
 mode = "scripted"
 rate_hz = {rate_hz}
-noise_deg = 0
-blink_rate_hz = 0
+noise_deg = {SCRIPT["noise_deg"]}
+blink_rate_hz = {SCRIPT["blink_rate_hz"]}
 script = [{{x = {ax}, y = {ay}, dwell_ms = {dwell_ms}}}, {{x = {bx}, y = {by}, dwell_ms = {dwell_ms}}}]
 {extra}
 """
