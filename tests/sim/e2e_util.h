@@ -44,6 +44,7 @@ inline std::vector<nlohmann::json> read_jsonl(const std::string& path) {
 struct TruthMatch {
     size_t matched = 0, blinks = 0;
     size_t first = SIZE_MAX, last = 0; // truth indices of the first and last match
+    size_t first_skipped = SIZE_MAX;   // the first truth record after `first` that no sample matched
     std::string unmatched;             // the first sample that matched no truth record ("" if none)
 };
 
@@ -68,6 +69,7 @@ inline TruthMatch match_iscan_truth(const std::vector<fovea_gaze_sample>& got, c
             m.unmatched = sim::gaze_json(s);
             return m;
         }
+        if (m.matched && ti > m.last + 1 && m.first_skipped == SIZE_MAX) m.first_skipped = m.last + 1;
         ++m.matched;
         if (!truth[ti]["left"]["open"].get<bool>()) ++m.blinks;
         m.first = std::min(m.first, ti);
