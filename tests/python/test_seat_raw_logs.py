@@ -5,12 +5,17 @@ while it moves the seat, then `fovea-sim regress LOG` replays the log
 through the same driver and fovead's device loop. The replay publishes as
 many seat.state records as the recording did, and every measured attitude
 in it is one the emulator's model had (its ground truth), to the register
-resolution (CANopen: per axis, each drive's TPDO is sampled on its own)."""
+resolution, in the model's order (CANopen: per axis, each drive's TPDO is
+sampled on its own). For Modbus each record also equals, in order, the
+actual-attitude registers of the log's read replies decoded here on their
+own (input 0 and 1, int16, 0.01 deg): a reply matched to the wrong request
+or a one-poll lag fails."""
 
 import json
 import os
 import pathlib
 import re
+import struct
 import subprocess
 
 import pytest
@@ -25,6 +30,31 @@ CASES = {
     "modbus-tcp": ('{driver = "seat_modbus", transport = "tcp", port = 1, rate_hz = 10, timeout_ms = 100}', 0.01),
     "canopen": ('{driver = "seat_canopen", bus = "unix:/none", rate_hz = 20}', 0.001),
 }
+
+
+def modbus_read_replies(log, tcp):
+    """(pitch, roll) of each read-input-registers reply in a device log, in
+    order: the bytes received after each request, taken as one reply."""
+    replies, cur = [], None
+    for line in log.read_text().splitlines():
+        if line.startswith("#") or not line.strip():
+            continue
+        _, way, *hexes = line.split()
+        if way == ">":
+            if cur:
+                replies.append(cur)
+            cur = bytearray()
+        elif cur is not None:
+            cur += bytes(int(h, 16) for h in hexes)
+    if cur:
+        replies.append(cur)
+    out = []
+    for b in replies:
+        fn_at = 7 if tcp else 1  # after the MBAP header, or the unit id
+        if len(b) > fn_at + 5 and b[fn_at] == 0x04:
+            pitch, roll = struct.unpack_from(">hh", b, fn_at + 2)
+            out.append((pitch / 100, roll / 100))
+    return out
 
 
 @pytest.mark.parametrize("transport", sorted(CASES))
@@ -48,8 +78,19 @@ def test_a_recorded_seat_session_replays_to_what_was_published(transport, tmp_pa
     assert len(measured) >= published - 2
     assert any(p > 4 for p, _ in measured), "the seat moved toward the commanded 8 deg in the recording"
     near = lambda a, b: abs(a - b) <= res / 2 + 1e-6
-    for p, r in measured:
+    at = [0, 0]  # per axis (CANopen) or both (Modbus): the model never goes back in time
+    for k, (p, r) in enumerate(measured):
         if transport == "canopen":  # two drives, each TPDO sampled on its own: each axis is one the model had
-            assert any(near(m["pitch_deg"], p) for m in model) and any(near(m["roll_deg"], r) for m in model), (p, r)
+            for axis, (name, v) in enumerate((("pitch_deg", p), ("roll_deg", r))):
+                while at[axis] < len(model) and not near(model[at[axis]][name], v):
+                    at[axis] += 1
+                assert at[axis] < len(model), f"record {k}: {name} {v} is no later value of the model's"
         else:  # one register block: the pair is one the model had
-            assert any(near(m["pitch_deg"], p) and near(m["roll_deg"], r) for m in model), f"({p}, {r}) is no attitude the model had"
+            while at[0] < len(model) and not (near(model[at[0]]["pitch_deg"], p) and near(model[at[0]]["roll_deg"], r)):
+                at[0] += 1
+            assert at[0] < len(model), f"record {k}: ({p}, {r}) is no attitude the model had at or after the last one"
+    if transport != "canopen":
+        wire = modbus_read_replies(log, tcp=transport == "modbus-tcp")
+        assert len(wire) == len(measured), f"{len(wire)} read replies in the log, {len(measured)} measured records"
+        for k, ((p, r), (wp, wr)) in enumerate(zip(measured, wire)):
+            assert near(p, wp) and near(r, wr), f"record {k} is ({p}, {r}), its read reply says ({wp}, {wr})"
