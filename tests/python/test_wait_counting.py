@@ -4,6 +4,7 @@ atomic add it makes through FUTEX_WAKE_OP, and takes the announcement back
 when it wakes, so the daemon wakes it (and skips wakes nobody needs)."""
 
 import mmap
+import pathlib
 import subprocess
 import threading
 import time
@@ -154,7 +155,10 @@ def test_a_paced_python_reader_sleeps_on_a_timer_unannounced(host_proc):
     done = []
     t = threading.Thread(target=lambda: done.append((r.wait_paced(timeout=0.9), time.monotonic_ns())))
     t.start()
-    threading.Event().wait(0.1)  # well inside the ~0.45 s sleep
+    # Until the reader is inside its ~0.45 s timer sleep (the kernel says
+    # where it waits), not for a fixed time that a slow start would outlast.
+    wchan = pathlib.Path(f"/proc/self/task/{t.native_id}/wchan")
+    assert until(lambda: not t.is_alive() or "nanosleep" in wchan.read_text(), timeout=5), wchan.read_text()
     assert t.is_alive() and count() == 0, "a paced timer sleep is not announced"
     publish_gaze(proc, base + 500_000_000)  # ~0.4 s before it is due
     t.join()
