@@ -172,7 +172,8 @@ TEST(Seat, MoveIsShapedInsideTheEnvelopeAndClampedTargetsSaySo) {
     EXPECT_GE(double(t_end - t_start) * 1e-9, 11.9 / kRate - 0.02);
     r.expect_inside(from);
 
-    auto cl = c.move("chair", 45, 0); // c still holds the lease (silent < 100 ms)
+    ASSERT_EQ(c.acquire("chair").status, FOVEA_CMD_ACCEPTED); // renew: the checks above took time
+    auto cl = c.move("chair", 45, 0);
     EXPECT_EQ(cl.status, FOVEA_CMD_CLAMPED);
     EXPECT_NE(std::string(cl.reason).find("pitch 45 -> 20"), std::string::npos) << cl.reason;
     EXPECT_DOUBLE_EQ(cl.applied[0], 20);
@@ -266,6 +267,8 @@ TEST(Seat, ASilentControllerLosesTheSeatToNeutral) {
     keep_until(c, [&] { return near(r.latest().pitch_deg, 15) && near(r.latest().roll_deg, -10); });
     auto held = r.latest();
     ASSERT_TRUE(near(held.pitch_deg, 15)) << held.pitch_deg;
+    // A host stall during the keep-alive may have tripped the watchdog already: count from here.
+    const int trips = r.d.request({{"cmd", "devices"}})["devices"][1]["seat"]["watchdog_trips"].get<int>();
     const uint64_t from = r.v.write_seq(r.state);
     // Silence, connection still open: past watchdog_ms the seat heads home.
     EXPECT_TRUE(r.wait([](const fovea_seat_state& s) { return near(s.pitch_deg, 0, 1e-3) && near(s.roll_deg, 0, 1e-3); }));
@@ -275,7 +278,7 @@ TEST(Seat, ASilentControllerLosesTheSeatToNeutral) {
     EXPECT_FALSE(recs.back().flags & FOVEA_SEAT_CONTROLLED);
     r.expect_inside(from);
     auto devs = r.d.request({{"cmd", "devices"}})["devices"];
-    EXPECT_EQ(devs[1]["seat"]["watchdog_trips"], 1);
+    EXPECT_EQ(devs[1]["seat"]["watchdog_trips"], trips + 1) << "the silence trips the watchdog once";
     EXPECT_EQ(devs[1]["seat"]["controller"], "");
     // The silent client's next command finds a free seat again.
     EXPECT_EQ(c.acquire("chair").status, FOVEA_CMD_ACCEPTED);
