@@ -58,9 +58,11 @@ void expect_visible_before_published(DaemonProcess& d, const std::string& name, 
 }
 
 template <typename R>
-std::vector<R> drain(fovea::Reader<R>& r, std::vector<R>& acc) {
+std::vector<R> drain(fovea::Reader<R>& r, std::vector<R>& acc, uint64_t* lost = nullptr) {
     std::vector<R> buf(4096);
-    for (auto& x : r.read_new(buf)) acc.push_back(x);
+    uint64_t l = 0;
+    for (auto& x : r.read_new(buf, &l)) acc.push_back(x);
+    if (lost) *lost += l; // overwritten before this reader came back: the reader's loss, not fovead's
     return acc;
 }
 
@@ -136,9 +138,10 @@ TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
     std::vector<fovea_gaze_sample> gaze;
     std::vector<fovea_head_pose> head;
     bool saw_lost = false;
+    uint64_t gaze_lost = 0; // records this test's reader was too late for (a stalled host)
     int64_t end = mono_ns() + 2'600'000'000;
     while (mono_ns() < end) {
-        drain(gr, gaze);
+        drain(gr, gaze, &gaze_lost);
         drain(hr, head);
         std::string st = device_state(d, "head");
         if (std::getenv("FOVEA_TEST_DEBUG")) std::fprintf(stderr, "%s ", st.c_str());
@@ -170,7 +173,12 @@ TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
         const int64_t at = t["t_ns"].get<int64_t>();
         written += at > gap_from && at < gap_to - 100'000'000;
     }
-    for (auto& g : gaze) published += g.h.t_host_ns > gap_from && g.h.t_host_ns < gap_to;
+    // Counted by fovead's seq, so records this reader missed still count.
+    uint64_t first_in = UINT64_MAX, last_in = 0;
+    for (auto& g : gaze)
+        if (g.h.t_host_ns > gap_from && g.h.t_host_ns < gap_to)
+            first_in = std::min(first_in, g.h.seq), last_in = std::max(last_in, g.h.seq);
+    if (first_in <= last_in) published = size_t(last_in - first_in + 1);
     EXPECT_GT(written, 60u) << "the outage spans a few hundred ISCAN records";
     EXPECT_GE(published, written * 9 / 10) << "the ISCAN stream paused while the Flock was gone";
     // Published gaze equals the emulator's truth (both eyes, quantised to
@@ -180,7 +188,7 @@ TEST(DaemonDevices, IscanAndFlockStreamAndAFlockDisconnectLeavesGazeAlone) {
     auto m = match_iscan_truth(gaze, truth);
     EXPECT_EQ(m.unmatched, "") << "a published sample matches no truth record";
     EXPECT_EQ(m.matched, gaze.size());
-    EXPECT_LE(m.last + 1 - m.first - m.matched, 2u)
+    EXPECT_LE(m.last + 1 - m.first - m.matched, 2u + gaze_lost)
         << "clean stream: truth records between the first and last read were lost, the first: "
         << (m.first_skipped < truth.size() ? truth[m.first_skipped].dump() : "none");
     unlink(io.serial.truth_path.c_str());
