@@ -1,6 +1,6 @@
 # The foundation every room may include by directory-qualified path
 # ("foundation/clock.h"): clock, futex, geometry, vector maths, the seqlock,
-# a bounded line reader, the PM QoS CPU latency request.
+# a bounded line reader, hex digits, the PM QoS CPU latency request.
 # Header-only; depends on the protocol and GLM only.
 add_library(fovea_foundation INTERFACE)
 add_library(fovea::foundation ALIAS fovea_foundation)

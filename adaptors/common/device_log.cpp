@@ -11,15 +11,10 @@
 
 #include <fmt/format.h>
 
+#include "foundation/hex.h"
+
 namespace fovea {
 namespace {
-
-int hexval(char c) {
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
-}
 
 bool printable_text(std::span<const uint8_t> b) {
     for (uint8_t c : b)
@@ -45,7 +40,7 @@ bool parse_cstring(const std::string& s, size_t i, std::vector<uint8_t>& out, st
         case '\\': out.push_back('\\'); break;
         case '"': out.push_back('"'); break;
         case 'x': {
-            int h = i + 1 < s.size() ? hexval(s[i]) : -1, l = i + 1 < s.size() ? hexval(s[i + 1]) : -1;
+            int h = i + 1 < s.size() ? hex_digit(s[i]) : -1, l = i + 1 < s.size() ? hex_digit(s[i + 1]) : -1;
             if (h < 0 || l < 0) {
                 if (err) *err = "bad \\x escape";
                 return false;
@@ -226,7 +221,7 @@ bool parse_log_line(const std::string& s, LogEntry& e, std::string* err) {
             ++i;
             continue;
         }
-        int h = hexval(s[i]), l = i + 1 < s.size() ? hexval(s[i + 1]) : -1;
+        int h = hex_digit(s[i]), l = i + 1 < s.size() ? hex_digit(s[i + 1]) : -1;
         if (h < 0 || l < 0) {
             if (err) *err = fmt::format("bad hex byte at column {}", i + 1);
             return false;

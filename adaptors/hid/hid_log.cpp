@@ -7,6 +7,7 @@
 
 #include "adaptor.h"
 #include "foundation/clock.h"
+#include "foundation/hex.h"
 
 namespace fovea::hid {
 namespace {
@@ -16,13 +17,6 @@ std::string hex(std::span<const uint8_t> b) {
     std::string s;
     for (uint8_t x : b) s += k[x >> 4], s += k[x & 15];
     return s;
-}
-
-int hexval(char c) {
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
 }
 
 } // namespace
@@ -36,7 +30,7 @@ std::vector<uint8_t> header_bytes(const std::string& path, const LogHeader& h, c
     std::vector<uint8_t> out;
     out.reserve(s.size() / 2);
     for (size_t i = 0; i < s.size(); i += 2) {
-        const int hi = hexval(s[i]), lo = hexval(s[i + 1]);
+        const int hi = hex_digit(s[i]), lo = hex_digit(s[i + 1]);
         if (hi < 0 || lo < 0)
             throw std::runtime_error(fmt::format("{}: '{}' at byte {} is not a hex digit", where, s[hi < 0 ? i : i + 1],
                                                  (hi < 0 ? i : i + 1) + 1));

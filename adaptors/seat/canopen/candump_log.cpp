@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "foundation/clock.h"
+#include "foundation/hex.h"
 #include "foundation/line_reader.h"
 
 namespace fovea::seat_canopen {
@@ -18,12 +19,6 @@ int64_t realtime_ns() {
     timespec ts{};
     clock_gettime(CLOCK_REALTIME, &ts);
     return int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-int hexval(char c) {
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
 }
 } // namespace
 
@@ -103,7 +98,7 @@ bool parse_candump_line(const std::string& line, CandumpEntry& e, std::string* e
     if (id.size() != 3) return fail("not a standard 11-bit identifier (3 hex digits)");
     uint32_t v = 0;
     for (char c : id) {
-        const int h = hexval(c);
+        const int h = hex_digit(c);
         if (h < 0) return fail("bad hex in the identifier");
         v = v * 16 + uint32_t(h);
     }
@@ -114,7 +109,7 @@ bool parse_candump_line(const std::string& line, CandumpEntry& e, std::string* e
     i = hash + 1;
     if (i < line.size() && (line[i] == '#' || line[i] == 'R' || line[i] == 'r')) return fail("CAN FD and remote frames are not CANopen's");
     while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') {
-        const int h = hexval(line[i]), l = i + 1 < line.size() ? hexval(line[i + 1]) : -1;
+        const int h = hex_digit(line[i]), l = i + 1 < line.size() ? hex_digit(line[i + 1]) : -1;
         if (h < 0 || l < 0) return fail("bad hex in the data");
         if (e.frame.len == 8) return fail("more than 8 data bytes");
         e.frame.data[e.frame.len++] = uint8_t(h * 16 + l);
