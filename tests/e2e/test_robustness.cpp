@@ -265,3 +265,29 @@ TEST(Robustness, DaemonThreadsAreNamed) {
     EXPECT_TRUE(has("dev:a-long-devi")) << ::testing::PrintToString(names);
     EXPECT_TRUE(has("udp-publisher")) << ::testing::PrintToString(names);
 }
+
+// The fixtures' own rule: what spawn() starts gets SIGTERM when the process
+// that started it dies, so a test binary killed mid-run (piped into head, a
+// ctest timeout) leaves no daemon reading later tests' ptys.
+TEST(Robustness, ASpawnedProcessDiesWithTheTestThatStartedIt) {
+    int p[2];
+    ASSERT_EQ(pipe(p), 0);
+    const pid_t starter = fork();
+    if (starter == 0) {
+        const pid_t child = spawn({"/bin/sleep", "30"}, "/dev/null");
+        (void)!write(p[1], &child, sizeof child);
+        _exit(0); // no teardown: as if killed
+    }
+    pid_t child = -1;
+    ASSERT_EQ(read(p[0], &child, sizeof child), ssize_t(sizeof child));
+    close(p[0]);
+    close(p[1]);
+    waitpid(starter, nullptr, 0);
+    auto gone = [&] { // exited, or a zombie its new parent has not reaped yet
+        std::ifstream st("/proc/" + std::to_string(child) + "/stat");
+        std::string s((std::istreambuf_iterator<char>(st)), {});
+        return s.empty() || s.substr(s.rfind(')') + 2, 1) == "Z";
+    };
+    EXPECT_TRUE(eventually(gone, 10s)) << "pid " << child << " outlived its starter";
+    if (!gone()) kill(child, SIGKILL);
+}

@@ -1,6 +1,7 @@
 """Runs real fovead processes for the Python client tests: each in a private
 runtime folder under tmp_path, stopped with SIGTERM at the end."""
 
+import ctypes
 import os
 import pathlib
 import shutil
@@ -25,6 +26,14 @@ def sanitized_build() -> bool:
         return False
     return any(line.startswith("CMAKE_CXX_FLAGS:") and "-fsanitize" in line for line in cache.splitlines())
 FOVEAD = BUILD / "bin" / "fovead"
+_PR_SET_PDEATHSIG = 1
+_prctl = ctypes.CDLL(None, use_errno=True).prctl  # resolved here: the child between fork and exec loads nothing
+
+
+def die_with_parent() -> None:
+    """preexec_fn: SIGTERM to the child when pytest dies, so a run killed
+    mid-test leaves no fovead on sockets and ptys later tests reuse."""
+    _prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def wait_until(pred, timeout=5.0, step=0.005):
@@ -74,7 +83,8 @@ class Daemon:
             pytest.skip(f"{FOVEAD} not built (set FOVEA_BUILD_DIR or run cmake --build build)")
         logf = open(self.log, "ab")
         self.proc = subprocess.Popen([str(FOVEAD), "--config", str(self.config_path), "--runtime-dir",
-                                      str(self.runtime_dir)], stdout=logf, stderr=subprocess.STDOUT)
+                                      str(self.runtime_dir)], stdout=logf, stderr=subprocess.STDOUT,
+                                     preexec_fn=die_with_parent)
         logf.close()
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:

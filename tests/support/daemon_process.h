@@ -4,6 +4,7 @@
 
 #include <signal.h>
 #include <stdlib.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
@@ -44,10 +45,17 @@ struct TempDir {
     }
 };
 
-// Runs argv, capturing stdout+stderr into a file; returns the pid.
+// Runs argv, capturing stdout+stderr into a file; returns the pid. The child
+// gets SIGTERM when the test process dies: a test killed mid-run (piped into
+// head, a ctest timeout) must not leave a daemon or emulator on ptys and
+// sockets that later tests reuse (one once read another test's pty).
 inline pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
+    const pid_t parent = getpid();
     pid_t pid = fork();
     if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (getppid() != parent) _exit(127); // died before the prctl
+
         FILE* f = fopen(log.c_str(), "w");
         if (f) {
             dup2(fileno(f), 1);
