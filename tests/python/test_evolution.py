@@ -26,7 +26,7 @@ import pytest
 
 import fovea
 import fovea.protocol as P
-from conftest import BUILD, ROOT, scripted_config
+from conftest import BUILD, ROOT, scripted_config, die_with_parent
 
 PRODUCER = BUILD / "bin" / "fovea-test-future-producer"
 SEGMENT_HOST = BUILD / "bin" / "fovea-test-segment-host"
@@ -49,7 +49,8 @@ class Held:
     """A program that holds a segment until its stdin closes."""
 
     def __init__(self, *argv):
-        self.proc = subprocess.Popen([str(a) for a in argv], stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        self.proc = subprocess.Popen([str(a) for a in argv], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     preexec_fn=die_with_parent)
         line = self.proc.stdout.readline()
         assert line == b"ready\n", f"{argv[0]} did not get ready: {line!r}"
 

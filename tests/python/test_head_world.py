@@ -14,6 +14,7 @@ import pytest
 
 import fovea
 from fovea import protocol as P
+from conftest import die_with_parent
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD = pathlib.Path(os.environ.get("FOVEA_BUILD_DIR", ROOT / "build"))
@@ -27,7 +28,7 @@ def flock(tmp_path):
         pytest.skip(f"{SIM} not built")
     link = tmp_path / "fob.tty"
     p = subprocess.Popen([str(SIM), "fob", "--link", str(link), "--baud", "115200", "--rate", "100"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=die_with_parent)
     p.stdout.readline()  # the pty is there
     yield link
     p.terminate()

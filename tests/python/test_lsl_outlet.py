@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import BUILD, scripted_config
+from conftest import BUILD, scripted_config, die_with_parent
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FOVEA = BUILD / "bin" / "fovea"
@@ -38,7 +38,7 @@ def start_outlets(runtime_dir, streams):
     if not FOVEA.exists():
         pytest.skip(f"{FOVEA} not built")
     p = subprocess.Popen([str(FOVEA), "lsl", streams, "--runtime-dir", str(runtime_dir)], stderr=subprocess.PIPE,
-                         text=True, env=dict(os.environ))
+                         text=True, env=dict(os.environ), preexec_fn=die_with_parent)
     lines = []
     for _ in streams.split(","):
         lines.append(p.stderr.readline())

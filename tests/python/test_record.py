@@ -17,7 +17,7 @@ import pytest
 
 import fovea
 
-from conftest import BUILD, scripted_config
+from conftest import BUILD, scripted_config, die_with_parent
 
 pyxdf = pytest.importorskip("pyxdf", reason="pyxdf not installed (scripts/bootstrap.sh installs it)")
 FOVEA = BUILD / "bin" / "fovea"
@@ -43,7 +43,7 @@ def test_recording_holds_every_record_a_live_reader_saw(fovead, runtime_dir, tmp
     fovead(scripted_config(rate_hz=500))
     out = tmp_path / "s.xdf"
     rec = subprocess.Popen(record_cmd(runtime_dir, out, "gaze,gaze.filtered,events,status"),
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=die_with_parent)
     first = rec.stderr.readline()  # printed once every stream is subscribed and its reader open
     assert "recording to" in first, first + rec.stderr.read()
     seen = []
@@ -100,7 +100,8 @@ def test_recording_holds_every_record_a_live_reader_saw(fovead, runtime_dir, tmp
 def test_sigkill_leaves_a_file_pyxdf_loads(fovead, runtime_dir, tmp_path):
     fovead(scripted_config(rate_hz=1000))
     out = tmp_path / "k.xdf"
-    rec = subprocess.Popen(record_cmd(runtime_dir, out, "gaze,events"), stderr=subprocess.PIPE, text=True)
+    rec = subprocess.Popen(record_cmd(runtime_dir, out, "gaze,events"), stderr=subprocess.PIPE, text=True,
+                           preexec_fn=die_with_parent)
     first = rec.stderr.readline()
     assert "recording to" in first, first + rec.stderr.read()
     time.sleep(0.6)

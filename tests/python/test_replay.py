@@ -13,7 +13,7 @@ import pytest
 
 import fovea
 
-from conftest import BUILD, sanitized_build, scripted_config
+from conftest import BUILD, sanitized_build, scripted_config, die_with_parent
 
 pyxdf = pytest.importorskip("pyxdf", reason="pyxdf not installed (scripts/bootstrap.sh installs it)")
 FOVEA = BUILD / "bin" / "fovea"
@@ -31,7 +31,7 @@ def labels(stream):
 
 def start_recorder(runtime_dir, out, streams=STREAMS, *extra):
     rec = subprocess.Popen([str(FOVEA), "record", str(out), streams, "--runtime-dir", str(runtime_dir), *extra],
-                           stderr=subprocess.PIPE, text=True)
+                           stderr=subprocess.PIPE, text=True, preexec_fn=die_with_parent)
     line = rec.stderr.readline()  # "recording to ..." once every stream is subscribed and open
     assert "recording to" in line, line + rec.stderr.read()
     return rec
@@ -51,7 +51,7 @@ def replay_and_record(session, tmp_path, tag):
     run = tmp_path / f"run-{tag}"
     run.mkdir()
     rep = subprocess.Popen([str(FOVEA), "replay", str(session), "--speed", "8", "--paused", "--keep",
-                            "--runtime-dir", str(run)], stderr=subprocess.PIPE, text=True)
+                            "--runtime-dir", str(run)], stderr=subprocess.PIPE, text=True, preexec_fn=die_with_parent)
     c = wait_for(lambda: _client(run))
     out = tmp_path / f"replay-{tag}.xdf"
     rec = start_recorder(run, out)
@@ -147,7 +147,7 @@ def test_a_long_recording_replays_in_memory_that_does_not_grow_with_it(tmp_path)
     run = tmp_path / "run-long"
     run.mkdir()
     rep = subprocess.Popen([str(FOVEA), "replay", str(session), "--fast", "--keep", "--runtime-dir", str(run)],
-                           stderr=subprocess.PIPE, text=True)
+                           stderr=subprocess.PIPE, text=True, preexec_fn=die_with_parent)
     try:
         c = wait_for(lambda: _client(run))
         wait_for(lambda: c.control({"cmd": "devices"})["devices"][0]["message"] == "replay finished", timeout=120)

@@ -19,6 +19,7 @@ import pytest
 canopen = pytest.importorskip("canopen", reason="canopen not installed (scripts/bootstrap.sh)")
 can = pytest.importorskip("can", reason="python-can not installed (scripts/bootstrap.sh)")
 from can_unix_bus import UnixCanBus  # noqa: E402
+from conftest import die_with_parent
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD = pathlib.Path(os.environ.get("FOVEA_BUILD_DIR", ROOT / "build"))
@@ -40,7 +41,7 @@ def emulator(tmp_path):
     sock = tmp_path / "can.sock"
     truth = tmp_path / "truth.jsonl"
     p = subprocess.Popen([str(SIM), "seat", "--transport", "canopen", "--bus", f"unix:{sock}", "--truth", str(truth)],
-                         stdout=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, text=True, preexec_fn=die_with_parent)
     assert p.stdout.readline().startswith("can unix:")
     bus = UnixCanBus.connect(str(sock))
     net = canopen.Network(bus)
@@ -139,7 +140,7 @@ def test_our_driver_sets_up_drives_served_by_canopen_localnode(tmp_path):
     drv = subprocess.Popen(
         [str(SIM), "drive", "--adaptor",
          f'{{driver="seat_canopen", bus="unix:{path}", nodes=[1, 2], enable_timeout_ms=300, sdo_timeout_ms=300}}',
-         "--seconds", "1.5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+         "--seconds", "1.5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=die_with_parent)
     lsock.settimeout(5)
     conn, _ = lsock.accept()
     net = canopen.Network(UnixCanBus(conn))

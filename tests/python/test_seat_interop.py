@@ -15,6 +15,7 @@ import sys
 import time
 
 import pytest
+from conftest import die_with_parent
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD = pathlib.Path(os.environ.get("FOVEA_BUILD_DIR", ROOT / "build"))
@@ -42,7 +43,8 @@ class Emulator:
         cmd = [str(SIM), "seat", "--transport", transport, "--truth", str(self.truth), *args]
         if transport == "modbus-rtu":
             cmd += ["--link", str(tmp_path / "seat.tty")]
-        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     preexec_fn=die_with_parent)
         self.where = self.proc.stdout.readline().strip()
         assert self.where, self.proc.stderr.read()
 
@@ -69,7 +71,8 @@ def poll(f, timeout=4.0):
 def test_our_driver_drives_a_pymodbus_drive(tmp_path):
     need_sim()
     port_file, report = tmp_path / "port", tmp_path / "report.json"
-    drive = subprocess.Popen([sys.executable, str(DRIVE_PY), str(port_file), str(report)], stderr=subprocess.DEVNULL)
+    drive = subprocess.Popen([sys.executable, str(DRIVE_PY), str(port_file), str(report)], stderr=subprocess.DEVNULL,
+                             preexec_fn=die_with_parent)
     try:
         assert poll(port_file.exists), "the pymodbus drive did not start"
         port = int(poll(port_file.read_text))

@@ -14,7 +14,7 @@ import pytest
 
 import fovea
 import fovea.protocol as P
-from conftest import BUILD
+from conftest import BUILD, die_with_parent
 
 SEGMENT_HOST = BUILD / "bin" / "fovea-test-segment-host"
 
@@ -24,7 +24,8 @@ def host_proc(runtime_dir):
     """The segment host and its process: a line "gaze T" on its stdin publishes a gaze record stamped T."""
     if not SEGMENT_HOST.exists():
         pytest.skip(f"{SEGMENT_HOST} not built (cmake --build build --target {SEGMENT_HOST.name})")
-    proc = subprocess.Popen([str(SEGMENT_HOST), str(runtime_dir)], stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    proc = subprocess.Popen([str(SEGMENT_HOST), str(runtime_dir)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            preexec_fn=die_with_parent)
     assert proc.stdout.readline() == b"ready\n"
     yield runtime_dir, proc
     proc.stdin.close()
