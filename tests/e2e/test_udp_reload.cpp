@@ -4,17 +4,13 @@
 // port is free applies it; a reload that keeps the address keeps the port.
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <string>
 
 #include <fmt/format.h>
 
 #include "daemon_process.h"
 #include "fovea/fovea.h"
+#include "loopback_udp.h"
 
 using namespace fovea::test;
 
@@ -25,26 +21,6 @@ std::string config(int port, int max_subscribers = 64) {
                        "mode = \"constant\"\nrate_hz = 250\n",
                        port, max_subscribers);
 }
-
-// A UDP port held by this test on 127.0.0.1 (the daemon cannot bind it).
-struct HeldPort {
-    int fd = socket(AF_INET, SOCK_DGRAM, 0);
-    int port = 0;
-    HeldPort() {
-        sockaddr_in a{};
-        a.sin_family = AF_INET;
-        inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-        if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("bind");
-        socklen_t len = sizeof a;
-        getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-        port = ntohs(a.sin_port);
-    }
-    void release() {
-        if (fd >= 0) close(fd);
-        fd = -1;
-    }
-    ~HeldPort() { release(); }
-};
 
 // A libfovea subscriber to raw gaze on port; it has data within 2 s.
 fovea_udp* subscribe(int port) {
@@ -75,7 +51,7 @@ TEST(UdpReload, APortThatCannotBeBoundRefusesTheReloadAndTheSubscribersKeepTheir
     ASSERT_NE(u, nullptr) << fovea_last_error();
     ASSERT_TRUE(receives(u)) << fovea_last_error();
 
-    HeldPort held;
+    LoopbackUdp held; // the daemon cannot bind this port
     d.rewrite_config(config(held.port));
     auto r = d.request({{"cmd", "reload"}});
     EXPECT_EQ(r["ok"], false);

@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "daemon_process.h"
+#include "loopback_udp.h"
 #include "fovea/fovea.hpp"
 #include "segment_view.h"
 
@@ -84,17 +85,7 @@ fovea_streams_body body_of(const std::vector<uint8_t>& d) {
 }
 
 // A UDP port free right now, for a daemon that must keep its port across a restart.
-int free_port() {
-    int s = socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    socklen_t len = sizeof a;
-    getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
-    close(s);
-    return ntohs(a.sin_port);
-}
+int free_port() { return LoopbackUdp().port; }
 
 fovea_udp_config udp_config(int port) {
     fovea_udp_config cfg{};
@@ -318,14 +309,8 @@ TEST(UdpStreams, AFirstVersionConfigStillSubscribes) {
 // A daemon that predates §5.3 answers kind 10 as any unknown kind: ERROR,
 // status 3, nonce 0. The listing reports the refusal at once, not a timeout.
 TEST(UdpStreams, ADaemonWithoutTheListingRefusesAtOnce) {
-    int peer = socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    ASSERT_EQ(bind(peer, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    socklen_t len = sizeof a;
-    getsockname(peer, reinterpret_cast<sockaddr*>(&a), &len);
-    std::thread old_daemon([peer] {
+    LoopbackUdp old;
+    std::thread old_daemon([peer = old.fd] {
         pollfd p{peer, POLLIN, 0};
         if (poll(&p, 1, 5000) != 1) return;
         uint8_t buf[2048];
@@ -341,7 +326,7 @@ TEST(UdpStreams, ADaemonWithoutTheListingRefusesAtOnce) {
     });
     fovea_udp_query q{};
     q.size = sizeof q;
-    q.port = ntohs(a.sin_port);
+    q.port = uint16_t(old.port);
     q.timeout_ms = 3000; // a timeout would take 9 s
     size_t total = 0;
     const auto t0 = std::chrono::steady_clock::now();
@@ -350,7 +335,6 @@ TEST(UdpStreams, ADaemonWithoutTheListingRefusesAtOnce) {
     EXPECT_NE(std::string(fovea_last_error()).find("refused the streams request (status 3)"), std::string::npos)
         << fovea_last_error();
     old_daemon.join();
-    close(peer);
 }
 
 // `fovea tail --udp` subscribes by name from wherever the daemon is reachable
@@ -388,14 +372,8 @@ TEST(UdpStreams, AZeroTimeoutReceiveTakesWhatIsQueued) {
 // handshake and the listing each give up after their three tries and say
 // where nobody answered.
 TEST(UdpStreams, NobodyAnsweringIsNoDaemonNamingTheAddress) {
-    int mute = socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    ASSERT_EQ(bind(mute, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    socklen_t len = sizeof a;
-    getsockname(mute, reinterpret_cast<sockaddr*>(&a), &len);
-    const int port = ntohs(a.sin_port);
+    LoopbackUdp mute;
+    const int port = mute.port;
     const std::string where = fmt::format("127.0.0.1:{}", port);
 
     const uint32_t ids[] = {FOVEA_STREAM_GAZE};
@@ -414,5 +392,4 @@ TEST(UdpStreams, NobodyAnsweringIsNoDaemonNamingTheAddress) {
     size_t total = 0;
     EXPECT_EQ(fovea_udp_streams(&q, nullptr, 0, 0, &total), FOVEA_ERR_NO_DAEMON);
     EXPECT_EQ(std::string(fovea_last_error()), "no answer from a Fovea daemon at " + where + " to a streams request");
-    close(mute);
 }
