@@ -47,6 +47,15 @@ namespace {
 
 // 1.0 form when every id is classic (any daemon answers it), else 1.1 with
 // the id list after the body.
+// Renewals go out at half the lease: the one asked for until an ACK grants one.
+int64_t half_lease_from_now(uint32_t lease_ms) { return mono_ns() + int64_t(lease_ms) * 500'000; }
+
+// The lease an ACK of ours granted.
+void grant(fovea_udp* u, uint32_t lease_ms) {
+    u->lease_ms = lease_ms;
+    u->next_renew_ns = half_lease_from_now(lease_ms);
+}
+
 int send_subscribe(fovea_udp* u) {
     alignas(8) uint8_t m[FOVEA_DGRAM_MAX];
     // With a cookie: SUBSCRIBE_COOKIE, the same body after the cookie, in the same minor.
@@ -79,7 +88,7 @@ int send_subscribe(fovea_udp* u) {
     if (!udp_send(u->fd, m, len))
         return fail(FOVEA_ERR_SYSTEM, "udp subscribe send: {}", std::strerror(errno));
     // Renew at half the lease we asked for until an ACK tells us the granted one.
-    u->next_renew_ns = mono_ns() + int64_t(u->lease_ms) * 500'000;
+    u->next_renew_ns = half_lease_from_now(u->lease_ms);
     return FOVEA_OK;
 }
 
@@ -123,7 +132,7 @@ bool stale_names(fovea_udp* u, const fovea_dgram_header& h, int& result) {
     if (now < u->resolve_after_ns) return true;
     result = resolve(u);
     if (result != FOVEA_OK) {
-        u->resolve_after_ns = now + int64_t(u->lease_ms) * 500'000; // retried at the next renewal
+        u->resolve_after_ns = half_lease_from_now(u->lease_ms); // retried at the next renewal
         return true;
     }
     result = send_subscribe(u);
@@ -221,9 +230,8 @@ int fovea_udp_open_config(fovea_udp** out, const fovea_udp_config* given) {
                          if (b.client_nonce != u->nonce) return kNotMine;
                          if (h.kind == FOVEA_DGRAM_ERROR)
                              return fail(FOVEA_ERR_DAEMON, "daemon refused the subscription (status {})", b.status);
-                         u->lease_ms = b.lease_ms;
+                         grant(u, b.lease_ms);
                          u->generation = h.generation;
-                         u->next_renew_ns = mono_ns() + int64_t(b.lease_ms) * 500'000;
                          return FOVEA_OK;
                      });
     if (r == FOVEA_OK) {
@@ -305,8 +313,7 @@ int fovea_udp_recv(fovea_udp* u, void* records, size_t cap, uint32_t* stream_id,
         if (h.kind == FOVEA_DGRAM_ACK) {
             fovea_ack_body b;
             std::memcpy(&b, payload, sizeof b);
-            u->lease_ms = b.lease_ms;
-            u->next_renew_ns = mono_ns() + int64_t(b.lease_ms) * 500'000;
+            grant(u, b.lease_ms);
             continue;
         }
         if (h.kind != FOVEA_DGRAM_DATA) continue;

@@ -196,7 +196,15 @@ class UdpSubscriber:
             body += _SUB_EXT.pack(len(self.stream_ids), 0) + struct.pack(f"<{len(self.stream_ids)}I", *self.stream_ids)
         send(self.sock, hdr + body)
         # Renew at half the lease we asked for until an ACK tells the granted one.
-        self._next_renew = time.monotonic() + self.lease_ms / 2000
+        self._renew_at_half(self.lease_ms)
+
+    def _renew_at_half(self, lease_ms: int) -> None:
+        self._next_renew = time.monotonic() + lease_ms / 2000
+
+    def _grant(self, lease_ms: int) -> None:
+        """The lease an ACK of ours granted: renewals go out at half of it."""
+        self.lease_ms = lease_ms
+        self._renew_at_half(lease_ms)
 
     def _handshake(self) -> None:
         """Waits for the ACK (three tries of 300 ms): a missing daemon is an error now."""
@@ -224,8 +232,7 @@ class UdpSubscriber:
             raise DaemonError(f"daemon at {self.host}:{self.port} refused the subscription (status {status})")
         if kind != P.DGRAM_ACK:
             return None
-        self.lease_ms = lease
-        self._next_renew = time.monotonic() + lease / 2000
+        self._grant(lease)
         if gen != self.generation:  # named: restarted since the listing
             self._new_generation(gen)
         return True
@@ -328,8 +335,7 @@ class UdpSubscriber:
             if nonce != self.nonce:
                 return sid, None
             if kind == P.DGRAM_ACK:
-                self.lease_ms = lease
-                self._next_renew = time.monotonic() + lease / 2000
+                self._grant(lease)
             # A restarted daemon answers the renewal: its ids may differ (an
             # id it lacks gets an ERROR), so named streams are resolved again.
             if self.named and gen != self.generation:
