@@ -305,17 +305,18 @@ UdpPublisher::Request UdpPublisher::parse_streams(const fovea_dgram_header& h, c
 
 void UdpPublisher::subscribe(const Request& req, const fovea_subscribe_body& b, const ReplyTo& to) {
     const sockaddr_in& from = to.addr;
-    Subscriber* sub = nullptr;
-    for (auto& s : subs_)
-        if (s.used && same_addr(s.addr, from)) sub = &s;
+    Subscriber *sub = nullptr, *free = nullptr;
+    uint32_t from_host = 0; // entries this address holds already (max_per_host)
+    for (auto& s : subs_) {
+        if (!s.used) {
+            if (!free) free = &s;
+            continue;
+        }
+        if (same_addr(s.addr, from)) sub = &s;
+        from_host += s.addr.sin_addr.s_addr == from.sin_addr.s_addr;
+    }
     if (!sub) {
-        for (auto& s : subs_)
-            if (!s.used) {
-                sub = &s;
-                break;
-            }
-        uint32_t from_host = 0;
-        for (const auto& s : subs_) from_host += s.used && s.addr.sin_addr.s_addr == from.sin_addr.s_addr;
+        sub = free;
         if (!sub || from_host >= cfg_.max_per_host) {
             reply(to, FOVEA_DGRAM_ERROR, b.client_nonce, 0, FOVEA_DGRAM_ETOOMANY);
             return;
