@@ -77,8 +77,8 @@ public:
 
 private:
     void play(SampleSink& sink, const std::atomic<bool>& stop) {
-        do {
-            r_->rewind();
+        for (bool again = false;; again = true) {
+            if (again) r_->rewind(); // the first pass plays what the reader queued when it opened
             const int64_t start = mono_ns();
             replay::Timeline tl; // t - t0, checked: a wild stamp in the file cannot overflow it
             replay::ReplayRecord r;
@@ -105,7 +105,8 @@ private:
                 have = r_->next(r);
             }
             report(sink, tl);
-        } while (o_.loop && !stop.load());
+            if (!o_.loop || stop.load()) return;
+        }
     }
 
     // What a pass found odd in the file, once per pass, naming the file.
