@@ -37,6 +37,18 @@ const char* kConfig = "[udp]\nport = 0\n\n[[device]]\nname = \"eyes\"\ndriver = 
 // Long enough for several of the client's 200 ms restart checks.
 constexpr int64_t kWindowNs = 1'200'000'000;
 
+// A libfovea UDP subscriber to one stream of the daemon on port (nullptr on failure).
+fovea_udp* subscribe_one(int port, uint32_t stream) {
+    const uint32_t ids[] = {stream};
+    fovea_udp_config cfg{};
+    cfg.size = sizeof cfg;
+    cfg.port = uint16_t(port);
+    cfg.stream_ids = ids;
+    cfg.stream_id_count = 1;
+    fovea_udp* u = nullptr;
+    return fovea_udp_open_config(&u, &cfg) == FOVEA_OK ? u : nullptr;
+}
+
 } // namespace
 
 TEST(ClientHotPath, EmptyWaitsAndReadsAllocateNothingAfterTheFirst) {
@@ -80,14 +92,8 @@ TEST(ClientHotPath, EmptyWaitsAndReadsAllocateNothingAfterTheFirst) {
 
 TEST(ClientHotPath, UdpTimeoutsAllocateNothingAfterTheFirst) {
     DaemonProcess d(kConfig);
-    const uint32_t ids[] = {FOVEA_STREAM_HEAD_POSE};
-    fovea_udp_config cfg{};
-    cfg.size = sizeof cfg;
-    cfg.port = uint16_t(d.udp_port());
-    cfg.stream_ids = ids;
-    cfg.stream_id_count = 1;
-    fovea_udp* u = nullptr;
-    ASSERT_EQ(fovea_udp_open_config(&u, &cfg), FOVEA_OK) << fovea_last_error();
+    fovea_udp* u = subscribe_one(d.udp_port(), FOVEA_STREAM_HEAD_POSE);
+    ASSERT_NE(u, nullptr) << fovea_last_error();
     alignas(8) unsigned char buf[4096];
     uint32_t sid = 0;
     size_t n = 0;
@@ -109,14 +115,8 @@ TEST(ClientHotPath, UdpTimeoutsAllocateNothingAfterTheFirst) {
 // absence costs a poll (one system call per datagram, not two).
 TEST(ClientHotPath, AZeroTimeoutReceiveTakesQueuedDatagramsWithoutPolling) {
     DaemonProcess d(kConfig);
-    const uint32_t ids[] = {FOVEA_STREAM_GAZE};
-    fovea_udp_config cfg{};
-    cfg.size = sizeof cfg;
-    cfg.port = uint16_t(d.udp_port());
-    cfg.stream_ids = ids;
-    cfg.stream_id_count = 1;
-    fovea_udp* u = nullptr;
-    ASSERT_EQ(fovea_udp_open_config(&u, &cfg), FOVEA_OK) << fovea_last_error();
+    fovea_udp* u = subscribe_one(d.udp_port(), FOVEA_STREAM_GAZE);
+    ASSERT_NE(u, nullptr) << fovea_last_error();
     fovea_gaze_sample g[4];
     uint32_t sid = 0;
     size_t n = 0;
