@@ -1,6 +1,7 @@
-// Test support: a UDP socket of the test's own on 127.0.0.1, on a port the
-// kernel picked: a scripted peer, a port where nothing answers, a port held
-// so that the daemon cannot bind it, or (released at once) a free port.
+// Test support for UDP on this host: a socket of the test's own on
+// 127.0.0.1, on a port the kernel picked (a scripted peer, a port where
+// nothing answers, a port held so that the daemon cannot bind it, or,
+// released at once, a free port); and a libfovea subscriber to one stream.
 #pragma once
 
 #include <arpa/inet.h>
@@ -9,6 +10,8 @@
 #include <unistd.h>
 
 #include <stdexcept>
+
+#include "fovea/fovea.h"
 
 namespace fovea::test {
 
@@ -33,5 +36,18 @@ struct LoopbackUdp {
         fd = -1;
     }
 };
+
+// A libfovea subscriber to one stream of the daemon on 127.0.0.1:port
+// (nullptr on failure, fovea_last_error() says why).
+inline fovea_udp* subscribe_one(int port, uint32_t stream) {
+    const uint32_t ids[] = {stream};
+    fovea_udp_config cfg{};
+    cfg.size = sizeof cfg;
+    cfg.port = uint16_t(port);
+    cfg.stream_ids = ids;
+    cfg.stream_id_count = 1;
+    fovea_udp* u = nullptr;
+    return fovea_udp_open_config(&u, &cfg) == FOVEA_OK ? u : nullptr;
+}
 
 } // namespace fovea::test

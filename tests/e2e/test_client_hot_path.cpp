@@ -15,6 +15,7 @@
 #include "daemon_process.h"
 #include "fovea/fovea.h"
 #include "foundation/clock.h"
+#include "loopback_udp.h"
 
 using namespace fovea::test;
 
@@ -36,18 +37,6 @@ const char* kConfig = "[udp]\nport = 0\n\n[[device]]\nname = \"eyes\"\ndriver = 
 
 // Long enough for several of the client's 200 ms restart checks.
 constexpr int64_t kWindowNs = 1'200'000'000;
-
-// A libfovea UDP subscriber to one stream of the daemon on port (nullptr on failure).
-fovea_udp* subscribe_one(int port, uint32_t stream) {
-    const uint32_t ids[] = {stream};
-    fovea_udp_config cfg{};
-    cfg.size = sizeof cfg;
-    cfg.port = uint16_t(port);
-    cfg.stream_ids = ids;
-    cfg.stream_id_count = 1;
-    fovea_udp* u = nullptr;
-    return fovea_udp_open_config(&u, &cfg) == FOVEA_OK ? u : nullptr;
-}
 
 } // namespace
 

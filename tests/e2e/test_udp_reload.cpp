@@ -22,19 +22,6 @@ std::string config(int port, int max_subscribers = 64) {
                        port, max_subscribers);
 }
 
-// A libfovea subscriber to raw gaze on port; it has data within 2 s.
-fovea_udp* subscribe(int port) {
-    const uint32_t ids[] = {FOVEA_STREAM_GAZE};
-    fovea_udp_config cfg{};
-    cfg.size = sizeof cfg;
-    cfg.port = uint16_t(port);
-    cfg.stream_ids = ids;
-    cfg.stream_id_count = 1;
-    fovea_udp* u = nullptr;
-    if (fovea_udp_open_config(&u, &cfg) != FOVEA_OK) return nullptr;
-    return u;
-}
-
 bool receives(fovea_udp* u) {
     fovea_gaze_sample buf[8];
     uint32_t sid = 0;
@@ -47,7 +34,7 @@ bool receives(fovea_udp* u) {
 TEST(UdpReload, APortThatCannotBeBoundRefusesTheReloadAndTheSubscribersKeepTheirData) {
     DaemonProcess d(config(0));
     const int port = d.udp_port();
-    fovea_udp* u = subscribe(port);
+    fovea_udp* u = subscribe_one(port, FOVEA_STREAM_GAZE);
     ASSERT_NE(u, nullptr) << fovea_last_error();
     ASSERT_TRUE(receives(u)) << fovea_last_error();
 
@@ -70,7 +57,7 @@ TEST(UdpReload, APortThatCannotBeBoundRefusesTheReloadAndTheSubscribersKeepTheir
     r = d.request({{"cmd", "reload"}});
     EXPECT_EQ(r["ok"], true) << r.dump();
     EXPECT_EQ(d.udp_port(), held.port);
-    u = subscribe(held.port);
+    u = subscribe_one(held.port, FOVEA_STREAM_GAZE);
     ASSERT_NE(u, nullptr) << fovea_last_error();
     EXPECT_TRUE(receives(u)) << fovea_last_error();
     fovea_udp_close(u);
@@ -83,7 +70,7 @@ TEST(UdpReload, AReloadThatKeepsTheAddressKeepsThePort) {
     auto r = d.request({{"cmd", "reload"}});
     ASSERT_EQ(r["ok"], true) << r.dump();
     EXPECT_EQ(d.udp_port(), port);
-    fovea_udp* u = subscribe(port);
+    fovea_udp* u = subscribe_one(port, FOVEA_STREAM_GAZE);
     ASSERT_NE(u, nullptr) << fovea_last_error();
     EXPECT_TRUE(receives(u)) << fovea_last_error();
     fovea_udp_close(u);
