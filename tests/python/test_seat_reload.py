@@ -8,27 +8,13 @@ import time
 
 import fovea
 from fovea.command import CommandChannel
-from test_seat import keep_until, seat_up
+from test_seat import CONFIG as SEAT_CONFIG, keep_until, seat_up
 
-# 6 °/s: the way home from 12° takes about 2 s, twice the readers' stale limit (1 s).
-CONFIG = """[udp]
-enabled = false
-
-[[device]]
-name = "seat"
-driver = "synthetic_actuator"
-kind = "seat"
-rate_hz = 250
-
-[device.seat]
-pitch_max_deg = 25
-roll_max_deg = 25
-pitch_rate_dps = 6
-roll_rate_dps = 6
-pitch_accel_dps2 = 300
-roll_accel_dps2 = 300
-exit_timeout_s = 8
-"""
+# test_seat's seat at 6 °/s: the way home from 12° takes about 2 s, twice the
+# readers' stale limit (1 s).
+CONFIG = (SEAT_CONFIG.format(access="").replace("pitch_rate_dps = 60", "pitch_rate_dps = 6")
+          .replace("roll_rate_dps = 60", "roll_rate_dps = 6") + "exit_timeout_s = 8\n")
+assert "pitch_rate_dps = 6\n" in CONFIG and "roll_rate_dps = 6\n" in CONFIG
 
 
 def test_a_reload_that_waits_for_the_seat_keeps_the_heartbeat(fovead, runtime_dir):
